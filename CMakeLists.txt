@@ -1,0 +1,101 @@
+cmake_minimum_required(VERSION 3.22)
+project(clothsim VERSION 0.1.0 DESCRIPTION "Real-time garments on skinned characters" LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CLOTHSIM_BUILD_TESTS "Build the unit tests" ${PROJECT_IS_TOP_LEVEL})
+option(CLOTHSIM_BUILD_EXAMPLES "Build the demo, the viewer and the examples" ${PROJECT_IS_TOP_LEVEL})
+option(CLOTHSIM_BUILD_BENCHMARKS "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(CLOTHSIM_ENABLE_ASSERTS "Check contracts (CLOTHSIM_ASSERT) in every build type" OFF)
+option(CLOTHSIM_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(CLOTHSIM_WERROR "Treat warnings as errors" OFF)
+set(CLOTHSIM_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Shared test data (overridable at run time with the CLOTHSIM_DATA_DIR environment variable)")
+
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fcl 0.6 REQUIRED)
+find_package(assimp 5 REQUIRED)
+
+# Warnings for our own targets only (dependencies' headers are system includes).
+function(clothsim_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic $<$<BOOL:${CLOTHSIM_WERROR}>:-Werror>)
+endfunction()
+if(CLOTHSIM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_library(clothsim
+  src/animation.cpp
+  src/build.cpp
+  src/core.cpp
+  src/forces.cpp
+  src/garment.cpp
+  src/mesh.cpp
+  src/metrics.cpp
+  src/regions.cpp
+  src/skin_transfer.cpp
+  src/skinning.cpp
+  src/spatial_index.cpp
+  src/spring_network.cpp
+  src/collision/collision_stage.cpp
+  src/collision/fcl_backend.cpp
+  src/collision/fitting.cpp
+  src/collision/shapes.cpp
+  src/solvers/explicit.cpp
+  src/solvers/fast_mass_spring.cpp
+  src/solvers/implicit.cpp
+  src/solvers/kernels.cpp
+  src/solvers/xpbd.cpp
+)
+add_library(clothsim::clothsim ALIAS clothsim)
+target_compile_features(clothsim PUBLIC cxx_std_17)
+target_include_directories(clothsim
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(clothsim PUBLIC Eigen3::Eigen PRIVATE fcl assimp::assimp)
+clothsim_warnings(clothsim)
+if(CLOTHSIM_ENABLE_ASSERTS)
+  target_compile_definitions(clothsim PUBLIC CLOTHSIM_ENABLE_ASSERTS)
+endif()
+set_target_properties(clothsim PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+                                          EXPORT_NAME clothsim)
+
+# --- install / export: find_package(clothsim CONFIG) ------------------------------------------
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS clothsim EXPORT clothsimTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/clothsim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT clothsimTargets NAMESPACE clothsim:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clothsim)
+export(EXPORT clothsimTargets NAMESPACE clothsim:: FILE ${PROJECT_BINARY_DIR}/clothsimTargets.cmake)
+if(BUILD_SHARED_LIBS)
+  set(CLOTHSIM_IS_SHARED ON)
+else()
+  set(CLOTHSIM_IS_SHARED OFF)
+endif()
+configure_package_config_file(cmake/clothsimConfig.cmake.in ${PROJECT_BINARY_DIR}/clothsimConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clothsim)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/clothsimConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/clothsimConfig.cmake ${PROJECT_BINARY_DIR}/clothsimConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clothsim)
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/clothsim)
+
+if(CLOTHSIM_BUILD_EXAMPLES OR CLOTHSIM_BUILD_TESTS OR CLOTHSIM_BUILD_BENCHMARKS)
+  add_subdirectory(examples/scenes)
+endif()
+if(CLOTHSIM_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(CLOTHSIM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,241 @@
+// SPDX-License-Identifier: MIT
+//
+// clothsim-demo: runs a scene (by default the embedded `character` scene), prints a summary and
+// optionally writes statistics as JSON. Flags and exit codes follow ../shared/docs/interfaces.md.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "clothsim/clothsim.h"
+#include "scenes.h"
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitBadInput = 2;
+constexpr int kExitUnstable = 3;
+
+using namespace clothsim;
+
+int fail(const std::string& reason) {
+  std::cerr << "clothsim-demo: " << reason << "\n";
+  return kExitBadInput;
+}
+
+bool parse_vec3(const std::string& text, Vec3& out) {
+  std::stringstream ss(text);
+  std::string part;
+  int i = 0;
+  while (std::getline(ss, part, ',')) {
+    if (i >= 3) return false;
+    try {
+      std::size_t used = 0;
+      out[i] = std::stof(part, &used);
+      if (used != part.size() || !std::isfinite(out[i])) return false;
+    } catch (...) {
+      return false;
+    }
+    ++i;
+  }
+  return i == 3;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * double(v.size() - 1) + 0.5));
+  return v[k];
+}
+
+std::vector<std::string> warning_names(std::uint32_t w) {
+  std::vector<std::string> out;
+  if (w & kWarnDtClamped) out.push_back("dt-clamped");
+  if (w & kWarnDtSplit) out.push_back("dt-split");
+  if (w & kWarnExplicitUnstable) out.push_back("explicit-step-above-stable-limit");
+  if (w & kWarnUnstableReset) out.push_back("unstable-reset");
+  if (w & kWarnSpeedClamped) out.push_back("speed-clamped");
+  if (w & kWarnCollisionBackend) out.push_back("collision-backend-error");
+  if (w & kWarnSolverNotConverged) out.push_back("solver-not-converged");
+  return out;
+}
+
+void progress(int done, int total) {
+  const int width = 40;
+  const int filled = total > 0 ? done * width / total : width;
+  std::fprintf(stderr, "\r[%.*s%*s] %d/%d frames", filled, "########################################", width - filled, "",
+               done, total);
+  if (done == total) std::fprintf(stderr, "\n");
+  std::fflush(stderr);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"clothsim-demo: garments on a walking character, and the standard benchmark scenes"};
+  std::string scene_name = "character";
+  int frames = -1;
+  double fps = 60;
+  std::string stats_json, integrator_name, wind_text;
+  int substeps = 0, iterations = 0;
+  double stiffness = 0, density = 0;
+  std::uint32_t seed = 1;
+  bool quiet = false;
+  std::string known_scenes;
+  for (const std::string& n : scenes::scene_names()) known_scenes += (known_scenes.empty() ? "" : ", ") + n;
+  app.add_option("--scene", scene_name, "scene: " + known_scenes)->capture_default_str();
+  app.add_option("--frames", frames, "frames to simulate (default: the scene's)")->check(CLI::Range(1, 100000000));
+  app.add_option("--fps", fps, "frames per second")->check(CLI::Range(0.1, 100000.0))->capture_default_str();
+  app.add_option("--integrator", integrator_name,
+                 "explicit-euler, symplectic-euler, verlet, xpbd, implicit-euler or fast-mass-spring");
+  app.add_option("--substeps", substeps, "sub-steps per frame")->check(CLI::Range(1, 1000));
+  app.add_option("--iterations", iterations, "constraint passes / CG cap / local-global iterations")->check(CLI::Range(1, 100000));
+  app.add_option("--wind", wind_text, "wind velocity X,Y,Z in m/s");
+  app.add_option("--stiffness", stiffness, "structural stiffness in N/m")->check(CLI::PositiveNumber);
+  app.add_option("--density", density, "surface density in kg/m² (scenes with a body)")->check(CLI::PositiveNumber);
+  app.add_option("--seed", seed, "seed of the wind's gusts and turbulence");
+  app.add_option("--stats-json", stats_json, "write statistics to this JSON file");
+  app.add_flag("--quiet", quiet, "no progress bar or summary table");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "clothsim-demo: " << e.what() << " (see --help)\n";
+    return kExitBadInput;
+  }
+
+  scenes::SceneOverrides overrides;
+  overrides.stiffness = static_cast<Real>(stiffness);
+  overrides.density = static_cast<Real>(density);
+  Result<scenes::Scene> made = scenes::make_scene(scene_name, overrides);
+  if (!made) return fail(made.message());
+  scenes::Scene& scene = made.value();
+
+  GarmentSettings settings = scene.settings;
+  if (!integrator_name.empty() && !integrator_from_string(integrator_name, settings.integrator))
+    return fail("unknown integrator '" + integrator_name + "'");
+  if (substeps > 0) settings.substeps = substeps;
+  if (iterations > 0) settings.iterations = iterations;
+  if (!wind_text.empty()) {
+    if (!parse_vec3(wind_text, settings.wind.velocity)) return fail("--wind needs X,Y,Z in m/s, got '" + wind_text + "'");
+    settings.wind.seed = seed;
+    settings.wind.gust_amplitude = 0.3f;
+    settings.wind.turbulence = 0.2f;
+  }
+  if (frames < 0) frames = scene.frames;
+
+  Result<Garment> created = Garment::create(scene.asset, settings);
+  if (!created) return fail(created.message());
+  Garment& garment = created.value();
+  const GarmentAsset& asset = *scene.asset;
+
+  const bool tty = !quiet && isatty(STDERR_FILENO);
+  const Real dt = static_cast<Real>(1.0 / fps);
+  Pose pose;
+  std::vector<double> frame_ms;
+  frame_ms.reserve(static_cast<std::size_t>(frames));
+  StageTimings stage_sum;
+  Real peak_strain = 0, max_penetration = 0;
+  bool nan = false;
+  std::uint32_t all_warnings = 0;
+  for (int f = 0; f < frames; ++f) {
+    scene.pose_at(double(f + 1) / fps, pose);
+    const auto t0 = std::chrono::steady_clock::now();
+    const StepResult r = garment.step(pose, dt);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (!r.ok()) return fail(std::string("step failed: ") + r.message);
+    all_warnings |= r.warnings;
+    frame_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    const StageTimings& st = garment.timings();
+    stage_sum.skin_us += st.skin_us;
+    stage_sum.proxies_us += st.proxies_us;
+    stage_sum.solve_us += st.solve_us;
+    stage_sum.collide_us += st.collide_us;
+    stage_sum.normals_us += st.normals_us;
+    stage_sum.total_us += st.total_us;
+    for (const Vec3& p : garment.positions()) nan |= !p.allFinite();
+    const StrainStats strain = structural_strain(asset, garment.positions());
+    peak_strain = std::max(peak_strain, strain.max);
+    if (f >= 10) max_penetration = std::max(max_penetration, clothsim::max_penetration(garment));
+    if (tty && (f % 10 == 9 || f + 1 == frames)) progress(f + 1, frames);
+  }
+  const StrainStats last = structural_strain(asset, garment.positions());
+  const double median = percentile(frame_ms, 0.5), p95 = percentile(frame_ms, 0.95);
+  const RegionMap& regions = asset.regions;
+  const std::vector<std::string> warnings = [&] {
+    std::vector<std::string> w = asset.warnings;
+    for (const std::string& s : warning_names(all_warnings)) w.push_back(s);
+    return w;
+  }();
+
+  if (!quiet) {
+    const double n = frames;
+    std::printf("\nclothsim %s — scene %s: %s\n", version_string(), scene.name.c_str(), scene.description.c_str());
+    std::printf("  %-28s %zu (tight %zu, control %zu, loose %zu, sleeve %zu)\n", "garment vertices", asset.vertex_count(),
+                regions.count(VertexClass::kTight), regions.count(VertexClass::kControl), regions.count(VertexClass::kLoose),
+                regions.sleeve_count());
+    if (scene.body) std::printf("  %-28s %zu vertices, %zu joints\n", "body", scene.body->skin.mesh.positions.size(), scene.body->skeleton.joint_count());
+    std::printf("  %-28s %zu springs, %zu tethers, %zu proxies\n", "network", asset.network.spring_count(),
+                asset.network.tethers.size(), asset.proxies.size());
+    std::printf("  %-28s %s, %d substeps, %d iterations, %d frames at %.0f fps\n", "solver", to_string(settings.integrator),
+                settings.substeps, settings.iterations, frames, fps);
+    std::printf("  %-28s %.3f ms median, %.3f ms p95\n", "time per frame", median, p95);
+    std::printf("  %-28s skin %.1f | proxies %.1f | solve %.1f | collide %.1f | normals %.1f us\n", "per-stage mean",
+                stage_sum.skin_us / n, stage_sum.proxies_us / n, stage_sum.solve_us / n, stage_sum.collide_us / n,
+                stage_sum.normals_us / n);
+    std::printf("  %-28s max %.4f, mean %.5f (last frame), peak %.4f\n", "strain", last.max, last.mean, peak_strain);
+    std::printf("  %-28s %.2f mm\n", "max penetration", 1000.0 * max_penetration);
+    std::printf("  %-28s %.4f m/s\n", "rms velocity (last frame)", rms_velocity(garment));
+    std::printf("  %-28s %s\n", "warnings", warnings.empty() ? "none" : "");
+    for (const std::string& w : warnings) std::printf("    - %s\n", w.c_str());
+  }
+
+  if (!stats_json.empty()) {
+    nlohmann::json j;
+    j["scene"] = scene.name;
+    j["frames"] = frames;
+    j["fps"] = fps;
+    j["vertices"] = asset.vertex_count();
+    j["tight_vertices"] = regions.count(VertexClass::kTight);
+    j["loose_vertices"] = regions.count(VertexClass::kLoose);
+    j["control_points"] = regions.count(VertexClass::kControl);
+    j["sleeve_vertices"] = regions.sleeve_count();
+    j["springs"] = asset.network.spring_count();
+    j["tethers"] = asset.network.tethers.size();
+    j["proxies"] = asset.proxies.size();
+    j["integrator"] = to_string(settings.integrator);
+    j["substeps"] = settings.substeps;
+    const bool explicit_integrator = settings.integrator == Integrator::kExplicitEuler ||
+                                     settings.integrator == Integrator::kSymplecticEuler ||
+                                     settings.integrator == Integrator::kVerlet;
+    j["iterations"] = explicit_integrator ? 1 : settings.iterations;
+    j["ms_per_frame_median"] = median;
+    j["ms_per_frame_p95"] = p95;
+    const double n = frames;
+    j["stage_us_mean"] = {{"skin", stage_sum.skin_us / n},       {"proxies", stage_sum.proxies_us / n},
+                          {"solve", stage_sum.solve_us / n},     {"collide", stage_sum.collide_us / n},
+                          {"normals", stage_sum.normals_us / n}, {"total", stage_sum.total_us / n}};
+    j["max_strain"] = last.max;
+    j["peak_strain"] = peak_strain;
+    j["mean_strain"] = last.mean;
+    j["max_penetration_m"] = max_penetration;
+    j["rms_velocity_last_frame"] = rms_velocity(garment);
+    j["nan"] = nan;
+    j["warnings"] = warnings;
+    std::ofstream out(stats_json);
+    if (!out) return fail("cannot write '" + stats_json + "'");
+    out << j.dump(2) << "\n";
+  }
+  return (all_warnings & kWarnUnstableReset) || nan ? kExitUnstable : kExitOk;
+}

@@ -1,0 +1,163 @@
+// SPDX-License-Identifier: MIT
+//
+// Procedural cloth: grids, tubes, and a skirt fitted to any body.
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+
+#include "scenes.h"
+
+namespace clothsim::scenes {
+
+TriangleMesh make_grid(int rows, int columns, const Vec3& origin, const Vec3& u, const Vec3& v) {
+  TriangleMesh m;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < columns; ++c)
+      m.positions.push_back(origin + (Real(c) / Real(columns - 1)) * u + (Real(r) / Real(rows - 1)) * v);
+  const auto id = [&](int r, int c) { return static_cast<std::uint32_t>(r * columns + c); };
+  for (int r = 0; r + 1 < rows; ++r)
+    for (int c = 0; c + 1 < columns; ++c) {
+      m.triangles.push_back({{id(r, c), id(r, c + 1), id(r + 1, c + 1)}});
+      m.triangles.push_back({{id(r, c), id(r + 1, c + 1), id(r + 1, c)}});
+    }
+  return m;
+}
+
+TriangleMesh make_tube(int around, int rings, Real radius, Real y_top, Real height) {
+  TriangleMesh m;
+  for (int r = 0; r < rings; ++r)
+    for (int k = 0; k < around; ++k) {
+      const Real phi = 2 * kPi * Real(k) / Real(around);
+      m.positions.push_back(Vec3(radius * std::cos(phi), y_top - height * Real(r) / Real(rings - 1), radius * std::sin(phi)));
+    }
+  const auto id = [&](int r, int k) { return static_cast<std::uint32_t>(r * around + (k % around)); };
+  for (int r = 0; r + 1 < rings; ++r)
+    for (int k = 0; k < around; ++k) {
+      // Outward: going down the rings and around with increasing angle.
+      m.triangles.push_back({{id(r, k), id(r, k + 1), id(r + 1, k + 1)}});
+      m.triangles.push_back({{id(r, k), id(r + 1, k + 1), id(r + 1, k)}});
+    }
+  return m;
+}
+
+namespace {
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// "mixamorig:Hips" names the word "hips": the name ends with it after a non-letter.
+bool names_word(const std::string& name, const std::string& word) {
+  const std::string n = lower(name);
+  if (n == word) return true;
+  if (n.size() <= word.size() || n.compare(n.size() - word.size(), word.size(), word) != 0) return false;
+  return !std::isalpha(static_cast<unsigned char>(n[n.size() - word.size() - 1]));
+}
+
+// The joint a skirt hangs from: a pelvis/hips joint by name, else the root with the largest subtree.
+std::int32_t find_hip_joint(const Skeleton& skel) {
+  for (const char* word : {"pelvis", "hips", "hip"})
+    for (std::size_t j = 0; j < skel.joint_count(); ++j)
+      if (names_word(skel.names[j], word)) return static_cast<std::int32_t>(j);
+  std::vector<int> subtree(skel.joint_count(), 1);
+  for (std::size_t j = skel.joint_count(); j-- > 0;)
+    if (skel.parents[j] >= 0) subtree[static_cast<std::size_t>(skel.parents[j])] += subtree[j];
+  std::int32_t best = 0;
+  for (std::size_t j = 0; j < skel.joint_count(); ++j)
+    if (skel.parents[j] < 0 && subtree[j] > subtree[static_cast<std::size_t>(best)]) best = static_cast<std::int32_t>(j);
+  return best;
+}
+
+// Joints near the hips in the hierarchy (arms are farther): their vertices form the waist section.
+std::vector<std::uint8_t> hip_region(const Skeleton& skel, std::int32_t hip) {
+  std::vector<std::uint8_t> in(skel.joint_count(), 0);
+  for (std::int32_t j = hip; j >= 0; j = skel.parents[static_cast<std::size_t>(j)]) in[static_cast<std::size_t>(j)] = 1;
+  for (std::size_t j = 0; j < skel.joint_count(); ++j) {
+    int depth = 0;
+    for (std::int32_t a = static_cast<std::int32_t>(j); a >= 0 && depth <= 2; a = skel.parents[static_cast<std::size_t>(a)], ++depth)
+      if (a == hip) {
+        in[j] = 1;
+        break;
+      }
+  }
+  return in;
+}
+
+}  // namespace
+
+Result<TriangleMesh> make_skirt(const Body& body, const SkirtOptions& o) {
+  if (o.around < 8 || o.rings < 3) return make_error(ErrorCode::kInvalidArgument, "skirt needs >= 8 around and >= 3 rings");
+  const Skeleton& skel = body.skeleton;
+  const std::vector<Vec3>& pos = body.skin.mesh.positions;
+  if (skel.joint_count() == 0 || pos.empty()) return make_error(ErrorCode::kInvalidArgument, "skirt needs a skinned body");
+  const Aabb bounds = compute_bounds(pos);
+  const Real height = bounds.extent().y();
+  const std::int32_t hip = find_hip_joint(skel);
+  const Vec3 hip_pos = skel.inverse_bind[static_cast<std::size_t>(hip)].inverse().translation();
+  const std::vector<std::uint8_t> region = hip_region(skel, hip);
+  std::vector<std::uint8_t> use(pos.size(), 0);
+  for (std::size_t v = 0; v < pos.size(); ++v) {
+    const SkinWeights& w = body.skin.weights[v];
+    use[v] = w.joints[0] < region.size() && region[w.joints[0]] ? 1 : 0;
+  }
+  // Body radius around the vertical axis through the hip joint, per angle, at height y.
+  const int n = o.around;
+  const auto section = [&](Real y, std::vector<Real>& r) {
+    r.assign(static_cast<std::size_t>(n), 0);
+    const Real band = 0.015f * height;
+    for (std::size_t v = 0; v < pos.size(); ++v) {
+      if (!use[v] || std::abs(pos[v].y() - y) > band) continue;
+      const Real dx = pos[v].x() - hip_pos.x(), dz = pos[v].z() - hip_pos.z();
+      const Real a = std::atan2(dz, dx);
+      const int bin = static_cast<int>(std::floor((a + kPi) / (2 * kPi) * Real(n) + Real(0.5))) % n;
+      r[static_cast<std::size_t>(bin)] = std::max(r[static_cast<std::size_t>(bin)], std::sqrt(dx * dx + dz * dz));
+    }
+    // Fill empty bins from their neighbours, then smooth once.
+    for (int pass = 0; pass < n; ++pass) {
+      bool empty = false;
+      for (int k = 0; k < n; ++k)
+        if (r[static_cast<std::size_t>(k)] == 0) {
+          empty = true;
+          r[static_cast<std::size_t>(k)] = std::max(r[static_cast<std::size_t>((k + 1) % n)], r[static_cast<std::size_t>((k + n - 1) % n)]);
+        }
+      if (!empty) break;
+    }
+    std::vector<Real> s(r);
+    for (int k = 0; k < n; ++k)
+      s[static_cast<std::size_t>(k)] = std::max({r[static_cast<std::size_t>(k)],
+                                                 Real(0.5) * (r[static_cast<std::size_t>((k + 1) % n)] + r[static_cast<std::size_t>((k + n - 1) % n)])});
+    r.swap(s);
+  };
+  const Real y_top = hip_pos.y() + 0.03f * height;
+  const Real length = o.length > 0 ? o.length : 0.26f * height;
+  std::vector<Real> top, ring_r;
+  section(y_top, top);
+  Real mean_top = 0;
+  for (Real r : top) mean_top += r / Real(n);
+  if (!(mean_top > 0)) return make_error(ErrorCode::kInvalidArgument, "skirt: found no body surface around the hips");
+  const Real hem = o.hem_flare * mean_top;
+
+  TriangleMesh m;
+  for (int i = 0; i < o.rings; ++i) {
+    const Real s = Real(i) / Real(o.rings - 1);
+    const Real y = y_top - s * length;
+    section(y, ring_r);
+    const Real f = std::pow(s, Real(1.0));
+    for (int k = 0; k < n; ++k) {
+      const Real a = -kPi + 2 * kPi * Real(k) / Real(n);
+      const Real base = (1 - f) * (top[static_cast<std::size_t>(k)] + o.offset) + f * hem;
+      const Real r = std::max(base, ring_r[static_cast<std::size_t>(k)] + o.offset);
+      m.positions.push_back(Vec3(hip_pos.x() + r * std::cos(a), y, hip_pos.z() + r * std::sin(a)));
+    }
+  }
+  const auto id = [&](int r, int k) { return static_cast<std::uint32_t>(r * n + (k % n)); };
+  for (int r = 0; r + 1 < o.rings; ++r)
+    for (int k = 0; k < n; ++k) {
+      m.triangles.push_back({{id(r, k), id(r, k + 1), id(r + 1, k + 1)}});
+      m.triangles.push_back({{id(r, k), id(r + 1, k + 1), id(r + 1, k)}});
+    }
+  return m;
+}
+
+}  // namespace clothsim::scenes

@@ -1,0 +1,179 @@
+// SPDX-License-Identifier: MIT
+//
+// The scene table: `character` and the standard scenes of ../shared/docs/benchmark-scenes.md.
+#include "scenes.h"
+
+#include <cmath>
+
+namespace clothsim::scenes {
+
+const std::vector<std::string>& scene_names() {
+  static const std::vector<std::string> names = {"character", "s1-flag-32", "s1-flag-64", "s1-flag-128", "s2-drape", "s3-legs"};
+  return names;
+}
+
+namespace {
+
+// The benchmark cloths carry 1 kg spread evenly over their free vertices.
+BuildSettings benchmark_build(const SceneOverrides& o) {
+  BuildSettings b;
+  b.springs.total_mass = 1;
+  if (o.stiffness > 0) b.springs.stretch_stiffness = o.stiffness;
+  return b;
+}
+
+GarmentSettings benchmark_settings() {
+  GarmentSettings s;
+  s.integrator = Integrator::kXpbd;
+  s.substeps = 2;
+  s.iterations = 2;
+  return s;
+}
+
+// S1: N × N flag, 1 m × 1 m, vertical in the x–y plane at z = 0; row 0 at y = 1 pinned in the world.
+Result<Scene> make_flag(int n, const SceneOverrides& o) {
+  Scene scene;
+  scene.name = "s1-flag-" + std::to_string(n);
+  scene.description = "S1: " + std::to_string(n) + "x" + std::to_string(n) + " hanging flag, top row pinned";
+  const TriangleMesh mesh = make_grid(n, n, Vec3(-0.5f, 1, 0), Vec3(1, 0, 0), Vec3(0, -1, 0));
+  std::vector<Pin> pins;
+  for (int c = 0; c < n; ++c) pins.push_back(Pin{static_cast<std::uint32_t>(c), Pin::kWorld});
+  Result<std::shared_ptr<const GarmentAsset>> asset = build_cloth(mesh, pins, benchmark_build(o));
+  if (!asset) return asset.error();
+  scene.asset = asset.value();
+  scene.settings = benchmark_settings();
+  scene.pose_at = [](double, Pose& pose) {
+    pose.joints.clear();
+    pose.world = Transform::Identity();
+  };
+  return scene;
+}
+
+// S2: N = 32 cloth, horizontal at y = 0.8, centred over a static sphere of radius 0.3 at the origin.
+Result<Scene> make_drape(const SceneOverrides& o) {
+  Scene scene;
+  scene.name = "s2-drape";
+  scene.description = "S2: 32x32 cloth dropped on a sphere";
+  const TriangleMesh mesh = make_grid(32, 32, Vec3(-0.5f, 0.8f, -0.5f), Vec3(1, 0, 0), Vec3(0, 0, 1));
+  BuildSettings b = benchmark_build(o);
+  ColliderProxy sphere;
+  sphere.name = "sphere";
+  sphere.shape = ColliderShape::sphere(0.3f);
+  b.proxies.push_back(sphere);
+  Result<std::shared_ptr<const GarmentAsset>> asset = build_cloth(mesh, {}, b);
+  if (!asset) return asset.error();
+  scene.asset = asset.value();
+  scene.settings = benchmark_settings();
+  scene.pose_at = [](double, Pose& pose) {
+    pose.joints.clear();
+    pose.world = Transform::Identity();
+  };
+  return scene;
+}
+
+// S3: a tube skirt (r 0.25 m, 0.5 m, 48 × 16) pinned at y = 1 to a hip moving at 1 m/s along +x;
+// two capsule legs (r 0.08 m, 0.4 m between the cap centres) hang from pivots at z = ±0.1 and
+// swing about z: θ_L = +30°·sin(2π·1 Hz·t), θ_R = −θ_L. Frames: 0 hip, 1 left leg, 2 right leg.
+Result<Scene> make_legs(const SceneOverrides& o) {
+  Scene scene;
+  scene.name = "s3-legs";
+  scene.description = "S3: tube skirt on a hip moving at 1 m/s with two swinging capsule legs";
+  const TriangleMesh mesh = make_tube(48, 16, 0.25f, 1.0f, 0.5f);
+  std::vector<Pin> pins;
+  for (int k = 0; k < 48; ++k) pins.push_back(Pin{static_cast<std::uint32_t>(k), 0});
+  BuildSettings b = benchmark_build(o);
+  for (int side = 0; side < 2; ++side) {
+    ColliderProxy leg;
+    leg.name = side == 0 ? "leg_l" : "leg_r";
+    leg.shape = ColliderShape::capsule(0.08f, 0.2f);
+    leg.joint = 1 + side;
+    leg.local = Transform(Eigen::Translation<Real, 3>(0, -0.2f, 0));  // pivot at the top cap's centre
+    b.proxies.push_back(leg);
+  }
+  Result<std::shared_ptr<const GarmentAsset>> asset = build_cloth(mesh, pins, b);
+  if (!asset) return asset.error();
+  scene.asset = asset.value();
+  scene.settings = benchmark_settings();
+  scene.pose_at = [](double t, Pose& pose) {
+    pose.joints.resize(3);
+    pose.world = Transform::Identity();
+    const Real x = static_cast<Real>(t);  // 1 m/s
+    const Real theta = static_cast<Real>(30.0 * kPi / 180.0 * std::sin(2.0 * kPi * t));
+    pose.joints[0] = Transform(Eigen::Translation<Real, 3>(x, 0, 0));
+    for (int side = 0; side < 2; ++side) {
+      const Real z = side == 0 ? 0.1f : -0.1f;
+      const Real a = side == 0 ? theta : -theta;
+      pose.joints[static_cast<std::size_t>(1 + side)] =
+          Transform(Eigen::Translation<Real, 3>(x, 1.0f, z)) * Transform(Eigen::AngleAxis<Real>(a, Vec3::UnitZ()));
+    }
+  };
+  return scene;
+}
+
+Result<Scene> make_character(const SceneOverrides& o) {
+  auto body = std::make_shared<Body>(make_mannequin());
+  Result<TriangleMesh> skirt = make_skirt(*body);
+  if (!skirt) return skirt.error();
+  BuildSettings b;
+  if (o.stiffness > 0) b.springs.stretch_stiffness = o.stiffness;
+  if (o.density > 0) b.springs.density = o.density;
+  Result<Scene> scene = make_body_scene("character", body, skirt.value(), 0, b);
+  if (!scene) return scene;
+  scene->description = "procedural mannequin walking in a skirt (the seed's scene)";
+  scene->frames = 180;
+  // Root motion: walking forward along +Z.
+  const std::shared_ptr<const Body> shared = scene->body;
+  scene->pose_at = [shared](double t, Pose& pose) {
+    sample_pose(shared->clips[0], shared->skeleton, static_cast<Real>(t), WrapMode::kLoop, pose);
+    pose.world = Transform(Eigen::Translation<Real, 3>(0, 0, static_cast<Real>(kWalkSpeed * t)));
+  };
+  return scene;
+}
+
+}  // namespace
+
+Result<Scene> make_body_scene(std::string name, std::shared_ptr<const Body> body, const TriangleMesh& garment, int clip,
+                              const BuildSettings& build) {
+  if (!body) return make_error(ErrorCode::kInvalidArgument, "no body");
+  if (clip >= static_cast<int>(body->clips.size()))
+    return make_error(ErrorCode::kInvalidArgument, "clip " + std::to_string(clip) + " does not exist (" +
+                                                       std::to_string(body->clips.size()) + " clips)");
+  Result<std::shared_ptr<const GarmentAsset>> asset = build_garment(*body, garment, build);
+  if (!asset) return asset.error();
+  Scene scene;
+  scene.name = std::move(name);
+  scene.body = body;
+  scene.asset = asset.value();
+  scene.settings.integrator = Integrator::kXpbd;
+  scene.settings.substeps = 4;
+  scene.settings.iterations = 2;
+  scene.frames = 180;
+  if (clip >= 0) {
+    scene.pose_at = [body, clip](double t, Pose& pose) {
+      sample_pose(body->clips[static_cast<std::size_t>(clip)], body->skeleton, static_cast<Real>(t), WrapMode::kLoop, pose);
+      pose.world = Transform::Identity();
+    };
+  } else {
+    const Pose rest = bind_pose(body->skeleton);
+    scene.pose_at = [rest](double, Pose& pose) {
+      pose.joints.resize(rest.joints.size());
+      std::copy(rest.joints.begin(), rest.joints.end(), pose.joints.begin());
+      pose.world = Transform::Identity();
+    };
+  }
+  return scene;
+}
+
+Result<Scene> make_scene(const std::string& name, const SceneOverrides& overrides) {
+  if (name == "character") return make_character(overrides);
+  if (name == "s1-flag-32") return make_flag(32, overrides);
+  if (name == "s1-flag-64") return make_flag(64, overrides);
+  if (name == "s1-flag-128") return make_flag(128, overrides);
+  if (name == "s2-drape") return make_drape(overrides);
+  if (name == "s3-legs") return make_legs(overrides);
+  std::string known;
+  for (const std::string& n : scene_names()) known += (known.empty() ? "" : ", ") + n;
+  return make_error(ErrorCode::kInvalidArgument, "unknown scene '" + name + "' (known: " + known + ")");
+}
+
+}  // namespace clothsim::scenes

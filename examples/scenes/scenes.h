@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: MIT
+//
+// The scene library shared by the demo, the viewer, the tests and the benchmarks: the embedded
+// `character` scene (a procedural mannequin walking in a skirt) and the standard scenes of
+// ../shared/docs/benchmark-scenes.md (s1-flag-32/64/128, s2-drape, s3-legs).
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "clothsim/clothsim.h"
+
+namespace clothsim::scenes {
+
+// --- building blocks -------------------------------------------------------------------------
+
+struct MannequinOptions {
+  int ring_segments = 48;  ///< Vertices around the torso (limbs use fewer).
+};
+
+/// A skinned humanoid in metres, +Y up, facing +Z, about 1.7 m tall, feet at y = 0: pelvis, spine,
+/// chest, neck, head, and per side thigh, shin, foot, upper arm, forearm, hand (17 joints).
+/// About 4500 vertices of overlapping capped tubes with weights blended across each joint.
+Body make_mannequin(const MannequinOptions& options = {});
+
+/// A looping procedural walk cycle for the mannequin's skeleton (in place; root motion is the
+/// pose's world transform, see walk_root_motion).
+AnimationClip make_walk_clip(const Skeleton& skeleton, Real period = 1.0f);
+/// Forward speed (m/s) of the walk, along +Z.
+constexpr Real kWalkSpeed = 1.2f;
+
+/// N × M grid in the plane spanned by `u` and `v` (lengths are the grid's size), starting at
+/// `origin`; vertex (row r, column c) is index r × columns + c. Quads split on one diagonal.
+TriangleMesh make_grid(int rows, int columns, const Vec3& origin, const Vec3& u, const Vec3& v);
+
+/// An open tube around the Y axis: `around` vertices per ring, `rings` rings from y_top down
+/// to y_top − height; vertex (ring r, k) is r × around + k.
+TriangleMesh make_tube(int around, int rings, Real radius, Real y_top, Real height);
+
+struct SkirtOptions {
+  int around = 48;
+  int rings = 21;
+  Real offset = 0.006f;     ///< m between the waistband and the body.
+  Real length = 0;          ///< m; 0 = from the waist to just above the knees.
+  Real hem_flare = 1.7f;    ///< Hem radius / waist radius.
+};
+/// A skirt generated to fit a body in its bind pose: the waistband follows the body's own
+/// cross-section at the pelvis, the hem flares into a circle.
+Result<TriangleMesh> make_skirt(const Body& body, const SkirtOptions& options = {});
+
+// --- scenes ----------------------------------------------------------------------------------
+
+/// Physics a user (or a demo flag) may override when building a scene; 0 keeps the default.
+struct SceneOverrides {
+  Real stiffness = 0;  ///< N/m, structural springs.
+  Real density = 0;    ///< kg/m² (scenes with a body; the benchmark cloths use 1 kg in total).
+};
+
+struct Scene {
+  std::string name;
+  std::string description;
+  std::shared_ptr<const Body> body;  ///< Null for cloth-only scenes.
+  std::shared_ptr<const GarmentAsset> asset;
+  GarmentSettings settings;          ///< Recommended per-instance settings.
+  Real fps = 60;
+  int frames = 600;
+  /// Writes the pose at time t (s) into `pose` (sized for the asset; no allocation once sized).
+  std::function<void(double, Pose&)> pose_at;
+};
+
+const std::vector<std::string>& scene_names();
+Result<Scene> make_scene(const std::string& name, const SceneOverrides& overrides = {});
+
+/// Wraps any body + garment into a scene that plays `clip` (index into body.clips; -1 = rest pose).
+Result<Scene> make_body_scene(std::string name, std::shared_ptr<const Body> body, const TriangleMesh& garment,
+                              int clip, const BuildSettings& build);
+
+}  // namespace clothsim::scenes

@@ -1,0 +1,111 @@
+// SPDX-License-Identifier: MIT
+//
+// Closed-form point queries against round shapes (inline: they are the collision hot path).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace clothsim {
+
+inline Vec3 any_perpendicular(const Vec3& axis) {
+  const Vec3 a = axis.cwiseAbs();
+  const Vec3 other = (a.x() <= a.y() && a.x() <= a.z()) ? Vec3::UnitX() : (a.y() <= a.z() ? Vec3::UnitY() : Vec3::UnitZ());
+  const Vec3 c = axis.cross(other);
+  const Real n = c.norm();
+  return n > Real(1e-30) ? Vec3(c / n) : Vec3::UnitX();
+}
+
+namespace detail {
+constexpr Real kDirectionEpsilon = Real(1e-12);
+}
+
+inline SurfaceDistance distance_to_sphere(const Vec3& p, const Vec3& centre, Real radius) {
+  const Vec3 d = p - centre;
+  const Real l = d.norm();
+  return {l - radius, l > detail::kDirectionEpsilon ? Vec3(d / l) : Vec3::UnitY()};
+}
+
+inline SurfaceDistance distance_to_capsule(const Vec3& p, const Vec3& a, const Vec3& b, Real radius) {
+  const Vec3 ab = b - a;
+  const Real len2 = ab.squaredNorm();
+  const Real t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, Real(0), Real(1)) : Real(0);
+  const Vec3 d = p - (a + t * ab);
+  const Real l = d.norm();
+  if (l > detail::kDirectionEpsilon) return {l - radius, d / l};
+  return {-radius, len2 > 0 ? any_perpendicular(ab) : Vec3::UnitY()};
+}
+
+inline SurfaceDistance distance_to_tapered_capsule(const Vec3& p, const Vec3& a, const Vec3& b, Real ra, Real rb) {
+  const Vec3 ab = b - a;
+  const Real d = ab.norm();
+  // One sphere inside the other: the hull is the larger sphere.
+  if (d <= std::abs(ra - rb) || d < detail::kDirectionEpsilon) return ra >= rb ? distance_to_sphere(p, a, ra) : distance_to_sphere(p, b, rb);
+  const Vec3 u = ab / d;
+  const Vec3 w = p - a;
+  const Real t = w.dot(u);
+  const Vec3 radial = w - t * u;
+  const Real q = radial.norm();
+  const Vec3 er = q > detail::kDirectionEpsilon ? Vec3(radial / q) : any_perpendicular(u);
+  // In the (axial, radial) half-plane the side is the line tangent to both circles; its outward
+  // normal is (sin φ, cos φ) with sin φ = (ra − rb) / d.
+  const Real sin_phi = (ra - rb) / d;
+  const Real cos_phi = std::sqrt(std::max(Real(0), 1 - sin_phi * sin_phi));
+  const Real along = t * cos_phi - q * sin_phi;  // position along the tangent line
+  if (along < 0) {
+    const Real l = w.norm();
+    return {l - ra, l > detail::kDirectionEpsilon ? Vec3(w / l) : er};
+  }
+  if (along > d * cos_phi) {
+    const Vec3 wb = p - b;
+    const Real l = wb.norm();
+    return {l - rb, l > detail::kDirectionEpsilon ? Vec3(wb / l) : er};
+  }
+  return {t * sin_phi + q * cos_phi - ra, sin_phi * u + cos_phi * er};
+}
+
+inline SurfaceDistance distance_to_cylinder(const Vec3& p, const Vec3& a, const Vec3& b, Real radius) {
+  const Vec3 ab = b - a;
+  const Real len = ab.norm();
+  const Vec3 u = len > detail::kDirectionEpsilon ? Vec3(ab / len) : Vec3::UnitY();
+  const Real h = Real(0.5) * len;
+  const Vec3 w = p - Real(0.5) * (a + b);
+  const Real t = w.dot(u);
+  const Vec3 radial = w - t * u;
+  const Real q = radial.norm();
+  const Vec3 er = q > detail::kDirectionEpsilon ? Vec3(radial / q) : any_perpendicular(u);
+  const Real dx = q - radius, dy = std::abs(t) - h;
+  const Vec3 cap_n = t >= 0 ? u : Vec3(-u);
+  if (dx > 0 && dy > 0) {
+    const Real l = std::sqrt(dx * dx + dy * dy);
+    return {l, (dx * er + dy * cap_n) / l};
+  }
+  if (dx >= dy) return {dx, er};
+  return {dy, cap_n};
+}
+
+inline SurfaceDistance distance_to_plane(const Vec3& p, const Vec3& point, const Vec3& unit_normal) {
+  return {(p - point).dot(unit_normal), unit_normal};
+}
+
+inline SurfaceDistance distance_to(const PlacedShape& s, const Vec3& p) {
+  switch (s.type) {
+    case ShapeType::kSphere:
+      return distance_to_sphere(p, s.a, s.ra);
+    case ShapeType::kCapsule:
+      return distance_to_capsule(p, s.a, s.b, s.ra);
+    case ShapeType::kTaperedCapsule:
+      return distance_to_tapered_capsule(p, s.a, s.b, s.ra, s.rb);
+    case ShapeType::kCylinder:
+      return distance_to_cylinder(p, s.a, s.b, s.ra);
+    case ShapeType::kPlane:
+      return distance_to_plane(p, s.a, s.n);
+    case ShapeType::kBox:
+    case ShapeType::kConvex:
+      break;
+  }
+  return {std::numeric_limits<Real>::infinity(), Vec3::UnitY()};
+}
+
+}  // namespace clothsim

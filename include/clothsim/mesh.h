@@ -1,0 +1,70 @@
+// SPDX-License-Identifier: MIT
+//
+// Triangle mesh: the garment's and the body's geometry, and the checks every input goes through.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "clothsim/result.h"
+#include "clothsim/types.h"
+
+namespace clothsim {
+
+/// Indexed triangle mesh. "#V by 3" positions, "#F by 3" indices (as arrays of small structs).
+struct TriangleMesh {
+  std::vector<Vec3> positions;
+  std::vector<Triangle> triangles;
+  /// Optional per-vertex RGBA colours in [0, 1] (empty or one per vertex). The regions module
+  /// reads them as a painted mask.
+  std::vector<Vec4> colors;
+
+  std::size_t vertex_count() const { return positions.size(); }
+  std::size_t triangle_count() const { return triangles.size(); }
+};
+
+/// Checks a mesh for user-input errors: no vertices or triangles, non-finite coordinates,
+/// indices out of range, a colour array of the wrong size.
+Status validate_mesh(const TriangleMesh& mesh);
+
+/// Removes triangles with repeated indices or (near) zero area, returning how many were removed.
+/// `min_area` is in m² and is compared against the triangle's area.
+std::size_t drop_degenerate_triangles(TriangleMesh& mesh, Real min_area = Real(1e-12));
+
+/// Area-weighted vertex normals (unit length; zero for vertices with no non-degenerate triangle).
+/// `normals` is resized to #V.
+void compute_vertex_normals(Span<const Vec3> positions, Span<const Triangle> triangles, std::vector<Vec3>& normals);
+
+/// Same, into a caller-sized buffer (no allocation). `normals.size()` must equal `positions.size()`.
+void compute_vertex_normals_into(Span<const Vec3> positions, Span<const Triangle> triangles, Span<Vec3> normals);
+
+/// Each undirected edge once, as (smaller, larger) vertex index pairs, sorted.
+struct Edge {
+  std::uint32_t a, b;
+};
+std::vector<Edge> unique_edges(Span<const Triangle> triangles);
+
+/// Axis-aligned bounds of a point set.
+struct Aabb {
+  Vec3 min = Vec3::Constant(std::numeric_limits<Real>::max());
+  Vec3 max = Vec3::Constant(-std::numeric_limits<Real>::max());
+  void grow(const Vec3& p) {
+    min = min.cwiseMin(p);
+    max = max.cwiseMax(p);
+  }
+  void grow(const Aabb& b) {
+    min = min.cwiseMin(b.min);
+    max = max.cwiseMax(b.max);
+  }
+  bool empty() const { return (min.array() > max.array()).any(); }
+  Vec3 center() const { return Real(0.5) * (min + max); }
+  Vec3 extent() const { return max - min; }
+  bool overlaps(const Aabb& o) const {
+    return (min.array() <= o.max.array()).all() && (o.min.array() <= max.array()).all();
+  }
+};
+Aabb compute_bounds(Span<const Vec3> points);
+
+}  // namespace clothsim

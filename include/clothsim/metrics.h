@@ -1,0 +1,35 @@
+// SPDX-License-Identifier: MIT
+//
+// How the field measures cloth quality: edge strain, penetration, jitter, energy, and a
+// determinism hash. Shared by tests, the demo and the benchmarks.
+#pragma once
+
+#include <cstdint>
+
+#include "clothsim/garment.h"
+#include "clothsim/types.h"
+
+namespace clothsim {
+
+/// |l / l0 − 1| over the structural springs (a fraction, never a percentage).
+struct StrainStats {
+  Real max = 0;
+  Real mean = 0;
+};
+/// `positions` in garment vertex order.
+StrainStats structural_strain(const GarmentAsset& asset, Span<const Vec3> positions);
+
+/// Deepest penetration (m, >= 0) of a dynamic particle into a proxy's surface (thickness not
+/// counted), proxies at the garment's last step.
+Real max_penetration(const Garment& garment);
+
+/// RMS speed of the dynamic particles (m/s).
+Real rms_velocity(const Garment& garment);
+
+/// Kinetic + gravitational + spring energy of the simulated particles (J); gravity along `gravity`.
+double mechanical_energy(const Garment& garment);
+
+/// 64-bit FNV-1a over the bit patterns of the positions (determinism checks).
+std::uint64_t hash_positions(Span<const Vec3> positions);
+
+}  // namespace clothsim

@@ -1,0 +1,34 @@
+// SPDX-License-Identifier: MIT
+//
+// Pose: one instant of a character. Joint transforms are in the character's model space; the
+// character's placement in the world is kept apart so that root motion (walking, teleports) is
+// known separately from the skeleton's own motion. The solver uses that split for inertia
+// scaling and teleports.
+#pragma once
+
+#include <vector>
+
+#include "clothsim/result.h"
+#include "clothsim/skeleton.h"
+#include "clothsim/types.h"
+
+namespace clothsim {
+
+struct Pose {
+  /// Model-space transform of each joint (joint space → model space), one per joint.
+  std::vector<Transform> joints;
+  /// Character model space → world space.
+  Transform world = Transform::Identity();
+};
+
+/// The skeleton's rest pose (from its local rest transforms), world = identity.
+Pose rest_pose(const Skeleton& skeleton);
+
+/// The bind pose: each joint at the inverse of its inverse bind matrix. Skinning with it
+/// reproduces the bind-time mesh exactly.
+Pose bind_pose(const Skeleton& skeleton);
+
+/// Checks the joint count and that every transform is finite.
+Status validate_pose(const Pose& pose, std::size_t joint_count);
+
+}  // namespace clothsim

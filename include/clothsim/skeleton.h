@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: MIT
+//
+// Skeleton: joint names, parents, inverse bind matrices and the rest pose.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "clothsim/result.h"
+#include "clothsim/types.h"
+
+namespace clothsim {
+
+/// Local joint transform as translation, rotation, scale (the form animation keys take).
+struct JointTransform {
+  Vec3 translation = Vec3::Zero();
+  Quat rotation = Quat::Identity();
+  Vec3 scale = Vec3::Ones();
+
+  Transform to_transform() const {
+    Transform t = Transform::Identity();
+    t.translate(translation);
+    t.rotate(rotation);
+    t.scale(scale);
+    return t;
+  }
+};
+
+/// A joint hierarchy. Joints are stored parents-first: parents[j] < j, or -1 for a root.
+struct Skeleton {
+  std::vector<std::string> names;
+  std::vector<std::int32_t> parents;
+  /// Model space (bind pose) → joint space, one per joint.
+  std::vector<Transform> inverse_bind;
+  /// Rest pose as local (parent-relative) transforms, one per joint.
+  std::vector<JointTransform> rest_local;
+
+  std::size_t joint_count() const { return names.size(); }
+  /// Index of the joint with this name, or -1.
+  std::int32_t find(std::string_view name) const;
+  /// Appends a joint and returns its index. `parent` must be < the new index or -1.
+  std::int32_t add_joint(std::string name, std::int32_t parent, const JointTransform& rest_local,
+                         const Transform& inverse_bind);
+};
+
+/// Checks sizes, parent order, finite transforms and invertible bind matrices.
+Status validate_skeleton(const Skeleton& skeleton);
+
+/// Model-space joint transforms from local ones (parents first). `model` must have #joints entries.
+void local_to_model(const Skeleton& skeleton, Span<const JointTransform> local, Span<Transform> model);
+
+/// Sets each joint's inverse bind matrix to the inverse of its rest-pose model transform.
+void bind_at_rest_pose(Skeleton& skeleton);
+
+}  // namespace clothsim

@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: MIT
+//
+// Skin transfer: garment vertices take their skin weights from the body surface they lie on.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "clothsim/body.h"
+#include "clothsim/mesh.h"
+#include "clothsim/result.h"
+#include "clothsim/skinned_mesh.h"
+#include "clothsim/spatial_index.h"
+
+namespace clothsim {
+
+enum class TransferMode {
+  kNearestVertex,  ///< The seed's: weights of the nearest body vertex (kept for comparison).
+  kClosestPoint,   ///< Closest point on the surface; the triangle's weights blended barycentrically.
+};
+
+struct SkinTransferSettings {
+  TransferMode mode = TransferMode::kClosestPoint;
+  /// Laplacian passes of weight smoothing along the garment (0 = off), so skinned folds do not crease.
+  int smoothing_passes = 0;
+  Real smoothing_strength = Real(0.5);  ///< Per pass, in [0, 1].
+  /// A garment vertex farther than this (m) from the body is reported as an error.
+  Real max_distance = Real(0.5);
+};
+
+struct SkinTransfer {
+  std::vector<SkinWeights> weights;       ///< Per garment vertex.
+  std::vector<ClosestPoint> body_point;   ///< Per garment vertex (closest-point mode; nearest vertex as a degenerate point otherwise).
+};
+
+/// Transfers weights from `body` to every garment vertex. Fails naming the first vertex farther than
+/// `max_distance` (and how many there are). `closest` may pass each vertex's closest body point
+/// when the caller already has them (classify_regions computes the same ones).
+Result<SkinTransfer> transfer_skin_weights(const Body& body, const TriangleBvh& body_index, const TriangleMesh& garment,
+                                           const SkinTransferSettings& settings,
+                                           const std::vector<ClosestPoint>* closest = nullptr);
+
+/// The seed's O(n·m) brute-force nearest-vertex search, for benchmarks and tests.
+std::vector<std::uint32_t> nearest_vertices_brute_force(Span<const Vec3> body, Span<const Vec3> garment);
+
+}  // namespace clothsim

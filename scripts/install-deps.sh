@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Installs what a fresh Debian 12 / Ubuntu 22.04+ machine lacks to build, test and benchmark
+# clothsim, and nothing else. Safe to run again: it only asks apt for missing packages.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config      # compiler and build
+  libeigen3-dev                         # linear algebra (public dependency)
+  libfcl-dev libccd-dev                 # collision: broadphase, general shapes, continuous
+  libassimp-dev                         # asset import
+  libgtest-dev libgmock-dev             # tests
+  libbenchmark-dev                      # micro-benchmarks
+  libcli11-dev nlohmann-json3-dev       # command-line programs
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: everything is installed"
+  exit 0
+fi
+
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+echo "install-deps: installing ${missing[*]}"
+$sudo apt-get update
+DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y --no-install-recommends "${missing[@]}"

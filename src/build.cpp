@@ -1,0 +1,231 @@
+// SPDX-License-Identifier: MIT
+//
+// Bind time: build_garment (regions, skin transfer, spring network, proxies) and build_cloth.
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "clothsim/garment.h"
+
+namespace clothsim {
+
+namespace {
+
+Status validate_proxies(const std::vector<ColliderProxy>& proxies, std::size_t joint_count) {
+  for (std::size_t i = 0; i < proxies.size(); ++i) {
+    const ColliderProxy& p = proxies[i];
+    if (Status s = validate_shape(p.shape); !s)
+      return make_error(ErrorCode::kInvalidArgument, "proxy " + std::to_string(i) + " ('" + p.name + "'): " + s.message());
+    if (p.joint < -1 || (p.joint >= 0 && static_cast<std::size_t>(p.joint) >= joint_count))
+      return make_error(ErrorCode::kInvalidArgument, "proxy " + std::to_string(i) + " ('" + p.name + "') is bound to joint " +
+                                                         std::to_string(p.joint) + " of " + std::to_string(joint_count));
+    if (!p.local.matrix().allFinite())
+      return make_error(ErrorCode::kInvalidArgument, "proxy " + std::to_string(i) + " has a non-finite transform");
+  }
+  return {};
+}
+
+// Copies the mesh, drops degenerate triangles and reports them.
+Result<TriangleMesh> prepare_mesh(const TriangleMesh& mesh, Real min_area, std::vector<std::string>& warnings) {
+  if (Status s = validate_mesh(mesh); !s) return make_error(s.error().code, "garment: " + s.message());
+  if (!(min_area >= 0)) return make_error(ErrorCode::kInvalidArgument, "degenerate_area must be >= 0");
+  TriangleMesh out = mesh;
+  const std::size_t dropped = drop_degenerate_triangles(out, min_area);
+  if (dropped > 0) warnings.push_back("dropped " + std::to_string(dropped) + " degenerate triangles (zero area or repeated indices)");
+  if (out.triangles.empty()) return make_error(ErrorCode::kInvalidArgument, "garment has no non-degenerate triangle");
+  return out;
+}
+
+// Fitted proxies are robust percentiles of the skin, so they bulge past it where cross-sections
+// are not round; a garment close to the body there would start inside them. Shrink each fitted
+// proxy until the loose particles clear it by `clearance` at bind time.
+void trim_fitted_proxies(const Skeleton& skeleton, const SpringNetwork& net, Real clearance,
+                         std::vector<ColliderProxy>& proxies, std::vector<std::string>& warnings) {
+  std::size_t dropped = 0, trimmed = 0;
+  std::vector<ColliderProxy> kept;
+  for (ColliderProxy& proxy : proxies) {
+    if (!proxy.fitted || !proxy.shape.closed_form() || proxy.shape.type == ShapeType::kPlane) {
+      kept.push_back(std::move(proxy));
+      continue;
+    }
+    const Transform placement = skeleton.inverse_bind[static_cast<std::size_t>(proxy.joint)].inverse() * proxy.local;
+    const PlacedShape placed = place_shape(proxy.shape, placement);
+    Real nearest = std::numeric_limits<Real>::infinity();
+    for (std::uint32_t p = 0; p < net.dynamic_count; ++p)
+      nearest = std::min(nearest, distance_to(placed, net.rest_positions[p]).distance);
+    if (nearest >= clearance) {
+      kept.push_back(std::move(proxy));
+      continue;
+    }
+    const Real cut = clearance - nearest;
+    ColliderShape& shape = proxy.shape;
+    if (shape.radius - cut < Real(0.25) * shape.radius || shape.radius_top - cut < Real(0.25) * shape.radius_top) {
+      ++dropped;
+      continue;
+    }
+    shape.radius -= cut;
+    shape.radius_top -= cut;
+    ++trimmed;
+    kept.push_back(std::move(proxy));
+  }
+  proxies.swap(kept);
+  if (trimmed + dropped > 0)
+    warnings.push_back("fitted proxies kept clear of the garment: " + std::to_string(trimmed) + " trimmed, " +
+                       std::to_string(dropped) + " dropped");
+}
+
+// Loose vertices that no control point reaches hang on nothing: worth a word to the user.
+void warn_unattached(const GarmentAsset& asset, std::vector<std::string>& warnings) {
+  std::size_t free_count = 0;
+  for (std::size_t v = 0; v < asset.regions.vertex_class.size(); ++v)
+    if (asset.regions.vertex_class[v] == VertexClass::kLoose && std::isinf(asset.regions.control_distance[v]))
+      ++free_count;
+  if (free_count > 0)
+    warnings.push_back(std::to_string(free_count) + " loose vertices are reached by no control point; they fall freely");
+}
+
+}  // namespace
+
+Result<std::shared_ptr<const GarmentAsset>> build_garment(const Body& body, const TriangleMesh& garment,
+                                                          const BuildSettings& settings) {
+  if (Status s = validate_skeleton(body.skeleton); !s) return make_error(s.error().code, "body skeleton: " + s.message());
+  if (Status s = validate_skinned_mesh(body.skin, body.skeleton.joint_count()); !s)
+    return make_error(s.error().code, "body skin: " + s.message());
+  auto asset = std::make_shared<GarmentAsset>();
+  Result<TriangleMesh> mesh = prepare_mesh(garment, settings.degenerate_area, asset->warnings);
+  if (!mesh) return mesh.error();
+  asset->mesh = std::move(mesh.value());
+  const TriangleMesh& g = asset->mesh;
+  const std::size_t n = g.positions.size();
+
+  const TriangleBvh body_index(body.skin.mesh.positions, body.skin.mesh.triangles);
+  Result<RegionMap> regions = classify_regions(body, body_index, g, settings.regions);
+  if (!regions) return make_error(regions.error().code, "regions: " + regions.message());
+  asset->regions = std::move(regions.value());
+
+  Result<SkinTransfer> transfer = transfer_skin_weights(body, body_index, g, settings.transfer,
+                                                        settings.transfer.mode == TransferMode::kClosestPoint
+                                                            ? &asset->regions.body_point
+                                                            : nullptr);
+  if (!transfer) return make_error(transfer.error().code, "skin transfer: " + transfer.message());
+  asset->skin = std::move(transfer.value().weights);
+  // Loose vertices hang from the tight region: their skinned (target) position follows their
+  // nearest control point, not the body part they happen to lie over (a skirt's hem must not
+  // be torn apart by the two thighs under it).
+  if (settings.loose_weights_from_control_points) {
+    const std::vector<SkinWeights> surface = asset->skin;
+    for (std::size_t v = 0; v < n; ++v) {
+      const std::int32_t c = asset->regions.nearest_control[v];
+      if (asset->regions.vertex_class[v] != VertexClass::kLoose || c < 0) continue;
+      asset->skin[v] = surface[static_cast<std::size_t>(c)];
+      // A backstop only makes sense where the vertex moves with the body part beneath it.
+      if (surface[v].joints[0] != asset->skin[v].joints[0]) asset->regions.backstop[v] = Backstop{};
+    }
+  }
+  asset->joint_count = body.skeleton.joint_count();
+  asset->inverse_bind = body.skeleton.inverse_bind;
+
+  // Body normal at each garment vertex's closest point: the backstop direction.
+  std::vector<Vec3> body_normals;
+  compute_vertex_normals(body.skin.mesh.positions, body.skin.mesh.triangles, body_normals);
+  asset->bind_body_normals.resize(n);
+  for (std::size_t v = 0; v < n; ++v) {
+    const ClosestPoint& cp = asset->regions.body_point[v];
+    const Triangle& tri = body_index.triangles()[cp.triangle];
+    const Vec3 nn = cp.barycentric[0] * body_normals[tri.v[0]] + cp.barycentric[1] * body_normals[tri.v[1]] +
+                    cp.barycentric[2] * body_normals[tri.v[2]];
+    asset->bind_body_normals[v] = nn.norm() > Real(1e-12) ? Vec3(nn.normalized()) : Vec3::UnitY();
+  }
+
+  std::vector<std::uint8_t> loose(g.triangles.size()), kinematic(n);
+  for (std::size_t t = 0; t < g.triangles.size(); ++t) loose[t] = asset->regions.triangle_tight[t] ? 0 : 1;
+  for (std::size_t v = 0; v < n; ++v) kinematic[v] = asset->regions.vertex_class[v] == VertexClass::kControl ? 1 : 0;
+  Result<SpringNetwork> network = build_spring_network(g, loose, kinematic, settings.springs);
+  if (!network) return make_error(network.error().code, "springs: " + network.message());
+  asset->network = std::move(network.value());
+
+  if (Status s = validate_proxies(settings.proxies, asset->joint_count); !s) return s.error();
+  asset->proxies = fit_proxies(body, settings.fitting);
+  trim_fitted_proxies(body.skeleton, asset->network, settings.fitting.garment_clearance, asset->proxies, asset->warnings);
+  asset->proxies.insert(asset->proxies.end(), settings.proxies.begin(), settings.proxies.end());
+  warn_unattached(*asset, asset->warnings);
+  return std::shared_ptr<const GarmentAsset>(std::move(asset));
+}
+
+Result<std::shared_ptr<const GarmentAsset>> build_cloth(const TriangleMesh& cloth, const std::vector<Pin>& pins,
+                                                        const BuildSettings& settings) {
+  auto asset = std::make_shared<GarmentAsset>();
+  Result<TriangleMesh> mesh = prepare_mesh(cloth, settings.degenerate_area, asset->warnings);
+  if (!mesh) return mesh.error();
+  asset->mesh = std::move(mesh.value());
+  const TriangleMesh& g = asset->mesh;
+  const std::size_t n = g.positions.size();
+
+  std::int32_t frames = 0;
+  std::vector<std::int32_t> pin_frame(n, -2);  // -2: not pinned
+  for (std::size_t i = 0; i < pins.size(); ++i) {
+    const Pin& p = pins[i];
+    if (p.vertex >= n)
+      return make_error(ErrorCode::kInvalidArgument, "pin " + std::to_string(i) + " names vertex " + std::to_string(p.vertex) +
+                                                         " of " + std::to_string(n));
+    if (p.frame < Pin::kWorld || p.frame > 65534)
+      return make_error(ErrorCode::kInvalidArgument, "pin " + std::to_string(i) + " has an invalid frame " + std::to_string(p.frame));
+    pin_frame[p.vertex] = p.frame;
+    frames = std::max(frames, p.frame + 1);
+  }
+  for (const ColliderProxy& p : settings.proxies) frames = std::max(frames, p.joint + 1);
+  asset->joint_count = static_cast<std::size_t>(frames);
+  asset->inverse_bind.assign(asset->joint_count, Transform::Identity());
+  const auto world_joint = static_cast<std::uint16_t>(asset->joint_count);  // the identity slot
+
+  // Pins follow their frame; free vertices are skinned rigidly to their nearest pin's frame, so
+  // that reset() puts the cloth where its pins are.
+  asset->skin.resize(n);
+  std::vector<std::uint32_t> pinned;
+  for (std::size_t v = 0; v < n; ++v)
+    if (pin_frame[v] != -2) pinned.push_back(static_cast<std::uint32_t>(v));
+  for (std::size_t v = 0; v < n; ++v) {
+    std::int32_t frame = pin_frame[v];
+    if (frame == -2) {
+      Real best = std::numeric_limits<Real>::infinity();
+      frame = Pin::kWorld;
+      for (std::uint32_t q : pinned) {
+        const Real d = (g.positions[q] - g.positions[v]).squaredNorm();
+        if (d < best) {
+          best = d;
+          frame = pin_frame[q];
+        }
+      }
+    }
+    asset->skin[v] = SkinWeights::rigid(frame == Pin::kWorld ? world_joint : static_cast<std::uint16_t>(frame));
+  }
+  asset->bind_body_normals.assign(n, Vec3::UnitY());
+
+  RegionMap& r = asset->regions;
+  r.vertex_class.resize(n);
+  std::vector<std::uint8_t> kinematic(n);
+  for (std::size_t v = 0; v < n; ++v) {
+    kinematic[v] = pin_frame[v] != -2 ? 1 : 0;
+    r.vertex_class[v] = kinematic[v] ? VertexClass::kControl : VertexClass::kLoose;
+  }
+  r.sleeve.assign(n, 0);
+  r.sleeve_joint.assign(n, -1);
+  r.triangle_tight.assign(g.triangles.size(), 0);
+  r.body_distance.assign(n, 0);
+  r.body_point.assign(n, ClosestPoint{});
+  r.control_distance.assign(n, std::numeric_limits<Real>::infinity());
+  r.nearest_control.assign(n, -1);
+  r.max_distance.assign(n, std::numeric_limits<Real>::infinity());
+  for (std::size_t v = 0; v < n; ++v)
+    if (kinematic[v]) r.max_distance[v] = 0;
+  r.backstop.assign(n, Backstop{});
+
+  Result<SpringNetwork> network = build_spring_network(g, {}, kinematic, settings.springs);
+  if (!network) return make_error(network.error().code, "springs: " + network.message());
+  asset->network = std::move(network.value());
+  if (Status s = validate_proxies(settings.proxies, asset->joint_count); !s) return s.error();
+  asset->proxies = settings.proxies;
+  return std::shared_ptr<const GarmentAsset>(std::move(asset));
+}
+
+}  // namespace clothsim

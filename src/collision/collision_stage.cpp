@@ -1,0 +1,315 @@
+// SPDX-License-Identifier: MIT
+#include "collision/collision_stage.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace clothsim::detail {
+
+namespace {
+
+Real uniform_scale(const Transform& t) { return t.linear().col(0).norm(); }
+
+Quat rotation_of(const Transform& t) {
+  Mat3 r = t.linear();
+  for (int c = 0; c < 3; ++c) {
+    const Real n = r.col(c).norm();
+    if (n > Real(1e-20)) r.col(c) /= n;
+  }
+  return Quat(r).normalized();
+}
+
+Aabb bounds_of(const ColliderShape& shape, const PlacedShape& p, const Transform& t) {
+  Aabb box;
+  switch (shape.type) {
+    case ShapeType::kSphere:
+    case ShapeType::kCapsule:
+    case ShapeType::kTaperedCapsule:
+    case ShapeType::kCylinder: {
+      const Real r = std::max(p.ra, p.rb);
+      box.grow(p.a);
+      box.grow(p.b);
+      box.min.array() -= r;
+      box.max.array() += r;
+      break;
+    }
+    case ShapeType::kBox:
+      for (int i = 0; i < 8; ++i) {
+        const Vec3 corner((i & 1) ? shape.half_extents.x() : -shape.half_extents.x(),
+                          (i & 2) ? shape.half_extents.y() : -shape.half_extents.y(),
+                          (i & 4) ? shape.half_extents.z() : -shape.half_extents.z());
+        box.grow(t * corner);
+      }
+      break;
+    case ShapeType::kConvex:
+      for (const Vec3& q : shape.points) box.grow(t * q);
+      break;
+    case ShapeType::kPlane:
+      break;  // unbounded: handled outside the broadphase
+  }
+  return box;
+}
+
+// Sphere tracing along a segment in the shape's frame: the first point at the surface.
+bool sphere_trace(const PlacedShape& shape, const Vec3& from, const Vec3& to, Vec3& hit) {
+  const Vec3 seg = to - from;
+  const Real len = seg.norm();
+  if (!(len > 0)) return false;
+  Real t = 0;
+  for (int i = 0; i < 48; ++i) {
+    const Vec3 p = from + (t / len) * seg;
+    const Real d = distance_to(shape, p).distance;
+    if (d <= Real(1e-5)) {
+      hit = p;
+      return true;
+    }
+    t += d;
+    if (t > len) return false;
+  }
+  return false;
+}
+
+}  // namespace
+
+Transform interpolate_transform(const Transform& a, const Transform& b, Real alpha) {
+  if (alpha <= 0) return a;
+  if (alpha >= 1) return b;
+  const Real s = (1 - alpha) * uniform_scale(a) + alpha * uniform_scale(b);
+  Transform out = Transform::Identity();
+  out.linear() = rotation_of(a).slerp(alpha, rotation_of(b)).toRotationMatrix() * s;
+  out.translation() = (1 - alpha) * a.translation() + alpha * b.translation();
+  return out;
+}
+
+Status CollisionStage::init(const GarmentAsset& asset) {
+  m_proxies = &asset.proxies;
+  const std::size_t np = asset.proxies.size();
+  const std::size_t nc = asset.network.cluster_begin.empty() ? 0 : asset.network.cluster_begin.size() - 1;
+  m_idle = np == 0 || asset.network.dynamic_count == 0;
+  m_start.assign(np, Transform::Identity());
+  m_end.assign(np, Transform::Identity());
+  for (std::size_t i = 0; i < np; ++i) m_start[i] = m_end[i] = asset.proxies[i].local;
+  m_sub.resize(np);
+  m_proxy_boxes.resize(np);
+  m_cluster_boxes.resize(nc);
+  m_pairs.reserve(np * nc);
+  m_candidate_begin.assign(nc + 1, 0);
+  m_candidates.reserve(np * nc);
+  m_active.assign(np, 0);
+  for (std::size_t i = 0; i < np; ++i) {
+    m_sub[i].local = place_shape(asset.proxies[i].shape, Transform::Identity());
+    if (asset.proxies[i].shape.type == ShapeType::kPlane) m_planes.push_back(static_cast<std::uint32_t>(i));
+  }
+  if (m_idle) return {};
+  return m_fcl.init(asset.proxies, nc);
+}
+
+void CollisionStage::set_frame_end(Span<const Transform> proxy_to_world) {
+  for (std::size_t i = 0; i < m_end.size(); ++i) {
+    m_start[i] = m_end[i];
+    m_end[i] = proxy_to_world[i];
+  }
+}
+
+void CollisionStage::collapse_motion() {
+  for (std::size_t i = 0; i < m_end.size(); ++i) m_start[i] = m_end[i];
+}
+
+void CollisionStage::broadphase(const SpringNetwork& net, const Vec3* x, const Vec3* v, Real dt,
+                                const GarmentSettings& settings, std::uint32_t& warnings) {
+  const std::vector<ColliderProxy>& proxies = *m_proxies;
+  const std::size_t nc = m_cluster_boxes.size();
+  const Real thickness = settings.thickness;
+  // Swept proxy bounds over the frame (start ∪ end, plus a share of the travel for rotations).
+  for (std::size_t i = 0; i < proxies.size(); ++i) {
+    if (proxies[i].shape.type == ShapeType::kPlane) continue;
+    Aabb box = bounds_of(proxies[i].shape, place_shape(proxies[i].shape, m_start[i]), m_start[i]);
+    box.grow(bounds_of(proxies[i].shape, place_shape(proxies[i].shape, m_end[i]), m_end[i]));
+    const Real travel = (m_end[i].translation() - m_start[i].translation()).norm();
+    box.min.array() -= thickness + Real(0.25) * travel;
+    box.max.array() += thickness + Real(0.25) * travel;
+    m_proxy_boxes[i] = box;
+  }
+  // Cluster bounds now, grown by how far its particles can travel this frame.
+  const Real g = settings.gravity.norm();
+  for (std::size_t c = 0; c < nc; ++c) {
+    Aabb box;
+    Real vmax2 = 0;
+    for (std::uint32_t p = net.cluster_begin[c]; p < net.cluster_begin[c + 1]; ++p) {
+      box.grow(x[p]);
+      vmax2 = std::max(vmax2, v[p].squaredNorm());
+    }
+    const Real margin = Real(1.5) * std::sqrt(vmax2) * dt + g * dt * dt + thickness + Real(0.01);
+    box.min.array() -= margin;
+    box.max.array() += margin;
+    m_cluster_boxes[c] = box;
+  }
+  if (!m_fcl.overlapping_pairs(m_proxy_boxes, m_cluster_boxes, m_pairs)) warnings |= kWarnCollisionBackend;
+  // Planes: any cluster whose box reaches below the plane (plus thickness).
+  std::fill(m_active.begin(), m_active.end(), std::uint8_t{0});
+  std::fill(m_candidate_begin.begin(), m_candidate_begin.end(), 0u);
+  m_candidates.clear();
+  std::size_t next_pair = 0;
+  for (std::size_t c = 0; c < nc; ++c) {
+    m_candidate_begin[c] = static_cast<std::uint32_t>(m_candidates.size());
+    for (; next_pair < m_pairs.size() && m_pairs[next_pair].cluster == c; ++next_pair) {
+      m_candidates.push_back(m_pairs[next_pair].proxy);
+      m_active[m_pairs[next_pair].proxy] = 1;
+    }
+    for (std::uint32_t k : m_planes) {
+      const Transform& t0 = m_start[k];
+      const Transform& t1 = m_end[k];
+      bool reach = false;
+      for (const Transform* t : {&t0, &t1}) {
+        const Vec3 n = (t->linear() * Vec3::UnitY()).normalized();
+        const Vec3 o = t->translation();
+        // Lowest corner of the box along n.
+        const Vec3 low((n.x() >= 0 ? m_cluster_boxes[c].min.x() : m_cluster_boxes[c].max.x()),
+                       (n.y() >= 0 ? m_cluster_boxes[c].min.y() : m_cluster_boxes[c].max.y()),
+                       (n.z() >= 0 ? m_cluster_boxes[c].min.z() : m_cluster_boxes[c].max.z()));
+        reach |= (low - o).dot(n) < thickness;
+      }
+      if (reach && m_candidates.size() < m_candidates.capacity()) {
+        m_candidates.push_back(k);
+        m_active[k] = 1;
+      }
+    }
+  }
+  m_candidate_begin[nc] = static_cast<std::uint32_t>(m_candidates.size());
+}
+
+void CollisionStage::place_substep(Real alpha0, Real alpha1) {
+  const std::vector<ColliderProxy>& proxies = *m_proxies;
+  for (std::size_t i = 0; i < proxies.size(); ++i) {
+    if (!m_active[i]) continue;
+    Sub& s = m_sub[i];
+    s.t_start = interpolate_transform(m_start[i], m_end[i], alpha0);
+    s.t_end = interpolate_transform(m_start[i], m_end[i], alpha1);
+    s.inv_start = s.t_start.inverse();
+    s.inv_end = s.t_end.inverse();
+    s.start = place_shape(proxies[i].shape, s.t_start);
+    s.end = place_shape(proxies[i].shape, s.t_end);
+    s.scale = uniform_scale(s.t_end);
+    // A particle cannot cross a shape whose thinnest part is more than twice its relative motion.
+    const ColliderShape& sh = proxies[i].shape;
+    const Real thin = sh.type == ShapeType::kBox ? sh.half_extents.minCoeff() : std::min(sh.radius, sh.radius_top);
+    s.ccd_threshold2 = thin * thin;
+  }
+}
+
+bool CollisionStage::contact_closed_form(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd,
+                                         Vec3& target, Vec3& normal) const {
+  const Sub& s = m_sub[k];
+  const SurfaceDistance d1 = distance_to(s.end, x1);
+  if (ccd && s.end.type != ShapeType::kPlane) {
+    // Relative motion in the proxy's frame: did the particle pass through it this substep?
+    const Vec3 l0 = s.inv_start * x0, l1 = s.inv_end * x1;
+    const Real len2 = (l1 - l0).squaredNorm();
+    if (len2 > s.ccd_threshold2) {
+      const Real d0 = distance_to(s.local, l0).distance;
+      const Real d1_local = d1.distance / s.scale;
+      Vec3 hit;
+      if (d0 > 0 && std::sqrt(len2) > d0 + std::max(d1_local, Real(0)) && sphere_trace(s.local, l0, l1, hit)) {
+        const Vec3 nl = distance_to(s.local, hit).normal;
+        normal = (s.t_end.linear() * nl).normalized();
+        target = s.t_end * hit + thickness * normal;
+        return true;
+      }
+    }
+  }
+  if (d1.distance < thickness) {
+    normal = d1.normal;
+    target = x1 + (thickness - d1.distance) * d1.normal;
+    return true;
+  }
+  return false;
+}
+
+bool CollisionStage::contact_fcl(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd,
+                                 Vec3& target, Vec3& normal, bool& failed) {
+  const Sub& s = m_sub[k];
+  SurfaceDistance d1;
+  if (!m_fcl.point_distance(k, s.t_end, x1, d1)) {
+    failed = true;
+    return false;
+  }
+  if (ccd && d1.distance >= thickness) {
+    const Vec3 l0 = s.inv_start * x0, l1 = s.inv_end * x1;
+    if ((l1 - l0).squaredNorm() > s.ccd_threshold2) {
+      bool hit = false;
+      Real time = 1;
+      // FCL's conservative advancement allocates internally; it runs only for fast relative motion.
+      if (!m_fcl.point_sweep(k, s.t_start, s.t_end, x0, x1, hit, time)) {
+        failed = true;
+        return false;
+      }
+      if (hit) {
+        const Vec3 p = x0 + time * (x1 - x0);
+        SurfaceDistance dh;
+        const Transform th = interpolate_transform(s.t_start, s.t_end, time);
+        if (m_fcl.point_distance(k, th, p, dh)) {
+          // Carry the contact point with the proxy to the end of the substep.
+          const Vec3 local = th.inverse() * (p + (thickness - dh.distance) * dh.normal);
+          normal = (s.t_end.linear() * (th.linear().inverse() * dh.normal)).normalized();
+          target = s.t_end * local;
+          return true;
+        }
+      }
+    }
+  }
+  if (d1.distance < thickness) {
+    normal = d1.normal;
+    target = x1 + (thickness - d1.distance) * d1.normal;
+    return true;
+  }
+  return false;
+}
+
+void CollisionStage::collide(const SpringNetwork& net, Vec3* x, Vec3* v, const Vec3* x_start, Real h,
+                             const GarmentSettings& settings, StepStats& stats, std::uint32_t& warnings) {
+  const std::vector<ColliderProxy>& proxies = *m_proxies;
+  const bool fcl_only = settings.collision_path == CollisionPath::kFclOnly;
+  const bool ccd = settings.continuous_collision;
+  const Real thickness = settings.thickness;
+  const Real mu_s = settings.static_friction, mu_k = settings.kinetic_friction;
+  const Real inv_h = 1 / h;
+  bool failed = false;
+  const std::size_t nc = m_cluster_boxes.size();
+  for (std::size_t c = 0; c < nc; ++c) {
+    for (std::uint32_t ci = m_candidate_begin[c]; ci < m_candidate_begin[c + 1]; ++ci) {
+      const std::uint32_t k = m_candidates[ci];
+      const bool closed = !fcl_only && proxies[k].shape.closed_form();
+      const Sub& s = m_sub[k];
+      for (std::uint32_t p = net.cluster_begin[c]; p < net.cluster_begin[c + 1]; ++p) {
+        ++stats.proxy_tests;
+        Vec3 target, n;
+        const bool contact = closed ? contact_closed_form(k, x_start[p], x[p], thickness, ccd, target, n)
+                                    : contact_fcl(k, x_start[p], x[p], thickness, ccd, target, n, failed);
+        if (!contact) continue;
+        ++stats.contacts;
+        // Motion of the proxy surface at the contact point over this substep.
+        const Vec3 surface_start = s.t_start * (s.inv_end * target);
+        const Vec3 surface_motion = target - surface_start;
+        // Coulomb friction on the displacement relative to the surface (Macklin et al. 2014).
+        const Real depth = std::max(Real(0), (target - x[p]).dot(n));
+        const Vec3 rel = (target - x_start[p]) - surface_motion;
+        const Vec3 rel_t = rel - rel.dot(n) * n;
+        const Real t_len = rel_t.norm();
+        Vec3 friction = Vec3::Zero();
+        if (t_len > 0) friction = t_len <= mu_s * depth ? Vec3(-rel_t) : Vec3(-rel_t * std::min(Real(1), mu_k * depth / t_len));
+        const Vec3 corrected = target + friction;
+        v[p] += (corrected - x[p]) * inv_h;
+        // No velocity left into the surface.
+        const Real vn = (v[p] - surface_motion * inv_h).dot(n);
+        if (vn < 0) v[p] -= vn * n;
+        x[p] = corrected;
+      }
+    }
+  }
+  if (failed) warnings |= kWarnCollisionBackend;
+  std::uint32_t active = 0;
+  for (std::uint8_t a : m_active) active += a;
+  stats.proxies_active = std::max(stats.proxies_active, active);
+}
+
+}  // namespace clothsim::detail

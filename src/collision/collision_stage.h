@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: MIT
+//
+// The collision stage of a Garment's step (internal): proxies are moved by updating transforms,
+// a once-per-frame broadphase (FCL's dynamic AABB trees) pairs particle clusters with the proxies
+// that can reach them, and each substep runs closed-form tests (FCL for boxes and hulls) with
+// continuous collision against fast proxies, push-out, velocity correction and friction.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "clothsim/garment.h"
+#include "collision/fcl_backend.h"
+
+namespace clothsim::detail {
+
+/// Transform between a and b: translation lerp, rotation slerp, uniform scale lerp.
+Transform interpolate_transform(const Transform& a, const Transform& b, Real alpha);
+
+class CollisionStage {
+ public:
+  Status init(const GarmentAsset& asset);
+
+  /// True when the stage has nothing to do (no proxies, or no dynamic particle).
+  bool idle() const { return m_idle; }
+
+  /// Sets the proxies' shape → world transforms at the end of the frame; the start is the last end.
+  void set_frame_end(Span<const Transform> proxy_to_world);
+  /// Forgets the motion: start = end (reset, teleport).
+  void collapse_motion();
+
+  /// Once per frame: which proxies can reach which cluster during `dt`.
+  void broadphase(const SpringNetwork& net, const Vec3* x, const Vec3* v, Real dt, const GarmentSettings& settings,
+                  std::uint32_t& warnings);
+
+  /// Places the active proxies for the substep from frame fraction alpha0 to alpha1.
+  void place_substep(Real alpha0, Real alpha1);
+
+  /// Resolves contacts of the dynamic particles for one substep.
+  void collide(const SpringNetwork& net, Vec3* x, Vec3* v, const Vec3* x_start, Real h, const GarmentSettings& settings,
+               StepStats& stats, std::uint32_t& warnings);
+
+  Span<const Transform> end_transforms() const { return m_end; }
+
+ private:
+  struct Sub {  // one proxy within the current substep
+    PlacedShape start, end, local;
+    Transform t_start, t_end, inv_start, inv_end;
+    Real scale = 1;
+    Real ccd_threshold2 = 0;  // relative motion (squared, local units) that triggers a swept test
+  };
+  bool contact_closed_form(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd, Vec3& target,
+                           Vec3& normal) const;
+  bool contact_fcl(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd, Vec3& target,
+                   Vec3& normal, bool& failed);
+
+  const std::vector<ColliderProxy>* m_proxies = nullptr;
+  bool m_idle = true;
+  std::vector<Transform> m_start, m_end;
+  std::vector<Sub> m_sub;
+  std::vector<Aabb> m_proxy_boxes, m_cluster_boxes;
+  std::vector<ClusterProxyPair> m_pairs;
+  std::vector<std::uint32_t> m_candidate_begin, m_candidates;
+  std::vector<std::uint8_t> m_active;
+  std::vector<std::uint32_t> m_planes;
+  FclBackend m_fcl;
+};
+
+}  // namespace clothsim::detail

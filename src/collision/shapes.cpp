@@ -1,0 +1,128 @@
+// SPDX-License-Identifier: MIT
+#include <cmath>
+#include <string>
+
+#include "clothsim/colliders.h"
+
+namespace clothsim {
+
+const char* to_string(ShapeType type) {
+  switch (type) {
+    case ShapeType::kSphere: return "sphere";
+    case ShapeType::kCapsule: return "capsule";
+    case ShapeType::kTaperedCapsule: return "tapered-capsule";
+    case ShapeType::kCylinder: return "cylinder";
+    case ShapeType::kPlane: return "plane";
+    case ShapeType::kBox: return "box";
+    case ShapeType::kConvex: return "convex";
+  }
+  return "unknown";
+}
+
+ColliderShape ColliderShape::sphere(Real radius) {
+  ColliderShape s;
+  s.type = ShapeType::kSphere;
+  s.radius = s.radius_top = radius;
+  return s;
+}
+ColliderShape ColliderShape::capsule(Real radius, Real half_height) {
+  ColliderShape s;
+  s.type = ShapeType::kCapsule;
+  s.radius = s.radius_top = radius;
+  s.half_height = half_height;
+  return s;
+}
+ColliderShape ColliderShape::tapered_capsule(Real radius_bottom, Real radius_top, Real half_height) {
+  ColliderShape s;
+  s.type = ShapeType::kTaperedCapsule;
+  s.radius = radius_bottom;
+  s.radius_top = radius_top;
+  s.half_height = half_height;
+  return s;
+}
+ColliderShape ColliderShape::cylinder(Real radius, Real half_height) {
+  ColliderShape s;
+  s.type = ShapeType::kCylinder;
+  s.radius = s.radius_top = radius;
+  s.half_height = half_height;
+  return s;
+}
+ColliderShape ColliderShape::plane() {
+  ColliderShape s;
+  s.type = ShapeType::kPlane;
+  return s;
+}
+ColliderShape ColliderShape::box(const Vec3& half_extents) {
+  ColliderShape s;
+  s.type = ShapeType::kBox;
+  s.half_extents = half_extents;
+  return s;
+}
+ColliderShape ColliderShape::convex(std::vector<Vec3> points) {
+  ColliderShape s;
+  s.type = ShapeType::kConvex;
+  s.points = std::move(points);
+  return s;
+}
+
+Status validate_shape(const ColliderShape& s) {
+  const auto positive = [](Real x) { return std::isfinite(x) && x > 0; };
+  const auto non_negative = [](Real x) { return std::isfinite(x) && x >= 0; };
+  switch (s.type) {
+    case ShapeType::kSphere:
+      if (!positive(s.radius)) return make_error(ErrorCode::kInvalidArgument, "sphere radius must be finite and > 0");
+      break;
+    case ShapeType::kCapsule:
+    case ShapeType::kCylinder:
+      if (!positive(s.radius) || !non_negative(s.half_height))
+        return make_error(ErrorCode::kInvalidArgument, std::string(to_string(s.type)) +
+                                                           " needs a finite radius > 0 and half_height >= 0");
+      if (s.type == ShapeType::kCylinder && !(s.half_height > 0))
+        return make_error(ErrorCode::kInvalidArgument, "cylinder half_height must be > 0");
+      break;
+    case ShapeType::kTaperedCapsule:
+      if (!positive(s.radius) || !positive(s.radius_top) || !non_negative(s.half_height))
+        return make_error(ErrorCode::kInvalidArgument, "tapered capsule needs finite radii > 0 and half_height >= 0");
+      break;
+    case ShapeType::kPlane:
+      break;
+    case ShapeType::kBox:
+      if (!s.half_extents.allFinite() || (s.half_extents.array() <= 0).any())
+        return make_error(ErrorCode::kInvalidArgument, "box half extents must be finite and > 0");
+      break;
+    case ShapeType::kConvex:
+      if (s.points.size() < 4) return make_error(ErrorCode::kInvalidArgument, "convex shape needs at least 4 points");
+      for (const Vec3& p : s.points)
+        if (!p.allFinite()) return make_error(ErrorCode::kInvalidArgument, "convex shape has a non-finite point");
+      break;
+  }
+  return {};
+}
+
+PlacedShape place_shape(const ColliderShape& shape, const Transform& t) {
+  PlacedShape p;
+  p.type = shape.type;
+  // Radii follow the transform's (assumed uniform) scale.
+  const Real scale = t.linear().col(0).norm();
+  p.a = t * Vec3(0, -shape.half_height, 0);
+  p.b = t * Vec3(0, shape.half_height, 0);
+  p.ra = shape.radius * scale;
+  p.rb = shape.radius_top * scale;
+  if (shape.type == ShapeType::kSphere) p.a = p.b = t.translation();
+  if (shape.type == ShapeType::kPlane) {
+    p.a = t.translation();
+    p.n = (t.linear() * Vec3::UnitY()).normalized();
+  }
+  return p;
+}
+
+Result<SurfaceDistance> signed_distance(const ColliderShape& shape, const Transform& shape_to_world, const Vec3& p) {
+  if (Status s = validate_shape(shape); !s) return s.error();
+  if (!shape.closed_form())
+    return make_error(ErrorCode::kUnsupported, std::string(to_string(shape.type)) + " has no closed form; use signed_distance_fcl");
+  if (!shape_to_world.matrix().allFinite() || !p.allFinite())
+    return make_error(ErrorCode::kInvalidArgument, "non-finite transform or point");
+  return distance_to(place_shape(shape, shape_to_world), p);
+}
+
+}  // namespace clothsim

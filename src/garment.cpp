@@ -1,0 +1,515 @@
+// SPDX-License-Identifier: MIT
+//
+// Per instance and per frame: Garment::create, step, reset, teleport.
+#include "clothsim/garment.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "collision/collision_stage.h"
+#include "solvers/solver.h"
+#include "wind_field.h"
+
+namespace clothsim {
+
+const char* to_string(Integrator integrator) {
+  switch (integrator) {
+    case Integrator::kExplicitEuler: return "explicit-euler";
+    case Integrator::kSymplecticEuler: return "symplectic-euler";
+    case Integrator::kVerlet: return "verlet";
+    case Integrator::kXpbd: return "xpbd";
+    case Integrator::kImplicitEuler: return "implicit-euler";
+    case Integrator::kFastMassSpring: return "fast-mass-spring";
+  }
+  return "unknown";
+}
+
+bool integrator_from_string(const std::string& name, Integrator& out) {
+  for (Integrator i : {Integrator::kExplicitEuler, Integrator::kSymplecticEuler, Integrator::kVerlet, Integrator::kXpbd,
+                       Integrator::kImplicitEuler, Integrator::kFastMassSpring})
+    if (name == to_string(i)) {
+      out = i;
+      return true;
+    }
+  return false;
+}
+
+Status validate_settings(const GarmentSettings& s) {
+  const auto bad = [](const char* what) { return make_error(ErrorCode::kInvalidArgument, what); };
+  const auto finite_ge0 = [](Real x) { return std::isfinite(x) && x >= 0; };
+  if (s.substeps < 1 || s.substeps > 1000) return bad("substeps must be in [1, 1000]");
+  if (s.iterations < 1 || s.iterations > 100000) return bad("iterations must be in [1, 100000]");
+  if (!s.gravity.allFinite()) return bad("gravity must be finite");
+  if (!finite_ge0(s.linear_damping)) return bad("linear_damping must be finite and >= 0 (1/s)");
+  if (!s.wind.velocity.allFinite()) return bad("wind velocity must be finite");
+  if (!finite_ge0(s.wind.gust_amplitude) || !finite_ge0(s.wind.gust_frequency) || !finite_ge0(s.wind.turbulence) ||
+      !(std::isfinite(s.wind.turbulence_scale) && s.wind.turbulence_scale > 0))
+    return bad("wind gusts and turbulence must be finite and >= 0 (turbulence_scale > 0)");
+  if (!finite_ge0(s.wind.air_density) || !finite_ge0(s.wind.drag_coefficient) || !std::isfinite(s.wind.lift_coefficient))
+    return bad("wind air density and coefficients must be finite (density, drag >= 0)");
+  if (!(std::isfinite(s.stiffness_scale) && s.stiffness_scale > 0)) return bad("stiffness_scale must be finite and > 0");
+  if (!(s.inertia_scale >= 0 && s.inertia_scale <= 1)) return bad("inertia_scale must be in [0, 1]");
+  if (!(std::isfinite(s.max_dt) && s.max_dt > 0)) return bad("max_dt must be finite and > 0");
+  if (s.max_dt_splits < 1 || s.max_dt_splits > 64) return bad("max_dt_splits must be in [1, 64]");
+  if (!(s.max_speed > 0)) return bad("max_speed must be > 0 (infinity disables)");
+  if (!finite_ge0(s.thickness)) return bad("thickness must be finite and >= 0 (m)");
+  if (!finite_ge0(s.static_friction) || !finite_ge0(s.kinetic_friction)) return bad("friction must be finite and >= 0");
+  if (!(std::isfinite(s.cg_tolerance) && s.cg_tolerance > 0)) return bad("cg_tolerance must be finite and > 0");
+  return {};
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double micros(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::micro>(b - a).count(); }
+
+}  // namespace
+
+struct Garment::Impl {
+  std::shared_ptr<const GarmentAsset> asset;
+  GarmentSettings settings;
+  std::unique_ptr<detail::Solver> solver;
+  detail::WindField wind;
+  detail::CollisionStage collision;
+  Real stable_step = std::numeric_limits<Real>::infinity();
+
+  // Garment vertex order.
+  std::vector<Vec3> out_positions, out_normals, out_velocities, skinned, skinned_prev, skinned_normals;
+  // Skinning: one matrix per joint plus the identity slot for world-fixed vertices.
+  std::vector<Transform> skin;
+  std::vector<DualQuat> dual_quats;
+  // Particle order.
+  std::vector<Vec3> x, v, x_start, acceleration, kinematic_end, kinematic_velocity;
+  std::vector<std::uint32_t> limited;  // dynamic particles with a max distance or a backstop
+  // Proxies.
+  std::vector<Transform> proxy_world, world_collider;
+
+  Transform world_prev = Transform::Identity();
+  bool initialized = false;
+  bool just_reset = false;  // the next step starts the particles with their targets' velocity
+  double time = 0;
+  StageTimings timings;
+  StepStats stats;
+
+  const SpringNetwork& net() const { return asset->network; }
+
+  void configure(const GarmentSettings& s) {
+    const bool new_solver = !solver || s.integrator != settings.integrator;
+    settings = s;
+    if (new_solver) solver = detail::make_solver(s.integrator, net());
+    wind = detail::WindField(s.wind);
+    stable_step = explicit_stable_step(net(), s.stiffness_scale);
+  }
+
+  void skin_pose(const Pose& pose) {
+    const GarmentAsset& a = *asset;
+    compute_skin_matrices(a.inverse_bind, pose, Span<Transform>(skin.data(), a.joint_count));
+    skin[a.joint_count] = Transform::Identity();
+    if (settings.skinning == SkinningMethod::kDualQuaternion) {
+      for (std::size_t j = 0; j < skin.size(); ++j) dual_quats[j] = DualQuat::from_transform(skin[j]);
+      skin_dual_quaternion(dual_quats, a.skin, a.mesh.positions, a.bind_body_normals, skinned, skinned_normals);
+    } else {
+      skin_linear_blend(skin, a.skin, a.mesh.positions, a.bind_body_normals, skinned, skinned_normals);
+    }
+  }
+
+  void place_proxies(const Pose& pose) {
+    const std::vector<ColliderProxy>& proxies = asset->proxies;
+    for (std::size_t i = 0; i < proxies.size(); ++i)
+      proxy_world[i] = proxies[i].joint < 0 ? world_collider[i]
+                                            : pose.world * pose.joints[static_cast<std::size_t>(proxies[i].joint)] * proxies[i].local;
+  }
+
+  void write_output(Real dt) {
+    const SpringNetwork& n = net();
+    const std::size_t nv = out_positions.size();
+    const Real inv_dt = dt > 0 ? 1 / dt : Real(0);
+    for (std::size_t vtx = 0; vtx < nv; ++vtx) {
+      const std::int32_t p = n.vertex_particle[vtx];
+      if (p >= 0) {
+        out_positions[vtx] = x[static_cast<std::size_t>(p)];
+        out_velocities[vtx] = v[static_cast<std::size_t>(p)];
+      } else {
+        out_positions[vtx] = skinned[vtx];
+        out_velocities[vtx] = (skinned[vtx] - skinned_prev[vtx]) * inv_dt;
+      }
+    }
+  }
+
+  void reset_to(const Pose& pose) {
+    skin_pose(pose);
+    const SpringNetwork& n = net();
+    for (std::size_t p = 0; p < n.particle_count(); ++p) {
+      x[p] = skinned[n.particle_vertex[p]];
+      v[p].setZero();
+    }
+    std::copy(skinned.begin(), skinned.end(), skinned_prev.begin());
+    place_proxies(pose);
+    collision.set_frame_end(proxy_world);
+    collision.collapse_motion();
+    world_prev = pose.world;
+    initialized = true;
+    just_reset = true;
+    solver->on_state_changed();
+    write_output(0);
+  }
+
+  void compute_wind(Real t) {
+    const SpringNetwork& n = net();
+    for (std::uint32_t p = 0; p < n.dynamic_count; ++p) acceleration[p] = settings.gravity;
+    for (const Triangle& tri : n.triangles) {
+      const Vec3& a = x[tri.v[0]];
+      const Vec3& b = x[tri.v[1]];
+      const Vec3& c = x[tri.v[2]];
+      const Vec3 centre = (a + b + c) / 3;
+      const Vec3 tri_velocity = (v[tri.v[0]] + v[tri.v[1]] + v[tri.v[2]]) / 3;
+      const Vec3 f = triangle_aerodynamic_force(wind.settings(), wind.at(centre, t) - tri_velocity, (b - a).cross(c - a)) / 3;
+      for (std::uint32_t q : tri.v)
+        if (q < n.dynamic_count) acceleration[q] += n.inv_mass[q] * f;
+    }
+  }
+
+  // Tethers, max distance and backstop, then the speed clamp; a projection Δx changes v by Δx/h.
+  std::uint32_t apply_limits(Real alpha, Real h) {
+    const SpringNetwork& n = net();
+    const RegionMap& r = asset->regions;
+    const Real inv_h = 1 / h;
+    if (settings.enable_tethers)
+      for (const Tether& t : n.tethers) {
+        const Vec3 d = x[t.particle] - x[t.anchor];
+        const Real l2 = d.squaredNorm();
+        if (l2 <= t.max_length * t.max_length) continue;
+        const Vec3 target = x[t.anchor] + d * (t.max_length / std::sqrt(l2));
+        v[t.particle] += (target - x[t.particle]) * inv_h;
+        x[t.particle] = target;
+      }
+    if (settings.enable_max_distance || settings.enable_backstop)
+      for (std::uint32_t p : limited) {
+        const std::uint32_t vtx = n.particle_vertex[p];
+        const Vec3 anchor = skinned_prev[vtx] + alpha * (skinned[vtx] - skinned_prev[vtx]);
+        Vec3 pos = x[p];
+        const Real max_d = r.max_distance[vtx];
+        if (settings.enable_max_distance && std::isfinite(max_d)) {
+          const Vec3 d = pos - anchor;
+          const Real l2 = d.squaredNorm();
+          if (l2 > max_d * max_d) pos = anchor + d * (max_d / std::sqrt(l2));
+        }
+        const Backstop& b = r.backstop[vtx];
+        if (settings.enable_backstop && b.radius > 0) {
+          const Vec3 centre = anchor - (b.offset + b.radius) * skinned_normals[vtx];
+          const Vec3 d = pos - centre;
+          const Real l2 = d.squaredNorm();
+          if (l2 < b.radius * b.radius) {
+            const Real l = std::sqrt(l2);
+            pos = centre + (l > Real(1e-12) ? Vec3(d * (b.radius / l)) : Vec3(b.radius * skinned_normals[vtx]));
+          }
+        }
+        v[p] += (pos - x[p]) * inv_h;
+        x[p] = pos;
+      }
+    std::uint32_t clamped = 0;
+    const Real vmax2 = settings.max_speed * settings.max_speed;
+    for (std::uint32_t p = 0; p < n.dynamic_count; ++p) {
+      const Real s2 = v[p].squaredNorm();
+      if (s2 > vmax2) {
+        v[p] *= settings.max_speed / std::sqrt(s2);
+        ++clamped;
+      }
+    }
+    return clamped;
+  }
+
+  bool state_finite() const {
+    for (std::uint32_t p = 0; p < net().dynamic_count; ++p)
+      if (!x[p].allFinite() || !v[p].allFinite()) return false;
+    return true;
+  }
+};
+
+Garment::Garment(std::unique_ptr<Impl> impl) : m_impl(std::move(impl)) {}
+Garment::Garment(Garment&&) noexcept = default;
+Garment& Garment::operator=(Garment&&) noexcept = default;
+Garment::~Garment() = default;
+
+Result<Garment> Garment::create(std::shared_ptr<const GarmentAsset> asset, const GarmentSettings& settings) {
+  if (!asset) return make_error(ErrorCode::kInvalidArgument, "Garment::create: asset is null");
+  if (Status s = validate_settings(settings); !s) return s.error();
+  auto impl = std::make_unique<Impl>();
+  impl->asset = std::move(asset);
+  const GarmentAsset& a = *impl->asset;
+  const std::size_t nv = a.vertex_count();
+  const std::size_t np = a.network.particle_count();
+  const std::size_t nk = np - a.network.dynamic_count;
+  if (a.skin.size() != nv || a.bind_body_normals.size() != nv || a.network.vertex_particle.size() != nv ||
+      a.inverse_bind.size() != a.joint_count)
+    return make_error(ErrorCode::kInvalidArgument, "Garment::create: the asset is inconsistent (not made by build_*)");
+  impl->configure(settings);
+  for (std::vector<Vec3>* buf : {&impl->out_positions, &impl->out_normals, &impl->out_velocities, &impl->skinned,
+                                 &impl->skinned_prev, &impl->skinned_normals})
+    buf->assign(nv, Vec3::Zero());
+  impl->skin.assign(a.joint_count + 1, Transform::Identity());
+  impl->dual_quats.assign(a.joint_count + 1, DualQuat{});
+  for (std::vector<Vec3>* buf : {&impl->x, &impl->v, &impl->x_start}) buf->assign(np, Vec3::Zero());
+  impl->acceleration.assign(a.network.dynamic_count, Vec3::Zero());
+  impl->kinematic_end.assign(nk, Vec3::Zero());
+  impl->kinematic_velocity.assign(nk, Vec3::Zero());
+  for (std::uint32_t p = 0; p < a.network.dynamic_count; ++p) {
+    const std::uint32_t vtx = a.network.particle_vertex[p];
+    if (std::isfinite(a.regions.max_distance[vtx]) || a.regions.backstop[vtx].radius > 0) impl->limited.push_back(p);
+  }
+  impl->proxy_world.assign(a.proxies.size(), Transform::Identity());
+  impl->world_collider.resize(a.proxies.size());
+  for (std::size_t i = 0; i < a.proxies.size(); ++i) impl->world_collider[i] = a.proxies[i].local;
+  if (Status s = impl->collision.init(a); !s) return s.error();
+  // Rest state until the first step resets to its pose.
+  for (std::size_t p = 0; p < np; ++p) impl->x[p] = a.network.rest_positions[p];
+  impl->out_positions = a.mesh.positions;
+  impl->skinned = a.mesh.positions;
+  impl->skinned_prev = a.mesh.positions;
+  compute_vertex_normals_into(impl->out_positions, a.mesh.triangles, impl->out_normals);
+  return Garment(std::move(impl));
+}
+
+Status Garment::set_settings(const GarmentSettings& settings) {
+  if (Status s = validate_settings(settings); !s) return s;
+  m_impl->configure(settings);
+  return {};
+}
+
+const GarmentSettings& Garment::settings() const { return m_impl->settings; }
+const GarmentAsset& Garment::asset() const { return *m_impl->asset; }
+const std::shared_ptr<const GarmentAsset>& Garment::shared_asset() const { return m_impl->asset; }
+
+StepResult Garment::step(const Pose& pose, Real dt) {
+  Impl& m = *m_impl;
+  const auto t0 = Clock::now();
+  StepResult result;
+  if (pose.joints.size() != m.asset->joint_count) {
+    result.status = StepStatus::kInvalidPose;
+    result.message = "pose joint count does not match the garment's skeleton";
+    return result;
+  }
+  if (!pose.world.matrix().allFinite() ||
+      std::any_of(pose.joints.begin(), pose.joints.end(), [](const Transform& t) { return !t.matrix().allFinite(); })) {
+    result.status = StepStatus::kInvalidPose;
+    result.message = "pose has a non-finite transform";
+    return result;
+  }
+  if (!(std::isfinite(dt) && dt > 0)) {
+    result.status = StepStatus::kInvalidDt;
+    result.message = "dt must be finite and > 0";
+    return result;
+  }
+  const GarmentSettings& s = m.settings;
+  std::uint32_t warnings = kWarnNone;
+  // A frame hitch: split into more substeps over the same motion, or clamp.
+  int splits = 1;
+  Real sim_dt = dt;
+  if (dt > s.max_dt) {
+    if (s.dt_policy == DtPolicy::kSplit) {
+      splits = static_cast<int>(std::ceil(dt / s.max_dt));
+      warnings |= kWarnDtSplit;
+      if (splits > s.max_dt_splits) {
+        splits = s.max_dt_splits;
+        sim_dt = s.max_dt * Real(splits);
+        warnings |= kWarnDtClamped;
+      }
+    } else {
+      sim_dt = s.max_dt;
+      warnings |= kWarnDtClamped;
+    }
+  }
+  const bool first_step = !m.initialized;  // no previous pose: nothing moves this step
+  if (first_step) m.reset_to(pose);
+  m.stats = StepStats{};
+
+  // Skin: targets for tight vertices, control points, max distances and backstops.
+  m.skin_pose(pose);
+  const auto t_skin = Clock::now();
+
+  const SpringNetwork& net = m.net();
+  // After a reset the cloth moves with the character: the particles take their targets' velocity.
+  if (m.just_reset && !first_step) {
+    for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
+      const std::uint32_t vtx = net.particle_vertex[p];
+      m.v[p] = (m.skinned[vtx] - m.skinned_prev[vtx]) / sim_dt;
+    }
+    m.just_reset = false;
+    m.solver->on_state_changed();
+  }
+  // Inertia scale: carry the cloth along with a share (1 − scale) of the character's world motion.
+  if (s.inertia_scale < 1 && net.dynamic_count > 0) {
+    const Transform delta = pose.world * m.world_prev.inverse();
+    const Transform carry = detail::interpolate_transform(Transform::Identity(), delta, 1 - s.inertia_scale);
+    const Mat3 r = carry.linear();
+    for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
+      m.x[p] = carry * m.x[p];
+      m.v[p] = r * m.v[p];
+    }
+  }
+
+  // Proxies follow their joints; the broadphase decides which clusters each can reach.
+  const bool collide = s.enable_collision && !m.collision.idle();
+  m.place_proxies(pose);
+  m.collision.set_frame_end(m.proxy_world);
+  if (collide) m.collision.broadphase(net, m.x.data(), m.v.data(), sim_dt, s, warnings);
+  const auto t_proxies = Clock::now();
+
+  const int substeps = s.substeps * splits;
+  const Real h = sim_dt / Real(substeps);
+  const bool explicit_integrator = s.integrator == Integrator::kExplicitEuler ||
+                                   s.integrator == Integrator::kSymplecticEuler || s.integrator == Integrator::kVerlet;
+  if (explicit_integrator && h > m.stable_step) warnings |= kWarnExplicitUnstable;
+  const bool windy = s.wind.active() && net.dynamic_count > 0;
+  const std::size_t nd = net.dynamic_count;
+  std::uint32_t clamped = 0;
+  double collide_us = 0;
+  detail::SubstepContext ctx;
+  ctx.network = &net;
+  ctx.settings = &s;
+  ctx.h = h;
+  ctx.x = m.x.data();
+  ctx.v = m.v.data();
+  ctx.x_start = m.x_start.data();
+  ctx.kinematic_end = m.kinematic_end.data();
+  ctx.kinematic_velocity = m.kinematic_velocity.data();
+  ctx.acceleration = windy ? m.acceleration.data() : nullptr;
+  for (int k = 0; k < substeps; ++k) {
+    const Real a0 = Real(k) / Real(substeps), a1 = Real(k + 1) / Real(substeps);
+    for (std::size_t q = nd; q < net.particle_count(); ++q) {
+      const std::uint32_t vtx = net.particle_vertex[q];
+      const Vec3 end = m.skinned_prev[vtx] + a1 * (m.skinned[vtx] - m.skinned_prev[vtx]);
+      m.kinematic_velocity[q - nd] = (end - m.x[q]) / h;
+      m.kinematic_end[q - nd] = end;
+    }
+    std::copy(m.x.begin(), m.x.end(), m.x_start.begin());
+    if (windy) m.compute_wind(static_cast<Real>(m.time) + a0 * sim_dt);
+    m.solver->substep(ctx);
+    m.stats.solver_iterations += m.solver->iterations_run;
+    if (!m.solver->converged) warnings |= kWarnSolverNotConverged;
+    clamped = std::max(clamped, m.apply_limits(a1, h));
+    if (collide) {
+      const auto tc = Clock::now();
+      m.collision.place_substep(a0, a1);
+      m.collision.collide(net, m.x.data(), m.v.data(), m.x_start.data(), h, s, m.stats, warnings);
+      collide_us += micros(tc, Clock::now());
+    }
+  }
+  m.stats.substeps = static_cast<std::uint32_t>(substeps);
+  if (clamped > 0) warnings |= kWarnSpeedClamped;
+  // Divergence: non-finite state, or most of the cloth at the speed limit.
+  if (!m.state_finite() || (nd > 0 && clamped * 4 > nd && std::isfinite(s.max_speed))) {
+    warnings |= kWarnUnstableReset;
+    m.reset_to(pose);
+  }
+  const auto t_solve = Clock::now();
+
+  m.write_output(sim_dt);  // uses skinned_prev for the tight vertices' velocities
+  std::copy(m.skinned.begin(), m.skinned.end(), m.skinned_prev.begin());
+  compute_vertex_normals_into(m.out_positions, m.asset->mesh.triangles, m.out_normals);
+  const auto t_end = Clock::now();
+  m.world_prev = pose.world;
+  m.time += sim_dt;
+
+  m.timings.skin_us = micros(t0, t_skin);
+  m.timings.proxies_us = micros(t_skin, t_proxies);
+  m.timings.collide_us = collide_us;
+  m.timings.solve_us = micros(t_proxies, t_solve) - collide_us;
+  m.timings.normals_us = micros(t_solve, t_end);
+  m.timings.total_us = micros(t0, t_end);
+  result.warnings = warnings;
+  return result;
+}
+
+Status Garment::reset(const Pose& pose) {
+  if (Status s = validate_pose(pose, m_impl->asset->joint_count); !s) return s;
+  m_impl->reset_to(pose);
+  compute_vertex_normals_into(m_impl->out_positions, m_impl->asset->mesh.triangles, m_impl->out_normals);
+  return {};
+}
+
+Status Garment::teleport(const Pose& pose) {
+  Impl& m = *m_impl;
+  if (Status s = validate_pose(pose, m.asset->joint_count); !s) return s;
+  if (!m.initialized) return reset(pose);
+  const Transform delta = pose.world * m.world_prev.inverse();
+  const Mat3 r = detail::interpolate_transform(Transform::Identity(), delta, 1).linear();
+  const SpringNetwork& net = m.net();
+  for (std::size_t p = 0; p < net.dynamic_count; ++p) {
+    m.x[p] = delta * m.x[p];
+    m.v[p] = r * m.v[p];
+  }
+  m.skin_pose(pose);
+  for (std::size_t q = net.dynamic_count; q < net.particle_count(); ++q) {
+    m.x[q] = m.skinned[net.particle_vertex[q]];
+    m.v[q] = r * m.v[q];
+  }
+  std::copy(m.skinned.begin(), m.skinned.end(), m.skinned_prev.begin());
+  m.place_proxies(pose);
+  m.collision.set_frame_end(m.proxy_world);
+  m.collision.collapse_motion();
+  m.world_prev = pose.world;
+  m.write_output(0);
+  compute_vertex_normals_into(m.out_positions, m.asset->mesh.triangles, m.out_normals);
+  return {};
+}
+
+Span<const Vec3> Garment::positions() const { return m_impl->out_positions; }
+Span<const Vec3> Garment::normals() const { return m_impl->out_normals; }
+Span<const Vec3> Garment::velocities() const { return m_impl->out_velocities; }
+Span<const Vec3> Garment::skinned_positions() const { return m_impl->skinned; }
+
+namespace {
+Status copy_strided(const std::vector<Vec3>& src, void* dst, std::size_t stride, std::size_t capacity) {
+  if (dst == nullptr) return make_error(ErrorCode::kInvalidArgument, "destination is null");
+  if (stride < 3 * sizeof(float)) return make_error(ErrorCode::kInvalidArgument, "stride must be >= 12 bytes");
+  if (src.empty()) return {};
+  if (capacity < (src.size() - 1) * stride + 3 * sizeof(float))
+    return make_error(ErrorCode::kInvalidArgument, "destination is too small for " + std::to_string(src.size()) + " vertices");
+  auto* out = static_cast<unsigned char*>(dst);
+  for (std::size_t i = 0; i < src.size(); ++i) {
+    const float xyz[3] = {src[i].x(), src[i].y(), src[i].z()};
+    std::memcpy(out + i * stride, xyz, sizeof(xyz));
+  }
+  return {};
+}
+}  // namespace
+
+Status Garment::copy_positions(void* dst, std::size_t stride_bytes, std::size_t capacity_bytes) const {
+  return copy_strided(m_impl->out_positions, dst, stride_bytes, capacity_bytes);
+}
+Status Garment::copy_normals(void* dst, std::size_t stride_bytes, std::size_t capacity_bytes) const {
+  return copy_strided(m_impl->out_normals, dst, stride_bytes, capacity_bytes);
+}
+
+Status Garment::set_velocities(Span<const Vec3> velocities) {
+  Impl& m = *m_impl;
+  if (velocities.size() != m.out_positions.size())
+    return make_error(ErrorCode::kInvalidArgument, "set_velocities needs one velocity per garment vertex");
+  for (const Vec3& vel : velocities)
+    if (!vel.allFinite()) return make_error(ErrorCode::kInvalidArgument, "set_velocities: non-finite velocity");
+  const SpringNetwork& net = m.net();
+  for (std::uint32_t p = 0; p < net.dynamic_count; ++p) m.v[p] = velocities[net.particle_vertex[p]];
+  m.solver->on_state_changed();
+  m.write_output(0);
+  return {};
+}
+
+Status Garment::set_world_collider(std::size_t proxy, const Transform& shape_to_world) {
+  Impl& m = *m_impl;
+  if (proxy >= m.asset->proxies.size()) return make_error(ErrorCode::kInvalidArgument, "no such proxy");
+  if (m.asset->proxies[proxy].joint >= 0)
+    return make_error(ErrorCode::kInvalidArgument, "proxy is bound to a joint; it follows the pose");
+  if (!shape_to_world.matrix().allFinite()) return make_error(ErrorCode::kInvalidArgument, "non-finite transform");
+  m.world_collider[proxy] = shape_to_world;
+  return {};
+}
+
+Span<const Transform> Garment::proxy_transforms() const { return m_impl->proxy_world; }
+const StageTimings& Garment::timings() const { return m_impl->timings; }
+const StepStats& Garment::stats() const { return m_impl->stats; }
+double Garment::time() const { return m_impl->time; }
+
+}  // namespace clothsim

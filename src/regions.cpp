@@ -1,0 +1,297 @@
+// SPDX-License-Identifier: MIT
+#include "clothsim/regions.h"
+
+#include "clothsim/colliders.h"
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+#include <string>
+
+namespace clothsim {
+
+std::size_t RegionMap::count(VertexClass c) const {
+  return static_cast<std::size_t>(std::count(vertex_class.begin(), vertex_class.end(), c));
+}
+
+std::size_t RegionMap::sleeve_count() const {
+  return static_cast<std::size_t>(std::count(sleeve.begin(), sleeve.end(), std::uint8_t{1}));
+}
+
+namespace {
+
+constexpr Real kInf = std::numeric_limits<Real>::infinity();
+
+struct Adjacency {
+  std::vector<std::uint32_t> begin, other;
+  std::vector<Real> length;
+};
+
+// Vertex adjacency over the edges of the selected triangles.
+Adjacency adjacency(const TriangleMesh& mesh, const std::vector<std::uint8_t>& triangle_selected) {
+  std::vector<Triangle> tris;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    if (triangle_selected[t]) tris.push_back(mesh.triangles[t]);
+  const std::vector<Edge> edges = unique_edges(tris);
+  const std::size_t n = mesh.positions.size();
+  Adjacency adj;
+  adj.begin.assign(n + 1, 0);
+  for (const Edge& e : edges) {
+    ++adj.begin[e.a + 1];
+    ++adj.begin[e.b + 1];
+  }
+  for (std::size_t v = 0; v < n; ++v) adj.begin[v + 1] += adj.begin[v];
+  adj.other.resize(adj.begin[n]);
+  adj.length.resize(adj.begin[n]);
+  std::vector<std::uint32_t> fill(adj.begin.begin(), adj.begin.end() - 1);
+  for (const Edge& e : edges) {
+    const Real l = (mesh.positions[e.a] - mesh.positions[e.b]).norm();
+    adj.other[fill[e.a]] = e.b;
+    adj.length[fill[e.a]++] = l;
+    adj.other[fill[e.b]] = e.a;
+    adj.length[fill[e.b]++] = l;
+  }
+  return adj;
+}
+
+// Multi-source Dijkstra: geodesic (edge-path) distance from the nearest source vertex, and which.
+std::vector<Real> geodesic_from(const Adjacency& adj, const std::vector<std::uint8_t>& source,
+                                std::vector<std::int32_t>& nearest) {
+  const std::size_t n = source.size();
+  std::vector<Real> dist(n, kInf);
+  nearest.assign(n, -1);
+  using Item = std::pair<Real, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for (std::size_t v = 0; v < n; ++v)
+    if (source[v]) {
+      dist[v] = 0;
+      nearest[v] = static_cast<std::int32_t>(v);
+      queue.push({Real(0), static_cast<std::uint32_t>(v)});
+    }
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > dist[v]) continue;
+    for (std::uint32_t k = adj.begin[v]; k < adj.begin[v + 1]; ++k) {
+      const std::uint32_t w = adj.other[k];
+      const Real nd = d + adj.length[k];
+      if (nd < dist[w]) {
+        dist[w] = nd;
+        nearest[w] = nearest[v];
+        queue.push({nd, w});
+      }
+    }
+  }
+  return dist;
+}
+
+// Sleeves: connected loose components that wrap a bone segment, centred on it.
+void detect_sleeves(const Body& body, const TriangleMesh& garment, const Adjacency& loose_adj,
+                    const RegionSettings& settings, RegionMap& map) {
+  const Skeleton& skel = body.skeleton;
+  const std::size_t joints = skel.joint_count();
+  if (joints < 2) return;
+  // Bind-pose joint origins (model space).
+  std::vector<Vec3> origin(joints);
+  for (std::size_t j = 0; j < joints; ++j) origin[j] = skel.inverse_bind[j].inverse().translation();
+
+  const std::size_t n = garment.positions.size();
+  std::vector<std::int32_t> component(n, -1);
+  std::vector<std::vector<std::uint32_t>> members;
+  for (std::size_t v = 0; v < n; ++v) {
+    if (map.vertex_class[v] != VertexClass::kLoose || component[v] >= 0) continue;
+    const auto c = static_cast<std::int32_t>(members.size());
+    members.emplace_back();
+    std::vector<std::uint32_t> stack{static_cast<std::uint32_t>(v)};
+    component[v] = c;
+    while (!stack.empty()) {
+      const std::uint32_t u = stack.back();
+      stack.pop_back();
+      members.back().push_back(u);
+      for (std::uint32_t k = loose_adj.begin[u]; k < loose_adj.begin[u + 1]; ++k) {
+        const std::uint32_t w = loose_adj.other[k];
+        if (component[w] < 0 && map.vertex_class[w] == VertexClass::kLoose) {
+          component[w] = c;
+          stack.push_back(w);
+        }
+      }
+    }
+  }
+
+  constexpr int kBins = 16;
+  for (const std::vector<std::uint32_t>& comp : members) {
+    if (comp.size() < 8) continue;
+    Real best_score = kInf;
+    std::int32_t best_joint = -1;
+    Real best_radius = 0;
+    for (std::size_t child = 1; child < joints; ++child) {
+      const std::int32_t parent = skel.parents[child];
+      if (parent < 0) continue;
+      const Vec3 a = origin[static_cast<std::size_t>(parent)], b = origin[child];
+      const Vec3 axis = b - a;
+      const Real len = axis.norm();
+      if (len < Real(1e-4)) continue;
+      const Vec3 u = axis / len;
+      const Vec3 e1 = any_perpendicular(u), e2 = u.cross(e1);
+      int inside = 0;
+      bool bins[kBins] = {};
+      Vec3 radial_sum = Vec3::Zero();
+      Real radial_max = 0, radial_mean = 0;
+      for (std::uint32_t v : comp) {
+        const Vec3 d = garment.positions[v] - a;
+        const Real t = d.dot(u) / len;
+        if (t >= 0 && t <= 1) ++inside;
+        const Vec3 r = d - d.dot(u) * u;
+        radial_sum += r;
+        const Real rn = r.norm();
+        radial_max = std::max(radial_max, rn);
+        radial_mean += rn;
+        const Real angle = std::atan2(r.dot(e2), r.dot(e1));
+        int bin = static_cast<int>((angle + kPi) / (2 * kPi) * kBins);
+        bins[std::clamp(bin, 0, kBins - 1)] = true;
+      }
+      radial_mean /= Real(comp.size());
+      const Real inside_fraction = Real(inside) / Real(comp.size());
+      int covered = 0;
+      for (bool b2 : bins) covered += b2 ? 1 : 0;
+      const Real coverage = Real(covered) / kBins;
+      const Real off_centre = (radial_sum / Real(comp.size())).norm();
+      if (inside_fraction < Real(0.9) || coverage < settings.sleeve_min_coverage || off_centre > Real(0.3) * radial_mean)
+        continue;
+      // Prefer the tightest-wrapping bone.
+      if (radial_mean < best_score) {
+        best_score = radial_mean;
+        best_joint = parent;
+        best_radius = radial_max;
+      }
+    }
+    if (best_joint < 0) continue;
+    for (std::uint32_t v : comp) {
+      map.sleeve[v] = 1;
+      map.sleeve_joint[v] = best_joint;
+      // Anywhere inside the bounding cylinder's cross-section: swing around the limb, never leave it.
+      map.max_distance[v] = 2 * best_radius;
+    }
+  }
+}
+
+}  // namespace
+
+Result<RegionMap> classify_regions(const Body& body, const TriangleBvh& body_index, const TriangleMesh& garment,
+                                   const RegionSettings& settings) {
+  const std::size_t n = garment.positions.size();
+  const std::size_t nt = garment.triangles.size();
+  if (n == 0 || nt == 0) return make_error(ErrorCode::kInvalidArgument, "garment has no vertices or triangles");
+  if (body_index.triangle_count() == 0) return make_error(ErrorCode::kInvalidArgument, "body has no triangles");
+  if (!(settings.tight_factor >= 0) || !(settings.tight_floor >= 0) || !std::isfinite(settings.tight_factor) ||
+      !std::isfinite(settings.tight_floor))
+    return make_error(ErrorCode::kInvalidArgument, "tight_factor and tight_floor must be finite and >= 0");
+  if (!(settings.max_distance_scale >= 0))
+    return make_error(ErrorCode::kInvalidArgument, "max_distance_scale must be >= 0 (infinity disables)");
+  if (!(settings.backstop_radius >= 0) || !std::isfinite(settings.backstop_radius) ||
+      !std::isfinite(settings.backstop_margin))
+    return make_error(ErrorCode::kInvalidArgument, "backstop radius must be finite and >= 0");
+  if (!settings.painted.empty() && settings.painted.size() != n)
+    return make_error(ErrorCode::kInvalidArgument, "painted mask has " + std::to_string(settings.painted.size()) +
+                                                       " entries for " + std::to_string(n) + " garment vertices");
+
+  RegionMap map;
+  map.body_point.resize(n);
+  map.body_distance.resize(n);
+  for (std::size_t v = 0; v < n; ++v) {
+    map.body_point[v] = body_index.closest_point(garment.positions[v]);
+    map.body_distance[v] = map.body_point[v].distance;
+  }
+
+  // Painted mask: explicit array, or the vertex colours' red channel.
+  std::vector<PaintedClass> painted = settings.painted;
+  if (painted.empty() && settings.use_vertex_colors && garment.colors.size() == n) {
+    painted.resize(n);
+    for (std::size_t v = 0; v < n; ++v) {
+      const Real r = garment.colors[v].x();
+      painted[v] = r < Real(0.25) ? PaintedClass::kTight : (r > Real(0.75) ? PaintedClass::kLoose : PaintedClass::kAuto);
+    }
+  }
+
+  // The seed's rule on polygons.
+  std::vector<Real> tri_distance(nt);
+  double sum = 0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    const Triangle& tri = garment.triangles[t];
+    tri_distance[t] = (map.body_distance[tri.v[0]] + map.body_distance[tri.v[1]] + map.body_distance[tri.v[2]]) / 3;
+    sum += tri_distance[t];
+  }
+  map.mean_distance = static_cast<Real>(sum / double(nt));
+  map.threshold = std::max(settings.tight_factor * map.mean_distance, settings.tight_floor);
+  map.triangle_tight.resize(nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    bool tight = tri_distance[t] < map.threshold;
+    if (!painted.empty()) {
+      const Triangle& tri = garment.triangles[t];
+      bool any_loose = false, all_tight = true;
+      for (std::uint32_t v : tri.v) {
+        any_loose |= painted[v] == PaintedClass::kLoose;
+        all_tight &= painted[v] == PaintedClass::kTight;
+      }
+      if (any_loose)
+        tight = false;
+      else if (all_tight)
+        tight = true;
+    }
+    map.triangle_tight[t] = tight ? 1 : 0;
+  }
+
+  // Vertex classes from their polygons: tight + loose neighbours make a control point.
+  std::vector<std::uint8_t> in_tight(n, 0), in_loose(n, 0);
+  for (std::size_t t = 0; t < nt; ++t)
+    for (std::uint32_t v : garment.triangles[t].v) (map.triangle_tight[t] ? in_tight : in_loose)[v] = 1;
+  map.vertex_class.resize(n);
+  for (std::size_t v = 0; v < n; ++v) {
+    if (in_loose[v] && in_tight[v])
+      map.vertex_class[v] = VertexClass::kControl;
+    else if (in_loose[v])
+      map.vertex_class[v] = VertexClass::kLoose;
+    else
+      map.vertex_class[v] = VertexClass::kTight;  // tight, or in no triangle at all (skinned)
+    // A vertex painted tight is never simulated freely: on a loose polygon it is pinned.
+    if (!painted.empty() && painted[v] == PaintedClass::kTight && map.vertex_class[v] == VertexClass::kLoose)
+      map.vertex_class[v] = VertexClass::kControl;
+  }
+
+  // Max distance: grows with the geodesic distance from the nearest control point.
+  std::vector<std::uint8_t> loose_tri(nt);
+  for (std::size_t t = 0; t < nt; ++t) loose_tri[t] = map.triangle_tight[t] ? 0 : 1;
+  const Adjacency loose_adj = adjacency(garment, loose_tri);
+  std::vector<std::uint8_t> is_control(n);
+  for (std::size_t v = 0; v < n; ++v) is_control[v] = map.vertex_class[v] == VertexClass::kControl ? 1 : 0;
+  const std::vector<Real> geodesic = geodesic_from(loose_adj, is_control, map.nearest_control);
+  map.control_distance = geodesic;
+  map.max_distance.assign(n, 0);
+  for (std::size_t v = 0; v < n; ++v)
+    if (map.vertex_class[v] == VertexClass::kLoose)
+      map.max_distance[v] = std::isfinite(settings.max_distance_scale) && std::isfinite(geodesic[v])
+                                ? settings.max_distance_scale * geodesic[v]
+                                : kInf;
+
+  map.sleeve.assign(n, 0);
+  map.sleeve_joint.assign(n, -1);
+  if (settings.detect_sleeves) detect_sleeves(body, garment, loose_adj, settings, map);
+
+  // Backstops: a sphere whose surface sits `margin` above the body, behind each loose vertex.
+  map.backstop.assign(n, Backstop{});
+  if (settings.backstop_radius > 0) {
+    const std::vector<Vec3>& bp = body.skin.mesh.positions;
+    for (std::size_t v = 0; v < n; ++v) {
+      if (map.vertex_class[v] != VertexClass::kLoose || !map.body_point[v].found()) continue;
+      const Triangle& tri = body_index.triangles()[map.body_point[v].triangle];
+      const Vec3 face_n = (bp[tri.v[1]] - bp[tri.v[0]]).cross(bp[tri.v[2]] - bp[tri.v[0]]);
+      const Real side = (garment.positions[v] - map.body_point[v].point).dot(face_n);
+      const Real signed_distance = side >= 0 ? map.body_distance[v] : -map.body_distance[v];
+      map.backstop[v].offset = std::max(Real(0), signed_distance - settings.backstop_margin);
+      map.backstop[v].radius = settings.backstop_radius;
+    }
+  }
+  return map;
+}
+
+}  // namespace clothsim

@@ -1,0 +1,145 @@
+// SPDX-License-Identifier: MIT
+#include "clothsim/skin_transfer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace clothsim {
+
+namespace {
+
+// Weighted sum of several weight sets, reduced to the 4 largest.
+SkinWeights blend(const SkinWeights* const* sets, const Real* factors, std::size_t count) {
+  std::uint16_t joints[kMaxInfluences * 16];
+  Real weights[kMaxInfluences * 16];
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < count && n + kMaxInfluences <= kMaxInfluences * 16; ++i)
+    for (int k = 0; k < kMaxInfluences; ++k) {
+      const Real w = sets[i]->weights[static_cast<std::size_t>(k)] * factors[i];
+      if (w <= 0) continue;
+      joints[n] = sets[i]->joints[static_cast<std::size_t>(k)];
+      weights[n] = w;
+      ++n;
+    }
+  return make_skin_weights(joints, weights, n, sets[0]->joints[0]);
+}
+
+}  // namespace
+
+std::vector<std::uint32_t> nearest_vertices_brute_force(Span<const Vec3> body, Span<const Vec3> garment) {
+  std::vector<std::uint32_t> out(garment.size(), 0);
+  for (std::size_t i = 0; i < garment.size(); ++i) {
+    Real best = std::numeric_limits<Real>::infinity();
+    for (std::size_t j = 0; j < body.size(); ++j) {
+      const Real d2 = (body[j] - garment[i]).squaredNorm();
+      if (d2 < best) {
+        best = d2;
+        out[i] = static_cast<std::uint32_t>(j);
+      }
+    }
+  }
+  return out;
+}
+
+Result<SkinTransfer> transfer_skin_weights(const Body& body, const TriangleBvh& body_index, const TriangleMesh& garment,
+                                           const SkinTransferSettings& settings,
+                                           const std::vector<ClosestPoint>* closest) {
+  if (garment.positions.empty()) return make_error(ErrorCode::kInvalidArgument, "garment has no vertices");
+  if (body.skin.weights.size() != body.skin.mesh.positions.size() || body.skin.weights.empty())
+    return make_error(ErrorCode::kInvalidArgument, "body has no skin weights");
+  if (!(settings.max_distance > 0))
+    return make_error(ErrorCode::kInvalidArgument, "skin transfer max_distance must be > 0");
+  if (settings.smoothing_passes < 0 || !(settings.smoothing_strength >= 0 && settings.smoothing_strength <= 1))
+    return make_error(ErrorCode::kInvalidArgument, "skin transfer smoothing must be >= 0 passes with strength in [0, 1]");
+  if (closest != nullptr && closest->size() != garment.positions.size())
+    return make_error(ErrorCode::kInvalidArgument, "precomputed closest points do not match the garment");
+
+  const std::size_t n = garment.positions.size();
+  SkinTransfer out;
+  out.weights.resize(n);
+  out.body_point.resize(n);
+  const std::vector<SkinWeights>& bw = body.skin.weights;
+
+  // The seed's nearest-vertex mode: a BVH over point "triangles" finds the nearest vertex exactly.
+  TriangleBvh vertex_index;
+  if (settings.mode == TransferMode::kNearestVertex) {
+    std::vector<Triangle> points(body.skin.mesh.positions.size());
+    for (std::size_t v = 0; v < points.size(); ++v) {
+      const auto i = static_cast<std::uint32_t>(v);
+      points[v] = Triangle{{i, i, i}};
+    }
+    vertex_index = TriangleBvh(body.skin.mesh.positions, points);
+  }
+
+  std::size_t far_count = 0;
+  std::size_t first_far = 0;
+  for (std::size_t v = 0; v < n; ++v) {
+    const Vec3& p = garment.positions[v];
+    if (settings.mode == TransferMode::kNearestVertex) {
+      const ClosestPoint cp = vertex_index.closest_point(p, settings.max_distance);
+      if (!cp.found()) {
+        if (far_count++ == 0) first_far = v;
+        continue;
+      }
+      out.weights[v] = bw[cp.triangle];
+      out.body_point[v] = cp;  // triangle = body vertex index here
+      continue;
+    }
+    const ClosestPoint cp = closest != nullptr ? (*closest)[v] : body_index.closest_point(p, settings.max_distance);
+    if (!cp.found() || cp.distance > settings.max_distance) {
+      if (far_count++ == 0) first_far = v;
+      continue;
+    }
+    const Triangle& tri = body_index.triangles()[cp.triangle];
+    const SkinWeights* sets[3] = {&bw[tri.v[0]], &bw[tri.v[1]], &bw[tri.v[2]]};
+    const Real f[3] = {cp.barycentric[0], cp.barycentric[1], cp.barycentric[2]};
+    out.weights[v] = blend(sets, f, 3);
+    out.body_point[v] = cp;
+  }
+  if (far_count > 0)
+    return make_error(ErrorCode::kInvalidArgument,
+                      "garment vertex " + std::to_string(first_far) + " is farther than " +
+                          std::to_string(settings.max_distance) + " m from the body (" + std::to_string(far_count) +
+                          " such vertices); move the garment onto the body or raise transfer.max_distance");
+
+  if (settings.smoothing_passes > 0) {
+    const std::vector<Edge> edges = unique_edges(garment.triangles);
+    std::vector<std::uint32_t> begin(n + 1, 0);
+    for (const Edge& e : edges) {
+      ++begin[e.a + 1];
+      ++begin[e.b + 1];
+    }
+    for (std::size_t v = 0; v < n; ++v) begin[v + 1] += begin[v];
+    std::vector<std::uint32_t> adj(begin[n]);
+    std::vector<std::uint32_t> fill(begin.begin(), begin.end() - 1);
+    for (const Edge& e : edges) {
+      adj[fill[e.a]++] = e.b;
+      adj[fill[e.b]++] = e.a;
+    }
+    std::vector<SkinWeights> next(n);
+    std::vector<const SkinWeights*> sets;
+    std::vector<Real> factors;
+    for (int pass = 0; pass < settings.smoothing_passes; ++pass) {
+      for (std::size_t v = 0; v < n; ++v) {
+        const std::uint32_t deg = begin[v + 1] - begin[v];
+        if (deg == 0) {
+          next[v] = out.weights[v];
+          continue;
+        }
+        sets.assign(1, &out.weights[v]);
+        factors.assign(1, 1 - settings.smoothing_strength);
+        const std::uint32_t take = std::min<std::uint32_t>(deg, 15);
+        for (std::uint32_t k = 0; k < take; ++k) {
+          sets.push_back(&out.weights[adj[begin[v] + k]]);
+          factors.push_back(settings.smoothing_strength / Real(take));
+        }
+        next[v] = blend(sets.data(), factors.data(), sets.size());
+      }
+      out.weights.swap(next);
+    }
+  }
+  return out;
+}
+
+}  // namespace clothsim

@@ -1,0 +1,106 @@
+// SPDX-License-Identifier: MIT
+#include "clothsim/skinning.h"
+
+#include <cmath>
+
+namespace clothsim {
+
+DualQuat DualQuat::from_transform(const Transform& t) {
+  // Rotation from the linear part with column scale removed (joint scale is not representable).
+  Mat3 r = t.linear();
+  for (int c = 0; c < 3; ++c) {
+    const Real n = r.col(c).norm();
+    if (n > Real(1e-20)) r.col(c) /= n;
+  }
+  DualQuat dq;
+  dq.real = Quat(r).normalized();
+  const Vec3 tr = t.translation();
+  const Quat tq(0, tr.x(), tr.y(), tr.z());
+  const Quat d = tq * dq.real;
+  dq.dual = Quat(Real(0.5) * d.w(), Real(0.5) * d.x(), Real(0.5) * d.y(), Real(0.5) * d.z());
+  return dq;
+}
+
+Vec3 DualQuat::rotate(const Vec3& v) const { return real * v; }
+
+Vec3 DualQuat::transform_point(const Vec3& p) const {
+  const Vec3 rv = real.vec(), dv = dual.vec();
+  const Real rw = real.w(), dw = dual.w();
+  const Vec3 translation = Real(2) * (rw * dv - dw * rv + rv.cross(dv));
+  return real * p + translation;
+}
+
+void compute_skin_matrices(Span<const Transform> inverse_bind, const Pose& pose, Span<Transform> skin) {
+  CLOTHSIM_ASSERT(inverse_bind.size() == pose.joints.size() && skin.size() >= pose.joints.size(), "size mismatch");
+  for (std::size_t j = 0; j < pose.joints.size(); ++j) skin[j] = pose.world * pose.joints[j] * inverse_bind[j];
+}
+
+void skin_linear_blend(Span<const Transform> skin, Span<const SkinWeights> weights, Span<const Vec3> positions,
+                       Span<const Vec3> normals, Span<Vec3> out_positions, Span<Vec3> out_normals) {
+  CLOTHSIM_ASSERT(weights.size() == positions.size() && out_positions.size() == positions.size(), "size mismatch");
+  const bool with_normals = !normals.empty() && !out_normals.empty();
+  for (std::size_t v = 0; v < positions.size(); ++v) {
+    const SkinWeights& w = weights[v];
+    Eigen::Matrix<Real, 3, 4> m = w.weights[0] * skin[w.joints[0]].affine();
+    for (int k = 1; k < kMaxInfluences; ++k) {
+      const Real wk = w.weights[static_cast<std::size_t>(k)];
+      if (wk != 0) m += wk * skin[w.joints[static_cast<std::size_t>(k)]].affine();
+    }
+    out_positions[v] = m.leftCols<3>() * positions[v] + m.col(3);
+    if (with_normals) {
+      const Vec3 n = m.leftCols<3>() * normals[v];
+      const Real len = n.norm();
+      out_normals[v] = len > Real(1e-20) ? Vec3(n / len) : Vec3(normals[v]);
+    }
+  }
+}
+
+void skin_dual_quaternion(Span<const DualQuat> dq, Span<const SkinWeights> weights, Span<const Vec3> positions,
+                          Span<const Vec3> normals, Span<Vec3> out_positions, Span<Vec3> out_normals) {
+  CLOTHSIM_ASSERT(weights.size() == positions.size() && out_positions.size() == positions.size(), "size mismatch");
+  const bool with_normals = !normals.empty() && !out_normals.empty();
+  for (std::size_t v = 0; v < positions.size(); ++v) {
+    const SkinWeights& w = weights[v];
+    const DualQuat& first = dq[w.joints[0]];
+    Vec4 real = w.weights[0] * first.real.coeffs();
+    Vec4 dual = w.weights[0] * first.dual.coeffs();
+    for (int k = 1; k < kMaxInfluences; ++k) {
+      const Real wk = w.weights[static_cast<std::size_t>(k)];
+      if (wk == 0) continue;
+      const DualQuat& q = dq[w.joints[static_cast<std::size_t>(k)]];
+      // Antipodality: blend in the hemisphere of the first influence.
+      const Real sign = q.real.coeffs().dot(first.real.coeffs()) < 0 ? Real(-1) : Real(1);
+      real += sign * wk * q.real.coeffs();
+      dual += sign * wk * q.dual.coeffs();
+    }
+    const Real len = real.norm();
+    DualQuat b;
+    b.real.coeffs() = real / len;
+    b.dual.coeffs() = dual / len;
+    out_positions[v] = b.transform_point(positions[v]);
+    if (with_normals) out_normals[v] = b.rotate(normals[v]).normalized();
+  }
+}
+
+void skin_mesh(const SkinnedMesh& skinned, const Skeleton& skeleton, const Pose& pose, SkinningMethod method,
+               std::vector<Vec3>& out_positions, std::vector<Vec3>* out_normals) {
+  std::vector<Transform> skin(skeleton.joint_count());
+  compute_skin_matrices(skeleton.inverse_bind, pose, skin);
+  out_positions.resize(skinned.mesh.positions.size());
+  std::vector<Vec3> rest_normals;
+  if (out_normals != nullptr) {
+    compute_vertex_normals(skinned.mesh.positions, skinned.mesh.triangles, rest_normals);
+    out_normals->resize(rest_normals.size());
+  }
+  Span<const Vec3> nin = out_normals != nullptr ? Span<const Vec3>(rest_normals) : Span<const Vec3>();
+  Span<Vec3> nout = out_normals != nullptr ? Span<Vec3>(*out_normals) : Span<Vec3>();
+  if (method == SkinningMethod::kLinearBlend) {
+    skin_linear_blend(skin, skinned.weights, skinned.mesh.positions, nin, out_positions, nout);
+  } else {
+    std::vector<DualQuat> dq(skin.size());
+    for (std::size_t j = 0; j < skin.size(); ++j) dq[j] = DualQuat::from_transform(skin[j]);
+    skin_dual_quaternion(dq, skinned.weights, skinned.mesh.positions, nin, out_positions, nout);
+  }
+}
+
+}  // namespace clothsim

@@ -1,0 +1,51 @@
+// SPDX-License-Identifier: MIT
+//
+// Signed dihedral angle across an edge and its gradient (internal).
+// Edge x0–x1, wing x2 on triangle (x0, x1, x2), wing x3 on triangle (x1, x0, x3); 0 when flat.
+#pragma once
+
+#include <cmath>
+
+#include "clothsim/types.h"
+
+namespace clothsim::detail {
+
+struct DihedralGradient {
+  Real angle = 0;
+  Vec3 g[4];     ///< dθ/dx0 … dθ/dx3
+  bool valid = false;  ///< False for degenerate (zero-area) wings or edge.
+};
+
+inline DihedralGradient dihedral_gradient(const Vec3& x0, const Vec3& x1, const Vec3& x2, const Vec3& x3) {
+  DihedralGradient out;
+  const Vec3 e = x1 - x0;
+  const Real e2 = e.squaredNorm();
+  const Vec3 na = e.cross(x2 - x0);
+  const Vec3 nb = (x0 - x1).cross(x3 - x1);
+  const Real na2 = na.squaredNorm(), nb2 = nb.squaredNorm();
+  if (!(e2 > Real(1e-20)) || !(na2 > Real(1e-24)) || !(nb2 > Real(1e-24))) return out;
+  const Real el = std::sqrt(e2);
+  const Vec3 ua = na / std::sqrt(na2), ub = nb / std::sqrt(nb2);
+  out.angle = std::atan2(ua.cross(ub).dot(e / el), ua.dot(ub));
+  // Wing gradients are normal to their triangle with magnitude 1 / height; the edge vertices
+  // share the opposite, split where each wing's foot falls on the edge (sum zero, no torque).
+  const Vec3 g2 = -el / na2 * na;
+  const Vec3 g3 = -el / nb2 * nb;
+  const Real s = (x2 - x0).dot(e) / e2;
+  const Real t = (x3 - x0).dot(e) / e2;
+  out.g[0] = -(1 - s) * g2 - (1 - t) * g3;
+  out.g[1] = -s * g2 - t * g3;
+  out.g[2] = g2;
+  out.g[3] = g3;
+  out.valid = true;
+  return out;
+}
+
+/// Wraps an angle difference into (−π, π].
+inline Real wrap_angle(Real a) {
+  while (a > kPi) a -= 2 * kPi;
+  while (a <= -kPi) a += 2 * kPi;
+  return a;
+}
+
+}  // namespace clothsim::detail

@@ -1,0 +1,71 @@
+// SPDX-License-Identifier: MIT
+//
+// Force-based explicit integrators: the seed's explicit Euler, symplectic Euler and Störmer–Verlet.
+// All three are conditionally stable: h below about 2·sqrt(m/k) (explicit_stable_step).
+#include <vector>
+
+#include "solvers/solver.h"
+
+namespace clothsim::detail {
+
+namespace {
+
+class ExplicitSolver : public Solver {
+ public:
+  enum class Kind { kEuler, kSymplectic, kVerlet };
+  ExplicitSolver(Kind kind, const SpringNetwork& net) : m_kind(kind), m_force(net.particle_count()) {}
+
+  void on_state_changed() override { m_velocity_is_physical = true; }
+
+  void substep(const SubstepContext& c) override {
+    const SpringNetwork& net = *c.network;
+    const Real h = c.h;
+    const Real damping = c.settings->linear_damping;
+    for (Vec3& f : m_force) f.setZero();
+    accumulate_internal_forces(net, c.x, c.settings->stiffness_scale, m_force.data());
+    for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
+      const Vec3 a = net.inv_mass[p] * m_force[p] + external_acceleration(c, p) - damping * c.v[p];
+      switch (m_kind) {
+        case Kind::kEuler:  // x and v both from the start of the step
+          c.x[p] += h * c.v[p];
+          c.v[p] += h * a;
+          break;
+        case Kind::kSymplectic:  // velocity first, then position with the new velocity
+          c.v[p] += h * a;
+          c.x[p] += h * c.v[p];
+          break;
+        case Kind::kVerlet:
+          // Position Verlet x(n+1) = 2x(n) − x(n−1) + a·h², carried as the half-step velocity
+          // v(n+½) = (x(n+1) − x(n)) / h. From a physical velocity the first half step is h/2, so a
+          // uniform acceleration is integrated exactly: x0 + v0·t + ½·a·t².
+          c.v[p] += (m_velocity_is_physical ? Real(0.5) : Real(1)) * h * a;
+          c.x[p] += h * c.v[p];
+          break;
+      }
+    }
+    m_velocity_is_physical = false;
+    finish_kinematic(c);
+  }
+
+ private:
+  Kind m_kind;
+  std::vector<Vec3> m_force;
+  bool m_velocity_is_physical = true;
+};
+
+}  // namespace
+
+std::unique_ptr<Solver> make_explicit_solver(Integrator integrator, const SpringNetwork& net) {
+  switch (integrator) {
+    case Integrator::kExplicitEuler:
+      return std::make_unique<ExplicitSolver>(ExplicitSolver::Kind::kEuler, net);
+    case Integrator::kSymplecticEuler:
+      return std::make_unique<ExplicitSolver>(ExplicitSolver::Kind::kSymplectic, net);
+    case Integrator::kVerlet:
+      return std::make_unique<ExplicitSolver>(ExplicitSolver::Kind::kVerlet, net);
+    default:
+      return nullptr;
+  }
+}
+
+}  // namespace clothsim::detail

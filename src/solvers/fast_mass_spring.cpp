@@ -1,0 +1,146 @@
+// SPDX-License-Identifier: MIT
+//
+// Fast mass-spring (Liu, Bargteil, O'Brien, Kavan 2013): implicit Euler as the minimisation of
+//   ½/h²·|x − y|²_M + Σ ½·k·|x_a − x_b − d_s|²,
+// alternating a local step (each spring's rest-length direction d_s) and a global step, the
+// constant sparse system (M + h²·L)·x = M·y + h²·(J·d + kinematic terms), prefactored once with
+// Eigen's SimplicialLDLT and refactored only when h or the stiffness scale changes.
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+
+#include <cmath>
+#include <vector>
+
+#include "solvers/solver.h"
+
+namespace clothsim::detail {
+
+namespace {
+
+using SparseMatrix = Eigen::SparseMatrix<Real>;
+using Dense3 = Eigen::Matrix<Real, Eigen::Dynamic, 3>;
+
+class FastMassSpringSolver : public Solver {
+ public:
+  explicit FastMassSpringSolver(const SpringNetwork& net) {
+    for (const std::vector<Spring>* s : {&net.structural, &net.shear, &net.bend})
+      m_springs.insert(m_springs.end(), s->begin(), s->end());
+    const Eigen::Index nd = net.dynamic_count;
+    m_rhs.resize(nd, 3);
+    m_solution.resize(nd, 3);
+    m_y.resize(net.dynamic_count);
+    m_d.resize(m_springs.size());
+    m_force.resize(net.particle_count());
+  }
+
+  void substep(const SubstepContext& c) override {
+    const SpringNetwork& net = *c.network;
+    const std::uint32_t nd = net.dynamic_count;
+    if (nd == 0) {
+      finish_kinematic(c);
+      return;
+    }
+    const Real h = c.h, h2 = h * h;
+    const Real scale = c.settings->stiffness_scale;
+    if (h != m_factored_h || scale != m_factored_scale) factor(net, h, scale);
+
+    // Inertial prediction y (with implicit linear damping) and the dihedral bending force, which
+    // is not in the constant matrix and enters explicitly.
+    const Real damping_factor = 1 / (1 + c.settings->linear_damping * h);
+    for (std::uint32_t p = 0; p < nd; ++p) m_y[p] = c.x[p] + h * damping_factor * c.v[p] + h2 * external_acceleration(c, p);
+    finish_kinematic(c);
+    const bool bending = !net.dihedral.empty();
+    if (bending) {
+      std::fill(m_force.begin(), m_force.end(), Vec3::Zero());
+      accumulate_dihedral_forces(net, c.x, scale, m_force.data());
+    }
+    for (std::uint32_t p = 0; p < nd; ++p) c.x[p] = m_y[p];
+
+    iterations_run = 0;
+    for (int it = 0; it < c.settings->iterations; ++it) {
+      // Local step: each spring's ideal vector at its rest length.
+      for (std::size_t s = 0; s < m_springs.size(); ++s) {
+        const Spring& sp = m_springs[s];
+        const Vec3 d = c.x[sp.a] - c.x[sp.b];
+        const Real l = d.norm();
+        m_d[s] = l > Real(1e-12) ? Vec3(d * (sp.rest_length / l)) : Vec3(net.rest_positions[sp.a] - net.rest_positions[sp.b]);
+      }
+      // Global step right-hand side.
+      for (std::uint32_t p = 0; p < nd; ++p) {
+        const Vec3 r = net.mass[p] * m_y[p] + (bending ? Vec3(h2 * m_force[p]) : Vec3::Zero());
+        m_rhs.row(p) = r.transpose();
+      }
+      for (std::size_t s = 0; s < m_springs.size(); ++s) {
+        const Spring& sp = m_springs[s];
+        const Real k = h2 * sp.stiffness * scale;
+        if (sp.a < nd) m_rhs.row(sp.a) += (k * (m_d[s] + (sp.b < nd ? Vec3::Zero() : Vec3(c.x[sp.b])))).transpose();
+        if (sp.b < nd) m_rhs.row(sp.b) += (k * (-m_d[s] + (sp.a < nd ? Vec3::Zero() : Vec3(c.x[sp.a])))).transpose();
+      }
+      solve();
+      for (std::uint32_t p = 0; p < nd; ++p) c.x[p] = m_solution.row(p).transpose();
+      ++iterations_run;
+    }
+    const Real inv_h = 1 / h;
+    for (std::uint32_t p = 0; p < nd; ++p) c.v[p] = (c.x[p] - c.x_start[p]) * inv_h;
+  }
+
+ private:
+  void factor(const SpringNetwork& net, Real h, Real scale) {
+    const Eigen::Index nd = net.dynamic_count;
+    std::vector<Eigen::Triplet<Real>> entries;
+    entries.reserve(static_cast<std::size_t>(nd) + 4 * m_springs.size());
+    for (Eigen::Index p = 0; p < nd; ++p) entries.emplace_back(p, p, net.mass[static_cast<std::size_t>(p)]);
+    const Real h2 = h * h;
+    for (const Spring& sp : m_springs) {
+      const Real k = h2 * sp.stiffness * scale;
+      const bool da = sp.a < net.dynamic_count, db = sp.b < net.dynamic_count;
+      if (da) entries.emplace_back(sp.a, sp.a, k);
+      if (db) entries.emplace_back(sp.b, sp.b, k);
+      if (da && db) {
+        entries.emplace_back(sp.a, sp.b, -k);
+        entries.emplace_back(sp.b, sp.a, -k);
+      }
+    }
+    SparseMatrix a(nd, nd);
+    a.setFromTriplets(entries.begin(), entries.end());
+    if (!m_analyzed) {
+      m_ldlt.analyzePattern(a);
+      m_analyzed = true;
+    }
+    m_ldlt.factorize(a);
+    m_factored_h = h;
+    m_factored_scale = scale;
+    // Permutation as plain indices for the allocation-free solve.
+    m_perm.resize(static_cast<std::size_t>(nd));
+    const bool permuted = m_ldlt.permutationP().size() == nd;
+    for (Eigen::Index i = 0; i < nd; ++i)
+      m_perm[static_cast<std::size_t>(i)] = permuted ? m_ldlt.permutationP().indices()[i] : i;
+  }
+
+  // x = A⁻¹·rhs with A = Pᵀ L D Lᵀ P, without temporaries.
+  void solve() {
+    const Eigen::Index nd = m_rhs.rows();
+    for (Eigen::Index i = 0; i < nd; ++i) m_solution.row(m_perm[static_cast<std::size_t>(i)]) = m_rhs.row(i);
+    m_ldlt.matrixL().solveInPlace(m_solution);
+    for (Eigen::Index i = 0; i < nd; ++i) m_solution.row(i) /= m_ldlt.vectorD()[i];
+    m_ldlt.matrixU().solveInPlace(m_solution);
+    for (Eigen::Index i = 0; i < nd; ++i) m_rhs.row(i) = m_solution.row(m_perm[static_cast<std::size_t>(i)]);
+    m_solution.swap(m_rhs);
+  }
+
+  std::vector<Spring> m_springs;
+  Eigen::SimplicialLDLT<SparseMatrix> m_ldlt;
+  bool m_analyzed = false;
+  Real m_factored_h = -1, m_factored_scale = -1;
+  std::vector<Eigen::Index> m_perm;
+  Dense3 m_rhs, m_solution;
+  std::vector<Vec3> m_y, m_d, m_force;
+};
+
+}  // namespace
+
+std::unique_ptr<Solver> make_fast_mass_spring_solver(const SpringNetwork& net) {
+  return std::make_unique<FastMassSpringSolver>(net);
+}
+
+}  // namespace clothsim::detail

@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: MIT
+#include <cmath>
+
+#include "solvers/dihedral.h"
+#include "solvers/solver.h"
+
+namespace clothsim::detail {
+
+void accumulate_internal_forces(const SpringNetwork& net, const Vec3* x, Real scale, Vec3* f) {
+  for (const std::vector<Spring>* springs : {&net.structural, &net.shear, &net.bend})
+    for (const Spring& s : *springs) {
+      const Vec3 d = x[s.b] - x[s.a];
+      const Real l = d.norm();
+      if (!(l > Real(1e-12))) continue;
+      const Vec3 force = (s.stiffness * scale * (l - s.rest_length) / l) * d;  // pulls a toward b when stretched
+      f[s.a] += force;
+      f[s.b] -= force;
+    }
+  accumulate_dihedral_forces(net, x, scale, f);
+}
+
+void accumulate_dihedral_forces(const SpringNetwork& net, const Vec3* x, Real scale, Vec3* f) {
+  for (const DihedralBend& b : net.dihedral) {
+    const DihedralGradient g = dihedral_gradient(x[b.a], x[b.b], x[b.c], x[b.d]);
+    if (!g.valid) continue;
+    const Real c = wrap_angle(g.angle - b.rest_angle);
+    const Real k = -b.stiffness * scale * c;  // f = −k C ∇C
+    f[b.a] += k * g.g[0];
+    f[b.b] += k * g.g[1];
+    f[b.c] += k * g.g[2];
+    f[b.d] += k * g.g[3];
+  }
+}
+
+std::unique_ptr<Solver> make_explicit_solver(Integrator integrator, const SpringNetwork& net);
+std::unique_ptr<Solver> make_xpbd_solver(const SpringNetwork& net);
+std::unique_ptr<Solver> make_implicit_solver(const SpringNetwork& net);
+std::unique_ptr<Solver> make_fast_mass_spring_solver(const SpringNetwork& net);
+
+std::unique_ptr<Solver> make_solver(Integrator integrator, const SpringNetwork& net) {
+  switch (integrator) {
+    case Integrator::kExplicitEuler:
+    case Integrator::kSymplecticEuler:
+    case Integrator::kVerlet:
+      return make_explicit_solver(integrator, net);
+    case Integrator::kXpbd:
+      return make_xpbd_solver(net);
+    case Integrator::kImplicitEuler:
+      return make_implicit_solver(net);
+    case Integrator::kFastMassSpring:
+      return make_fast_mass_spring_solver(net);
+  }
+  return nullptr;
+}
+
+void finish_kinematic(const SubstepContext& c) {
+  const SpringNetwork& net = *c.network;
+  const std::size_t n = net.particle_count();
+  for (std::size_t p = net.dynamic_count; p < n; ++p) {
+    c.x[p] = c.kinematic_end[p - net.dynamic_count];
+    c.v[p] = c.kinematic_velocity[p - net.dynamic_count];
+  }
+}
+
+}  // namespace clothsim::detail

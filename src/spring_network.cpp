@@ -1,0 +1,291 @@
+// SPDX-License-Identifier: MIT
+#include "clothsim/spring_network.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <queue>
+#include <string>
+
+#include "solvers/dihedral.h"
+
+namespace clothsim {
+
+namespace {
+
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+
+// Orders `ids` (in place) by a recursive median split of their positions into leaves of at most
+// `leaf` entries, appending each leaf's end offset to `ends`.
+void kd_order(std::vector<std::uint32_t>& ids, std::size_t first, std::size_t count, const std::vector<Vec3>& pos,
+              std::size_t leaf, std::vector<std::uint32_t>& ends) {
+  if (count <= leaf) {
+    // Keep the mesh's own order inside a leaf (neighbours in the file are usually neighbours).
+    std::sort(ids.begin() + static_cast<std::ptrdiff_t>(first), ids.begin() + static_cast<std::ptrdiff_t>(first + count));
+    ends.push_back(static_cast<std::uint32_t>(first + count));
+    return;
+  }
+  Aabb box;
+  for (std::size_t i = first; i < first + count; ++i) box.grow(pos[ids[i]]);
+  const Vec3 ext = box.extent();
+  int axis = 0;
+  if (ext.y() > ext.x()) axis = 1;
+  if (ext.z() > ext[axis]) axis = 2;
+  const std::size_t half = count / 2;
+  const auto b = ids.begin() + static_cast<std::ptrdiff_t>(first);
+  std::nth_element(b, b + static_cast<std::ptrdiff_t>(half), b + static_cast<std::ptrdiff_t>(count),
+                   [&](std::uint32_t x, std::uint32_t y) {
+                     return pos[x][axis] != pos[y][axis] ? pos[x][axis] < pos[y][axis] : x < y;
+                   });
+  kd_order(ids, first, half, pos, leaf, ends);
+  kd_order(ids, first + half, count - half, pos, leaf, ends);
+}
+
+struct EdgeFaces {
+  std::uint32_t a, b;       // a < b
+  std::uint32_t opposite[2] = {kNone, kNone};
+  std::uint32_t face[2] = {kNone, kNone};
+};
+
+Real cos_angle_at(const Vec3& apex, const Vec3& p, const Vec3& q) {
+  const Vec3 u = p - apex, v = q - apex;
+  const Real d = u.norm() * v.norm();
+  return d > 0 ? u.dot(v) / d : Real(1);
+}
+
+}  // namespace
+
+Result<SpringNetwork> build_spring_network(const TriangleMesh& garment, Span<const std::uint8_t> include,
+                                           Span<const std::uint8_t> kinematic, const SpringNetworkSettings& s) {
+  const std::size_t nv = garment.positions.size();
+  if (!include.empty() && include.size() != garment.triangles.size())
+    return make_error(ErrorCode::kInvalidArgument, "triangle selection does not match the mesh");
+  if (kinematic.size() != nv) return make_error(ErrorCode::kInvalidArgument, "kinematic flags do not match the mesh");
+  const auto positive = [](Real x) { return std::isfinite(x) && x > 0; };
+  if (!positive(s.density)) return make_error(ErrorCode::kInvalidArgument, "density must be finite and > 0 (kg/m²)");
+  if (!(std::isfinite(s.total_mass) && s.total_mass >= 0))
+    return make_error(ErrorCode::kInvalidArgument, "total_mass must be finite and >= 0 (0 = from density)");
+  if (!positive(s.stretch_stiffness) || !positive(s.shear_stiffness) || !(std::isfinite(s.bend_stiffness) && s.bend_stiffness >= 0))
+    return make_error(ErrorCode::kInvalidArgument, "stiffness must be finite and > 0 (bend >= 0), in N/m");
+  if (!(std::isfinite(s.tether_slack) && s.tether_slack >= 0))
+    return make_error(ErrorCode::kInvalidArgument, "tether_slack must be finite and >= 0");
+  if (s.cluster_size < 1) return make_error(ErrorCode::kInvalidArgument, "cluster_size must be >= 1");
+  if (!s.vertex_mass_scale.empty()) {
+    if (s.vertex_mass_scale.size() != nv)
+      return make_error(ErrorCode::kInvalidArgument, "vertex_mass_scale needs one entry per garment vertex");
+    for (Real m : s.vertex_mass_scale)
+      if (!positive(m)) return make_error(ErrorCode::kInvalidArgument, "vertex_mass_scale entries must be finite and > 0");
+  }
+  if (!s.vertex_stiffness_scale.empty()) {
+    if (s.vertex_stiffness_scale.size() != nv)
+      return make_error(ErrorCode::kInvalidArgument, "vertex_stiffness_scale needs one entry per garment vertex");
+    for (Real k : s.vertex_stiffness_scale)
+      if (!positive(k)) return make_error(ErrorCode::kInvalidArgument, "vertex_stiffness_scale entries must be finite and > 0");
+  }
+
+  // Selected triangles and their vertices' area shares.
+  std::vector<Triangle> tris;
+  std::vector<Real> area(nv, 0);
+  for (std::size_t t = 0; t < garment.triangles.size(); ++t) {
+    if (!include.empty() && !include[t]) continue;
+    const Triangle& tri = garment.triangles[t];
+    tris.push_back(tri);
+    const Real a = Real(0.5) * (garment.positions[tri.v[1]] - garment.positions[tri.v[0]])
+                                   .cross(garment.positions[tri.v[2]] - garment.positions[tri.v[0]])
+                                   .norm();
+    for (std::uint32_t v : tri.v) area[v] += a / 3;
+  }
+  std::vector<std::uint8_t> used(nv, 0);
+  for (const Triangle& tri : tris)
+    for (std::uint32_t v : tri.v) used[v] = 1;
+
+  SpringNetwork net;
+  net.vertex_particle.assign(nv, -1);
+  std::vector<std::uint32_t> dynamic_ids, kinematic_ids;
+  for (std::size_t v = 0; v < nv; ++v) {
+    if (!used[v]) continue;
+    (kinematic[v] ? kinematic_ids : dynamic_ids).push_back(static_cast<std::uint32_t>(v));
+  }
+  net.cluster_begin.push_back(0);
+  if (!dynamic_ids.empty())
+    kd_order(dynamic_ids, 0, dynamic_ids.size(), garment.positions, static_cast<std::size_t>(s.cluster_size),
+             net.cluster_begin);
+  net.dynamic_count = static_cast<std::uint32_t>(dynamic_ids.size());
+  net.particle_vertex = dynamic_ids;
+  net.particle_vertex.insert(net.particle_vertex.end(), kinematic_ids.begin(), kinematic_ids.end());
+  const std::size_t np = net.particle_vertex.size();
+  for (std::size_t p = 0; p < np; ++p) net.vertex_particle[net.particle_vertex[p]] = static_cast<std::int32_t>(p);
+
+  net.rest_positions.resize(np);
+  net.mass.resize(np);
+  net.inv_mass.resize(np);
+  for (std::size_t p = 0; p < np; ++p) {
+    const std::uint32_t v = net.particle_vertex[p];
+    net.rest_positions[p] = garment.positions[v];
+    const Real scale = s.vertex_mass_scale.empty() ? Real(1) : s.vertex_mass_scale[v];
+    net.mass[p] = s.density * area[v] * scale;
+  }
+  if (s.total_mass > 0 && net.dynamic_count > 0) {
+    // Evenly over the dynamic particles (the benchmark scenes' convention), scaled per vertex.
+    double scale_sum = 0;
+    for (std::size_t p = 0; p < net.dynamic_count; ++p)
+      scale_sum += s.vertex_mass_scale.empty() ? 1.0 : double(s.vertex_mass_scale[net.particle_vertex[p]]);
+    for (std::size_t p = 0; p < net.dynamic_count; ++p) {
+      const double sc = s.vertex_mass_scale.empty() ? 1.0 : double(s.vertex_mass_scale[net.particle_vertex[p]]);
+      net.mass[p] = static_cast<Real>(double(s.total_mass) * sc / scale_sum);
+    }
+  }
+  for (std::size_t p = 0; p < np; ++p) net.inv_mass[p] = p < net.dynamic_count ? 1 / net.mass[p] : Real(0);
+
+  // Triangles in particle indices.
+  net.triangles.reserve(tris.size());
+  for (const Triangle& tri : tris)
+    net.triangles.push_back(Triangle{{static_cast<std::uint32_t>(net.vertex_particle[tri.v[0]]),
+                                      static_cast<std::uint32_t>(net.vertex_particle[tri.v[1]]),
+                                      static_cast<std::uint32_t>(net.vertex_particle[tri.v[2]])}});
+
+  // Edge → adjacent faces (particle indices).
+  std::vector<EdgeFaces> edges;
+  edges.reserve(net.triangles.size() * 3);
+  for (std::size_t t = 0; t < net.triangles.size(); ++t) {
+    const Triangle& tri = net.triangles[t];
+    for (int k = 0; k < 3; ++k) {
+      EdgeFaces e;
+      e.a = std::min(tri.v[k], tri.v[(k + 1) % 3]);
+      e.b = std::max(tri.v[k], tri.v[(k + 1) % 3]);
+      e.opposite[0] = tri.v[(k + 2) % 3];
+      e.face[0] = static_cast<std::uint32_t>(t);
+      edges.push_back(e);
+    }
+  }
+  std::sort(edges.begin(), edges.end(), [](const EdgeFaces& x, const EdgeFaces& y) {
+    return x.a != y.a ? x.a < y.a : (x.b != y.b ? x.b < y.b : x.face[0] < y.face[0]);
+  });
+  std::vector<EdgeFaces> merged;
+  for (const EdgeFaces& e : edges) {
+    if (!merged.empty() && merged.back().a == e.a && merged.back().b == e.b) {
+      if (merged.back().opposite[1] == kNone && e.opposite[0] != merged.back().opposite[0]) {
+        merged.back().opposite[1] = e.opposite[0];
+        merged.back().face[1] = e.face[0];
+      }
+      continue;  // non-manifold third face: ignored for shear and bending
+    }
+    merged.push_back(e);
+  }
+
+  const std::vector<Vec3>& x = net.rest_positions;
+  const auto stiffness_of = [&](std::uint32_t a, std::uint32_t b, Real base) {
+    if (s.vertex_stiffness_scale.empty()) return base;
+    return base * Real(0.5) *
+           (s.vertex_stiffness_scale[net.particle_vertex[a]] + s.vertex_stiffness_scale[net.particle_vertex[b]]);
+  };
+  const auto both_kinematic = [&](std::uint32_t a, std::uint32_t b) {
+    return a >= net.dynamic_count && b >= net.dynamic_count;
+  };
+  const auto add = [&](std::vector<Spring>& out, std::uint32_t a, std::uint32_t b, Real base) {
+    if (a == b || both_kinematic(a, b)) return;
+    out.push_back(Spring{std::min(a, b), std::max(a, b), (x[a] - x[b]).norm(), stiffness_of(a, b, base)});
+  };
+  // A shared edge is a quad diagonal when it is the longest edge of both faces and the corners
+  // opposite it are near right angles: then it and the other diagonal are shear springs.
+  const auto is_diagonal = [&](const EdgeFaces& e) {
+    if (e.opposite[1] == kNone) return false;
+    const Real l2 = (x[e.a] - x[e.b]).squaredNorm();
+    for (int f = 0; f < 2; ++f) {
+      const std::uint32_t c = e.opposite[f];
+      if ((x[c] - x[e.a]).squaredNorm() >= l2 || (x[c] - x[e.b]).squaredNorm() >= l2) return false;
+      if (std::abs(cos_angle_at(x[c], x[e.a], x[e.b])) > Real(0.26)) return false;
+    }
+    return true;
+  };
+  for (const EdgeFaces& e : merged) {
+    const bool diagonal = is_diagonal(e);
+    if (diagonal) {
+      add(net.shear, e.a, e.b, s.shear_stiffness);
+      add(net.shear, e.opposite[0], e.opposite[1], s.shear_stiffness);
+    } else {
+      add(net.structural, e.a, e.b, s.stretch_stiffness);
+    }
+    if (e.opposite[1] == kNone || s.bend_stiffness <= 0) continue;
+    if (s.bend == BendModel::kDistance && !diagonal) {
+      add(net.bend, e.opposite[0], e.opposite[1], s.bend_stiffness);
+    } else if (s.bend == BendModel::kDihedral) {
+      // Orient the hinge as (x0, x1, wing of the face that runs x0 → x1).
+      std::uint32_t a = e.a, b = e.b, c = e.opposite[0], d = e.opposite[1];
+      const Triangle& f0 = net.triangles[e.face[0]];
+      bool forward = false;
+      for (int k = 0; k < 3; ++k)
+        if (f0.v[k] == a && f0.v[(k + 1) % 3] == b) forward = true;
+      if (!forward) std::swap(a, b);
+      const detail::DihedralGradient g = detail::dihedral_gradient(x[a], x[b], x[c], x[d]);
+      if (!g.valid) continue;
+      const bool all_kinematic = a >= net.dynamic_count && b >= net.dynamic_count && c >= net.dynamic_count &&
+                                 d >= net.dynamic_count;
+      if (!all_kinematic) net.dihedral.push_back(DihedralBend{a, b, c, d, g.angle, s.bend_stiffness});
+    }
+  }
+  const auto by_first = [](const Spring& p, const Spring& q) { return p.a != q.a ? p.a < q.a : p.b < q.b; };
+  std::sort(net.structural.begin(), net.structural.end(), by_first);
+  std::sort(net.shear.begin(), net.shear.end(), by_first);
+  std::sort(net.bend.begin(), net.bend.end(), by_first);
+  net.bend.erase(std::unique(net.bend.begin(), net.bend.end(),
+                             [](const Spring& p, const Spring& q) { return p.a == q.a && p.b == q.b; }),
+                 net.bend.end());
+
+  // Tethers: nearest kinematic particle by geodesic distance along the mesh edges.
+  if (s.tethers && net.dynamic_count > 0 && net.dynamic_count < np) {
+    std::vector<std::uint32_t> begin(np + 1, 0);
+    for (const EdgeFaces& e : merged) {
+      ++begin[e.a + 1];
+      ++begin[e.b + 1];
+    }
+    for (std::size_t p = 0; p < np; ++p) begin[p + 1] += begin[p];
+    std::vector<std::uint32_t> adj(begin[np]);
+    std::vector<std::uint32_t> fill(begin.begin(), begin.end() - 1);
+    for (const EdgeFaces& e : merged) {
+      adj[fill[e.a]++] = e.b;
+      adj[fill[e.b]++] = e.a;
+    }
+    std::vector<Real> dist(np, std::numeric_limits<Real>::infinity());
+    std::vector<std::uint32_t> anchor(np, kNone);
+    using Item = std::pair<Real, std::uint32_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+    for (std::uint32_t p = net.dynamic_count; p < np; ++p) {
+      dist[p] = 0;
+      anchor[p] = p;
+      queue.push({Real(0), p});
+    }
+    while (!queue.empty()) {
+      const auto [d, p] = queue.top();
+      queue.pop();
+      if (d > dist[p]) continue;
+      for (std::uint32_t k = begin[p]; k < begin[p + 1]; ++k) {
+        const std::uint32_t q = adj[k];
+        const Real nd = d + (x[p] - x[q]).norm();
+        if (nd < dist[q]) {
+          dist[q] = nd;
+          anchor[q] = anchor[p];
+          queue.push({nd, q});
+        }
+      }
+    }
+    for (std::uint32_t p = 0; p < net.dynamic_count; ++p)
+      if (anchor[p] != kNone) net.tethers.push_back(Tether{p, anchor[p], (1 + s.tether_slack) * dist[p]});
+  }
+  return net;
+}
+
+Real explicit_stable_step(const SpringNetwork& net, Real stiffness_scale) {
+  std::vector<Real> k_sum(net.particle_count(), 0);
+  for (const std::vector<Spring>* springs : {&net.structural, &net.shear, &net.bend})
+    for (const Spring& sp : *springs) {
+      k_sum[sp.a] += sp.stiffness;
+      k_sum[sp.b] += sp.stiffness;
+    }
+  Real omega2 = 0;
+  for (std::uint32_t p = 0; p < net.dynamic_count; ++p)
+    omega2 = std::max(omega2, 2 * k_sum[p] * stiffness_scale * net.inv_mass[p]);
+  return omega2 > 0 ? 2 / std::sqrt(omega2) : std::numeric_limits<Real>::infinity();
+}
+
+}  // namespace clothsim

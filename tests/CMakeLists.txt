@@ -1,0 +1,42 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per module; every case registered in CTest.
+function(clothsim_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE clothsim_scenes GTest::gtest GTest::gtest_main ${ARGN})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(${name} PRIVATE CLOTHSIM_TEST_DATA_DIR="${CLOTHSIM_DATA_DIR}")
+  clothsim_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+clothsim_test(test_allocation)
+clothsim_test(test_animation)
+clothsim_test(test_garment_api)
+clothsim_test(test_mesh)
+clothsim_test(test_scenes)
+clothsim_test(test_skinning)
+
+# The examples run as tests.
+if(TARGET hello_clothsim)
+  add_test(NAME example.hello_clothsim COMMAND hello_clothsim)
+endif()
+if(TARGET clothsim-demo)
+  add_test(NAME demo.default_scene_exits_0 COMMAND clothsim-demo --frames 30)
+  # Bad input exits with code 2 and a one-line reason on stderr.
+  foreach(case "frames;abc" "scene;nope" "integrator;nope" "wind;1,2")
+    list(GET case 0 flag)
+    list(GET case 1 value)
+    add_test(NAME demo.bad_${flag}_exits_2
+             COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:clothsim-demo> -DARGS=--${flag}\;${value} -DEXPECTED=2
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit_code.cmake)
+  endforeach()
+endif()
+
+# The installed package works from a separate project (find_package(clothsim CONFIG)).
+add_test(NAME consumer.find_package
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -DCONFIG=$<CONFIG>
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+set_tests_properties(consumer.find_package PROPERTIES TIMEOUT 600)

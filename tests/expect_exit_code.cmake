@@ -1,0 +1,10 @@
+# Runs PROGRAM with ARGS and fails unless it exits with EXPECTED and says why on stderr.
+execute_process(COMMAND ${PROGRAM} ${ARGS} RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT code EQUAL EXPECTED)
+  message(FATAL_ERROR "${PROGRAM} ${ARGS}: exit code ${code}, expected ${EXPECTED}\n${out}\n${err}")
+endif()
+string(STRIP "${err}" err)
+if(err STREQUAL "")
+  message(FATAL_ERROR "${PROGRAM} ${ARGS}: no reason on stderr")
+endif()
+message(STATUS "exit ${code}: ${err}")

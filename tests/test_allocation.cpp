@@ -1,0 +1,84 @@
+// SPDX-License-Identifier: MIT
+//
+// step() allocates nothing after its first two steps, for every integrator and with the
+// closed-form collision path (a counting global operator new).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "clothsim/clothsim.h"
+#include "scenes.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_counting{false};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return operator new(size); }
+void* operator new(std::size_t size, std::align_val_t align) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  const std::size_t a = static_cast<std::size_t>(align);
+  if (void* p = std::aligned_alloc(a, (size + a - 1) / a * a)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size, std::align_val_t align) { return operator new(size, align); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+using namespace clothsim;
+
+namespace {
+
+long allocations_in_steps(const std::string& scene_name, Integrator integrator, int frames) {
+  auto scene = scenes::make_scene(scene_name);
+  EXPECT_TRUE(scene.ok()) << scene.message();
+  GarmentSettings s = scene->settings;
+  s.integrator = integrator;
+  s.iterations = integrator == Integrator::kImplicitEuler ? 10 : 2;
+  auto g = Garment::create(scene->asset, s);
+  EXPECT_TRUE(g.ok()) << g.message();
+  Pose pose;
+  const Real dt = 1 / scene->fps;
+  for (int f = 0; f < 2; ++f) {
+    scene->pose_at(double(f + 1) * dt, pose);
+    EXPECT_TRUE(g->step(pose, dt).ok());
+  }
+  long counted = 0;
+  for (int f = 2; f < frames; ++f) {
+    scene->pose_at(double(f + 1) * dt, pose);  // sized already: does not allocate
+    g_allocations = 0;
+    g_counting = true;
+    const StepResult r = g->step(pose, dt);
+    g_counting = false;
+    counted += g_allocations.load();
+    EXPECT_TRUE(r.ok());
+  }
+  return counted;
+}
+
+}  // namespace
+
+TEST(Allocation, StepAllocatesNothingAfterTwoStepsForEveryIntegrator) {
+  for (Integrator i : {Integrator::kExplicitEuler, Integrator::kSymplecticEuler, Integrator::kVerlet, Integrator::kXpbd,
+                       Integrator::kImplicitEuler, Integrator::kFastMassSpring})
+    EXPECT_EQ(allocations_in_steps("s1-flag-32", i, 20), 0) << to_string(i);
+}
+
+TEST(Allocation, ClosedFormCollisionPathAllocatesNothing) {
+  EXPECT_EQ(allocations_in_steps("s3-legs", Integrator::kXpbd, 40), 0);
+  EXPECT_EQ(allocations_in_steps("s2-drape", Integrator::kXpbd, 40), 0);
+  EXPECT_EQ(allocations_in_steps("character", Integrator::kXpbd, 40), 0);
+}

@@ -1,0 +1,243 @@
+// SPDX-License-Identifier: MIT
+//
+// The stepping API: build, create, step, reset, teleport, and every user-input error path.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "clothsim/clothsim.h"
+#include "support/test_support.h"
+
+using namespace clothsim;
+
+namespace {
+
+// A skirt-like tube around a cylinder body: its top is within the tight floor, the rest loose.
+TriangleMesh make_sleeve(Real body_radius, int around = 24, int rings = 10) {
+  TriangleMesh m;
+  for (int r = 0; r < rings; ++r)
+    for (int k = 0; k < around; ++k) {
+      const Real a = 2 * kPi * Real(k) / Real(around);
+      const Real radius = body_radius + 0.003f + 0.015f * Real(r);
+      m.positions.push_back(Vec3(radius * std::cos(a), 0.9f - 0.05f * Real(r), radius * std::sin(a)));
+    }
+  for (int r = 0; r + 1 < rings; ++r)
+    for (int k = 0; k < around; ++k) {
+      const auto id = [&](int rr, int kk) { return static_cast<std::uint32_t>(rr * around + (kk % around)); };
+      m.triangles.push_back({{id(r, k), id(r, k + 1), id(r + 1, k + 1)}});
+      m.triangles.push_back({{id(r, k), id(r + 1, k + 1), id(r + 1, k)}});
+    }
+  return m;
+}
+
+struct Fixture {
+  Body body = test::make_cylinder_body(3, 0.1f);
+  std::shared_ptr<const GarmentAsset> asset;
+  Fixture() {
+    auto a = build_garment(body, make_sleeve(0.1f));
+    EXPECT_TRUE(a.ok()) << a.message();
+    asset = a.value();
+  }
+};
+
+}  // namespace
+
+TEST(BuildGarment, RejectsBadInputWithAReason) {
+  const Body body = test::make_cylinder_body(2);
+  TriangleMesh empty;
+  auto r = build_garment(body, empty);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("no vertices"), std::string::npos) << r.message();
+
+  TriangleMesh nan = make_sleeve(0.1f);
+  nan.positions[5].z() = std::numeric_limits<Real>::quiet_NaN();
+  r = build_garment(body, nan);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("non-finite"), std::string::npos) << r.message();
+
+  TriangleMesh range = make_sleeve(0.1f);
+  range.triangles[0].v[1] = 100000;
+  EXPECT_FALSE(build_garment(body, range).ok());
+
+  Body bad_weights = body;
+  bad_weights.skin.weights[0].weights[0] = 0.3f;
+  r = build_garment(bad_weights, make_sleeve(0.1f));
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("sum to"), std::string::npos) << r.message();
+
+  Body bad_parent = body;
+  bad_parent.skeleton.parents[0] = 1;
+  EXPECT_FALSE(build_garment(bad_parent, make_sleeve(0.1f)).ok());
+}
+
+TEST(BuildGarment, DropsDegenerateTrianglesWithAWarning) {
+  const Body body = test::make_cylinder_body(2);
+  TriangleMesh m = make_sleeve(0.1f);
+  m.triangles.push_back({{0, 0, 1}});
+  m.triangles.push_back({{2, 3, 2}});
+  auto r = build_garment(body, m);
+  ASSERT_TRUE(r.ok()) << r.message();
+  ASSERT_FALSE(r.value()->warnings.empty());
+  EXPECT_NE(r.value()->warnings[0].find("dropped 2 degenerate"), std::string::npos);
+  EXPECT_EQ(r.value()->mesh.triangles.size(), make_sleeve(0.1f).triangles.size());
+}
+
+TEST(BuildCloth, RejectsBadPins) {
+  const TriangleMesh m = test::make_square(4, 1, 0);
+  EXPECT_FALSE(build_cloth(m, {Pin{99, Pin::kWorld}}).ok());
+  EXPECT_FALSE(build_cloth(m, {Pin{0, -7}}).ok());
+  auto ok = build_cloth(m, {Pin{0, Pin::kWorld}, Pin{3, 2}});
+  ASSERT_TRUE(ok.ok()) << ok.message();
+  EXPECT_EQ(ok.value()->joint_count, 3u);
+}
+
+TEST(GarmentSettings, ValidationRejectsEachBadField) {
+  EXPECT_TRUE(validate_settings(GarmentSettings{}).ok());
+  const auto bad = [](auto mutate) {
+    GarmentSettings s;
+    mutate(s);
+    return !validate_settings(s).ok();
+  };
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.substeps = 0; }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.iterations = 0; }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.linear_damping = -1; }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.gravity.x() = std::numeric_limits<Real>::quiet_NaN(); }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.wind.velocity.y() = std::numeric_limits<Real>::infinity(); }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.stiffness_scale = 0; }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.inertia_scale = 1.5f; }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.max_dt = 0; }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.thickness = -0.1f; }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.static_friction = std::numeric_limits<Real>::quiet_NaN(); }));
+  Fixture f;
+  auto g = Garment::create(f.asset);
+  ASSERT_TRUE(g.ok());
+  GarmentSettings s;
+  s.substeps = -3;
+  EXPECT_FALSE(g->set_settings(s).ok());
+  EXPECT_EQ(g->settings().substeps, GarmentSettings{}.substeps);
+  EXPECT_FALSE(Garment::create(nullptr).ok());
+}
+
+TEST(Step, InvalidPoseOrDtIsAnErrorAndLeavesTheStateUntouched) {
+  Fixture f;
+  auto g = Garment::create(f.asset);
+  ASSERT_TRUE(g.ok());
+  Pose pose = bind_pose(f.body.skeleton);
+  ASSERT_TRUE(g->step(pose, 1 / 60.f).ok());
+  const std::vector<Vec3> before(g->positions().begin(), g->positions().end());
+  const auto unchanged = [&] {
+    for (std::size_t i = 0; i < before.size(); ++i)
+      if (before[i] != g->positions()[i]) return false;
+    return true;
+  };
+
+  Pose short_pose = pose;
+  short_pose.joints.pop_back();
+  EXPECT_EQ(g->step(short_pose, 1 / 60.f).status, StepStatus::kInvalidPose);
+  EXPECT_TRUE(unchanged());
+  Pose nan_pose = pose;
+  nan_pose.joints[1](0, 3) = std::numeric_limits<Real>::quiet_NaN();
+  EXPECT_EQ(g->step(nan_pose, 1 / 60.f).status, StepStatus::kInvalidPose);
+  Pose nan_world = pose;
+  nan_world.world(1, 1) = std::numeric_limits<Real>::infinity();
+  EXPECT_EQ(g->step(nan_world, 1 / 60.f).status, StepStatus::kInvalidPose);
+  EXPECT_TRUE(unchanged());
+  for (Real dt : {0.0f, -0.01f, std::numeric_limits<Real>::quiet_NaN(), std::numeric_limits<Real>::infinity()}) {
+    const StepResult r = g->step(pose, dt);
+    EXPECT_EQ(r.status, StepStatus::kInvalidDt);
+    EXPECT_GT(std::strlen(r.message), 0u);
+  }
+  EXPECT_TRUE(unchanged());
+  EXPECT_FALSE(g->reset(short_pose).ok());
+  EXPECT_FALSE(g->teleport(nan_pose).ok());
+  EXPECT_TRUE(unchanged());
+}
+
+TEST(Step, FrameHitchIsSplitOrClampedAndFlagged) {
+  Fixture f;
+  GarmentSettings s;
+  s.max_dt = 1 / 30.f;
+  s.max_dt_splits = 3;
+  auto g = Garment::create(f.asset, s);
+  const Pose pose = bind_pose(f.body.skeleton);
+  ASSERT_TRUE(g->step(pose, 1 / 60.f).ok());
+  StepResult r = g->step(pose, 0.06f);  // two max-dt steps
+  EXPECT_TRUE(r.has(kWarnDtSplit));
+  EXPECT_FALSE(r.has(kWarnDtClamped));
+  EXPECT_EQ(g->stats().substeps, 2u * s.substeps);
+  r = g->step(pose, 0.5f);  // more than 3 splits: clamped to 3 × max_dt
+  EXPECT_TRUE(r.has(kWarnDtSplit));
+  EXPECT_TRUE(r.has(kWarnDtClamped));
+  s.dt_policy = DtPolicy::kClamp;
+  ASSERT_TRUE(g->set_settings(s).ok());
+  r = g->step(pose, 0.5f);
+  EXPECT_TRUE(r.has(kWarnDtClamped));
+  EXPECT_EQ(g->stats().substeps, static_cast<std::uint32_t>(s.substeps));
+}
+
+TEST(Step, TightVerticesEqualLinearBlendSkinning) {
+  Fixture f;
+  auto g = Garment::create(f.asset);
+  Pose pose = bind_pose(f.body.skeleton);
+  pose.joints[2] = pose.joints[2] * Transform(Eigen::AngleAxis<Real>(0.4f, Vec3::UnitX()));
+  pose.world = Transform(Eigen::Translation<Real, 3>(1, 0, 0));
+  ASSERT_TRUE(g->step(pose, 1 / 60.f).ok());
+  std::vector<Transform> skin(f.body.skeleton.joint_count());
+  compute_skin_matrices(f.body.skeleton.inverse_bind, pose, skin);
+  const GarmentAsset& a = *f.asset;
+  std::size_t tight = 0;
+  for (std::size_t v = 0; v < a.vertex_count(); ++v) {
+    if (a.regions.vertex_class[v] == VertexClass::kLoose) continue;
+    ++tight;
+    const SkinWeights& w = a.skin[v];
+    Vec3 expected = Vec3::Zero();
+    for (int k = 0; k < 4; ++k) expected += w.weights[k] * (skin[w.joints[k]] * a.mesh.positions[v]);
+    EXPECT_LT((g->positions()[v] - expected).norm(), 1e-5f) << "vertex " << v;
+  }
+  EXPECT_GT(tight, 0u);
+}
+
+TEST(Step, CopiesIntoAStridedBuffer) {
+  Fixture f;
+  auto g = Garment::create(f.asset);
+  ASSERT_TRUE(g->step(bind_pose(f.body.skeleton), 1 / 60.f).ok());
+  const std::size_t n = g->positions().size();
+  std::vector<float> buffer(n * 8, -1);  // interleaved: position (3), normal (3), uv (2)
+  ASSERT_TRUE(g->copy_positions(buffer.data(), 32, buffer.size() * 4).ok());
+  ASSERT_TRUE(g->copy_normals(buffer.data() + 3, 32, buffer.size() * 4 - 12).ok());
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_EQ(buffer[i * 8 + 0], g->positions()[i].x());
+    EXPECT_EQ(buffer[i * 8 + 5], g->normals()[i].z());
+    EXPECT_EQ(buffer[i * 8 + 6], -1.0f);
+  }
+  EXPECT_FALSE(g->copy_positions(buffer.data(), 8, buffer.size() * 4).ok());
+  EXPECT_FALSE(g->copy_positions(buffer.data(), 32, 100).ok());
+  EXPECT_FALSE(g->copy_positions(nullptr, 32, 1000000).ok());
+}
+
+TEST(Step, ResetPutsTheClothOnItsSkinnedPose) {
+  Fixture f;
+  auto g = Garment::create(f.asset);
+  Pose pose = bind_pose(f.body.skeleton);
+  for (int i = 0; i < 30; ++i) ASSERT_TRUE(g->step(pose, 1 / 60.f).ok());
+  pose.world = Transform(Eigen::Translation<Real, 3>(0, 0, 3));
+  ASSERT_TRUE(g->reset(pose).ok());
+  for (std::size_t v = 0; v < g->positions().size(); ++v)
+    EXPECT_LT((g->positions()[v] - g->skinned_positions()[v]).norm(), 1e-6f);
+  for (const Vec3& vel : g->velocities()) EXPECT_EQ(vel.norm(), 0.0f);
+}
+
+TEST(Step, DifferentGarmentsShareOneAsset) {
+  Fixture f;
+  auto a = Garment::create(f.asset);
+  GarmentSettings windy;
+  windy.wind.velocity = Vec3(5, 0, 0);
+  auto b = Garment::create(f.asset, windy);
+  const Pose pose = bind_pose(f.body.skeleton);
+  for (int i = 0; i < 20; ++i) {
+    ASSERT_TRUE(a->step(pose, 1 / 60.f).ok());
+    ASSERT_TRUE(b->step(pose, 1 / 60.f).ok());
+  }
+  EXPECT_EQ(&a->asset(), &b->asset());
+  EXPECT_NE(hash_positions(a->positions()), hash_positions(b->positions()));
+}

@@ -1,0 +1,70 @@
+// SPDX-License-Identifier: MIT
+#include <gtest/gtest.h>
+
+#include "clothsim/clothsim.h"
+#include "support/test_support.h"
+
+using namespace clothsim;
+
+TEST(Mesh, ValidationNamesTheProblem) {
+  TriangleMesh m = test::make_square(3, 1, 0);
+  EXPECT_TRUE(validate_mesh(m).ok());
+  TriangleMesh empty;
+  EXPECT_NE(validate_mesh(empty).message().find("no vertices"), std::string::npos);
+  TriangleMesh nan = m;
+  nan.positions[4].y() = std::numeric_limits<Real>::quiet_NaN();
+  EXPECT_NE(validate_mesh(nan).message().find("vertex 4"), std::string::npos);
+  TriangleMesh inf = m;
+  inf.positions[2].x() = std::numeric_limits<Real>::infinity();
+  EXPECT_FALSE(validate_mesh(inf).ok());
+  TriangleMesh range = m;
+  range.triangles[1].v[2] = 99;
+  EXPECT_NE(validate_mesh(range).message().find("triangle 1"), std::string::npos);
+  TriangleMesh colors = m;
+  colors.colors.resize(2);
+  EXPECT_FALSE(validate_mesh(colors).ok());
+}
+
+TEST(Mesh, DropsDegenerateTriangles) {
+  TriangleMesh m = test::make_square(3, 1, 0);
+  const std::size_t before = m.triangles.size();
+  m.triangles.push_back({{0, 0, 1}});  // repeated index
+  m.positions.push_back(m.positions[0]);
+  m.triangles.push_back({{0, static_cast<std::uint32_t>(m.positions.size() - 1), 1}});  // coincident vertices: zero area
+  EXPECT_EQ(drop_degenerate_triangles(m), 2u);
+  EXPECT_EQ(m.triangles.size(), before);
+}
+
+TEST(Mesh, NormalsOfAFlatSheetPointOneWay) {
+  const TriangleMesh m = test::make_square(4, 1, 0);
+  std::vector<Vec3> n;
+  compute_vertex_normals(m.positions, m.triangles, n);
+  for (const Vec3& v : n) EXPECT_NEAR(std::abs(v.y()), 1.0f, 1e-6f);
+  for (const Vec3& v : n) EXPECT_NEAR(v.y(), n[0].y(), 1e-6f);
+}
+
+TEST(Mesh, UniqueEdgesOfAGrid) {
+  const TriangleMesh m = test::make_square(3, 1, 0);  // 2×2 quads: 12 sides + 4 diagonals
+  EXPECT_EQ(unique_edges(m.triangles).size(), 16u);
+}
+
+TEST(SpatialIndex, ClosestPointMatchesBruteForce) {
+  const Body body = test::make_cylinder_body(2, 0.2f);
+  const TriangleBvh bvh(body.skin.mesh.positions, body.skin.mesh.triangles);
+  std::srand(7);
+  for (int i = 0; i < 200; ++i) {
+    const Vec3 p = Vec3::Random() * 0.6f + Vec3(0, 0.5f, 0);
+    Real best = std::numeric_limits<Real>::infinity();
+    for (const Triangle& t : body.skin.mesh.triangles) {
+      Vec3 bary;
+      const Vec3 q = closest_point_on_triangle(p, body.skin.mesh.positions[t.v[0]], body.skin.mesh.positions[t.v[1]],
+                                               body.skin.mesh.positions[t.v[2]], bary);
+      best = std::min(best, (q - p).norm());
+    }
+    const ClosestPoint cp = bvh.closest_point(p);
+    ASSERT_TRUE(cp.found());
+    EXPECT_NEAR(cp.distance, best, 1e-6f);
+    EXPECT_NEAR(cp.barycentric.sum(), 1.0f, 1e-5f);
+  }
+  EXPECT_FALSE(bvh.closest_point(Vec3(0, 100, 0), 1.0f).found());
+}
