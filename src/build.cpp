@@ -152,15 +152,16 @@ Result<std::shared_ptr<const GarmentAsset>> build_garment(const Body& body, cons
   return std::shared_ptr<const GarmentAsset>(std::move(asset));
 }
 
-Result<std::shared_ptr<const GarmentAsset>> build_cloth(const TriangleMesh& cloth, const std::vector<Pin>& pins,
-                                                        const BuildSettings& settings) {
-  auto asset = std::make_shared<GarmentAsset>();
-  Result<TriangleMesh> mesh = prepare_mesh(cloth, settings.degenerate_area, asset->warnings);
-  if (!mesh) return mesh.error();
-  asset->mesh = std::move(mesh.value());
+namespace {
+
+// build_cloth and build_strands: every vertex simulated except the pins. Pins follow their
+// frame; free vertices are skinned rigidly to their nearest pin's frame, so that reset() puts
+// the cloth where its pins are. `make_network` builds the springs once the pins are known.
+template <class MakeNetwork>
+Result<std::shared_ptr<const GarmentAsset>> build_pinned(std::shared_ptr<GarmentAsset> asset, const std::vector<Pin>& pins,
+                                                         const BuildSettings& settings, MakeNetwork make_network) {
   const TriangleMesh& g = asset->mesh;
   const std::size_t n = g.positions.size();
-
   std::int32_t frames = 0;
   std::vector<std::int32_t> pin_frame(n, -2);  // -2: not pinned
   for (std::size_t i = 0; i < pins.size(); ++i) {
@@ -178,8 +179,6 @@ Result<std::shared_ptr<const GarmentAsset>> build_cloth(const TriangleMesh& clot
   asset->inverse_bind.assign(asset->joint_count, Transform::Identity());
   const auto world_joint = static_cast<std::uint16_t>(asset->joint_count);  // the identity slot
 
-  // Pins follow their frame; free vertices are skinned rigidly to their nearest pin's frame, so
-  // that reset() puts the cloth where its pins are.
   asset->skin.resize(n);
   std::vector<std::uint32_t> pinned;
   for (std::size_t v = 0; v < n; ++v)
@@ -220,12 +219,40 @@ Result<std::shared_ptr<const GarmentAsset>> build_cloth(const TriangleMesh& clot
     if (kinematic[v]) r.max_distance[v] = 0;
   r.backstop.assign(n, Backstop{});
 
-  Result<SpringNetwork> network = build_spring_network(g, {}, kinematic, settings.springs);
+  Result<SpringNetwork> network = make_network(kinematic);
   if (!network) return make_error(network.error().code, "springs: " + network.message());
   asset->network = std::move(network.value());
   if (Status s = validate_proxies(settings.proxies, asset->joint_count); !s) return s.error();
   asset->proxies = settings.proxies;
   return std::shared_ptr<const GarmentAsset>(std::move(asset));
+}
+
+}  // namespace
+
+Result<std::shared_ptr<const GarmentAsset>> build_cloth(const TriangleMesh& cloth, const std::vector<Pin>& pins,
+                                                        const BuildSettings& settings) {
+  auto asset = std::make_shared<GarmentAsset>();
+  Result<TriangleMesh> mesh = prepare_mesh(cloth, settings.degenerate_area, asset->warnings);
+  if (!mesh) return mesh.error();
+  asset->mesh = std::move(mesh.value());
+  const GarmentAsset* a = asset.get();
+  return build_pinned(std::move(asset), pins, settings, [&](const std::vector<std::uint8_t>& kinematic) {
+    return build_spring_network(a->mesh, {}, kinematic, settings.springs);
+  });
+}
+
+Result<std::shared_ptr<const GarmentAsset>> build_strands(const std::vector<Vec3>& positions, const std::vector<Edge>& edges,
+                                                          const std::vector<Pin>& pins, const BuildSettings& settings) {
+  if (positions.empty()) return make_error(ErrorCode::kInvalidArgument, "strands: no vertices");
+  for (std::size_t i = 0; i < positions.size(); ++i)
+    if (!positions[i].allFinite())
+      return make_error(ErrorCode::kInvalidArgument, "strands: vertex " + std::to_string(i) + " has a non-finite coordinate");
+  auto asset = std::make_shared<GarmentAsset>();
+  asset->mesh.positions = positions;
+  const GarmentAsset* a = asset.get();
+  return build_pinned(std::move(asset), pins, settings, [&](const std::vector<std::uint8_t>& kinematic) {
+    return build_spring_network_from_edges(a->mesh.positions, edges, kinematic, settings.springs);
+  });
 }
 
 }  // namespace clothsim

@@ -80,9 +80,15 @@ struct Garment::Impl {
   // Skinning: one matrix per joint plus the identity slot for world-fixed vertices.
   std::vector<Transform> skin;
   std::vector<DualQuat> dual_quats;
-  // Particle order.
-  std::vector<Vec3> x, v, x_start, acceleration, kinematic_end, kinematic_velocity;
+  // Particle order, in the solver's double precision.
+  std::vector<detail::SVec3> x, v, x_start, acceleration, kinematic_end, kinematic_velocity;
   std::vector<std::uint32_t> limited;  // dynamic particles with a max distance or a backstop
+  // Vertices whose skinned position (or skinned body normal) a step needs: tight vertices,
+  // kinematic particles and limited particles; the rest are skinned on reset and teleport only.
+  std::vector<std::uint32_t> skin_every_step, normal_every_step;
+  // Normals without scattered writes: independent face normals, then a gather per vertex.
+  std::vector<Vec3> face_normals;
+  std::vector<std::uint32_t> vertex_face_begin, vertex_faces;
   // Proxies.
   std::vector<Transform> proxy_world, world_collider;
 
@@ -103,15 +109,29 @@ struct Garment::Impl {
     stable_step = explicit_stable_step(net(), s.stiffness_scale);
   }
 
-  void skin_pose(const Pose& pose) {
+  // Skins every vertex (reset, teleport) or only what a step needs.
+  void skin_pose(const Pose& pose, bool every_vertex) {
     const GarmentAsset& a = *asset;
     compute_skin_matrices(a.inverse_bind, pose, Span<Transform>(skin.data(), a.joint_count));
     skin[a.joint_count] = Transform::Identity();
-    if (settings.skinning == SkinningMethod::kDualQuaternion) {
+    const bool dqs = settings.skinning == SkinningMethod::kDualQuaternion;
+    if (dqs)
       for (std::size_t j = 0; j < skin.size(); ++j) dual_quats[j] = DualQuat::from_transform(skin[j]);
-      skin_dual_quaternion(dual_quats, a.skin, a.mesh.positions, a.bind_body_normals, skinned, skinned_normals);
+    if (every_vertex) {
+      if (dqs)
+        skin_dual_quaternion(dual_quats, a.skin, a.mesh.positions, a.bind_body_normals, skinned, skinned_normals);
+      else
+        skin_linear_blend(skin, a.skin, a.mesh.positions, a.bind_body_normals, skinned, skinned_normals);
+      return;
+    }
+    if (dqs) {
+      skin_dual_quaternion_subset(dual_quats, a.skin, a.mesh.positions, {}, skin_every_step, skinned, {});
+      skin_dual_quaternion_subset(dual_quats, a.skin, a.mesh.positions, a.bind_body_normals, normal_every_step, skinned,
+                                  skinned_normals);
     } else {
-      skin_linear_blend(skin, a.skin, a.mesh.positions, a.bind_body_normals, skinned, skinned_normals);
+      skin_linear_blend_subset(skin, a.skin, a.mesh.positions, {}, skin_every_step, skinned, {});
+      skin_linear_blend_subset(skin, a.skin, a.mesh.positions, a.bind_body_normals, normal_every_step, skinned,
+                               skinned_normals);
     }
   }
 
@@ -129,8 +149,8 @@ struct Garment::Impl {
     for (std::size_t vtx = 0; vtx < nv; ++vtx) {
       const std::int32_t p = n.vertex_particle[vtx];
       if (p >= 0) {
-        out_positions[vtx] = x[static_cast<std::size_t>(p)];
-        out_velocities[vtx] = v[static_cast<std::size_t>(p)];
+        out_positions[vtx] = x[static_cast<std::size_t>(p)].cast<Real>();
+        out_velocities[vtx] = v[static_cast<std::size_t>(p)].cast<Real>();
       } else {
         out_positions[vtx] = skinned[vtx];
         out_velocities[vtx] = (skinned[vtx] - skinned_prev[vtx]) * inv_dt;
@@ -139,10 +159,10 @@ struct Garment::Impl {
   }
 
   void reset_to(const Pose& pose) {
-    skin_pose(pose);
+    skin_pose(pose, true);
     const SpringNetwork& n = net();
     for (std::size_t p = 0; p < n.particle_count(); ++p) {
-      x[p] = skinned[n.particle_vertex[p]];
+      x[p] = skinned[n.particle_vertex[p]].cast<detail::SReal>();
       v[p].setZero();
     }
     std::copy(skinned.begin(), skinned.end(), skinned_prev.begin());
@@ -158,16 +178,16 @@ struct Garment::Impl {
 
   void compute_wind(Real t) {
     const SpringNetwork& n = net();
-    for (std::uint32_t p = 0; p < n.dynamic_count; ++p) acceleration[p] = settings.gravity;
+    const detail::SVec3 g = settings.gravity.cast<detail::SReal>();
+    for (std::uint32_t p = 0; p < n.dynamic_count; ++p) acceleration[p] = g;
     for (const Triangle& tri : n.triangles) {
-      const Vec3& a = x[tri.v[0]];
-      const Vec3& b = x[tri.v[1]];
-      const Vec3& c = x[tri.v[2]];
+      const Vec3 a = x[tri.v[0]].cast<Real>(), b = x[tri.v[1]].cast<Real>(), c = x[tri.v[2]].cast<Real>();
       const Vec3 centre = (a + b + c) / 3;
-      const Vec3 tri_velocity = (v[tri.v[0]] + v[tri.v[1]] + v[tri.v[2]]) / 3;
-      const Vec3 f = triangle_aerodynamic_force(wind.settings(), wind.at(centre, t) - tri_velocity, (b - a).cross(c - a)) / 3;
+      const Vec3 tri_velocity = ((v[tri.v[0]] + v[tri.v[1]] + v[tri.v[2]]) / 3).cast<Real>();
+      const detail::SVec3 f =
+          (triangle_aerodynamic_force(wind.settings(), wind.at(centre, t) - tri_velocity, (b - a).cross(c - a)) / 3).cast<detail::SReal>();
       for (std::uint32_t q : tri.v)
-        if (q < n.dynamic_count) acceleration[q] += n.inv_mass[q] * f;
+        if (q < n.dynamic_count) acceleration[q] += detail::SReal(n.inv_mass[q]) * f;
     }
   }
 
@@ -175,50 +195,67 @@ struct Garment::Impl {
   std::uint32_t apply_limits(Real alpha, Real h) {
     const SpringNetwork& n = net();
     const RegionMap& r = asset->regions;
-    const Real inv_h = 1 / h;
+    using detail::SReal;
+    using detail::SVec3;
+    const SReal inv_h = 1 / SReal(h);
     if (settings.enable_tethers)
       for (const Tether& t : n.tethers) {
-        const Vec3 d = x[t.particle] - x[t.anchor];
-        const Real l2 = d.squaredNorm();
-        if (l2 <= t.max_length * t.max_length) continue;
-        const Vec3 target = x[t.anchor] + d * (t.max_length / std::sqrt(l2));
+        const SVec3 d = x[t.particle] - x[t.anchor];
+        const SReal l2 = d.squaredNorm(), max_l = t.max_length;
+        if (l2 <= max_l * max_l) continue;
+        const SVec3 target = x[t.anchor] + d * (max_l / std::sqrt(l2));
         v[t.particle] += (target - x[t.particle]) * inv_h;
         x[t.particle] = target;
       }
     if (settings.enable_max_distance || settings.enable_backstop)
       for (std::uint32_t p : limited) {
         const std::uint32_t vtx = n.particle_vertex[p];
-        const Vec3 anchor = skinned_prev[vtx] + alpha * (skinned[vtx] - skinned_prev[vtx]);
-        Vec3 pos = x[p];
-        const Real max_d = r.max_distance[vtx];
+        const SVec3 anchor = (skinned_prev[vtx] + alpha * (skinned[vtx] - skinned_prev[vtx])).cast<SReal>();
+        SVec3 pos = x[p];
+        const SReal max_d = r.max_distance[vtx];
         if (settings.enable_max_distance && std::isfinite(max_d)) {
-          const Vec3 d = pos - anchor;
-          const Real l2 = d.squaredNorm();
+          const SVec3 d = pos - anchor;
+          const SReal l2 = d.squaredNorm();
           if (l2 > max_d * max_d) pos = anchor + d * (max_d / std::sqrt(l2));
         }
         const Backstop& b = r.backstop[vtx];
         if (settings.enable_backstop && b.radius > 0) {
-          const Vec3 centre = anchor - (b.offset + b.radius) * skinned_normals[vtx];
-          const Vec3 d = pos - centre;
-          const Real l2 = d.squaredNorm();
-          if (l2 < b.radius * b.radius) {
-            const Real l = std::sqrt(l2);
-            pos = centre + (l > Real(1e-12) ? Vec3(d * (b.radius / l)) : Vec3(b.radius * skinned_normals[vtx]));
+          const SVec3 normal = skinned_normals[vtx].cast<SReal>();
+          const SVec3 centre = anchor - SReal(b.offset + b.radius) * normal;
+          const SVec3 d = pos - centre;
+          const SReal l2 = d.squaredNorm(), radius = b.radius;
+          if (l2 < radius * radius) {
+            const SReal l = std::sqrt(l2);
+            pos = centre + (l > 1e-12 ? SVec3(d * (radius / l)) : SVec3(radius * normal));
           }
         }
         v[p] += (pos - x[p]) * inv_h;
         x[p] = pos;
       }
     std::uint32_t clamped = 0;
-    const Real vmax2 = settings.max_speed * settings.max_speed;
+    const SReal vmax = settings.max_speed, vmax2 = vmax * vmax;
     for (std::uint32_t p = 0; p < n.dynamic_count; ++p) {
-      const Real s2 = v[p].squaredNorm();
+      const SReal s2 = v[p].squaredNorm();
       if (s2 > vmax2) {
-        v[p] *= settings.max_speed / std::sqrt(s2);
+        v[p] *= vmax / std::sqrt(s2);
         ++clamped;
       }
     }
     return clamped;
+  }
+
+  void compute_normals() {
+    const std::vector<Triangle>& tris = asset->mesh.triangles;
+    for (std::size_t t = 0; t < tris.size(); ++t) {
+      const Vec3& a = out_positions[tris[t].v[0]];
+      face_normals[t] = (out_positions[tris[t].v[1]] - a).cross(out_positions[tris[t].v[2]] - a);  // |n| = 2·area
+    }
+    for (std::size_t v = 0; v < out_normals.size(); ++v) {
+      Vec3 n = Vec3::Zero();
+      for (std::uint32_t k = vertex_face_begin[v]; k < vertex_face_begin[v + 1]; ++k) n += face_normals[vertex_faces[k]];
+      const Real len2 = n.squaredNorm();
+      out_normals[v] = len2 > Real(1e-30) ? Vec3(n / std::sqrt(len2)) : Vec3::Zero();
+    }
   }
 
   bool state_finite() const {
@@ -251,24 +288,45 @@ Result<Garment> Garment::create(std::shared_ptr<const GarmentAsset> asset, const
     buf->assign(nv, Vec3::Zero());
   impl->skin.assign(a.joint_count + 1, Transform::Identity());
   impl->dual_quats.assign(a.joint_count + 1, DualQuat{});
-  for (std::vector<Vec3>* buf : {&impl->x, &impl->v, &impl->x_start}) buf->assign(np, Vec3::Zero());
-  impl->acceleration.assign(a.network.dynamic_count, Vec3::Zero());
-  impl->kinematic_end.assign(nk, Vec3::Zero());
-  impl->kinematic_velocity.assign(nk, Vec3::Zero());
+  for (std::vector<detail::SVec3>* buf : {&impl->x, &impl->v, &impl->x_start}) buf->assign(np, detail::SVec3::Zero());
+  impl->acceleration.assign(a.network.dynamic_count, detail::SVec3::Zero());
+  impl->kinematic_end.assign(nk, detail::SVec3::Zero());
+  impl->kinematic_velocity.assign(nk, detail::SVec3::Zero());
   for (std::uint32_t p = 0; p < a.network.dynamic_count; ++p) {
     const std::uint32_t vtx = a.network.particle_vertex[p];
     if (std::isfinite(a.regions.max_distance[vtx]) || a.regions.backstop[vtx].radius > 0) impl->limited.push_back(p);
   }
+  // Skin subsets: the limited particles (normals too where a backstop needs them), the kinematic
+  // ones and the tight vertices (not particles). Only the positions' subset carries the last two.
+  for (std::uint32_t p : impl->limited) {
+    const std::uint32_t vtx = a.network.particle_vertex[p];
+    if (a.regions.backstop[vtx].radius > 0)
+      impl->normal_every_step.push_back(vtx);
+    else
+      impl->skin_every_step.push_back(vtx);
+  }
+  for (std::size_t p = a.network.dynamic_count; p < np; ++p) impl->skin_every_step.push_back(a.network.particle_vertex[p]);
+  for (std::uint32_t vtx = 0; vtx < nv; ++vtx)
+    if (a.network.vertex_particle[vtx] < 0) impl->skin_every_step.push_back(vtx);
   impl->proxy_world.assign(a.proxies.size(), Transform::Identity());
   impl->world_collider.resize(a.proxies.size());
   for (std::size_t i = 0; i < a.proxies.size(); ++i) impl->world_collider[i] = a.proxies[i].local;
   if (Status s = impl->collision.init(a); !s) return s.error();
   // Rest state until the first step resets to its pose.
-  for (std::size_t p = 0; p < np; ++p) impl->x[p] = a.network.rest_positions[p];
+  for (std::size_t p = 0; p < np; ++p) impl->x[p] = a.network.rest_positions[p].cast<detail::SReal>();
+  impl->face_normals.resize(a.mesh.triangles.size());
+  impl->vertex_face_begin.assign(nv + 1, 0);
+  for (const Triangle& t : a.mesh.triangles)
+    for (std::uint32_t v : t.v) ++impl->vertex_face_begin[v + 1];
+  for (std::size_t v = 0; v < nv; ++v) impl->vertex_face_begin[v + 1] += impl->vertex_face_begin[v];
+  impl->vertex_faces.resize(impl->vertex_face_begin[nv]);
+  std::vector<std::uint32_t> fill(impl->vertex_face_begin.begin(), impl->vertex_face_begin.end() - 1);
+  for (std::size_t t = 0; t < a.mesh.triangles.size(); ++t)
+    for (std::uint32_t v : a.mesh.triangles[t].v) impl->vertex_faces[fill[v]++] = static_cast<std::uint32_t>(t);
   impl->out_positions = a.mesh.positions;
   impl->skinned = a.mesh.positions;
   impl->skinned_prev = a.mesh.positions;
-  compute_vertex_normals_into(impl->out_positions, a.mesh.triangles, impl->out_normals);
+  impl->compute_normals();
   return Garment(std::move(impl));
 }
 
@@ -325,8 +383,9 @@ StepResult Garment::step(const Pose& pose, Real dt) {
   if (first_step) m.reset_to(pose);
   m.stats = StepStats{};
 
-  // Skin: targets for tight vertices, control points, max distances and backstops.
-  m.skin_pose(pose);
+  // Skin: targets for tight vertices, control points, max distances and backstops (every vertex
+  // on the step after a reset, whose particles take their targets' velocity).
+  m.skin_pose(pose, m.just_reset && !first_step);
   const auto t_skin = Clock::now();
 
   const SpringNetwork& net = m.net();
@@ -334,7 +393,7 @@ StepResult Garment::step(const Pose& pose, Real dt) {
   if (m.just_reset && !first_step) {
     for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
       const std::uint32_t vtx = net.particle_vertex[p];
-      m.v[p] = (m.skinned[vtx] - m.skinned_prev[vtx]) / sim_dt;
+      m.v[p] = ((m.skinned[vtx] - m.skinned_prev[vtx]) / sim_dt).cast<detail::SReal>();
     }
     m.just_reset = false;
     m.solver->on_state_changed();
@@ -342,11 +401,11 @@ StepResult Garment::step(const Pose& pose, Real dt) {
   // Inertia scale: carry the cloth along with a share (1 − scale) of the character's world motion.
   if (s.inertia_scale < 1 && net.dynamic_count > 0) {
     const Transform delta = pose.world * m.world_prev.inverse();
-    const Transform carry = detail::interpolate_transform(Transform::Identity(), delta, 1 - s.inertia_scale);
-    const Mat3 r = carry.linear();
+    const Eigen::Transform<detail::SReal, 3, Eigen::Affine> carry =
+        detail::interpolate_transform(Transform::Identity(), delta, 1 - s.inertia_scale).cast<detail::SReal>();
     for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
       m.x[p] = carry * m.x[p];
-      m.v[p] = r * m.v[p];
+      m.v[p] = carry.linear() * m.v[p];
     }
   }
 
@@ -359,6 +418,7 @@ StepResult Garment::step(const Pose& pose, Real dt) {
 
   const int substeps = s.substeps * splits;
   const Real h = sim_dt / Real(substeps);
+  const detail::SReal h_sim = detail::SReal(sim_dt) / detail::SReal(substeps);
   const bool explicit_integrator = s.integrator == Integrator::kExplicitEuler ||
                                    s.integrator == Integrator::kSymplecticEuler || s.integrator == Integrator::kVerlet;
   if (explicit_integrator && h > m.stable_step) warnings |= kWarnExplicitUnstable;
@@ -369,7 +429,7 @@ StepResult Garment::step(const Pose& pose, Real dt) {
   detail::SubstepContext ctx;
   ctx.network = &net;
   ctx.settings = &s;
-  ctx.h = h;
+  ctx.h = h_sim;
   ctx.x = m.x.data();
   ctx.v = m.v.data();
   ctx.x_start = m.x_start.data();
@@ -380,8 +440,8 @@ StepResult Garment::step(const Pose& pose, Real dt) {
     const Real a0 = Real(k) / Real(substeps), a1 = Real(k + 1) / Real(substeps);
     for (std::size_t q = nd; q < net.particle_count(); ++q) {
       const std::uint32_t vtx = net.particle_vertex[q];
-      const Vec3 end = m.skinned_prev[vtx] + a1 * (m.skinned[vtx] - m.skinned_prev[vtx]);
-      m.kinematic_velocity[q - nd] = (end - m.x[q]) / h;
+      const detail::SVec3 end = (m.skinned_prev[vtx] + a1 * (m.skinned[vtx] - m.skinned_prev[vtx])).cast<detail::SReal>();
+      m.kinematic_velocity[q - nd] = (end - m.x[q]) / h_sim;
       m.kinematic_end[q - nd] = end;
     }
     std::copy(m.x.begin(), m.x.end(), m.x_start.begin());
@@ -408,7 +468,7 @@ StepResult Garment::step(const Pose& pose, Real dt) {
 
   m.write_output(sim_dt);  // uses skinned_prev for the tight vertices' velocities
   std::copy(m.skinned.begin(), m.skinned.end(), m.skinned_prev.begin());
-  compute_vertex_normals_into(m.out_positions, m.asset->mesh.triangles, m.out_normals);
+  m.compute_normals();
   const auto t_end = Clock::now();
   m.world_prev = pose.world;
   m.time += sim_dt;
@@ -426,7 +486,7 @@ StepResult Garment::step(const Pose& pose, Real dt) {
 Status Garment::reset(const Pose& pose) {
   if (Status s = validate_pose(pose, m_impl->asset->joint_count); !s) return s;
   m_impl->reset_to(pose);
-  compute_vertex_normals_into(m_impl->out_positions, m_impl->asset->mesh.triangles, m_impl->out_normals);
+  m_impl->compute_normals();
   return {};
 }
 
@@ -435,15 +495,17 @@ Status Garment::teleport(const Pose& pose) {
   if (Status s = validate_pose(pose, m.asset->joint_count); !s) return s;
   if (!m.initialized) return reset(pose);
   const Transform delta = pose.world * m.world_prev.inverse();
-  const Mat3 r = detail::interpolate_transform(Transform::Identity(), delta, 1).linear();
+  const Eigen::Transform<detail::SReal, 3, Eigen::Affine> carry = delta.cast<detail::SReal>();
+  const Eigen::Matrix<detail::SReal, 3, 3> r =
+      detail::interpolate_transform(Transform::Identity(), delta, 1).linear().cast<detail::SReal>();
   const SpringNetwork& net = m.net();
   for (std::size_t p = 0; p < net.dynamic_count; ++p) {
-    m.x[p] = delta * m.x[p];
+    m.x[p] = carry * m.x[p];
     m.v[p] = r * m.v[p];
   }
-  m.skin_pose(pose);
+  m.skin_pose(pose, true);
   for (std::size_t q = net.dynamic_count; q < net.particle_count(); ++q) {
-    m.x[q] = m.skinned[net.particle_vertex[q]];
+    m.x[q] = m.skinned[net.particle_vertex[q]].cast<detail::SReal>();
     m.v[q] = r * m.v[q];
   }
   std::copy(m.skinned.begin(), m.skinned.end(), m.skinned_prev.begin());
@@ -452,7 +514,7 @@ Status Garment::teleport(const Pose& pose) {
   m.collision.collapse_motion();
   m.world_prev = pose.world;
   m.write_output(0);
-  compute_vertex_normals_into(m.out_positions, m.asset->mesh.triangles, m.out_normals);
+  m.compute_normals();
   return {};
 }
 
@@ -491,7 +553,8 @@ Status Garment::set_velocities(Span<const Vec3> velocities) {
   for (const Vec3& vel : velocities)
     if (!vel.allFinite()) return make_error(ErrorCode::kInvalidArgument, "set_velocities: non-finite velocity");
   const SpringNetwork& net = m.net();
-  for (std::uint32_t p = 0; p < net.dynamic_count; ++p) m.v[p] = velocities[net.particle_vertex[p]];
+  for (std::uint32_t p = 0; p < net.dynamic_count; ++p) m.v[p] = velocities[net.particle_vertex[p]].cast<detail::SReal>();
+  m.just_reset = false;  // the caller's velocities win over "move with the character"
   m.solver->on_state_changed();
   m.write_output(0);
   return {};

@@ -45,22 +45,32 @@ std::size_t drop_degenerate_triangles(TriangleMesh& mesh, Real min_area) {
 }
 
 void compute_vertex_normals_into(Span<const Vec3> positions, Span<const Triangle> triangles, Span<Vec3> normals) {
-  for (Vec3& n : normals) n.setZero();
+  // Plain float arithmetic: this runs every frame over every garment triangle.
+  const float* x = positions.data()->data();
+  float* n = normals.data()->data();
+  std::fill(n, n + 3 * normals.size(), 0.0f);
   for (const Triangle& t : triangles) {
-    const Vec3& a = positions[t.v[0]];
-    const Vec3& b = positions[t.v[1]];
-    const Vec3& c = positions[t.v[2]];
-    const Vec3 n = (b - a).cross(c - a);  // length = 2 × area: area weighting for free
-    normals[t.v[0]] += n;
-    normals[t.v[1]] += n;
-    normals[t.v[2]] += n;
+    const float* a = x + 3 * t.v[0];
+    const float* b = x + 3 * t.v[1];
+    const float* c = x + 3 * t.v[2];
+    const float e1x = b[0] - a[0], e1y = b[1] - a[1], e1z = b[2] - a[2];
+    const float e2x = c[0] - a[0], e2y = c[1] - a[1], e2z = c[2] - a[2];
+    // (b − a) × (c − a): its length is twice the area, which weights the average for free.
+    const float nx = e1y * e2z - e1z * e2y, ny = e1z * e2x - e1x * e2z, nz = e1x * e2y - e1y * e2x;
+    for (std::uint32_t v : t.v) {
+      float* o = n + 3 * v;
+      o[0] += nx;
+      o[1] += ny;
+      o[2] += nz;
+    }
   }
-  for (Vec3& n : normals) {
-    const Real len2 = n.squaredNorm();
-    if (len2 > Real(1e-30))
-      n /= std::sqrt(len2);
-    else
-      n.setZero();
+  for (std::size_t v = 0; v < normals.size(); ++v) {
+    float* o = n + 3 * v;
+    const float len2 = o[0] * o[0] + o[1] * o[1] + o[2] * o[2];
+    const float inv = len2 > 1e-30f ? 1.0f / std::sqrt(len2) : 0.0f;
+    o[0] *= inv;
+    o[1] *= inv;
+    o[2] *= inv;
   }
 }
 

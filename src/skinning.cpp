@@ -35,51 +35,79 @@ void compute_skin_matrices(Span<const Transform> inverse_bind, const Pose& pose,
   for (std::size_t j = 0; j < pose.joints.size(); ++j) skin[j] = pose.world * pose.joints[j] * inverse_bind[j];
 }
 
+namespace {
+
+// One vertex of each method; the public loops below only choose which vertices.
+inline void lbs_vertex(Span<const Transform> skin, const SkinWeights& w, const Vec3& p, const Vec3* n, Vec3& out_p,
+                       Vec3* out_n) {
+  Eigen::Matrix<Real, 3, 4> m = w.weights[0] * skin[w.joints[0]].affine();
+  for (std::size_t k = 1; k < kMaxInfluences; ++k)
+    if (w.weights[k] != 0) m += w.weights[k] * skin[w.joints[k]].affine();
+  out_p = m.leftCols<3>() * p + m.col(3);
+  if (out_n != nullptr) {
+    const Vec3 r = m.leftCols<3>() * *n;
+    const Real len = r.norm();
+    *out_n = len > Real(1e-20) ? Vec3(r / len) : *n;
+  }
+}
+
+inline void dqs_vertex(Span<const DualQuat> dq, const SkinWeights& w, const Vec3& p, const Vec3* n, Vec3& out_p,
+                       Vec3* out_n) {
+  const DualQuat& first = dq[w.joints[0]];
+  Vec4 real = w.weights[0] * first.real.coeffs();
+  Vec4 dual = w.weights[0] * first.dual.coeffs();
+  for (std::size_t k = 1; k < kMaxInfluences; ++k) {
+    if (w.weights[k] == 0) continue;
+    const DualQuat& q = dq[w.joints[k]];
+    // Antipodality: blend in the hemisphere of the first influence.
+    const Real sign = q.real.coeffs().dot(first.real.coeffs()) < 0 ? Real(-1) : Real(1);
+    real += sign * w.weights[k] * q.real.coeffs();
+    dual += sign * w.weights[k] * q.dual.coeffs();
+  }
+  const Real len = real.norm();
+  DualQuat b;
+  b.real.coeffs() = real / len;
+  b.dual.coeffs() = dual / len;
+  out_p = b.transform_point(p);
+  if (out_n != nullptr) *out_n = b.rotate(*n).normalized();
+}
+
+}  // namespace
+
 void skin_linear_blend(Span<const Transform> skin, Span<const SkinWeights> weights, Span<const Vec3> positions,
                        Span<const Vec3> normals, Span<Vec3> out_positions, Span<Vec3> out_normals) {
   CLOTHSIM_ASSERT(weights.size() == positions.size() && out_positions.size() == positions.size(), "size mismatch");
   const bool with_normals = !normals.empty() && !out_normals.empty();
-  for (std::size_t v = 0; v < positions.size(); ++v) {
-    const SkinWeights& w = weights[v];
-    Eigen::Matrix<Real, 3, 4> m = w.weights[0] * skin[w.joints[0]].affine();
-    for (int k = 1; k < kMaxInfluences; ++k) {
-      const Real wk = w.weights[static_cast<std::size_t>(k)];
-      if (wk != 0) m += wk * skin[w.joints[static_cast<std::size_t>(k)]].affine();
-    }
-    out_positions[v] = m.leftCols<3>() * positions[v] + m.col(3);
-    if (with_normals) {
-      const Vec3 n = m.leftCols<3>() * normals[v];
-      const Real len = n.norm();
-      out_normals[v] = len > Real(1e-20) ? Vec3(n / len) : Vec3(normals[v]);
-    }
-  }
+  for (std::size_t v = 0; v < positions.size(); ++v)
+    lbs_vertex(skin, weights[v], positions[v], with_normals ? &normals[v] : nullptr, out_positions[v],
+               with_normals ? &out_normals[v] : nullptr);
 }
 
 void skin_dual_quaternion(Span<const DualQuat> dq, Span<const SkinWeights> weights, Span<const Vec3> positions,
                           Span<const Vec3> normals, Span<Vec3> out_positions, Span<Vec3> out_normals) {
   CLOTHSIM_ASSERT(weights.size() == positions.size() && out_positions.size() == positions.size(), "size mismatch");
   const bool with_normals = !normals.empty() && !out_normals.empty();
-  for (std::size_t v = 0; v < positions.size(); ++v) {
-    const SkinWeights& w = weights[v];
-    const DualQuat& first = dq[w.joints[0]];
-    Vec4 real = w.weights[0] * first.real.coeffs();
-    Vec4 dual = w.weights[0] * first.dual.coeffs();
-    for (int k = 1; k < kMaxInfluences; ++k) {
-      const Real wk = w.weights[static_cast<std::size_t>(k)];
-      if (wk == 0) continue;
-      const DualQuat& q = dq[w.joints[static_cast<std::size_t>(k)]];
-      // Antipodality: blend in the hemisphere of the first influence.
-      const Real sign = q.real.coeffs().dot(first.real.coeffs()) < 0 ? Real(-1) : Real(1);
-      real += sign * wk * q.real.coeffs();
-      dual += sign * wk * q.dual.coeffs();
-    }
-    const Real len = real.norm();
-    DualQuat b;
-    b.real.coeffs() = real / len;
-    b.dual.coeffs() = dual / len;
-    out_positions[v] = b.transform_point(positions[v]);
-    if (with_normals) out_normals[v] = b.rotate(normals[v]).normalized();
-  }
+  for (std::size_t v = 0; v < positions.size(); ++v)
+    dqs_vertex(dq, weights[v], positions[v], with_normals ? &normals[v] : nullptr, out_positions[v],
+               with_normals ? &out_normals[v] : nullptr);
+}
+
+void skin_linear_blend_subset(Span<const Transform> skin, Span<const SkinWeights> weights, Span<const Vec3> positions,
+                              Span<const Vec3> normals, Span<const std::uint32_t> indices, Span<Vec3> out_positions,
+                              Span<Vec3> out_normals) {
+  const bool with_normals = !normals.empty() && !out_normals.empty();
+  for (std::uint32_t v : indices)
+    lbs_vertex(skin, weights[v], positions[v], with_normals ? &normals[v] : nullptr, out_positions[v],
+               with_normals ? &out_normals[v] : nullptr);
+}
+
+void skin_dual_quaternion_subset(Span<const DualQuat> dq, Span<const SkinWeights> weights, Span<const Vec3> positions,
+                                 Span<const Vec3> normals, Span<const std::uint32_t> indices, Span<Vec3> out_positions,
+                                 Span<Vec3> out_normals) {
+  const bool with_normals = !normals.empty() && !out_normals.empty();
+  for (std::uint32_t v : indices)
+    dqs_vertex(dq, weights[v], positions[v], with_normals ? &normals[v] : nullptr, out_positions[v],
+               with_normals ? &out_normals[v] : nullptr);
 }
 
 void skin_mesh(const SkinnedMesh& skinned, const Skeleton& skeleton, const Pose& pose, SkinningMethod method,

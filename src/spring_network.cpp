@@ -53,14 +53,7 @@ Real cos_angle_at(const Vec3& apex, const Vec3& p, const Vec3& q) {
   return d > 0 ? u.dot(v) / d : Real(1);
 }
 
-}  // namespace
-
-Result<SpringNetwork> build_spring_network(const TriangleMesh& garment, Span<const std::uint8_t> include,
-                                           Span<const std::uint8_t> kinematic, const SpringNetworkSettings& s) {
-  const std::size_t nv = garment.positions.size();
-  if (!include.empty() && include.size() != garment.triangles.size())
-    return make_error(ErrorCode::kInvalidArgument, "triangle selection does not match the mesh");
-  if (kinematic.size() != nv) return make_error(ErrorCode::kInvalidArgument, "kinematic flags do not match the mesh");
+Status validate_network_settings(const SpringNetworkSettings& s, std::size_t nv) {
   const auto positive = [](Real x) { return std::isfinite(x) && x > 0; };
   if (!positive(s.density)) return make_error(ErrorCode::kInvalidArgument, "density must be finite and > 0 (kg/m²)");
   if (!(std::isfinite(s.total_mass) && s.total_mass >= 0))
@@ -82,6 +75,101 @@ Result<SpringNetwork> build_spring_network(const TriangleMesh& garment, Span<con
     for (Real k : s.vertex_stiffness_scale)
       if (!positive(k)) return make_error(ErrorCode::kInvalidArgument, "vertex_stiffness_scale entries must be finite and > 0");
   }
+  return {};
+}
+
+// Particles of the used vertices, dynamic first in spatial clusters, with their masses:
+// density × area share, or total_mass spread evenly over the dynamic particles.
+void make_particles(Span<const Vec3> positions, const std::vector<std::uint8_t>& used, const std::vector<Real>& area,
+                    Span<const std::uint8_t> kinematic, const SpringNetworkSettings& s, SpringNetwork& net) {
+  const std::size_t nv = positions.size();
+  net.vertex_particle.assign(nv, -1);
+  std::vector<std::uint32_t> dynamic_ids, kinematic_ids;
+  for (std::size_t v = 0; v < nv; ++v) {
+    if (!used[v]) continue;
+    (kinematic[v] ? kinematic_ids : dynamic_ids).push_back(static_cast<std::uint32_t>(v));
+  }
+  net.cluster_begin.push_back(0);
+  const std::vector<Vec3> pos(positions.begin(), positions.end());
+  if (!dynamic_ids.empty())
+    kd_order(dynamic_ids, 0, dynamic_ids.size(), pos, static_cast<std::size_t>(s.cluster_size), net.cluster_begin);
+  net.dynamic_count = static_cast<std::uint32_t>(dynamic_ids.size());
+  net.particle_vertex = dynamic_ids;
+  net.particle_vertex.insert(net.particle_vertex.end(), kinematic_ids.begin(), kinematic_ids.end());
+  const std::size_t np = net.particle_vertex.size();
+  for (std::size_t p = 0; p < np; ++p) net.vertex_particle[net.particle_vertex[p]] = static_cast<std::int32_t>(p);
+
+  net.rest_positions.resize(np);
+  net.mass.resize(np);
+  net.inv_mass.resize(np);
+  const auto scale_of = [&](std::uint32_t v) { return s.vertex_mass_scale.empty() ? Real(1) : s.vertex_mass_scale[v]; };
+  for (std::size_t p = 0; p < np; ++p) {
+    const std::uint32_t v = net.particle_vertex[p];
+    net.rest_positions[p] = positions[v];
+    net.mass[p] = s.density * area[v] * scale_of(v);
+  }
+  if (s.total_mass > 0 && net.dynamic_count > 0) {
+    double scale_sum = 0;
+    for (std::size_t p = 0; p < net.dynamic_count; ++p) scale_sum += double(scale_of(net.particle_vertex[p]));
+    for (std::size_t p = 0; p < net.dynamic_count; ++p)
+      net.mass[p] = static_cast<Real>(double(s.total_mass) * double(scale_of(net.particle_vertex[p])) / scale_sum);
+  }
+  for (std::size_t p = 0; p < np; ++p) net.inv_mass[p] = p < net.dynamic_count ? 1 / net.mass[p] : Real(0);
+}
+
+// Tethers: each dynamic particle to its nearest kinematic particle by geodesic distance.
+void add_tethers(const std::vector<Edge>& particle_edges, const SpringNetworkSettings& s, SpringNetwork& net) {
+  const std::size_t np = net.particle_count();
+  if (!s.tethers || net.dynamic_count == 0 || net.dynamic_count == np) return;
+  const std::vector<Vec3>& x = net.rest_positions;
+  std::vector<std::uint32_t> begin(np + 1, 0);
+  for (const Edge& e : particle_edges) {
+    ++begin[e.a + 1];
+    ++begin[e.b + 1];
+  }
+  for (std::size_t p = 0; p < np; ++p) begin[p + 1] += begin[p];
+  std::vector<std::uint32_t> adj(begin[np]);
+  std::vector<std::uint32_t> fill(begin.begin(), begin.end() - 1);
+  for (const Edge& e : particle_edges) {
+    adj[fill[e.a]++] = e.b;
+    adj[fill[e.b]++] = e.a;
+  }
+  std::vector<Real> dist(np, std::numeric_limits<Real>::infinity());
+  std::vector<std::uint32_t> anchor(np, kNone);
+  using Item = std::pair<Real, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for (std::uint32_t p = net.dynamic_count; p < np; ++p) {
+    dist[p] = 0;
+    anchor[p] = p;
+    queue.push({Real(0), p});
+  }
+  while (!queue.empty()) {
+    const auto [d, p] = queue.top();
+    queue.pop();
+    if (d > dist[p]) continue;
+    for (std::uint32_t k = begin[p]; k < begin[p + 1]; ++k) {
+      const std::uint32_t q = adj[k];
+      const Real nd = d + (x[p] - x[q]).norm();
+      if (nd < dist[q]) {
+        dist[q] = nd;
+        anchor[q] = anchor[p];
+        queue.push({nd, q});
+      }
+    }
+  }
+  for (std::uint32_t p = 0; p < net.dynamic_count; ++p)
+    if (anchor[p] != kNone) net.tethers.push_back(Tether{p, anchor[p], (1 + s.tether_slack) * dist[p]});
+}
+
+}  // namespace
+
+Result<SpringNetwork> build_spring_network(const TriangleMesh& garment, Span<const std::uint8_t> include,
+                                           Span<const std::uint8_t> kinematic, const SpringNetworkSettings& s) {
+  const std::size_t nv = garment.positions.size();
+  if (!include.empty() && include.size() != garment.triangles.size())
+    return make_error(ErrorCode::kInvalidArgument, "triangle selection does not match the mesh");
+  if (kinematic.size() != nv) return make_error(ErrorCode::kInvalidArgument, "kinematic flags do not match the mesh");
+  if (Status st = validate_network_settings(s, nv); !st) return st.error();
 
   // Selected triangles and their vertices' area shares.
   std::vector<Triangle> tris;
@@ -100,42 +188,7 @@ Result<SpringNetwork> build_spring_network(const TriangleMesh& garment, Span<con
     for (std::uint32_t v : tri.v) used[v] = 1;
 
   SpringNetwork net;
-  net.vertex_particle.assign(nv, -1);
-  std::vector<std::uint32_t> dynamic_ids, kinematic_ids;
-  for (std::size_t v = 0; v < nv; ++v) {
-    if (!used[v]) continue;
-    (kinematic[v] ? kinematic_ids : dynamic_ids).push_back(static_cast<std::uint32_t>(v));
-  }
-  net.cluster_begin.push_back(0);
-  if (!dynamic_ids.empty())
-    kd_order(dynamic_ids, 0, dynamic_ids.size(), garment.positions, static_cast<std::size_t>(s.cluster_size),
-             net.cluster_begin);
-  net.dynamic_count = static_cast<std::uint32_t>(dynamic_ids.size());
-  net.particle_vertex = dynamic_ids;
-  net.particle_vertex.insert(net.particle_vertex.end(), kinematic_ids.begin(), kinematic_ids.end());
-  const std::size_t np = net.particle_vertex.size();
-  for (std::size_t p = 0; p < np; ++p) net.vertex_particle[net.particle_vertex[p]] = static_cast<std::int32_t>(p);
-
-  net.rest_positions.resize(np);
-  net.mass.resize(np);
-  net.inv_mass.resize(np);
-  for (std::size_t p = 0; p < np; ++p) {
-    const std::uint32_t v = net.particle_vertex[p];
-    net.rest_positions[p] = garment.positions[v];
-    const Real scale = s.vertex_mass_scale.empty() ? Real(1) : s.vertex_mass_scale[v];
-    net.mass[p] = s.density * area[v] * scale;
-  }
-  if (s.total_mass > 0 && net.dynamic_count > 0) {
-    // Evenly over the dynamic particles (the benchmark scenes' convention), scaled per vertex.
-    double scale_sum = 0;
-    for (std::size_t p = 0; p < net.dynamic_count; ++p)
-      scale_sum += s.vertex_mass_scale.empty() ? 1.0 : double(s.vertex_mass_scale[net.particle_vertex[p]]);
-    for (std::size_t p = 0; p < net.dynamic_count; ++p) {
-      const double sc = s.vertex_mass_scale.empty() ? 1.0 : double(s.vertex_mass_scale[net.particle_vertex[p]]);
-      net.mass[p] = static_cast<Real>(double(s.total_mass) * sc / scale_sum);
-    }
-  }
-  for (std::size_t p = 0; p < np; ++p) net.inv_mass[p] = p < net.dynamic_count ? 1 / net.mass[p] : Real(0);
+  make_particles(garment.positions, used, area, kinematic, s, net);
 
   // Triangles in particle indices.
   net.triangles.reserve(tris.size());
@@ -217,11 +270,12 @@ Result<SpringNetwork> build_spring_network(const TriangleMesh& garment, Span<con
       for (int k = 0; k < 3; ++k)
         if (f0.v[k] == a && f0.v[(k + 1) % 3] == b) forward = true;
       if (!forward) std::swap(a, b);
-      const detail::DihedralGradient g = detail::dihedral_gradient(x[a], x[b], x[c], x[d]);
+      const detail::DihedralGradient g = detail::dihedral_gradient(x[a].cast<detail::SReal>(), x[b].cast<detail::SReal>(),
+                                                                  x[c].cast<detail::SReal>(), x[d].cast<detail::SReal>());
       if (!g.valid) continue;
       const bool all_kinematic = a >= net.dynamic_count && b >= net.dynamic_count && c >= net.dynamic_count &&
                                  d >= net.dynamic_count;
-      if (!all_kinematic) net.dihedral.push_back(DihedralBend{a, b, c, d, g.angle, s.bend_stiffness});
+      if (!all_kinematic) net.dihedral.push_back(DihedralBend{a, b, c, d, static_cast<Real>(g.angle), s.bend_stiffness});
     }
   }
   const auto by_first = [](const Spring& p, const Spring& q) { return p.a != q.a ? p.a < q.a : p.b < q.b; };
@@ -232,46 +286,42 @@ Result<SpringNetwork> build_spring_network(const TriangleMesh& garment, Span<con
                              [](const Spring& p, const Spring& q) { return p.a == q.a && p.b == q.b; }),
                  net.bend.end());
 
-  // Tethers: nearest kinematic particle by geodesic distance along the mesh edges.
-  if (s.tethers && net.dynamic_count > 0 && net.dynamic_count < np) {
-    std::vector<std::uint32_t> begin(np + 1, 0);
-    for (const EdgeFaces& e : merged) {
-      ++begin[e.a + 1];
-      ++begin[e.b + 1];
-    }
-    for (std::size_t p = 0; p < np; ++p) begin[p + 1] += begin[p];
-    std::vector<std::uint32_t> adj(begin[np]);
-    std::vector<std::uint32_t> fill(begin.begin(), begin.end() - 1);
-    for (const EdgeFaces& e : merged) {
-      adj[fill[e.a]++] = e.b;
-      adj[fill[e.b]++] = e.a;
-    }
-    std::vector<Real> dist(np, std::numeric_limits<Real>::infinity());
-    std::vector<std::uint32_t> anchor(np, kNone);
-    using Item = std::pair<Real, std::uint32_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-    for (std::uint32_t p = net.dynamic_count; p < np; ++p) {
-      dist[p] = 0;
-      anchor[p] = p;
-      queue.push({Real(0), p});
-    }
-    while (!queue.empty()) {
-      const auto [d, p] = queue.top();
-      queue.pop();
-      if (d > dist[p]) continue;
-      for (std::uint32_t k = begin[p]; k < begin[p + 1]; ++k) {
-        const std::uint32_t q = adj[k];
-        const Real nd = d + (x[p] - x[q]).norm();
-        if (nd < dist[q]) {
-          dist[q] = nd;
-          anchor[q] = anchor[p];
-          queue.push({nd, q});
-        }
-      }
-    }
-    for (std::uint32_t p = 0; p < net.dynamic_count; ++p)
-      if (anchor[p] != kNone) net.tethers.push_back(Tether{p, anchor[p], (1 + s.tether_slack) * dist[p]});
+  std::vector<Edge> particle_edges;
+  particle_edges.reserve(merged.size());
+  for (const EdgeFaces& e : merged) particle_edges.push_back({e.a, e.b});
+  add_tethers(particle_edges, s, net);
+  return net;
+}
+
+Result<SpringNetwork> build_spring_network_from_edges(Span<const Vec3> positions, Span<const Edge> edges,
+                                                      Span<const std::uint8_t> kinematic, const SpringNetworkSettings& s) {
+  const std::size_t nv = positions.size();
+  if (kinematic.size() != nv) return make_error(ErrorCode::kInvalidArgument, "kinematic flags do not match the vertices");
+  if (Status st = validate_network_settings(s, nv); !st) return st.error();
+  if (!(s.total_mass > 0)) return make_error(ErrorCode::kInvalidArgument, "strands need springs.total_mass > 0 (kg)");
+  std::vector<std::uint8_t> used(nv, 0);
+  for (const Edge& e : edges) {
+    if (e.a >= nv || e.b >= nv)
+      return make_error(ErrorCode::kInvalidArgument, "edge (" + std::to_string(e.a) + ", " + std::to_string(e.b) +
+                                                         ") is out of range of " + std::to_string(nv) + " vertices");
+    used[e.a] = used[e.b] = 1;
   }
+  // A lone vertex without edges is still a particle (a free mass).
+  if (edges.empty()) std::fill(used.begin(), used.end(), std::uint8_t{1});
+  SpringNetwork net;
+  make_particles(positions, used, std::vector<Real>(nv, 0), kinematic, s, net);
+  std::vector<Edge> particle_edges;
+  for (const Edge& e : edges) {
+    const auto a = static_cast<std::uint32_t>(net.vertex_particle[e.a]);
+    const auto b = static_cast<std::uint32_t>(net.vertex_particle[e.b]);
+    if (a == b || (a >= net.dynamic_count && b >= net.dynamic_count)) continue;
+    net.structural.push_back(Spring{std::min(a, b), std::max(a, b), (positions[e.a] - positions[e.b]).norm(),
+                                    s.vertex_stiffness_scale.empty()
+                                        ? s.stretch_stiffness
+                                        : s.stretch_stiffness * Real(0.5) * (s.vertex_stiffness_scale[e.a] + s.vertex_stiffness_scale[e.b])});
+    particle_edges.push_back({a, b});
+  }
+  add_tethers(particle_edges, s, net);
   return net;
 }
 

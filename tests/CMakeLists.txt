@@ -17,6 +17,7 @@ clothsim_test(test_garment_api)
 clothsim_test(test_mesh)
 clothsim_test(test_scenes)
 clothsim_test(test_skinning)
+clothsim_test(test_solvers)
 
 # The examples run as tests.
 if(TARGET hello_clothsim)

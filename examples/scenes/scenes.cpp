@@ -22,11 +22,13 @@ BuildSettings benchmark_build(const SceneOverrides& o) {
   return b;
 }
 
-GarmentSettings benchmark_settings() {
+// XPBD with small steps (one pass per substep); finer cloths need more substeps to hold their
+// edges below 1 % strain (measured: 32 → 2, 64 → 3, 128 → 4).
+GarmentSettings benchmark_settings(int substeps = 2) {
   GarmentSettings s;
   s.integrator = Integrator::kXpbd;
-  s.substeps = 2;
-  s.iterations = 2;
+  s.substeps = substeps;
+  s.iterations = 1;
   return s;
 }
 
@@ -41,7 +43,7 @@ Result<Scene> make_flag(int n, const SceneOverrides& o) {
   Result<std::shared_ptr<const GarmentAsset>> asset = build_cloth(mesh, pins, benchmark_build(o));
   if (!asset) return asset.error();
   scene.asset = asset.value();
-  scene.settings = benchmark_settings();
+  scene.settings = benchmark_settings(n <= 32 ? 2 : (n <= 64 ? 3 : 4));
   scene.pose_at = [](double, Pose& pose) {
     pose.joints.clear();
     pose.world = Transform::Identity();

@@ -78,6 +78,12 @@ Result<std::shared_ptr<const GarmentAsset>> build_garment(const Body& body, cons
 Result<std::shared_ptr<const GarmentAsset>> build_cloth(const TriangleMesh& mesh, const std::vector<Pin>& pins,
                                                         const BuildSettings& settings = {});
 
+/// Strands without triangles (ropes, chains, hair): one structural spring per edge, pins as in
+/// build_cloth. Needs settings.springs.total_mass > 0 (spread evenly over the free vertices).
+/// With no edges at all, every vertex is a free particle.
+Result<std::shared_ptr<const GarmentAsset>> build_strands(const std::vector<Vec3>& positions, const std::vector<Edge>& edges,
+                                                          const std::vector<Pin>& pins, const BuildSettings& settings);
+
 // ---------------------------------------------------------------------------------------------
 // Per instance
 
@@ -211,7 +217,9 @@ class Garment {
   Span<const Vec3> normals() const;
   /// Particle velocities in the garment's vertex order (tight vertices: skinned velocity, 0 at reset).
   Span<const Vec3> velocities() const;
-  /// Skinned (target) positions at the last pose, garment vertex order.
+  /// Skinned (target) positions, garment vertex order: at the last pose for the vertices a step
+  /// skins (tight, control points, particles with a max distance or backstop), at the last
+  /// reset or teleport for the others (free particles of a cloth need no target).
   Span<const Vec3> skinned_positions() const;
   /// Copies xyz floats into `dst`, one vertex every `stride_bytes` (>= 12); `capacity_bytes` bounds dst.
   Status copy_positions(void* dst, std::size_t stride_bytes, std::size_t capacity_bytes) const;

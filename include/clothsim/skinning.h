@@ -38,6 +38,15 @@ void skin_linear_blend(Span<const Transform> skin, Span<const SkinWeights> weigh
 void skin_dual_quaternion(Span<const DualQuat> dq, Span<const SkinWeights> weights, Span<const Vec3> positions,
                           Span<const Vec3> normals, Span<Vec3> out_positions, Span<Vec3> out_normals);
 
+/// Skins only the listed vertices: out_positions[i] (and out_normals[i] when both normal spans
+/// are non-empty) for every i in `indices`; other entries are left as they are.
+void skin_linear_blend_subset(Span<const Transform> skin, Span<const SkinWeights> weights, Span<const Vec3> positions,
+                              Span<const Vec3> normals, Span<const std::uint32_t> indices, Span<Vec3> out_positions,
+                              Span<Vec3> out_normals);
+void skin_dual_quaternion_subset(Span<const DualQuat> dq, Span<const SkinWeights> weights, Span<const Vec3> positions,
+                                 Span<const Vec3> normals, Span<const std::uint32_t> indices, Span<Vec3> out_positions,
+                                 Span<Vec3> out_normals);
+
 /// Convenience: skin a whole skinned mesh with a pose (allocates its outputs).
 void skin_mesh(const SkinnedMesh& skinned, const Skeleton& skeleton, const Pose& pose, SkinningMethod method,
                std::vector<Vec3>& out_positions, std::vector<Vec3>* out_normals = nullptr);

@@ -54,7 +54,7 @@ struct SpringNetworkSettings {
   BendModel bend = BendModel::kDistance;
   bool tethers = true;
   /// Tether length = (1 + tether_slack) × geodesic rest distance to the anchor.
-  Real tether_slack = Real(0.01);
+  Real tether_slack = 0;
   /// Dynamic particles are ordered in spatial clusters of at most this many (cache locality and
   /// the collision broadphase).
   int cluster_size = 64;
@@ -84,6 +84,13 @@ struct SpringNetwork {
 /// Dynamic particles are ordered cluster by cluster (a k-d split of the rest positions).
 Result<SpringNetwork> build_spring_network(const TriangleMesh& garment, Span<const std::uint8_t> include,
                                            Span<const std::uint8_t> kinematic, const SpringNetworkSettings& settings);
+
+/// The same for strands (ropes, chains, hair): structural springs on the given edges, no shear or
+/// bending. Masses come from `settings.total_mass` (required, > 0) spread evenly, times
+/// `vertex_mass_scale`.
+Result<SpringNetwork> build_spring_network_from_edges(Span<const Vec3> positions, Span<const Edge> edges,
+                                                      Span<const std::uint8_t> kinematic,
+                                                      const SpringNetworkSettings& settings);
 
 /// Explicit integrators are stable for h below about 2 / ω_max with ω_max² bounded by the largest
 /// (Σ stiffness of a particle's springs × 2) / mass (Gershgorin). Returns that step in seconds

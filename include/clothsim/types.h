@@ -24,6 +24,8 @@ using Mat4 = Eigen::Matrix<Real, 4, 4>;
 using Quat = Eigen::Quaternion<Real>;
 /// Rigid or affine 3D transform (joint transforms may carry scale).
 using Transform = Eigen::Transform<Real, 3, Eigen::Affine>;
+// Arrays of Vec3 are tightly packed xyz floats (vertex buffers, raw loops rely on it).
+static_assert(sizeof(Vec3) == 3 * sizeof(Real), "Vec3 must be 3 packed scalars");
 
 constexpr Real kPi = Real(3.14159265358979323846);
 

@@ -115,7 +115,7 @@ void CollisionStage::collapse_motion() {
   for (std::size_t i = 0; i < m_end.size(); ++i) m_start[i] = m_end[i];
 }
 
-void CollisionStage::broadphase(const SpringNetwork& net, const Vec3* x, const Vec3* v, Real dt,
+void CollisionStage::broadphase(const SpringNetwork& net, const SVec3* x, const SVec3* v, Real dt,
                                 const GarmentSettings& settings, std::uint32_t& warnings) {
   const std::vector<ColliderProxy>& proxies = *m_proxies;
   const std::size_t nc = m_cluster_boxes.size();
@@ -136,8 +136,8 @@ void CollisionStage::broadphase(const SpringNetwork& net, const Vec3* x, const V
     Aabb box;
     Real vmax2 = 0;
     for (std::uint32_t p = net.cluster_begin[c]; p < net.cluster_begin[c + 1]; ++p) {
-      box.grow(x[p]);
-      vmax2 = std::max(vmax2, v[p].squaredNorm());
+      box.grow(x[p].cast<Real>());
+      vmax2 = std::max(vmax2, static_cast<Real>(v[p].squaredNorm()));
     }
     const Real margin = Real(1.5) * std::sqrt(vmax2) * dt + g * dt * dt + thickness + Real(0.01);
     box.min.array() -= margin;
@@ -190,10 +190,23 @@ void CollisionStage::place_substep(Real alpha0, Real alpha1) {
     s.start = place_shape(proxies[i].shape, s.t_start);
     s.end = place_shape(proxies[i].shape, s.t_end);
     s.scale = uniform_scale(s.t_end);
-    // A particle cannot cross a shape whose thinnest part is more than twice its relative motion.
     const ColliderShape& sh = proxies[i].shape;
-    const Real thin = sh.type == ShapeType::kBox ? sh.half_extents.minCoeff() : std::min(sh.radius, sh.radius_top);
-    s.ccd_threshold2 = thin * thin;
+    s.unbounded = sh.type == ShapeType::kPlane;
+    s.thin = s.scale * (sh.type == ShapeType::kBox ? sh.half_extents.minCoeff() : std::min(sh.radius, sh.radius_top));
+    // Bounding sphere of the shape, and how far its points can have moved: the centre's travel
+    // plus the rotation's chord at the bounding radius.
+    Real local_radius = 0;
+    switch (sh.type) {
+      case ShapeType::kBox: local_radius = sh.half_extents.norm(); break;
+      case ShapeType::kConvex:
+        for (const Vec3& q : sh.points) local_radius = std::max(local_radius, q.norm());
+        break;
+      default: local_radius = sh.half_height + std::max(sh.radius, sh.radius_top); break;
+    }
+    s.radius = s.scale * local_radius;
+    s.centre = s.t_end.translation();
+    const Real angle = rotation_of(s.t_start).angularDistance(rotation_of(s.t_end));
+    s.motion = (s.t_end.translation() - s.t_start.translation()).norm() + 2 * s.radius * std::sin(std::min(angle, kPi) / 2);
   }
 }
 
@@ -201,11 +214,11 @@ bool CollisionStage::contact_closed_form(std::size_t k, const Vec3& x0, const Ve
                                          Vec3& target, Vec3& normal) const {
   const Sub& s = m_sub[k];
   const SurfaceDistance d1 = distance_to(s.end, x1);
-  if (ccd && s.end.type != ShapeType::kPlane) {
+  if (ccd) {
     // Relative motion in the proxy's frame: did the particle pass through it this substep?
     const Vec3 l0 = s.inv_start * x0, l1 = s.inv_end * x1;
     const Real len2 = (l1 - l0).squaredNorm();
-    if (len2 > s.ccd_threshold2) {
+    if (len2 > s.thin * s.thin) {
       const Real d0 = distance_to(s.local, l0).distance;
       const Real d1_local = d1.distance / s.scale;
       Vec3 hit;
@@ -235,7 +248,7 @@ bool CollisionStage::contact_fcl(std::size_t k, const Vec3& x0, const Vec3& x1, 
   }
   if (ccd && d1.distance >= thickness) {
     const Vec3 l0 = s.inv_start * x0, l1 = s.inv_end * x1;
-    if ((l1 - l0).squaredNorm() > s.ccd_threshold2) {
+    if ((l1 - l0).squaredNorm() > s.thin * s.thin) {
       bool hit = false;
       Real time = 1;
       // FCL's conservative advancement allocates internally; it runs only for fast relative motion.
@@ -265,44 +278,60 @@ bool CollisionStage::contact_fcl(std::size_t k, const Vec3& x0, const Vec3& x1, 
   return false;
 }
 
-void CollisionStage::collide(const SpringNetwork& net, Vec3* x, Vec3* v, const Vec3* x_start, Real h,
+void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const SVec3* x_start, SReal h,
                              const GarmentSettings& settings, StepStats& stats, std::uint32_t& warnings) {
   const std::vector<ColliderProxy>& proxies = *m_proxies;
   const bool fcl_only = settings.collision_path == CollisionPath::kFclOnly;
   const bool ccd = settings.continuous_collision;
   const Real thickness = settings.thickness;
   const Real mu_s = settings.static_friction, mu_k = settings.kinetic_friction;
-  const Real inv_h = 1 / h;
+  const Real inv_h = static_cast<Real>(1 / h);
   bool failed = false;
   const std::size_t nc = m_cluster_boxes.size();
   for (std::size_t c = 0; c < nc; ++c) {
-    for (std::uint32_t ci = m_candidate_begin[c]; ci < m_candidate_begin[c + 1]; ++ci) {
-      const std::uint32_t k = m_candidates[ci];
-      const bool closed = !fcl_only && proxies[k].shape.closed_form();
-      const Sub& s = m_sub[k];
-      for (std::uint32_t p = net.cluster_begin[c]; p < net.cluster_begin[c + 1]; ++p) {
+    const std::uint32_t first = m_candidate_begin[c], last = m_candidate_begin[c + 1];
+    if (first == last) continue;
+    for (std::uint32_t p = net.cluster_begin[c]; p < net.cluster_begin[c + 1]; ++p) {
+      // Queries run in float (the shapes' precision); corrections go back onto the double state.
+      const Vec3 x0 = x_start[p].cast<Real>();
+      Vec3 x1 = x[p].cast<Real>();
+      const Real travel = (x1 - x0).norm();
+      for (std::uint32_t ci = first; ci < last; ++ci) {
+        const std::uint32_t k = m_candidates[ci];
+        const Sub& s = m_sub[k];
         ++stats.proxy_tests;
+        // Swept test only when the relative motion could cross the proxy's thinnest part.
+        const bool swept = ccd && !s.unbounded && travel + s.motion > s.thin;
+        // Outside the bounding sphere by more than anything moved: no contact possible.
+        if (!s.unbounded) {
+          const Real reach = s.radius + thickness + (swept ? travel + s.motion : Real(0));
+          if ((x1 - s.centre).squaredNorm() > reach * reach) continue;
+        }
         Vec3 target, n;
-        const bool contact = closed ? contact_closed_form(k, x_start[p], x[p], thickness, ccd, target, n)
-                                    : contact_fcl(k, x_start[p], x[p], thickness, ccd, target, n, failed);
+        const bool closed = !fcl_only && proxies[k].shape.closed_form();
+        const bool contact = closed ? contact_closed_form(k, x0, x1, thickness, swept, target, n)
+                                    : contact_fcl(k, x0, x1, thickness, swept, target, n, failed);
         if (!contact) continue;
         ++stats.contacts;
         // Motion of the proxy surface at the contact point over this substep.
         const Vec3 surface_start = s.t_start * (s.inv_end * target);
         const Vec3 surface_motion = target - surface_start;
         // Coulomb friction on the displacement relative to the surface (Macklin et al. 2014).
-        const Real depth = std::max(Real(0), (target - x[p]).dot(n));
-        const Vec3 rel = (target - x_start[p]) - surface_motion;
+        const Real depth = std::max(Real(0), (target - x1).dot(n));
+        const Vec3 rel = (target - x0) - surface_motion;
         const Vec3 rel_t = rel - rel.dot(n) * n;
         const Real t_len = rel_t.norm();
         Vec3 friction = Vec3::Zero();
         if (t_len > 0) friction = t_len <= mu_s * depth ? Vec3(-rel_t) : Vec3(-rel_t * std::min(Real(1), mu_k * depth / t_len));
         const Vec3 corrected = target + friction;
-        v[p] += (corrected - x[p]) * inv_h;
+        const SVec3 correction = (corrected - x1).cast<SReal>();
+        v[p] += correction * SReal(inv_h);
         // No velocity left into the surface.
-        const Real vn = (v[p] - surface_motion * inv_h).dot(n);
-        if (vn < 0) v[p] -= vn * n;
-        x[p] = corrected;
+        const SVec3 nd = n.cast<SReal>();
+        const SReal vn = (v[p] - (surface_motion * inv_h).cast<SReal>()).dot(nd);
+        if (vn < 0) v[p] -= vn * nd;
+        x[p] += correction;
+        x1 = corrected;
       }
     }
   }

@@ -11,6 +11,7 @@
 
 #include "clothsim/garment.h"
 #include "collision/fcl_backend.h"
+#include "solvers/solver.h"
 
 namespace clothsim::detail {
 
@@ -30,15 +31,15 @@ class CollisionStage {
   void collapse_motion();
 
   /// Once per frame: which proxies can reach which cluster during `dt`.
-  void broadphase(const SpringNetwork& net, const Vec3* x, const Vec3* v, Real dt, const GarmentSettings& settings,
+  void broadphase(const SpringNetwork& net, const SVec3* x, const SVec3* v, Real dt, const GarmentSettings& settings,
                   std::uint32_t& warnings);
 
   /// Places the active proxies for the substep from frame fraction alpha0 to alpha1.
   void place_substep(Real alpha0, Real alpha1);
 
   /// Resolves contacts of the dynamic particles for one substep.
-  void collide(const SpringNetwork& net, Vec3* x, Vec3* v, const Vec3* x_start, Real h, const GarmentSettings& settings,
-               StepStats& stats, std::uint32_t& warnings);
+  void collide(const SpringNetwork& net, SVec3* x, SVec3* v, const SVec3* x_start, SReal h,
+               const GarmentSettings& settings, StepStats& stats, std::uint32_t& warnings);
 
   Span<const Transform> end_transforms() const { return m_end; }
 
@@ -47,7 +48,11 @@ class CollisionStage {
     PlacedShape start, end, local;
     Transform t_start, t_end, inv_start, inv_end;
     Real scale = 1;
-    Real ccd_threshold2 = 0;  // relative motion (squared, local units) that triggers a swept test
+    Real thin = 0;           // thinnest half-size: a particle moving less than this relative to the proxy cannot cross it
+    Vec3 centre = Vec3::Zero();  // bounding sphere at the end of the substep
+    Real radius = 0;
+    Real motion = 0;         // bound on how far any point of the proxy moved during the substep
+    bool unbounded = false;  // planes
   };
   bool contact_closed_form(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd, Vec3& target,
                            Vec3& normal) const;

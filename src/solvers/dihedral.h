@@ -6,33 +6,33 @@
 
 #include <cmath>
 
-#include "clothsim/types.h"
+#include "solvers/solver.h"
 
 namespace clothsim::detail {
 
 struct DihedralGradient {
-  Real angle = 0;
-  Vec3 g[4];     ///< dθ/dx0 … dθ/dx3
+  SReal angle = 0;
+  SVec3 g[4];     ///< dθ/dx0 … dθ/dx3
   bool valid = false;  ///< False for degenerate (zero-area) wings or edge.
 };
 
-inline DihedralGradient dihedral_gradient(const Vec3& x0, const Vec3& x1, const Vec3& x2, const Vec3& x3) {
+inline DihedralGradient dihedral_gradient(const SVec3& x0, const SVec3& x1, const SVec3& x2, const SVec3& x3) {
   DihedralGradient out;
-  const Vec3 e = x1 - x0;
-  const Real e2 = e.squaredNorm();
-  const Vec3 na = e.cross(x2 - x0);
-  const Vec3 nb = (x0 - x1).cross(x3 - x1);
-  const Real na2 = na.squaredNorm(), nb2 = nb.squaredNorm();
-  if (!(e2 > Real(1e-20)) || !(na2 > Real(1e-24)) || !(nb2 > Real(1e-24))) return out;
-  const Real el = std::sqrt(e2);
-  const Vec3 ua = na / std::sqrt(na2), ub = nb / std::sqrt(nb2);
+  const SVec3 e = x1 - x0;
+  const SReal e2 = e.squaredNorm();
+  const SVec3 na = e.cross(x2 - x0);
+  const SVec3 nb = (x0 - x1).cross(x3 - x1);
+  const SReal na2 = na.squaredNorm(), nb2 = nb.squaredNorm();
+  if (!(e2 > SReal(1e-20)) || !(na2 > SReal(1e-24)) || !(nb2 > SReal(1e-24))) return out;
+  const SReal el = std::sqrt(e2);
+  const SVec3 ua = na / std::sqrt(na2), ub = nb / std::sqrt(nb2);
   out.angle = std::atan2(ua.cross(ub).dot(e / el), ua.dot(ub));
   // Wing gradients are normal to their triangle with magnitude 1 / height; the edge vertices
   // share the opposite, split where each wing's foot falls on the edge (sum zero, no torque).
-  const Vec3 g2 = -el / na2 * na;
-  const Vec3 g3 = -el / nb2 * nb;
-  const Real s = (x2 - x0).dot(e) / e2;
-  const Real t = (x3 - x0).dot(e) / e2;
+  const SVec3 g2 = -el / na2 * na;
+  const SVec3 g3 = -el / nb2 * nb;
+  const SReal s = (x2 - x0).dot(e) / e2;
+  const SReal t = (x3 - x0).dot(e) / e2;
   out.g[0] = -(1 - s) * g2 - (1 - t) * g3;
   out.g[1] = -s * g2 - t * g3;
   out.g[2] = g2;
@@ -42,9 +42,10 @@ inline DihedralGradient dihedral_gradient(const Vec3& x0, const Vec3& x1, const 
 }
 
 /// Wraps an angle difference into (−π, π].
-inline Real wrap_angle(Real a) {
-  while (a > kPi) a -= 2 * kPi;
-  while (a <= -kPi) a += 2 * kPi;
+inline SReal wrap_angle(SReal a) {
+  constexpr SReal pi = 3.14159265358979323846;
+  while (a > pi) a -= 2 * pi;
+  while (a <= -pi) a += 2 * pi;
   return a;
 }
 

@@ -19,12 +19,12 @@ class ExplicitSolver : public Solver {
 
   void substep(const SubstepContext& c) override {
     const SpringNetwork& net = *c.network;
-    const Real h = c.h;
-    const Real damping = c.settings->linear_damping;
-    for (Vec3& f : m_force) f.setZero();
+    const SReal h = c.h;
+    const SReal damping = c.settings->linear_damping;
+    for (SVec3& f : m_force) f.setZero();
     accumulate_internal_forces(net, c.x, c.settings->stiffness_scale, m_force.data());
     for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
-      const Vec3 a = net.inv_mass[p] * m_force[p] + external_acceleration(c, p) - damping * c.v[p];
+      const SVec3 a = net.inv_mass[p] * m_force[p] + external_acceleration(c, p) - damping * c.v[p];
       switch (m_kind) {
         case Kind::kEuler:  // x and v both from the start of the step
           c.x[p] += h * c.v[p];
@@ -38,7 +38,7 @@ class ExplicitSolver : public Solver {
           // Position Verlet x(n+1) = 2x(n) − x(n−1) + a·h², carried as the half-step velocity
           // v(n+½) = (x(n+1) − x(n)) / h. From a physical velocity the first half step is h/2, so a
           // uniform acceleration is integrated exactly: x0 + v0·t + ½·a·t².
-          c.v[p] += (m_velocity_is_physical ? Real(0.5) : Real(1)) * h * a;
+          c.v[p] += (m_velocity_is_physical ? SReal(0.5) : SReal(1)) * h * a;
           c.x[p] += h * c.v[p];
           break;
       }
@@ -49,7 +49,7 @@ class ExplicitSolver : public Solver {
 
  private:
   Kind m_kind;
-  std::vector<Vec3> m_force;
+  std::vector<SVec3> m_force;
   bool m_velocity_is_physical = true;
 };
 

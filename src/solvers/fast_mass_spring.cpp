@@ -17,8 +17,8 @@ namespace clothsim::detail {
 
 namespace {
 
-using SparseMatrix = Eigen::SparseMatrix<Real>;
-using Dense3 = Eigen::Matrix<Real, Eigen::Dynamic, 3>;
+using SparseMatrix = Eigen::SparseMatrix<SReal>;
+using Dense3 = Eigen::Matrix<SReal, Eigen::Dynamic, 3>;
 
 class FastMassSpringSolver : public Solver {
  public:
@@ -40,18 +40,18 @@ class FastMassSpringSolver : public Solver {
       finish_kinematic(c);
       return;
     }
-    const Real h = c.h, h2 = h * h;
-    const Real scale = c.settings->stiffness_scale;
+    const SReal h = c.h, h2 = h * h;
+    const SReal scale = c.settings->stiffness_scale;
     if (h != m_factored_h || scale != m_factored_scale) factor(net, h, scale);
 
     // Inertial prediction y (with implicit linear damping) and the dihedral bending force, which
     // is not in the constant matrix and enters explicitly.
-    const Real damping_factor = 1 / (1 + c.settings->linear_damping * h);
+    const SReal damping_factor = 1 / (1 + c.settings->linear_damping * h);
     for (std::uint32_t p = 0; p < nd; ++p) m_y[p] = c.x[p] + h * damping_factor * c.v[p] + h2 * external_acceleration(c, p);
     finish_kinematic(c);
     const bool bending = !net.dihedral.empty();
     if (bending) {
-      std::fill(m_force.begin(), m_force.end(), Vec3::Zero());
+      std::fill(m_force.begin(), m_force.end(), SVec3::Zero());
       accumulate_dihedral_forces(net, c.x, scale, m_force.data());
     }
     for (std::uint32_t p = 0; p < nd; ++p) c.x[p] = m_y[p];
@@ -61,38 +61,38 @@ class FastMassSpringSolver : public Solver {
       // Local step: each spring's ideal vector at its rest length.
       for (std::size_t s = 0; s < m_springs.size(); ++s) {
         const Spring& sp = m_springs[s];
-        const Vec3 d = c.x[sp.a] - c.x[sp.b];
-        const Real l = d.norm();
-        m_d[s] = l > Real(1e-12) ? Vec3(d * (sp.rest_length / l)) : Vec3(net.rest_positions[sp.a] - net.rest_positions[sp.b]);
+        const SVec3 d = c.x[sp.a] - c.x[sp.b];
+        const SReal l = d.norm();
+        m_d[s] = l > SReal(1e-12) ? SVec3(d * (sp.rest_length / l)) : SVec3((net.rest_positions[sp.a] - net.rest_positions[sp.b]).cast<SReal>());
       }
       // Global step right-hand side.
       for (std::uint32_t p = 0; p < nd; ++p) {
-        const Vec3 r = net.mass[p] * m_y[p] + (bending ? Vec3(h2 * m_force[p]) : Vec3::Zero());
+        const SVec3 r = net.mass[p] * m_y[p] + (bending ? SVec3(h2 * m_force[p]) : SVec3::Zero());
         m_rhs.row(p) = r.transpose();
       }
       for (std::size_t s = 0; s < m_springs.size(); ++s) {
         const Spring& sp = m_springs[s];
-        const Real k = h2 * sp.stiffness * scale;
-        if (sp.a < nd) m_rhs.row(sp.a) += (k * (m_d[s] + (sp.b < nd ? Vec3::Zero() : Vec3(c.x[sp.b])))).transpose();
-        if (sp.b < nd) m_rhs.row(sp.b) += (k * (-m_d[s] + (sp.a < nd ? Vec3::Zero() : Vec3(c.x[sp.a])))).transpose();
+        const SReal k = h2 * sp.stiffness * scale;
+        if (sp.a < nd) m_rhs.row(sp.a) += (k * (m_d[s] + (sp.b < nd ? SVec3::Zero() : SVec3(c.x[sp.b])))).transpose();
+        if (sp.b < nd) m_rhs.row(sp.b) += (k * (-m_d[s] + (sp.a < nd ? SVec3::Zero() : SVec3(c.x[sp.a])))).transpose();
       }
       solve();
       for (std::uint32_t p = 0; p < nd; ++p) c.x[p] = m_solution.row(p).transpose();
       ++iterations_run;
     }
-    const Real inv_h = 1 / h;
+    const SReal inv_h = 1 / h;
     for (std::uint32_t p = 0; p < nd; ++p) c.v[p] = (c.x[p] - c.x_start[p]) * inv_h;
   }
 
  private:
-  void factor(const SpringNetwork& net, Real h, Real scale) {
+  void factor(const SpringNetwork& net, SReal h, SReal scale) {
     const Eigen::Index nd = net.dynamic_count;
-    std::vector<Eigen::Triplet<Real>> entries;
+    std::vector<Eigen::Triplet<SReal>> entries;
     entries.reserve(static_cast<std::size_t>(nd) + 4 * m_springs.size());
     for (Eigen::Index p = 0; p < nd; ++p) entries.emplace_back(p, p, net.mass[static_cast<std::size_t>(p)]);
-    const Real h2 = h * h;
+    const SReal h2 = h * h;
     for (const Spring& sp : m_springs) {
-      const Real k = h2 * sp.stiffness * scale;
+      const SReal k = h2 * sp.stiffness * scale;
       const bool da = sp.a < net.dynamic_count, db = sp.b < net.dynamic_count;
       if (da) entries.emplace_back(sp.a, sp.a, k);
       if (db) entries.emplace_back(sp.b, sp.b, k);
@@ -131,10 +131,10 @@ class FastMassSpringSolver : public Solver {
   std::vector<Spring> m_springs;
   Eigen::SimplicialLDLT<SparseMatrix> m_ldlt;
   bool m_analyzed = false;
-  Real m_factored_h = -1, m_factored_scale = -1;
+  SReal m_factored_h = -1, m_factored_scale = -1;
   std::vector<Eigen::Index> m_perm;
   Dense3 m_rhs, m_solution;
-  std::vector<Vec3> m_y, m_d, m_force;
+  std::vector<SVec3> m_y, m_d, m_force;
 };
 
 }  // namespace

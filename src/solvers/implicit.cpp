@@ -16,9 +16,9 @@ namespace {
 
 // Symmetric 3×3 block H = k·[max(0, 1 − L/l)·(I − n nᵀ) + n nᵀ], stored as 6 values.
 struct SpringBlock {
-  Real xx, xy, xz, yy, yz, zz;
-  Vec3 apply(const Vec3& p) const {
-    return Vec3(xx * p.x() + xy * p.y() + xz * p.z(), xy * p.x() + yy * p.y() + yz * p.z(),
+  SReal xx, xy, xz, yy, yz, zz;
+  SVec3 apply(const SVec3& p) const {
+    return SVec3(xx * p.x() + xy * p.y() + xz * p.z(), xy * p.x() + yy * p.y() + yz * p.z(),
                 xz * p.x() + yz * p.y() + zz * p.z());
   }
 };
@@ -36,60 +36,61 @@ class ImplicitSolver : public Solver {
     m_z.resize(n);
     m_p.resize(n);
     m_q.resize(n);
-    m_dv.assign(n, Vec3::Zero());
+    m_dv.assign(n, SVec3::Zero());
     m_diag.resize(n);
     m_kv.resize(n);
   }
 
-  void on_state_changed() override { std::fill(m_dv.begin(), m_dv.end(), Vec3::Zero()); }
-
   void substep(const SubstepContext& c) override {
     const SpringNetwork& net = *c.network;
     const std::uint32_t nd = net.dynamic_count;
-    const Real h = c.h, h2 = h * h;
-    const Real scale = c.settings->stiffness_scale;
-    const Real damp = 1 + c.settings->linear_damping * h;
+    const SReal h = c.h, h2 = h * h;
+    const SReal scale = c.settings->stiffness_scale;
+    const SReal damp = 1 + c.settings->linear_damping * h;
     // Kinematic particles move at their substep velocity: known Δv = 0 for them.
     for (std::size_t p = nd; p < net.particle_count(); ++p) c.v[p] = c.kinematic_velocity[p - nd];
 
     // Forces at x and the spring blocks.
-    std::fill(m_force.begin(), m_force.end(), Vec3::Zero());
+    std::fill(m_force.begin(), m_force.end(), SVec3::Zero());
     accumulate_internal_forces(net, c.x, scale, m_force.data());
     for (std::size_t s = 0; s < m_springs.size(); ++s) {
       const Spring& sp = m_springs[s];
-      const Vec3 d = c.x[sp.b] - c.x[sp.a];
-      const Real l = d.norm();
-      const Real k = sp.stiffness * scale;
+      const SVec3 d = c.x[sp.b] - c.x[sp.a];
+      const SReal l = d.norm();
+      const SReal k = sp.stiffness * scale;
       SpringBlock& blk = m_blocks[s];
-      if (!(l > Real(1e-12))) {
+      if (!(l > SReal(1e-12))) {
         blk = {k, 0, 0, k, 0, k};
         continue;
       }
-      const Vec3 n = d / l;
-      const Real t = std::max(Real(0), 1 - sp.rest_length / l);  // transverse stiffness (clamped)
+      const SVec3 n = d / l;
+      const SReal t = std::max(SReal(0), 1 - sp.rest_length / l);  // transverse stiffness (clamped)
       // k·[t·I + (1 − t)·n nᵀ]
-      const Real a = k * (1 - t);
+      const SReal a = k * (1 - t);
       blk = {k * t + a * n.x() * n.x(), a * n.x() * n.y(), a * n.x() * n.z(),
              k * t + a * n.y() * n.y(), a * n.y() * n.z(), k * t + a * n.z() * n.z()};
     }
     // b = h·(f − h·K·v) on dynamic particles; K·v uses every particle's velocity.
     apply_k(c.v, m_kv.data(), nd, /*include_kinematic=*/true);
     for (std::uint32_t p = 0; p < nd; ++p) {
-      const Real m = net.mass[p];
-      const Vec3 f = m_force[p] + m * external_acceleration(c, p) - c.settings->linear_damping * m * c.v[p];
+      const SReal m = net.mass[p];
+      const SVec3 f = m_force[p] + m * external_acceleration(c, p) - c.settings->linear_damping * m * c.v[p];
       m_b[p] = h * (f - h * m_kv[p]);
     }
     // Jacobi preconditioner.
-    for (std::uint32_t p = 0; p < nd; ++p) m_diag[p] = Vec3::Constant(net.mass[p] * damp);
+    for (std::uint32_t p = 0; p < nd; ++p) m_diag[p] = SVec3::Constant(net.mass[p] * damp);
     for (std::size_t s = 0; s < m_springs.size(); ++s) {
       const Spring& sp = m_springs[s];
-      const Vec3 dg(h2 * m_blocks[s].xx, h2 * m_blocks[s].yy, h2 * m_blocks[s].zz);
+      const SVec3 dg(h2 * m_blocks[s].xx, h2 * m_blocks[s].yy, h2 * m_blocks[s].zz);
       if (sp.a < nd) m_diag[sp.a] += dg;
       if (sp.b < nd) m_diag[sp.b] += dg;
     }
 
-    // Preconditioned CG on A·Δv = b, warm-started from the last Δv.
-    const auto apply_a = [&](const Vec3* in, Vec3* out) {
+    // Preconditioned CG on A·Δv = b from Δv = 0: truncated early, CG leaves the slow modes
+    // under-corrected, which damps; warm-starting from the last Δv instead re-injects their
+    // stale error and went unstable on 64×64 flags at 40 iterations.
+    std::fill(m_dv.begin(), m_dv.end(), SVec3::Zero());
+    const auto apply_a = [&](const SVec3* in, SVec3* out) {
       apply_k(in, out, nd, /*include_kinematic=*/false);
       for (std::uint32_t p = 0; p < nd; ++p) out[p] = net.mass[p] * damp * in[p] + h2 * out[p];
     };
@@ -116,7 +117,7 @@ class ImplicitSolver : public Solver {
       double pq = 0;
       for (std::uint32_t p = 0; p < nd; ++p) pq += m_p[p].dot(m_q[p]);
       if (!(pq > 0)) break;  // breakdown (A not SPD in floating point): keep what we have
-      const Real alpha = static_cast<Real>(rz / pq);
+      const SReal alpha = static_cast<SReal>(rz / pq);
       double rz_new = 0;
       for (std::uint32_t p = 0; p < nd; ++p) {
         m_dv[p] += alpha * m_p[p];
@@ -124,7 +125,7 @@ class ImplicitSolver : public Solver {
         m_z[p] = m_r[p].cwiseQuotient(m_diag[p]);
         rz_new += m_r[p].dot(m_z[p]);
       }
-      const Real beta = static_cast<Real>(rz_new / rz);
+      const SReal beta = static_cast<SReal>(rz_new / rz);
       rz = rz_new;
       for (std::uint32_t p = 0; p < nd; ++p) m_p[p] = m_z[p] + beta * m_p[p];
       ++iterations_run;
@@ -143,13 +144,13 @@ class ImplicitSolver : public Solver {
 
  private:
   // out = K·in over springs, on dynamic rows; kinematic columns are read only when asked.
-  void apply_k(const Vec3* in, Vec3* out, std::uint32_t nd, bool include_kinematic) const {
+  void apply_k(const SVec3* in, SVec3* out, std::uint32_t nd, bool include_kinematic) const {
     for (std::uint32_t p = 0; p < nd; ++p) out[p].setZero();
     for (std::size_t s = 0; s < m_springs.size(); ++s) {
       const Spring& sp = m_springs[s];
-      const Vec3 pa = sp.a < nd || include_kinematic ? in[sp.a] : Vec3::Zero();
-      const Vec3 pb = sp.b < nd || include_kinematic ? in[sp.b] : Vec3::Zero();
-      const Vec3 hd = m_blocks[s].apply(pa - pb);
+      const SVec3 pa = sp.a < nd || include_kinematic ? in[sp.a] : SVec3::Zero();
+      const SVec3 pb = sp.b < nd || include_kinematic ? in[sp.b] : SVec3::Zero();
+      const SVec3 hd = m_blocks[s].apply(pa - pb);
       if (sp.a < nd) out[sp.a] += hd;
       if (sp.b < nd) out[sp.b] -= hd;
     }
@@ -157,7 +158,7 @@ class ImplicitSolver : public Solver {
 
   std::vector<Spring> m_springs;
   std::vector<SpringBlock> m_blocks;
-  std::vector<Vec3> m_force, m_b, m_r, m_z, m_p, m_q, m_dv, m_diag, m_kv;
+  std::vector<SVec3> m_force, m_b, m_r, m_z, m_p, m_q, m_dv, m_diag, m_kv;
 };
 
 }  // namespace

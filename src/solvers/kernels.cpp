@@ -6,25 +6,25 @@
 
 namespace clothsim::detail {
 
-void accumulate_internal_forces(const SpringNetwork& net, const Vec3* x, Real scale, Vec3* f) {
+void accumulate_internal_forces(const SpringNetwork& net, const SVec3* x, SReal scale, SVec3* f) {
   for (const std::vector<Spring>* springs : {&net.structural, &net.shear, &net.bend})
     for (const Spring& s : *springs) {
-      const Vec3 d = x[s.b] - x[s.a];
-      const Real l = d.norm();
-      if (!(l > Real(1e-12))) continue;
-      const Vec3 force = (s.stiffness * scale * (l - s.rest_length) / l) * d;  // pulls a toward b when stretched
+      const SVec3 d = x[s.b] - x[s.a];
+      const SReal l = d.norm();
+      if (!(l > SReal(1e-12))) continue;
+      const SVec3 force = (s.stiffness * scale * (l - s.rest_length) / l) * d;  // pulls a toward b when stretched
       f[s.a] += force;
       f[s.b] -= force;
     }
   accumulate_dihedral_forces(net, x, scale, f);
 }
 
-void accumulate_dihedral_forces(const SpringNetwork& net, const Vec3* x, Real scale, Vec3* f) {
+void accumulate_dihedral_forces(const SpringNetwork& net, const SVec3* x, SReal scale, SVec3* f) {
   for (const DihedralBend& b : net.dihedral) {
     const DihedralGradient g = dihedral_gradient(x[b.a], x[b.b], x[b.c], x[b.d]);
     if (!g.valid) continue;
-    const Real c = wrap_angle(g.angle - b.rest_angle);
-    const Real k = -b.stiffness * scale * c;  // f = −k C ∇C
+    const SReal c = wrap_angle(g.angle - b.rest_angle);
+    const SReal k = -b.stiffness * scale * c;  // f = −k C ∇C
     f[b.a] += k * g.g[0];
     f[b.b] += k * g.g[1];
     f[b.c] += k * g.g[2];

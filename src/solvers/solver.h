@@ -12,18 +12,24 @@
 
 namespace clothsim::detail {
 
+/// The solver keeps particle state in double: a substep's displacement (h²·g is 4e-8 m at 256
+/// substeps) must not vanish against a position's magnitude (float resolves 1.2e-7 m at 1 m,
+/// 7.6e-6 m at 100 m). Assets and the API stay in float.
+using SReal = double;
+using SVec3 = Eigen::Matrix<SReal, 3, 1>;
+
 /// What one substep sees. Particle arrays cover every particle; kinematic ones (index >=
 /// dynamic_count) are at their substep-start targets on entry and must be at `kinematic_end` on exit.
 struct SubstepContext {
   const SpringNetwork* network = nullptr;
   const GarmentSettings* settings = nullptr;
-  Real h = 0;                         ///< Substep length (s).
-  Vec3* x = nullptr;                  ///< Positions, updated in place.
-  Vec3* v = nullptr;                  ///< Velocities, updated in place.
-  const Vec3* x_start = nullptr;      ///< Positions at substep start (a copy).
-  const Vec3* kinematic_end = nullptr;   ///< Per kinematic particle: target at substep end.
-  const Vec3* kinematic_velocity = nullptr;  ///< Per kinematic particle: velocity over the substep.
-  const Vec3* acceleration = nullptr; ///< Per dynamic particle external acceleration, or null = gravity only.
+  SReal h = 0;                         ///< Substep length (s).
+  SVec3* x = nullptr;                  ///< Positions, updated in place.
+  SVec3* v = nullptr;                  ///< Velocities, updated in place.
+  const SVec3* x_start = nullptr;      ///< Positions at substep start (a copy).
+  const SVec3* kinematic_end = nullptr;   ///< Per kinematic particle: target at substep end.
+  const SVec3* kinematic_velocity = nullptr;  ///< Per kinematic particle: velocity over the substep.
+  const SVec3* acceleration = nullptr; ///< Per dynamic particle external acceleration, or null = gravity only.
 };
 
 class Solver {
@@ -41,14 +47,14 @@ std::unique_ptr<Solver> make_solver(Integrator integrator, const SpringNetwork& 
 // --- shared kernels --------------------------------------------------------------------------
 
 /// External acceleration of dynamic particle p.
-inline Vec3 external_acceleration(const SubstepContext& c, std::uint32_t p) {
-  return c.acceleration != nullptr ? c.acceleration[p] : c.settings->gravity;
+inline SVec3 external_acceleration(const SubstepContext& c, std::uint32_t p) {
+  return c.acceleration != nullptr ? c.acceleration[p] : SVec3(c.settings->gravity.cast<SReal>());
 }
 
 /// f += spring and bending forces at positions x (every kind; stiffness × scale).
-void accumulate_internal_forces(const SpringNetwork& net, const Vec3* x, Real stiffness_scale, Vec3* f);
+void accumulate_internal_forces(const SpringNetwork& net, const SVec3* x, SReal stiffness_scale, SVec3* f);
 /// f += dihedral bending forces only, f = −k·C·∇C.
-void accumulate_dihedral_forces(const SpringNetwork& net, const Vec3* x, Real stiffness_scale, Vec3* f);
+void accumulate_dihedral_forces(const SpringNetwork& net, const SVec3* x, SReal stiffness_scale, SVec3* f);
 
 /// Puts kinematic particles on their end targets with their substep velocity.
 void finish_kinematic(const SubstepContext& c);
