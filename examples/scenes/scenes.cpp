@@ -96,10 +96,11 @@ Result<Scene> make_legs(const SceneOverrides& o) {
   if (!asset) return asset.error();
   scene.asset = asset.value();
   scene.settings = benchmark_settings();
-  scene.pose_at = [](double t, Pose& pose) {
+  const double speed = o.hip_speed > 0 ? double(o.hip_speed) : 1.0;
+  scene.pose_at = [speed](double t, Pose& pose) {
     pose.joints.resize(3);
     pose.world = Transform::Identity();
-    const Real x = static_cast<Real>(t);  // 1 m/s
+    const Real x = static_cast<Real>(speed * t);
     const Real theta = static_cast<Real>(30.0 * kPi / 180.0 * std::sin(2.0 * kPi * t));
     pose.joints[0] = Transform(Eigen::Translation<Real, 3>(x, 0, 0));
     for (int side = 0; side < 2; ++side) {

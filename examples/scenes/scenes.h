@@ -56,6 +56,7 @@ Result<TriangleMesh> make_skirt(const Body& body, const SkirtOptions& options = 
 struct SceneOverrides {
   Real stiffness = 0;  ///< N/m, structural springs.
   Real density = 0;    ///< kg/m² (scenes with a body; the benchmark cloths use 1 kg in total).
+  Real hip_speed = 0;  ///< m/s of the hip in s3-legs (default 1).
 };
 
 struct Scene {

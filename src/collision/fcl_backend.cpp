@@ -11,6 +11,7 @@
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/halfspace.h>
 #include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/collision_object.h>
 #include <fcl/narrowphase/continuous_collision.h>
 #include <fcl/narrowphase/distance.h>
@@ -100,21 +101,42 @@ std::shared_ptr<fcl::CollisionGeometry<S>> make_geometry(const ColliderShape& sh
   return nullptr;
 }
 
-// Signed distance between the point object and a shape object (both placed already).
+// Signed distance of a point (a tiny sphere) to a placed shape. Outside: FCL's distance (its
+// closed forms, else GJK). Inside: FCL's collision with contacts (closed forms, else MPR) for the
+// depth and normal. FCL's signed-distance EPA is not used: on fine polytopes it trips an assert
+// inside FCL (abort, no exception to catch), and for half-spaces it dereferences a null libccd
+// support function; FCL also has no half-space distance, so an outside point's distance to a
+// plane is the plane equation.
 bool signed_distance(fcl::CollisionObject<S>& point, fcl::CollisionObject<S>& shape, const Vec3& p,
                      const Vec3& shape_centre, SurfaceDistance& out) {
-  fcl::DistanceRequest<S> request(true, true, 1e-7, fcl::GST_LIBCCD);
+  const bool halfspace = shape.collisionGeometry()->getNodeType() == fcl::GEOM_HALFSPACE;
+  fcl::CollisionRequest<S> contact_request(1, true);
+  fcl::CollisionResult<S> contact;
+  fcl::collide(&point, &shape, contact_request, contact);
+  if (contact.numContacts() > 0) {
+    const fcl::Contact<S>& c = contact.getContact(0);
+    // The contact normal points from the point's sphere into the shape: outward is its opposite.
+    out.distance = static_cast<Real>(kPointRadius - c.penetration_depth);
+    out.normal = (-c.normal).normalized().cast<Real>();
+    return std::isfinite(out.distance) && out.normal.allFinite();
+  }
+  if (halfspace) {
+    const fcl::Transform3<S>& t = shape.getTransform();
+    const fcl::Vector3<S> n = (t.linear() * fcl::Vector3<S>::UnitY()).normalized();
+    out.distance = static_cast<Real>(n.dot(p.cast<S>() - t.translation()));
+    out.normal = n.cast<Real>();
+    return true;
+  }
+  fcl::DistanceRequest<S> request(/*nearest points*/ true, /*signed*/ false, 0, 0, /*tolerance*/ 1e-7, fcl::GST_LIBCCD);
   fcl::DistanceResult<S> result;
   fcl::distance(&point, &shape, request, result);
   const S d = result.min_distance + kPointRadius;
   // nearest_points[1] is on the shape (world frame in FCL 0.7).
-  const fcl::Vector3<S> q = result.nearest_points[1];
-  fcl::Vector3<S> dir = p.cast<S>() - q;
+  fcl::Vector3<S> dir = p.cast<S>() - result.nearest_points[1];
   const S len = dir.norm();
-  if (len > 1e-9) {
+  if (len > 1e-9)
     dir /= len;
-    if (d < 0) dir = -dir;
-  } else {
+  else {
     dir = (p - shape_centre).cast<S>();
     if (dir.norm() < 1e-12) dir = fcl::Vector3<S>::UnitY();
     dir.normalize();

@@ -1,0 +1,393 @@
+// SPDX-License-Identifier: MIT
+//
+// Collider proxies: the closed-form queries against FCL as the oracle, penetration in the
+// standard scenes, continuous collision, friction, culling and proxy fitting.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "clothsim/clothsim.h"
+#include "scenes.h"
+#include "support/test_support.h"
+
+using namespace clothsim;
+
+namespace {
+
+Transform random_pose(std::mt19937& rng) {
+  std::uniform_real_distribution<Real> u(-1, 1);
+  const Quat q = Quat(u(rng), u(rng), u(rng), u(rng)).normalized();
+  Transform t = Transform::Identity();
+  t.linear() = q.toRotationMatrix();
+  t.translation() = Vec3(u(rng), u(rng), u(rng));
+  return t;
+}
+
+ColliderShape random_shape(ShapeType type, std::mt19937& rng) {
+  std::uniform_real_distribution<Real> r(0.03f, 0.2f), h(0.05f, 0.3f);
+  switch (type) {
+    case ShapeType::kSphere: return ColliderShape::sphere(r(rng));
+    case ShapeType::kCapsule: return ColliderShape::capsule(r(rng), h(rng));
+    case ShapeType::kTaperedCapsule: return ColliderShape::tapered_capsule(r(rng), r(rng), h(rng));
+    case ShapeType::kCylinder: return ColliderShape::cylinder(r(rng), h(rng));
+    case ShapeType::kPlane: return ColliderShape::plane();
+    case ShapeType::kBox: return ColliderShape::box(Vec3(r(rng), r(rng), r(rng)));
+    case ShapeType::kConvex: break;
+  }
+  return ColliderShape::sphere(0.1f);
+}
+
+// Distance to a tapered capsule's surface by dense sampling of its surface of revolution (the
+// profile's two arcs and the tangent line, revolved): an oracle independent of both
+// implementations, accurate to the sampling's spacing (~1 mm here).
+Real sampled_tapered_distance(const ColliderShape& shape, const Transform& t, const Vec3& p) {
+  const Vec3 local = t.inverse() * p;
+  const Real h = shape.half_height, ra = shape.radius, rb = shape.radius_top, d = 2 * h;
+  const Real phi = std::asin(std::clamp((ra - rb) / d, Real(-1), Real(1)));
+  // The profile in the (axial, radial) plane through the point: closest point by sampling.
+  const Real axial = local.y(), radial = Vec2(local.x(), local.z()).norm();
+  Real best = std::numeric_limits<Real>::infinity();
+  const int n = 4000;
+  for (int i = 0; i <= n; ++i) {
+    const Real s = Real(i) / Real(n);
+    Vec2 q;
+    if (s < Real(1) / 3) {  // bottom arc from the pole to the tangent point
+      const Real a = -kPi / 2 + (phi + kPi / 2) * s * 3;
+      q = Vec2(-h + ra * std::sin(a), ra * std::cos(a));
+    } else if (s < Real(2) / 3) {  // the straight side
+      const Real u = (s - Real(1) / 3) * 3;
+      const Vec2 q0(-h + ra * std::sin(phi), ra * std::cos(phi)), q1(h + rb * std::sin(phi), rb * std::cos(phi));
+      q = q0 + u * (q1 - q0);
+    } else {  // top arc from the tangent point to the pole
+      const Real a = phi + (kPi / 2 - phi) * (s - Real(2) / 3) * 3;
+      q = Vec2(h + rb * std::sin(a), rb * std::cos(a));
+    }
+    best = std::min(best, (q - Vec2(axial, radial)).norm());
+  }
+  return best;
+}
+
+// Independent box distance for checking the FCL path of boxes.
+Real box_distance(const Vec3& half, const Transform& t, const Vec3& p) {
+  const Vec3 local = t.inverse() * p;
+  const Vec3 q = local.cwiseAbs() - half;
+  return q.cwiseMax(Vec3::Zero()).norm() + std::min(q.maxCoeff(), Real(0));
+}
+
+}  // namespace
+
+TEST(ClosedForm, MatchesFclSignedDistanceOverRandomPointsAndPoses) {
+  // Tolerances: float rounding for the shapes FCL has exactly (sphere, capsule, cylinder; GJK/EPA
+  // inside); tapered capsules go to FCL as an inscribed polyhedron (96 around × 50 profile
+  // points), so FCL sees them up to the polyhedron's sagitta smaller. Half-spaces: FCL answers
+  // the inside case only (it has no half-space distance).
+  struct Case {
+    ShapeType type;
+    Real tolerance;
+  };
+  const Case cases[] = {{ShapeType::kSphere, 1e-5f},
+                        {ShapeType::kCapsule, 1e-5f},
+                        {ShapeType::kCylinder, 1e-5f},
+                        {ShapeType::kTaperedCapsule, 5e-4f},
+                        {ShapeType::kPlane, 1e-5f}};
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<Real> u(-0.5f, 0.5f);
+  for (const Case& c : cases) {
+    int compared = 0, inside = 0;
+    for (int pose = 0; pose < 20; ++pose) {
+      const ColliderShape shape = random_shape(c.type, rng);
+      const Transform t = random_pose(rng);
+      for (int i = 0; i < 50; ++i) {
+        const Vec3 p = t * Vec3(u(rng), u(rng), u(rng));
+        const Result<SurfaceDistance> analytic = signed_distance(shape, t, p);
+        ASSERT_TRUE(analytic.ok()) << analytic.message();
+        if (c.type == ShapeType::kTaperedCapsule && analytic->distance < 0) {
+          // Inside a polytope FCL's depth is MPR's (a penetration, not the minimal one).
+          EXPECT_NEAR(-analytic->distance, sampled_tapered_distance(shape, t, p), 1e-3f) << "pose " << pose;
+          ++inside;
+          ++compared;
+          continue;
+        }
+        const Result<SurfaceDistance> oracle = signed_distance_fcl(shape, t, p);
+        ASSERT_TRUE(oracle.ok()) << oracle.message();
+        EXPECT_NEAR(analytic->distance, oracle->distance, c.tolerance)
+            << to_string(c.type) << " pose " << pose << " point " << i;
+        EXPECT_NEAR(analytic->normal.norm(), 1.0f, 1e-4f);
+        // Away from the surface, both agree on the push-out direction too.
+        if (std::abs(analytic->distance) > 0.02f) {
+          EXPECT_GT(analytic->normal.dot(oracle->normal), 0.98f) << to_string(c.type);
+        }
+        inside += analytic->distance < 0 ? 1 : 0;
+        ++compared;
+      }
+    }
+    EXPECT_EQ(compared, 1000);
+    EXPECT_GT(inside, 5) << to_string(c.type) << ": the sample must cover the interior";
+  }
+}
+
+TEST(ClosedForm, BoxesGoThroughFcl) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<Real> u(-0.5f, 0.5f);
+  for (int pose = 0; pose < 10; ++pose) {
+    const ColliderShape box = random_shape(ShapeType::kBox, rng);
+    const Transform t = random_pose(rng);
+    EXPECT_FALSE(signed_distance(box, t, Vec3::Zero()).ok());  // no closed form
+    for (int i = 0; i < 50; ++i) {
+      const Vec3 p = t * Vec3(u(rng), u(rng), u(rng));
+      const Result<SurfaceDistance> d = signed_distance_fcl(box, t, p);
+      ASSERT_TRUE(d.ok()) << d.message();
+      EXPECT_NEAR(d->distance, box_distance(box.half_extents, t, p), 2e-3f);
+    }
+  }
+}
+
+TEST(ClosedForm, PointOnTheAxisGetsAFixedPushOutDirection) {
+  const Vec3 a(0, 0, 0), b(0, 1, 0);
+  for (const SurfaceDistance& d :
+       {distance_to_capsule(Vec3(0, 0.5f, 0), a, b, 0.1f), distance_to_tapered_capsule(Vec3(0, 0.5f, 0), a, b, 0.1f, 0.05f),
+        distance_to_cylinder(Vec3(0, 0.5f, 0), a, b, 0.1f), distance_to_sphere(Vec3::Zero(), Vec3::Zero(), 0.1f)}) {
+    EXPECT_TRUE(d.normal.allFinite());
+    EXPECT_NEAR(d.normal.norm(), 1.0f, 1e-6f);
+    EXPECT_LT(d.distance, 0.0f);
+  }
+  EXPECT_NEAR(distance_to_capsule(Vec3(0, 0.5f, 0), a, b, 0.1f).normal.dot(Vec3::UnitY()), 0.0f, 1e-6f);
+  // A degenerate tapered capsule (one sphere inside the other) is the larger sphere.
+  EXPECT_NEAR(distance_to_tapered_capsule(Vec3(1, 0, 0), a, Vec3(0, 0.01f, 0), 0.5f, 0.1f).distance, 0.5f, 1e-6f);
+}
+
+TEST(ClosedForm, InvalidShapesAreRejected) {
+  EXPECT_FALSE(validate_shape(ColliderShape::sphere(-1)).ok());
+  EXPECT_FALSE(validate_shape(ColliderShape::capsule(0.1f, std::numeric_limits<Real>::quiet_NaN())).ok());
+  EXPECT_FALSE(validate_shape(ColliderShape::cylinder(0.1f, 0)).ok());
+  EXPECT_FALSE(validate_shape(ColliderShape::box(Vec3(1, 0, 1))).ok());
+  EXPECT_FALSE(validate_shape(ColliderShape::convex({Vec3::Zero()})).ok());
+  ColliderProxy bad;
+  bad.shape = ColliderShape::sphere(0.1f);
+  bad.joint = 5;
+  BuildSettings b;
+  b.proxies.push_back(bad);
+  EXPECT_FALSE(build_garment(test::make_cylinder_body(2), test::make_square(4, 0.1f, 0.5f), b).ok());
+}
+
+namespace {
+
+// Worst penetration of any dynamic particle into the scene's proxies over `frames` frames.
+Real worst_penetration(scenes::Scene& scene, GarmentSettings settings, int frames, int skip = 0) {
+  auto garment = Garment::create(scene.asset, settings);
+  EXPECT_TRUE(garment.ok()) << garment.message();
+  Pose pose;
+  Real worst = 0;
+  for (int f = 0; f < frames; ++f) {
+    scene.pose_at(double(f + 1) / scene.fps, pose);
+    const StepResult r = garment->step(pose, 1 / scene.fps);
+    EXPECT_TRUE(r.ok());
+    EXPECT_FALSE(r.has(kWarnUnstableReset)) << "frame " << f;
+    if (f >= skip) worst = std::max(worst, max_penetration(garment.value()));
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST(Penetration, DrapeNeverSinksMoreThanAMillimetre) {
+  auto scene = scenes::make_scene("s2-drape");
+  ASSERT_TRUE(scene.ok());
+  EXPECT_LT(worst_penetration(scene.value(), scene->settings, 600), 1e-3f);
+}
+
+TEST(Penetration, LegsNeverEnterTheSkirtAtOneAndThreeMetresPerSecond) {
+  for (Real speed : {1.0f, 3.0f}) {
+    scenes::SceneOverrides o;
+    o.hip_speed = speed;
+    auto scene = scenes::make_scene("s3-legs", o);
+    ASSERT_TRUE(scene.ok());
+    EXPECT_LT(worst_penetration(scene.value(), scene->settings, 600), 1e-3f) << speed << " m/s";
+  }
+}
+
+TEST(Penetration, FclOnlyPathAgreesWithTheClosedForm) {
+  auto scene = scenes::make_scene("s3-legs");
+  ASSERT_TRUE(scene.ok());
+  GarmentSettings s = scene->settings;
+  s.collision_path = CollisionPath::kFclOnly;
+  EXPECT_LT(worst_penetration(scene.value(), s, 120), 1e-3f);
+}
+
+TEST(ContinuousCollision, AThinCapsuleSweptThroughACalmClothInOneFrameDoesNotTunnel) {
+  // A horizontal cloth at y = 0, pinned at its four corners; a capsule of radius 1 cm crosses it
+  // from 10 cm above to 10 cm below in a single frame (a shin at 6 m/s).
+  const TriangleMesh m = test::make_square(15, 0.6f, 0);
+  BuildSettings b;
+  b.springs.total_mass = 0.1f;
+  ColliderProxy rod;
+  rod.name = "rod";
+  rod.shape = ColliderShape::capsule(0.01f, 0.15f);
+  rod.joint = 0;
+  rod.local = Transform(Eigen::AngleAxis<Real>(kPi / 2, Vec3::UnitZ()));  // along x
+  b.proxies.push_back(rod);
+  auto asset = build_cloth(m, {Pin{0, Pin::kWorld}, Pin{14, Pin::kWorld}, Pin{210, Pin::kWorld}, Pin{224, Pin::kWorld}}, b);
+  ASSERT_TRUE(asset.ok()) << asset.message();
+  for (bool ccd : {true, false}) {
+    GarmentSettings s;
+    s.substeps = 1;
+    s.gravity.setZero();
+    s.continuous_collision = ccd;
+    auto garment = Garment::create(asset.value(), s);
+    Pose pose;
+    pose.joints.assign(1, Transform(Eigen::Translation<Real, 3>(0, 0.1f, 0)));
+    ASSERT_TRUE(garment->step(pose, 1 / 60.f).ok());
+    pose.joints[0] = Transform(Eigen::Translation<Real, 3>(0, -0.1f, 0));
+    ASSERT_TRUE(garment->step(pose, 1 / 60.f).ok());
+    // Particles in the rod's path (|z| < 2 cm, |x| within its 0.16 m half-length) meet the rod's
+    // underside first and must be pushed down under it (y ≈ −0.1 − r − thickness), not left
+    // behind above it as it tunnels through (y ≈ 0).
+    int crossed = 0, carried = 0;
+    for (std::size_t v = 0; v < m.positions.size(); ++v) {
+      if (std::abs(m.positions[v].z()) > 0.02f || std::abs(m.positions[v].x()) > 0.14f) continue;
+      ++crossed;
+      carried += garment->positions()[v].y() < -0.1f ? 1 : 0;
+    }
+    ASSERT_GT(crossed, 0);
+    if (ccd)
+      EXPECT_EQ(carried, crossed) << "with continuous collision every particle stays below the rod";
+    else
+      EXPECT_LT(carried, crossed) << "without it the rod tunnels (this is what the swept test prevents)";
+  }
+}
+
+TEST(Friction, HoldsADrapedClothThatSlidesOffWithoutIt) {
+  // S2 with the cloth off-centre by 15 cm: friction decides whether it stays on the sphere.
+  BuildSettings b;
+  b.springs.total_mass = 1;
+  ColliderProxy sphere;
+  sphere.shape = ColliderShape::sphere(0.3f);
+  b.proxies.push_back(sphere);
+  const TriangleMesh m = scenes::make_grid(20, 20, Vec3(-0.35f, 0.4f, -0.5f), Vec3(1, 0, 0), Vec3(0, 0, 1));
+  auto asset = build_cloth(m, {}, b).value();
+  Real mean_y[2];
+  for (int with_friction = 0; with_friction < 2; ++with_friction) {
+    GarmentSettings s;
+    s.static_friction = with_friction ? 1.0f : 0.0f;
+    s.kinetic_friction = with_friction ? 0.8f : 0.0f;
+    auto garment = Garment::create(asset, s);
+    const Pose pose;
+    for (int f = 0; f < 240; ++f) ASSERT_TRUE(garment->step(pose, 1 / 60.f).ok());
+    Real sum = 0;
+    for (const Vec3& p : garment->positions()) sum += p.y();
+    mean_y[with_friction] = sum / Real(garment->positions().size());
+  }
+  EXPECT_LT(mean_y[0], -0.3f) << "frictionless cloth slides off and falls";
+  EXPECT_GT(mean_y[1], 0.0f) << "with friction it stays draped";
+}
+
+TEST(Culling, FiftyFarProxiesLeaveTheResultBitIdentical) {
+  auto run = [](bool far_proxies) {
+    auto scene = scenes::make_scene("s3-legs");
+    BuildSettings b;
+    b.springs.total_mass = 1;
+    for (const ColliderProxy& p : scene->asset->proxies) b.proxies.push_back(p);
+    if (far_proxies)
+      for (int i = 0; i < 50; ++i) {
+        ColliderProxy p;
+        p.shape = ColliderShape::capsule(0.1f, 0.2f);
+        p.joint = i % 3;
+        p.local = Transform(Eigen::Translation<Real, 3>(50.0f + Real(i), 20, 0));
+        b.proxies.push_back(p);
+      }
+    std::vector<Pin> pins;
+    for (std::uint32_t k = 0; k < 48; ++k) pins.push_back(Pin{k, 0});
+    auto asset = build_cloth(scene->asset->mesh, pins, b).value();
+    auto garment = Garment::create(asset, scene->settings);
+    Pose pose;
+    std::uint64_t tests = 0;
+    for (int f = 0; f < 120; ++f) {
+      scene->pose_at(double(f + 1) / 60, pose);
+      EXPECT_TRUE(garment->step(pose, 1 / 60.f).ok());
+      tests += garment->stats().proxy_tests;
+      EXPECT_LE(garment->stats().proxies_active, 2u);
+    }
+    return std::make_pair(hash_positions(garment->positions()), tests);
+  };
+  const auto without = run(false), with = run(true);
+  EXPECT_EQ(without.first, with.first);
+  EXPECT_EQ(without.second, with.second) << "far proxies must never be tested";
+  EXPECT_GT(without.second, 0u);
+}
+
+TEST(Culling, AGarmentWithNoLooseParticleDoesNoCollisionWork) {
+  const Body body = test::make_cylinder_body(2, 0.1f);
+  // A sleeve hugging the cylinder everywhere: all tight.
+  TriangleMesh sleeve;
+  for (int r = 0; r < 6; ++r)
+    for (int k = 0; k < 16; ++k) {
+      const Real a = 2 * kPi * Real(k) / 16;
+      sleeve.positions.push_back(Vec3(0.101f * std::cos(a), 0.3f + 0.05f * Real(r), 0.101f * std::sin(a)));
+    }
+  for (int r = 0; r < 5; ++r)
+    for (int k = 0; k < 16; ++k) {
+      const auto id = [&](int rr, int kk) { return static_cast<std::uint32_t>(rr * 16 + (kk % 16)); };
+      sleeve.triangles.push_back({{id(r, k), id(r, k + 1), id(r + 1, k + 1)}});
+      sleeve.triangles.push_back({{id(r, k), id(r + 1, k + 1), id(r + 1, k)}});
+    }
+  auto asset = build_garment(body, sleeve);
+  ASSERT_TRUE(asset.ok()) << asset.message();
+  EXPECT_EQ(asset.value()->network.dynamic_count, 0u);
+  auto garment = Garment::create(asset.value());
+  ASSERT_TRUE(garment->step(bind_pose(body.skeleton), 1 / 60.f).ok());
+  EXPECT_EQ(garment->stats().proxy_tests, 0u);
+  EXPECT_EQ(garment->stats().proxies_active, 0u);
+}
+
+namespace {
+
+// Fraction of a body's vertices inside (within 5 mm of) any fitted proxy, and how far the proxies
+// reach beyond the body on average: the mean depth at which the body's surface lies inside them.
+void check_fit(const Body& body, const std::vector<ColliderProxy>& proxies, const std::string& what) {
+  ASSERT_FALSE(proxies.empty()) << what;
+  std::vector<Transform> placement;
+  for (const ColliderProxy& p : proxies)
+    placement.push_back(body.skeleton.inverse_bind[static_cast<std::size_t>(p.joint)].inverse() * p.local);
+  std::size_t contained = 0, counted = 0;
+  double depth_sum = 0;
+  const Aabb bounds = compute_bounds(body.skin.mesh.positions);
+  const Real height = bounds.extent().maxCoeff();
+  for (std::size_t v = 0; v < body.skin.mesh.positions.size(); ++v) {
+    const Vec3& x = body.skin.mesh.positions[v];
+    Real best = std::numeric_limits<Real>::infinity();
+    for (std::size_t i = 0; i < proxies.size(); ++i)
+      best = std::min(best, distance_to(place_shape(proxies[i].shape, placement[i]), x).distance);
+    ++counted;
+    contained += best <= 0.005f * height / 1.7f ? 1 : 0;
+    depth_sum += std::max(Real(0), -best);
+  }
+  const double fraction = double(contained) / double(counted);
+  const double mean_depth = depth_sum / double(counted) / double(height / 1.7f);  // in metres of a 1.7 m figure
+  EXPECT_GE(fraction, 0.95) << what;
+  EXPECT_LT(mean_depth, 0.03) << what;
+  std::printf("%s: %zu proxies contain %.1f %% of the vertices, surface %.1f mm inside them on average\n", what.c_str(),
+              proxies.size(), 100 * fraction, 1000 * mean_depth);
+}
+
+}  // namespace
+
+TEST(Fitting, ProxiesCoverTheMannequinWithoutBeingFat) {
+  const Body body = scenes::make_mannequin();
+  check_fit(body, fit_proxies(body, ProxyFitSettings{}), "mannequin");
+  ProxyFitSettings off;
+  off.enabled = false;
+  EXPECT_TRUE(fit_proxies(body, off).empty());
+}
+
+TEST(Fitting, BuildGarmentTrimsFittedProxiesClearOfTheGarment) {
+  auto scene = scenes::make_scene("character");
+  ASSERT_TRUE(scene.ok());
+  const GarmentAsset& a = *scene->asset;
+  const Skeleton& skel = scene->body->skeleton;
+  for (const ColliderProxy& p : a.proxies) {
+    if (!p.fitted) continue;
+    const PlacedShape placed = place_shape(p.shape, skel.inverse_bind[static_cast<std::size_t>(p.joint)].inverse() * p.local);
+    for (std::uint32_t q = 0; q < a.network.dynamic_count; ++q)
+      ASSERT_GE(distance_to(placed, a.network.rest_positions[q]).distance, 0.0099f) << p.name;
+  }
+}
