@@ -47,6 +47,7 @@ add_library(clothsim
   src/collision/fcl_backend.cpp
   src/collision/fitting.cpp
   src/collision/shapes.cpp
+  src/io/assimp_import.cpp
   src/solvers/explicit.cpp
   src/solvers/fast_mass_spring.cpp
   src/solvers/implicit.cpp

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -70,6 +71,40 @@ std::vector<std::string> warning_names(std::uint32_t w) {
   return out;
 }
 
+// --info FILE [--json]: what an import found.
+int print_info(const std::string& file, const io::ImportSettings& settings, bool json) {
+  Result<io::ImportInfo> info = io::inspect(file, settings);
+  if (!info) return fail(info.message());
+  const io::ImportInfo& i = info.value();
+  if (json) {
+    nlohmann::json j;
+    j["file"] = file;
+    j["format"] = i.format;
+    j["meshes"] = nlohmann::json::array();
+    for (const auto& m : i.meshes) j["meshes"].push_back({{"name", m.name}, {"vertices", m.vertices}, {"triangles", m.triangles}, {"bones", m.bones}});
+    j["vertices"] = i.vertices;
+    j["triangles"] = i.triangles;
+    j["joints"] = i.joints;
+    j["bones"] = i.bones;
+    j["weighted_bones"] = i.weighted_bones;
+    j["nodes"] = i.nodes;
+    j["clips"] = nlohmann::json::array();
+    for (const auto& c : i.clips)
+      j["clips"].push_back({{"name", c.name}, {"duration_s", c.duration_s}, {"ticks_per_second", c.ticks_per_second}, {"channels", c.channels}});
+    j["warnings"] = i.warnings;
+    std::cout << j.dump(2) << "\n";
+    return kExitOk;
+  }
+  std::printf("%s (%s): %zu meshes, %zu vertices, %zu triangles\n", file.c_str(), i.format.c_str(), i.meshes.size(), i.vertices, i.triangles);
+  for (const auto& m : i.meshes) std::printf("  mesh %-28s %6zu vertices %6zu triangles %3zu bones\n", m.name.c_str(), m.vertices, m.triangles, m.bones);
+  std::printf("  skeleton: %zu joints, %zu bones (%zu weighted), %zu nodes in the file\n", i.joints, i.bones, i.weighted_bones, i.nodes);
+  for (std::size_t c = 0; c < i.clips.size(); ++c)
+    std::printf("  clip %zu '%s': %.3f s (%.0f ticks/s, %zu channels)\n", c, i.clips[c].name.c_str(), i.clips[c].duration_s,
+                i.clips[c].ticks_per_second, i.clips[c].channels);
+  for (const std::string& w : i.warnings) std::printf("  warning: %s\n", w.c_str());
+  return kExitOk;
+}
+
 void progress(int done, int total) {
   const int width = 40;
   const int filled = total > 0 ? done * width / total : width;
@@ -77,6 +112,52 @@ void progress(int done, int total) {
                done, total);
   if (done == total) std::fprintf(stderr, "\n");
   std::fflush(stderr);
+}
+
+// A scene from a body file, with a garment file or a built-in garment fitted to the body.
+Result<scenes::Scene> make_file_scene(const std::string& body_file, const io::ImportSettings& body_import, const std::string& clip_arg,
+                                      const std::string& garment_arg, const io::ImportSettings& garment_import,
+                                      const scenes::SceneOverrides& overrides) {
+  Result<Body> loaded = io::load_body(body_file, body_import);
+  if (!loaded) return loaded.error();
+  auto body = std::make_shared<Body>(std::move(loaded.value()));
+  int clip = body->clips.empty() ? -1 : 0;
+  if (clip_arg == "none") {
+    clip = -1;
+  } else if (!clip_arg.empty()) {
+    clip = body->find_clip(clip_arg);
+    if (clip < 0) {
+      char* end = nullptr;
+      const long index = std::strtol(clip_arg.c_str(), &end, 10);
+      if (end != nullptr && *end == '\0' && index >= 0 && index < static_cast<long>(body->clips.size())) clip = static_cast<int>(index);
+    }
+    if (clip < 0) {
+      std::string names;
+      for (const AnimationClip& c : body->clips) names += (names.empty() ? "" : ", ") + c.name;
+      return make_error(ErrorCode::kInvalidArgument, "'" + body_file + "' has no clip '" + clip_arg + "' (clips: " +
+                                                         (names.empty() ? "none" : names) + ")");
+    }
+  }
+  TriangleMesh garment;
+  const std::string g = garment_arg.empty() ? "skirt" : garment_arg;
+  if (g == "skirt") {
+    Result<TriangleMesh> skirt = scenes::make_skirt(*body);
+    if (!skirt) return skirt.error();
+    garment = std::move(skirt.value());
+  } else {
+    Result<io::ImportedGarment> imported = io::load_garment(g, garment_import);
+    if (!imported) return imported.error();
+    garment = std::move(imported.value().mesh);
+  }
+  BuildSettings build;
+  if (overrides.stiffness > 0) build.springs.stretch_stiffness = overrides.stiffness;
+  if (overrides.density > 0) build.springs.density = overrides.density;
+  Result<scenes::Scene> scene = scenes::make_body_scene(body_file, body, garment, clip, build);
+  if (!scene) return scene;
+  scene->description = "'" + g + "' on '" + body_file + "'" + (clip >= 0 ? ", clip '" + body->clips[static_cast<std::size_t>(clip)].name + "'" : ", rest pose");
+  if (clip >= 0) scene->frames = std::max(60, static_cast<int>(std::ceil(body->clips[static_cast<std::size_t>(clip)].duration * scene->fps)));
+  for (const std::string& w : body->warnings) scene->warnings.push_back("body: " + w);
+  return scene;
 }
 
 }  // namespace
@@ -91,6 +172,10 @@ int main(int argc, char** argv) {
   double stiffness = 0, density = 0;
   std::uint32_t seed = 1;
   bool quiet = false;
+  std::string body_file, garment_arg = "", clip_arg, info_file;
+  bool info_json = false;
+  std::string body_units = "m", body_up = "y", garment_units = "m", garment_up = "y";
+  std::vector<std::string> body_meshes, garment_meshes;
   std::string known_scenes;
   for (const std::string& n : scenes::scene_names()) known_scenes += (known_scenes.empty() ? "" : ", ") + n;
   app.add_option("--scene", scene_name, "scene: " + known_scenes)->capture_default_str();
@@ -106,6 +191,17 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "seed of the wind's gusts and turbulence");
   app.add_option("--stats-json", stats_json, "write statistics to this JSON file");
   app.add_flag("--quiet", quiet, "no progress bar or summary table");
+  app.add_option("--body", body_file, "skinned body to dress (.glb, .gltf, .x, .fbx, .dae, .obj, ...)");
+  app.add_option("--clip", clip_arg, "clip of --body to play, by name or index (default 0; none: rest pose)");
+  app.add_option("--body-units", body_units, "units of --body: m, dm, cm, mm")->capture_default_str();
+  app.add_option("--body-up", body_up, "up axis of --body: x, y, z")->capture_default_str();
+  app.add_option("--body-mesh", body_meshes, "only these meshes of --body (repeatable)");
+  app.add_option("--garment", garment_arg, "garment file in the body's bind pose, or a built-in: skirt")->capture_default_str();
+  app.add_option("--garment-units", garment_units, "units of --garment: m, dm, cm, mm")->capture_default_str();
+  app.add_option("--garment-up", garment_up, "up axis of --garment: x, y, z")->capture_default_str();
+  app.add_option("--garment-mesh", garment_meshes, "only these meshes of --garment (repeatable)");
+  app.add_option("--info", info_file, "print what importing this file finds, and exit");
+  app.add_flag("--json", info_json, "with --info: as JSON");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -115,10 +211,20 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
 
+  io::ImportSettings body_import, garment_import;
+  if (!io::units_from_string(body_units, body_import.units)) return fail("--body-units must be m, dm, cm or mm");
+  if (!io::up_axis_from_string(body_up, body_import.up)) return fail("--body-up must be x, y or z");
+  if (!io::units_from_string(garment_units, garment_import.units)) return fail("--garment-units must be m, dm, cm or mm");
+  if (!io::up_axis_from_string(garment_up, garment_import.up)) return fail("--garment-up must be x, y or z");
+  body_import.meshes = body_meshes;
+  garment_import.meshes = garment_meshes;
+  if (!info_file.empty()) return print_info(info_file, body_import, info_json);
+
   scenes::SceneOverrides overrides;
   overrides.stiffness = static_cast<Real>(stiffness);
   overrides.density = static_cast<Real>(density);
-  Result<scenes::Scene> made = scenes::make_scene(scene_name, overrides);
+  Result<scenes::Scene> made = body_file.empty() ? scenes::make_scene(scene_name, overrides)
+                                                 : make_file_scene(body_file, body_import, clip_arg, garment_arg, garment_import, overrides);
   if (!made) return fail(made.message());
   scenes::Scene& scene = made.value();
 
@@ -174,7 +280,8 @@ int main(int argc, char** argv) {
   const double median = percentile(frame_ms, 0.5), p95 = percentile(frame_ms, 0.95);
   const RegionMap& regions = asset.regions;
   const std::vector<std::string> warnings = [&] {
-    std::vector<std::string> w = asset.warnings;
+    std::vector<std::string> w = scene.warnings;
+    w.insert(w.end(), asset.warnings.begin(), asset.warnings.end());
     for (const std::string& s : warning_names(all_warnings)) w.push_back(s);
     return w;
   }();

@@ -15,6 +15,7 @@ clothsim_test(test_allocation)
 clothsim_test(test_animation)
 clothsim_test(test_colliders)
 clothsim_test(test_garment_api)
+clothsim_test(test_import)
 clothsim_test(test_mesh)
 clothsim_test(test_regions)
 clothsim_test(test_scenes)
@@ -27,14 +28,10 @@ if(TARGET hello_clothsim)
 endif()
 if(TARGET clothsim-demo)
   add_test(NAME demo.default_scene_exits_0 COMMAND clothsim-demo --frames 30)
-  # Bad input exits with code 2 and a one-line reason on stderr.
-  foreach(case "frames;abc" "scene;nope" "integrator;nope" "wind;1,2")
-    list(GET case 0 flag)
-    list(GET case 1 value)
-    add_test(NAME demo.bad_${flag}_exits_2
-             COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:clothsim-demo> -DARGS=--${flag}\;${value} -DEXPECTED=2
-                     -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit_code.cmake)
-  endforeach()
+  # The command-line contract: exit codes and one-line reasons (runs the real program).
+  clothsim_test(test_demo_cli)
+  target_compile_definitions(test_demo_cli PRIVATE CLOTHSIM_DEMO="$<TARGET_FILE:clothsim-demo>")
+  add_dependencies(test_demo_cli clothsim-demo)
 endif()
 
 # The installed package works from a separate project (find_package(clothsim CONFIG)).

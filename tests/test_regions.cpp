@@ -248,3 +248,41 @@ TEST(Regions, ALooseTubeAroundTheShinIsASleeveWhenEnabled) {
     EXPECT_LT(on->max_distance[v], 0.25f);
   }
 }
+
+namespace {
+
+void classify_real_pair(const char* body_file, const char* garment_file, io::ImportSettings body_settings,
+                        io::ImportSettings garment_settings) {
+  const std::filesystem::path body_path = test::data_file(body_file), garment_path = test::data_file(garment_file);
+  if (body_path.empty() || garment_path.empty()) GTEST_SKIP() << "shared data not found under " << test::data_dir();
+  Result<Body> body = io::load_body(body_path.string(), body_settings);
+  ASSERT_TRUE(body.ok()) << body.message();
+  Result<io::ImportedGarment> garment = io::load_garment(garment_path.string(), garment_settings);
+  ASSERT_TRUE(garment.ok()) << garment.message();
+  auto asset = build_garment(body.value(), garment->mesh);
+  ASSERT_TRUE(asset.ok()) << asset.message();
+  const RegionMap& r = asset.value()->regions;
+  const std::size_t n = asset.value()->vertex_count();
+  EXPECT_EQ(r.count(VertexClass::kTight) + r.count(VertexClass::kControl) + r.count(VertexClass::kLoose), n);
+  expect_valid_weights(asset.value()->skin, body->skeleton.joint_count());
+  std::printf("%s on %s: %zu vertices: %zu tight, %zu control, %zu loose (threshold %.1f mm, mean distance %.1f mm)\n",
+              garment_file, body_file, n, r.count(VertexClass::kTight), r.count(VertexClass::kControl),
+              r.count(VertexClass::kLoose), 1000 * r.threshold, 1000 * r.mean_distance);
+}
+
+}  // namespace
+
+TEST(RegionsRealData, MakeHumanSuitOnTheBaseMeshClassifiesAndBinds) {
+  io::ImportSettings body;
+  body.units = io::Units::kDecimetres;
+  body.meshes = {"body"};
+  io::ImportSettings garment;
+  garment.units = io::Units::kDecimetres;
+  classify_real_pair("makehuman/3dobjs/base.obj", "makehuman/clothes/male_casualsuit04/male_casualsuit04.obj", body, garment);
+}
+
+TEST(RegionsRealData, ArcsimTshirtOnTheMannequinClassifiesAndBinds) {
+  io::ImportSettings zup;
+  zup.up = io::UpAxis::kZ;
+  classify_real_pair("arcsim/guy.obj", "arcsim/tshirt.obj", zup, zup);
+}

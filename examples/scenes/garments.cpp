@@ -55,17 +55,36 @@ bool names_word(const std::string& name, const std::string& word) {
   return !std::isalpha(static_cast<unsigned char>(n[n.size() - word.size() - 1]));
 }
 
-// The joint a skirt hangs from: a pelvis/hips joint by name, else the root with the largest subtree.
+// The joint a skirt hangs from: a pelvis/hips joint by name, else where the legs branch off:
+// the highest joint with two child chains that reach down to near the floor.
 std::int32_t find_hip_joint(const Skeleton& skel) {
   for (const char* word : {"pelvis", "hips", "hip"})
     for (std::size_t j = 0; j < skel.joint_count(); ++j)
       if (names_word(skel.names[j], word)) return static_cast<std::int32_t>(j);
-  std::vector<int> subtree(skel.joint_count(), 1);
-  for (std::size_t j = skel.joint_count(); j-- > 0;)
-    if (skel.parents[j] >= 0) subtree[static_cast<std::size_t>(skel.parents[j])] += subtree[j];
+  const std::size_t n = skel.joint_count();
+  std::vector<Vec3> at(n);
+  for (std::size_t j = 0; j < n; ++j) at[j] = skel.inverse_bind[j].inverse().translation();
+  std::vector<Real> lowest(n);  // lowest joint height in each subtree
+  for (std::size_t j = 0; j < n; ++j) lowest[j] = at[j].y();
+  for (std::size_t j = n; j-- > 0;)
+    if (skel.parents[j] >= 0) lowest[static_cast<std::size_t>(skel.parents[j])] = std::min(lowest[static_cast<std::size_t>(skel.parents[j])], lowest[j]);
+  Real floor = std::numeric_limits<Real>::infinity(), top = -floor;
+  for (const Vec3& p : at) {
+    floor = std::min(floor, p.y());
+    top = std::max(top, p.y());
+  }
+  const Real reach = floor + Real(0.15) * (top - floor);
   std::int32_t best = 0;
-  for (std::size_t j = 0; j < skel.joint_count(); ++j)
-    if (skel.parents[j] < 0 && subtree[j] > subtree[static_cast<std::size_t>(best)]) best = static_cast<std::int32_t>(j);
+  Real best_y = -std::numeric_limits<Real>::infinity();
+  for (std::size_t j = 0; j < n; ++j) {
+    int legs = 0;
+    for (std::size_t c = 0; c < n; ++c)
+      if (skel.parents[c] == static_cast<std::int32_t>(j) && lowest[c] <= reach && at[c].y() < at[j].y() + Real(0.05) * (top - floor)) ++legs;
+    if (legs >= 2 && at[j].y() > best_y) {
+      best_y = at[j].y();
+      best = static_cast<std::int32_t>(j);
+    }
+  }
   return best;
 }
 

@@ -69,6 +69,7 @@ struct Scene {
   int frames = 600;
   /// Writes the pose at time t (s) into `pose` (sized for the asset; no allocation once sized).
   std::function<void(double, Pose&)> pose_at;
+  std::vector<std::string> warnings;  ///< From making the scene (e.g. the body import's).
 };
 
 const std::vector<std::string>& scene_names();

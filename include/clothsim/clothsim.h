@@ -10,6 +10,7 @@
 #include "clothsim/config.h"
 #include "clothsim/forces.h"
 #include "clothsim/garment.h"
+#include "clothsim/io/import.h"
 #include "clothsim/mesh.h"
 #include "clothsim/metrics.h"
 #include "clothsim/pose.h"

@@ -1,0 +1,589 @@
+// SPDX-License-Identifier: MIT
+//
+// Every assimp call of clothsim lives in this file.
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <map>
+#include <set>
+#include <string>
+#include <unordered_map>
+
+#include "clothsim/io/import.h"
+
+namespace clothsim::io {
+
+bool units_from_string(const std::string& text, Units& out) {
+  if (text == "m") out = Units::kMetres;
+  else if (text == "dm") out = Units::kDecimetres;
+  else if (text == "cm") out = Units::kCentimetres;
+  else if (text == "mm") out = Units::kMillimetres;
+  else return false;
+  return true;
+}
+
+bool up_axis_from_string(const std::string& text, UpAxis& out) {
+  if (text == "y" || text == "Y") out = UpAxis::kY;
+  else if (text == "z" || text == "Z") out = UpAxis::kZ;
+  else if (text == "x" || text == "X") out = UpAxis::kX;
+  else return false;
+  return true;
+}
+
+Real metres_per_unit(Units units) {
+  switch (units) {
+    case Units::kMetres: return 1;
+    case Units::kDecimetres: return Real(0.1);
+    case Units::kCentimetres: return Real(0.01);
+    case Units::kMillimetres: return Real(0.001);
+  }
+  return 1;
+}
+
+Transform canonical_transform(const ImportSettings& s) {
+  const Real scale = metres_per_unit(s.units) * (s.scale > 0 ? s.scale : Real(1));
+  Transform t = Transform::Identity();
+  // The file's up axis becomes +Y (right-handed rotations).
+  if (s.up == UpAxis::kZ) t.rotate(Eigen::AngleAxis<Real>(-kPi / 2, Vec3::UnitX()));  // +Z → +Y
+  if (s.up == UpAxis::kX) t.rotate(Eigen::AngleAxis<Real>(kPi / 2, Vec3::UnitZ()));   // +X → +Y
+  t.scale(scale);
+  return t;
+}
+
+namespace {
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string extension_of(const std::string& path) {
+  const std::size_t dot = path.find_last_of('.');
+  const std::size_t slash = path.find_last_of("/\\");
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  return lower(path.substr(dot + 1));
+}
+
+Error fail(const std::string& file, ErrorCode code, const std::string& what) { return make_error(code, "'" + file + "': " + what); }
+
+std::uint32_t read_u32(const std::vector<std::uint8_t>& b, std::size_t at) {
+  return std::uint32_t(b[at]) | std::uint32_t(b[at + 1]) << 8 | std::uint32_t(b[at + 2]) << 16 | std::uint32_t(b[at + 3]) << 24;
+}
+
+std::size_t first_non_space(const std::vector<std::uint8_t>& b) {
+  std::size_t i = 0;
+  if (b.size() >= 3 && b[0] == 0xEF && b[1] == 0xBB && b[2] == 0xBF) i = 3;  // UTF-8 byte order mark
+  while (i < b.size() && std::isspace(b[i])) ++i;
+  return i;
+}
+
+// What can be checked before assimp sees the bytes: the format's signature and declared sizes.
+Status precheck(const std::vector<std::uint8_t>& b, const std::string& ext, const std::string& file) {
+  if (b.empty()) return fail(file, ErrorCode::kParseError, "the file is empty");
+  const auto starts_with = [&](const char* magic) {
+    const std::size_t n = std::strlen(magic);
+    return b.size() >= n && std::memcmp(b.data(), magic, n) == 0;
+  };
+  const bool has_nul = std::find(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(b.size(), 4096)),
+                                 std::uint8_t{0}) != b.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(b.size(), 4096));
+  if (ext == "glb") {
+    if (b.size() < 20 || !starts_with("glTF")) return fail(file, ErrorCode::kParseError, "not a binary glTF (no 'glTF' header)");
+    const std::uint32_t version = read_u32(b, 4), length = read_u32(b, 8), chunk = read_u32(b, 12);
+    if (version != 2) return fail(file, ErrorCode::kUnsupported, "GLB version " + std::to_string(version) + " (only 2 is read)");
+    if (length > b.size())
+      return fail(file, ErrorCode::kParseError, "truncated GLB: the header says " + std::to_string(length) + " bytes, the file has " +
+                                                    std::to_string(b.size()));
+    if (std::uint64_t(chunk) + 20 > length) return fail(file, ErrorCode::kParseError, "corrupt GLB: its JSON chunk runs past the end");
+  } else if (ext == "gltf") {
+    const std::size_t i = first_non_space(b);
+    if (i >= b.size() || b[i] != '{') return fail(file, ErrorCode::kParseError, "not a glTF JSON file");
+  } else if (ext == "x") {
+    if (!starts_with("xof ")) return fail(file, ErrorCode::kParseError, "not a DirectX .X file (no 'xof ' header)");
+  } else if (ext == "fbx") {
+    const bool binary = starts_with("Kaydara FBX Binary");
+    if (!binary && has_nul) return fail(file, ErrorCode::kParseError, "not an FBX file (neither binary nor text FBX)");
+    if (binary && b.size() < 27) return fail(file, ErrorCode::kParseError, "truncated FBX header");
+  } else if (ext == "obj" || ext == "dae") {
+    if (has_nul) return fail(file, ErrorCode::kParseError, "not a text " + ext + " file (binary bytes in it)");
+    if (ext == "dae") {
+      const std::size_t i = first_non_space(b);
+      if (i >= b.size() || b[i] != '<') return fail(file, ErrorCode::kParseError, "not a Collada (XML) file");
+    }
+  } else if (ext == "zae") {
+    if (!starts_with("PK\x03\x04")) return fail(file, ErrorCode::kParseError, "not a zipped Collada (.zae) file");
+  }
+  return {};
+}
+
+Result<std::vector<std::uint8_t>> read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail(path, ErrorCode::kIoError, "cannot open the file (missing or unreadable)");
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return fail(path, ErrorCode::kIoError, "read error");
+  return bytes;
+}
+
+// Owns the assimp importer (and so the scene).
+struct LoadedScene {
+  Assimp::Importer importer;
+  const aiScene* scene = nullptr;
+};
+
+Status read_scene(LoadedScene& out, const std::vector<std::uint8_t>& bytes, const std::string& ext, const std::string& file,
+                  unsigned flags) {
+  if (Status s = precheck(bytes, ext, file); !s) return s;
+  out.importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);  // collapse FBX pivot nodes
+  out.importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  flags |= aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_ValidateDataStructure;
+  out.scene = out.importer.ReadFileFromMemory(bytes.data(), bytes.size(), flags, ext.c_str());
+  if (out.scene == nullptr) return fail(file, ErrorCode::kParseError, std::string("assimp: ") + out.importer.GetErrorString());
+  if ((out.scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0 || out.scene->mRootNode == nullptr)
+    return fail(file, ErrorCode::kParseError, "the file holds no complete scene");
+  return {};
+}
+
+Transform to_transform(const aiMatrix4x4& m) {
+  Transform t = Transform::Identity();
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) t.matrix()(r, c) = static_cast<Real>(m[static_cast<unsigned>(r)][static_cast<unsigned>(c)]);
+  return t;
+}
+
+// Local TRS of a (rigid or uniformly scaled) matrix.
+JointTransform decompose(const Transform& t) {
+  JointTransform out;
+  out.translation = t.translation();
+  Mat3 r = t.linear();
+  for (int c = 0; c < 3; ++c) {
+    out.scale[c] = r.col(c).norm();
+    if (out.scale[c] > Real(1e-20)) r.col(c) /= out.scale[c];
+  }
+  if (r.determinant() < 0) {  // a mirror: fold it into one negative scale
+    out.scale.x() = -out.scale.x();
+    r.col(0) = -r.col(0);
+  }
+  out.rotation = Quat(r).normalized();
+  return out;
+}
+
+bool near_equal(const Transform& a, const Transform& b) {
+  const Real scale = std::max(Real(1), a.matrix().cwiseAbs().maxCoeff());
+  return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff() <= Real(1e-3) * scale;
+}
+
+struct NodeTable {
+  std::vector<const aiNode*> nodes;  // depth-first, parents first
+  std::vector<int> parent;
+  std::vector<Transform> global;     // file frame (no canonical transform)
+  std::unordered_map<std::string, int> by_name;
+  std::vector<int> node_of_mesh;
+
+  explicit NodeTable(const aiScene* scene) {
+    node_of_mesh.assign(scene->mNumMeshes, -1);
+    std::function<void(const aiNode*, int)> visit = [&](const aiNode* n, int p) {
+      const int id = static_cast<int>(nodes.size());
+      nodes.push_back(n);
+      parent.push_back(p);
+      global.push_back(p < 0 ? to_transform(n->mTransformation) : Transform(global[static_cast<std::size_t>(p)] * to_transform(n->mTransformation)));
+      by_name.emplace(n->mName.C_Str(), id);  // first of a name wins
+      for (unsigned i = 0; i < n->mNumMeshes; ++i)
+        if (n->mMeshes[i] < node_of_mesh.size() && node_of_mesh[n->mMeshes[i]] < 0) node_of_mesh[n->mMeshes[i]] = id;
+      for (unsigned i = 0; i < n->mNumChildren; ++i) visit(n->mChildren[i], id);
+    };
+    visit(scene->mRootNode, -1);
+  }
+  int find(const aiString& name) const {
+    const auto it = by_name.find(name.C_Str());
+    return it == by_name.end() ? -1 : it->second;
+  }
+  // A bone's node: assimp's armature link when it has one (names can repeat), else by name.
+  int find(const aiBone* bone) const {
+    if (bone->mNode != nullptr)
+      for (std::size_t i = 0; i < nodes.size(); ++i)
+        if (nodes[i] == bone->mNode) return static_cast<int>(i);
+    return find(bone->mName);
+  }
+};
+
+std::vector<unsigned> select_meshes(const aiScene* scene, const ImportSettings& s, std::vector<std::string>& missing) {
+  std::vector<unsigned> out;
+  std::set<std::string> wanted(s.meshes.begin(), s.meshes.end()), found;
+  for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
+    const aiMesh* m = scene->mMeshes[i];
+    if ((m->mPrimitiveTypes & aiPrimitiveType_TRIANGLE) == 0 || m->mNumFaces == 0) continue;
+    if (!wanted.empty() && wanted.count(m->mName.C_Str()) == 0) continue;
+    found.insert(m->mName.C_Str());
+    out.push_back(i);
+  }
+  for (const std::string& w : wanted)
+    if (found.count(w) == 0) missing.push_back(w);
+  return out;
+}
+
+struct BodyImport {
+  Body body;
+  ImportInfo info;
+};
+
+Result<BodyImport> import_body(const aiScene* scene, const ImportSettings& settings, const std::string& file) {
+  BodyImport out;
+  Body& body = out.body;
+  const NodeTable table(scene);
+  const Transform canon = canonical_transform(settings);
+  out.info.nodes = table.nodes.size();
+
+  std::vector<std::string> missing_meshes;
+  const std::vector<unsigned> meshes = select_meshes(scene, settings, missing_meshes);
+  if (!missing_meshes.empty()) {
+    std::string known;
+    for (unsigned i = 0; i < scene->mNumMeshes; ++i) known += std::string(known.empty() ? "" : ", ") + scene->mMeshes[i]->mName.C_Str();
+    return fail(file, ErrorCode::kInvalidArgument, "no mesh named '" + missing_meshes[0] + "' (meshes: " + known + ")");
+  }
+  if (meshes.empty()) return fail(file, ErrorCode::kParseError, "the file has no triangle mesh");
+
+  // Bones of the selected meshes, by name; where the first mesh naming a bone put it.
+  std::map<std::string, std::pair<unsigned, unsigned>> bones;  // name → (mesh, bone index)
+  std::set<std::string> weighted;
+  for (unsigned mi : meshes) {
+    const aiMesh* m = scene->mMeshes[mi];
+    for (unsigned b = 0; b < m->mNumBones; ++b) {
+      const aiBone* bone = m->mBones[b];
+      bones.emplace(bone->mName.C_Str(), std::make_pair(mi, b));
+      for (unsigned w = 0; w < bone->mNumWeights; ++w)
+        if (bone->mWeights[w].mWeight > 0) {
+          weighted.insert(bone->mName.C_Str());
+          break;
+        }
+    }
+  }
+  out.info.weighted_bones = weighted.size();
+  out.info.bones = bones.size();
+
+  // Joints: every bone node and its ancestors (the scene root included, so that the root
+  // transform and the canonical frame sit in one joint), in depth-first order.
+  std::vector<char> is_joint(table.nodes.size(), 0);
+  std::vector<std::string> missing_bones;
+  for (const auto& [name, where] : bones) {
+    int n = table.find(scene->mMeshes[where.first]->mBones[where.second]);
+    if (n < 0) {
+      missing_bones.push_back(name);
+      continue;
+    }
+    for (; n >= 0 && !is_joint[static_cast<std::size_t>(n)]; n = table.parent[static_cast<std::size_t>(n)]) is_joint[static_cast<std::size_t>(n)] = 1;
+  }
+  const bool skinned = !bones.empty() && std::count(is_joint.begin(), is_joint.end(), char(1)) > 0;
+  std::vector<int> joint_of_node(table.nodes.size(), -1);
+  if (skinned) {
+    for (std::size_t n = 0; n < table.nodes.size(); ++n) {
+      if (!is_joint[n]) continue;
+      const int p = table.parent[n];
+      Transform local = to_transform(table.nodes[n]->mTransformation);
+      if (p < 0) local = canon * local;
+      const Transform rest_global = canon * table.global[n];
+      joint_of_node[n] = body.skeleton.add_joint(table.nodes[n]->mName.C_Str(), p < 0 ? -1 : joint_of_node[static_cast<std::size_t>(p)],
+                                                 decompose(local), rest_global.inverse());
+    }
+  } else {
+    body.skeleton.add_joint("root", -1, JointTransform{}, Transform::Identity());
+    body.warnings.push_back("no skeleton in the file: loaded as a static body with one root joint");
+  }
+
+  // Per mesh: the transform from its vertices to the model frame. Skinned: what the bones say at
+  // rest (G·offset, the same for every bone when the rest pose is the bind pose); else the node's.
+  std::vector<std::uint16_t> vj;
+  std::vector<Real> vw;
+  std::size_t unweighted = 0;
+  std::size_t rest_differs = 0;
+  std::map<std::string, Transform> bone_bind_global;  // canonical bind transform of each bone joint
+  for (std::size_t mesh_index = 0; mesh_index < meshes.size(); ++mesh_index) {
+    const aiMesh* m = scene->mMeshes[meshes[mesh_index]];
+    const int node = table.node_of_mesh[meshes[mesh_index]];
+    const Transform node_global = node >= 0 ? table.global[static_cast<std::size_t>(node)] : Transform::Identity();
+    Transform to_model = node_global;
+    if (skinned && m->mNumBones > 0) {
+      std::vector<Transform> k;
+      for (unsigned b = 0; b < m->mNumBones; ++b) {
+        const int bn = table.find(m->mBones[b]);
+        if (bn >= 0 && m->mBones[b]->mNumWeights > 0)
+          k.push_back(table.global[static_cast<std::size_t>(bn)] * to_transform(m->mBones[b]->mOffsetMatrix));
+      }
+      std::size_t best = 0, best_votes = 0;
+      for (std::size_t i = 0; i < k.size(); ++i) {
+        std::size_t votes = 0;
+        for (const Transform& other : k) votes += near_equal(k[i], other) ? 1 : 0;
+        if (votes > best_votes) {
+          best = i;
+          best_votes = votes;
+        }
+      }
+      if (!k.empty() && best_votes * 10 >= k.size() * 9)
+        to_model = k[best];
+      else if (!k.empty())
+        ++rest_differs;
+    }
+    const Transform to_canonical = canon * to_model;
+    const Transform to_canonical_inverse = to_canonical.inverse();
+    const auto base = static_cast<std::uint32_t>(body.skin.mesh.positions.size());
+    for (unsigned v = 0; v < m->mNumVertices; ++v) {
+      const aiVector3D& p = m->mVertices[v];
+      body.skin.mesh.positions.push_back(to_canonical * Vec3(p.x, p.y, p.z));
+      body.source_mesh.push_back(static_cast<std::uint32_t>(mesh_index));
+    }
+    for (unsigned f = 0; f < m->mNumFaces; ++f) {
+      const aiFace& face = m->mFaces[f];
+      if (face.mNumIndices != 3) continue;
+      body.skin.mesh.triangles.push_back({{base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2]}});
+    }
+    body.mesh_names.emplace_back(m->mName.C_Str());
+    out.info.meshes.push_back({m->mName.C_Str(), m->mNumVertices, m->mNumFaces, m->mNumBones});
+
+    // Weights, and the bones' bind transforms in the canonical frame: inverse bind = offset · to_canonical⁻¹.
+    std::vector<std::vector<std::pair<std::uint16_t, Real>>> influences(m->mNumVertices);
+    for (unsigned b = 0; b < m->mNumBones; ++b) {
+      const aiBone* bone = m->mBones[b];
+      const std::string name = bone->mName.C_Str();
+      const Transform inverse_bind = to_transform(bone->mOffsetMatrix) * to_canonical_inverse;
+      std::int32_t joint = body.skeleton.find(name);
+      if (joint < 0 && skinned) {
+        // A bone named by the mesh but missing from the hierarchy: attach it to the joint nearest
+        // to where its offset puts it, at that bind placement.
+        const Transform bind_global = inverse_bind.inverse();
+        std::int32_t parent = 0;
+        Real best = std::numeric_limits<Real>::infinity();
+        for (std::size_t j = 0; j < body.skeleton.joint_count(); ++j) {
+          const Real d = (body.skeleton.inverse_bind[j].inverse().translation() - bind_global.translation()).norm();
+          if (d < best) {
+            best = d;
+            parent = static_cast<std::int32_t>(j);
+          }
+        }
+        const Transform parent_rest = body.skeleton.inverse_bind[static_cast<std::size_t>(parent)].inverse();
+        joint = body.skeleton.add_joint(name, parent, decompose(parent_rest.inverse() * bind_global), inverse_bind);
+      }
+      if (joint < 0) continue;
+      if (bone_bind_global.emplace(name, inverse_bind).second) body.skeleton.inverse_bind[static_cast<std::size_t>(joint)] = inverse_bind;
+      for (unsigned w = 0; w < bone->mNumWeights; ++w) {
+        const aiVertexWeight& vwt = bone->mWeights[w];
+        if (vwt.mVertexId < m->mNumVertices && vwt.mWeight > 0)
+          influences[vwt.mVertexId].push_back({static_cast<std::uint16_t>(joint), static_cast<Real>(vwt.mWeight)});
+      }
+    }
+    const std::int32_t mesh_joint = node >= 0 && joint_of_node[static_cast<std::size_t>(node)] >= 0 ? joint_of_node[static_cast<std::size_t>(node)] : 0;
+    for (unsigned v = 0; v < m->mNumVertices; ++v) {
+      vj.clear();
+      vw.clear();
+      for (const auto& [j, w] : influences[v]) {
+        vj.push_back(j);
+        vw.push_back(w);
+      }
+      if (skinned && m->mNumBones > 0 && vj.empty()) ++unweighted;
+      body.skin.weights.push_back(make_skin_weights(vj.data(), vw.data(), vj.size(), static_cast<std::uint16_t>(mesh_joint)));
+    }
+  }
+  if (!missing_bones.empty()) {
+    std::string names;
+    for (const std::string& n : missing_bones) names += (names.empty() ? "" : ", ") + n;
+    body.warnings.push_back(std::to_string(missing_bones.size()) + " bones named by the mesh are missing from the node hierarchy (" +
+                            names + "): attached to their nearest joint at the placement their offsets give");
+  }
+  if (unweighted > 0)
+    body.warnings.push_back(std::to_string(unweighted) + " vertices of skinned meshes carry no weight: bound rigidly to their mesh's node");
+  if (rest_differs > 0)
+    body.warnings.push_back(std::to_string(rest_differs) + " meshes have a rest pose that differs from their bind pose: placed by their node transform");
+
+  // Clips: ticks → seconds; keys of the root joint get the canonical frame too.
+  const Real canon_scale = canon.linear().col(0).norm();
+  const Quat canon_rotation(canon.linear() / canon_scale);
+  for (unsigned a = 0; a < scene->mNumAnimations; ++a) {
+    const aiAnimation* anim = scene->mAnimations[a];
+    AnimationClip clip;
+    clip.name = anim->mName.length > 0 ? anim->mName.C_Str() : "clip" + std::to_string(a);
+    double tps = anim->mTicksPerSecond;
+    if (!(tps > 0)) {
+      tps = settings.default_ticks_per_second;
+      body.warnings.push_back("clip '" + clip.name + "' gives no ticks per second: using " + std::to_string(int(tps)));
+    }
+    clip.duration = static_cast<Real>(anim->mDuration / tps);
+    std::size_t skipped = 0;
+    for (unsigned c = 0; c < anim->mNumChannels; ++c) {
+      const aiNodeAnim* ch = anim->mChannels[c];
+      const std::int32_t joint = body.skeleton.find(ch->mNodeName.C_Str());
+      if (joint < 0) {
+        ++skipped;
+        continue;
+      }
+      const bool root = body.skeleton.parents[static_cast<std::size_t>(joint)] < 0;
+      JointChannel jc;
+      jc.joint = joint;
+      const auto push_time = [&](std::vector<Real>& times, double ticks) {
+        const Real t = static_cast<Real>(ticks / tps);
+        if (!times.empty() && !(t > times.back())) return false;  // drop repeated times
+        times.push_back(t);
+        return true;
+      };
+      for (unsigned k = 0; k < ch->mNumPositionKeys; ++k) {
+        const aiVector3D& p = ch->mPositionKeys[k].mValue;
+        if (push_time(jc.translation.times, ch->mPositionKeys[k].mTime))
+          jc.translation.values.push_back(root ? Vec3(canon.linear() * Vec3(p.x, p.y, p.z)) : Vec3(p.x, p.y, p.z));
+      }
+      for (unsigned k = 0; k < ch->mNumRotationKeys; ++k) {
+        const aiQuaternion& q = ch->mRotationKeys[k].mValue;
+        if (push_time(jc.rotation.times, ch->mRotationKeys[k].mTime)) {
+          const Quat r = Quat(q.w, q.x, q.y, q.z).normalized();
+          jc.rotation.values.push_back(root ? Quat(canon_rotation * r) : r);
+        }
+      }
+      for (unsigned k = 0; k < ch->mNumScalingKeys; ++k) {
+        const aiVector3D& s = ch->mScalingKeys[k].mValue;
+        if (push_time(jc.scale.times, ch->mScalingKeys[k].mTime))
+          jc.scale.values.push_back(root ? Vec3(canon_scale * Vec3(s.x, s.y, s.z)) : Vec3(s.x, s.y, s.z));
+      }
+      clip.channels.push_back(std::move(jc));
+    }
+    if (skipped > 0)
+      body.warnings.push_back("clip '" + clip.name + "': " + std::to_string(skipped) + " channels animate nodes outside the skeleton (ignored)");
+    out.info.clips.push_back({clip.name, anim->mDuration / tps, tps, anim->mNumChannels});
+    body.clips.push_back(std::move(clip));
+  }
+
+  if (Status s = validate_body(body); !s) return fail(file, ErrorCode::kParseError, "imported body is invalid: " + s.message());
+  out.info.vertices = body.skin.mesh.positions.size();
+  out.info.triangles = body.skin.mesh.triangles.size();
+  out.info.joints = body.skeleton.joint_count();
+  out.info.warnings = body.warnings;
+  return out;
+}
+
+Result<BodyImport> load_body_bytes(const std::vector<std::uint8_t>& bytes, const std::string& ext, const std::string& file,
+                                   const ImportSettings& settings) {
+  LoadedScene loaded;
+  if (Status s = read_scene(loaded, bytes, ext, file, aiProcess_JoinIdenticalVertices | aiProcess_PopulateArmatureData); !s)
+    return s.error();
+  Result<BodyImport> r = import_body(loaded.scene, settings, file);
+  if (r) r->info.format = ext;
+  return r;
+}
+
+Result<ImportedGarment> garment_from_scene(const aiScene* scene, const ImportSettings& settings, const std::string& file) {
+  const NodeTable table(scene);
+  const Transform canon = canonical_transform(settings);
+  std::vector<std::string> missing;
+  const std::vector<unsigned> meshes = select_meshes(scene, settings, missing);
+  if (!missing.empty()) return fail(file, ErrorCode::kInvalidArgument, "no mesh named '" + missing[0] + "'");
+  if (meshes.empty()) return fail(file, ErrorCode::kParseError, "the file has no triangle mesh");
+  if (!(settings.weld_distance >= 0)) return fail(file, ErrorCode::kInvalidArgument, "weld_distance must be >= 0");
+
+  ImportedGarment out;
+  // Weld on a grid of weld_distance: seams split by UVs or normals share bit-identical positions.
+  struct CellHash {
+    std::size_t operator()(const std::array<std::int64_t, 3>& c) const {
+      return std::size_t(c[0] * 73856093) ^ std::size_t(c[1] * 19349663) ^ std::size_t(c[2] * 83492791);
+    }
+  };
+  std::unordered_map<std::array<std::int64_t, 3>, std::uint32_t, CellHash> cells;
+  const double cell = settings.weld_distance > 0 ? double(settings.weld_distance) : 0.0;
+  bool colours = false;
+  for (unsigned mi : meshes) colours |= scene->mMeshes[mi]->HasVertexColors(0);
+  std::vector<Vec4> colour_sum;
+  std::vector<Real> colour_count;
+  for (unsigned mi : meshes) {
+    const aiMesh* m = scene->mMeshes[mi];
+    const int node = table.node_of_mesh[mi];
+    const Transform to_canonical = canon * (node >= 0 ? table.global[static_cast<std::size_t>(node)] : Transform::Identity());
+    const auto base = static_cast<std::uint32_t>(out.source_to_mesh.size());
+    for (unsigned v = 0; v < m->mNumVertices; ++v) {
+      const aiVector3D& a = m->mVertices[v];
+      if (!std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(a.z))
+        return fail(file, ErrorCode::kParseError, "vertex " + std::to_string(v) + " of mesh '" + m->mName.C_Str() + "' has a non-finite coordinate");
+      const Vec3 p = to_canonical * Vec3(a.x, a.y, a.z);
+      std::uint32_t id;
+      if (cell > 0) {
+        const std::array<std::int64_t, 3> key = {std::llround(double(p.x()) / cell), std::llround(double(p.y()) / cell),
+                                                 std::llround(double(p.z()) / cell)};
+        const auto [it, inserted] = cells.emplace(key, static_cast<std::uint32_t>(out.mesh.positions.size()));
+        id = it->second;
+        if (inserted) out.mesh.positions.push_back(p);
+      } else {
+        id = static_cast<std::uint32_t>(out.mesh.positions.size());
+        out.mesh.positions.push_back(p);
+      }
+      out.source_to_mesh.push_back(id);
+      if (colours) {
+        colour_sum.resize(out.mesh.positions.size(), Vec4::Zero());
+        colour_count.resize(out.mesh.positions.size(), 0);
+        if (m->HasVertexColors(0)) {
+          const aiColor4D& c = m->mColors[0][v];
+          colour_sum[id] += Vec4(c.r, c.g, c.b, c.a);
+          colour_count[id] += 1;
+        }
+      }
+    }
+    for (unsigned f = 0; f < m->mNumFaces; ++f) {
+      const aiFace& face = m->mFaces[f];
+      if (face.mNumIndices != 3) continue;
+      out.mesh.triangles.push_back({{out.source_to_mesh[base + face.mIndices[0]], out.source_to_mesh[base + face.mIndices[1]],
+                                     out.source_to_mesh[base + face.mIndices[2]]}});
+    }
+    out.mesh_names.emplace_back(m->mName.C_Str());
+  }
+  if (colours) {
+    out.mesh.colors.resize(out.mesh.positions.size());
+    for (std::size_t v = 0; v < out.mesh.colors.size(); ++v)
+      out.mesh.colors[v] = colour_count[v] > 0 ? Vec4(colour_sum[v] / colour_count[v]) : Vec4(1, 1, 1, 1);
+  }
+  if (Status s = validate_mesh(out.mesh); !s) return fail(file, ErrorCode::kParseError, "garment is invalid: " + s.message());
+  return out;
+}
+
+Result<ImportedGarment> load_garment_bytes(const std::vector<std::uint8_t>& bytes, const std::string& ext, const std::string& file,
+                                           const ImportSettings& settings) {
+  LoadedScene loaded;
+  if (Status s = read_scene(loaded, bytes, ext, file, 0); !s) return s.error();
+  return garment_from_scene(loaded.scene, settings, file);
+}
+
+}  // namespace
+
+Result<Body> load_body(const std::string& path, const ImportSettings& settings) {
+  Result<std::vector<std::uint8_t>> bytes = read_file(path);
+  if (!bytes) return bytes.error();
+  Result<BodyImport> r = load_body_bytes(bytes.value(), extension_of(path), path, settings);
+  if (!r) return r.error();
+  return std::move(r.value().body);
+}
+
+Result<Body> load_body_from_memory(const std::vector<std::uint8_t>& bytes, const std::string& hint, const ImportSettings& settings) {
+  Result<BodyImport> r = load_body_bytes(bytes, lower(hint), "<memory:" + hint + ">", settings);
+  if (!r) return r.error();
+  return std::move(r.value().body);
+}
+
+Result<ImportedGarment> load_garment(const std::string& path, const ImportSettings& settings) {
+  Result<std::vector<std::uint8_t>> bytes = read_file(path);
+  if (!bytes) return bytes.error();
+  return load_garment_bytes(bytes.value(), extension_of(path), path, settings);
+}
+
+Result<ImportedGarment> load_garment_from_memory(const std::vector<std::uint8_t>& bytes, const std::string& hint,
+                                                 const ImportSettings& settings) {
+  return load_garment_bytes(bytes, lower(hint), "<memory:" + hint + ">", settings);
+}
+
+Result<ImportInfo> inspect(const std::string& path, const ImportSettings& settings) {
+  Result<std::vector<std::uint8_t>> bytes = read_file(path);
+  if (!bytes) return bytes.error();
+  Result<BodyImport> r = load_body_bytes(bytes.value(), extension_of(path), path, settings);
+  if (!r) return r.error();
+  return std::move(r.value().info);
+}
+
+}  // namespace clothsim::io

@@ -1,0 +1,114 @@
+// SPDX-License-Identifier: MIT
+//
+// clothsim-demo's command-line contract (../shared/docs/interfaces.md): exit codes and reasons.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <random>
+
+#include "support/test_support.h"
+
+namespace {
+
+struct ProgramRun {
+  int code = -1;
+  std::string out, err;
+};
+
+std::filesystem::path scratch() {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "clothsim_demo_cli";
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+ProgramRun demo(const std::string& args) {
+  const std::filesystem::path out = scratch() / "stdout.txt", err = scratch() / "stderr.txt";
+  const std::string command = std::string("'") + CLOTHSIM_DEMO + "' " + args + " > '" + out.string() + "' 2> '" + err.string() + "'";
+  const int status = std::system(command.c_str());
+  ProgramRun r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+std::filesystem::path write(const std::string& name, const std::string& bytes) {
+  const std::filesystem::path p = scratch() / name;
+  std::ofstream(p, std::ios::binary) << bytes;
+  return p;
+}
+
+void expect_bad_input(const ProgramRun& r, const std::string& what) {
+  EXPECT_EQ(r.code, 2) << what << "\n" << r.err;
+  std::string reason = r.err;
+  while (!reason.empty() && reason.back() == '\n') reason.pop_back();
+  EXPECT_FALSE(reason.empty()) << what << ": a reason on stderr";
+  EXPECT_EQ(reason.find('\n'), std::string::npos) << what << ": one line, got\n" << r.err;
+}
+
+}  // namespace
+
+TEST(DemoCli, DefaultSceneRunsAndSummarises) {
+  const ProgramRun r = demo("--frames 20");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("time per frame"), std::string::npos) << r.out;
+}
+
+TEST(DemoCli, BadFlagsExitTwoWithAReason) {
+  expect_bad_input(demo("--frames abc"), "--frames abc");
+  expect_bad_input(demo("--scene nope"), "--scene nope");
+  expect_bad_input(demo("--integrator nope"), "--integrator nope");
+  expect_bad_input(demo("--wind 1,2"), "--wind 1,2");
+  expect_bad_input(demo("--body-units furlong --scene character"), "--body-units furlong");
+  expect_bad_input(demo("--no-such-flag"), "--no-such-flag");
+}
+
+TEST(DemoCli, StatsJsonHasTheContractedFields) {
+  const std::filesystem::path json = scratch() / "stats.json";
+  const ProgramRun r = demo("--scene s3-legs --frames 30 --quiet --stats-json '" + json.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string text = slurp(json);
+  for (const char* field : {"scene", "frames", "vertices", "tight_vertices", "loose_vertices", "control_points",
+                            "sleeve_vertices", "springs", "proxies", "integrator", "substeps", "iterations",
+                            "ms_per_frame_median", "ms_per_frame_p95", "max_strain", "peak_strain", "mean_strain",
+                            "max_penetration_m", "rms_velocity_last_frame", "nan", "warnings"})
+    EXPECT_NE(text.find(std::string("\"") + field + "\""), std::string::npos) << field;
+}
+
+TEST(DemoCli, MalformedFilesExitTwoWithAOneLineReason) {
+  std::mt19937 rng(11);
+  std::string random(2048, '\0');
+  for (char& c : random) c = static_cast<char>(rng() & 0xff);
+  std::vector<std::filesystem::path> files = {scratch() / "missing.glb", write("empty.glb", ""), write("random.glb", random),
+                                              write("random.x", random), write("random.fbx", random),
+                                              write("nomesh.gltf", R"({"asset": {"version": "2.0"}})"),
+                                              write("nan.obj", "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")};
+  const std::filesystem::path cesium = clothsim::test::data_file("khronos-gltf/CesiumMan/CesiumMan.glb");
+  if (!cesium.empty()) files.push_back(write("truncated.glb", slurp(cesium).substr(0, 4000)));
+  for (const std::filesystem::path& f : files) {
+    expect_bad_input(demo("--info '" + f.string() + "'"), "--info " + f.filename().string());
+    expect_bad_input(demo("--body '" + f.string() + "' --frames 5"), "--body " + f.filename().string());
+  }
+  if (!cesium.empty()) {
+    expect_bad_input(demo("--body '" + cesium.string() + "' --clip 7 --frames 5"), "clip index out of range");
+    expect_bad_input(demo("--body '" + cesium.string() + "' --clip dance --frames 5"), "clip name unknown");
+    expect_bad_input(demo("--body '" + cesium.string() + "' --garment '" + files[6].string() + "' --frames 5"), "NaN garment");
+  }
+}
+
+TEST(DemoCli, InfoReportsTheDwarfsMissingTicksPerSecond) {
+  CLOTHSIM_REQUIRE_DATA(dwarf, "assimp-nonbsd/X/dwarf.x");
+  const ProgramRun r = demo("--info '" + dwarf.string() + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"joints\""), std::string::npos);
+  EXPECT_NE(r.out.find("\"weighted_bones\": 40"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"duration_s\": 2.2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("ticks per second"), std::string::npos) << r.out;
+}

@@ -1,0 +1,276 @@
+// SPDX-License-Identifier: MIT
+//
+// Asset import: the real files of ../shared/data against the facts its README lists (skipped
+// when the folder is absent), procedural files for units, axes, welding and colours, and
+// malformed files generated here.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <random>
+
+#include "clothsim/clothsim.h"
+#include "support/test_support.h"
+
+using namespace clothsim;
+
+namespace {
+
+struct ClipFact {
+  const char* name;
+  double seconds;
+};
+
+struct BodyFact {
+  const char* file;
+  std::size_t meshes;
+  std::size_t bones;  // distinct bones the meshes name (the README's "bones")
+  std::vector<ClipFact> clips;
+  const char* warning = nullptr;  // a warning the import must report
+  io::Units units = io::Units::kMetres;
+};
+
+const std::vector<BodyFact>& body_facts() {
+  static const std::vector<BodyFact> facts = {
+      {"assimp/X/BCN_Epileptic.X", 3, 54, {{"Epileptisch", 3.30}}},
+      {"assimp-nonbsd/X/dwarf.x", 2, 40, {{"AnimationSet0", 55.0 / 25.0}}, "no ticks per second: using 25"},
+      {"assimp/X/Testwuson.X", 1, 37, {{"Wuson_Run", 0.967}, {"Wuson_Walk", 3.60}, {"Wuson_Bind", 0.0}}},
+      {"assimp/X/anim_test.x", 1, 4, {{"cylinder_test", 1.0}}, "missing from the node hierarchy"},
+      {"khronos-gltf/CesiumMan/CesiumMan.glb", 1, 19, {{"clip0", 2.0}}},
+      {"raylib/robot.glb", 19, 43,
+       {{"Robot_Dance", 3.333}, {"Robot_Death", 0.958}, {"Robot_Idle", 3.333}, {"Robot_Jump", 0.708}, {"Robot_No", 1.667},
+        {"Robot_Punch", 0.833}, {"Robot_Running", 0.958}, {"Robot_Sitting", 0.417}, {"Robot_Standing", 0.417},
+        {"Robot_ThumbsUp", 1.583}, {"Robot_Walking", 0.958}, {"Robot_WalkJump", 0.833}, {"Robot_Wave", 1.833},
+        {"Robot_Yes", 1.667}}},
+      {"raylib/greenman.glb", 1, 12, {{"0_pose", 0.167}, {"1_idle", 2.5}, {"2_move", 1.25}, {"3_attack", 0.833}}},
+      {"ufbx/maya_kenney_character_7700_binary.fbx", 1, 45, {{"Take 001", 20.0 / 24.0}}, nullptr, io::Units::kCentimetres},
+      {"assimp/glTF2/simple_skin/simple_skin.gltf", 1, 2, {{"clip0", 5.5}}},
+  };
+  return facts;
+}
+
+bool has_warning(const std::vector<std::string>& warnings, const std::string& text) {
+  for (const std::string& w : warnings)
+    if (w.find(text) != std::string::npos) return true;
+  return false;
+}
+
+std::filesystem::path temp_file(const std::string& name, const std::string& content) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "clothsim_import_tests";
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path p = dir / name;
+  std::ofstream(p, std::ios::binary) << content;
+  return p;
+}
+
+std::string read_all(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+TEST(ImportRealData, EveryBodyMatchesTheDataReadme) {
+  if (test::data_file("README.md").empty()) GTEST_SKIP() << "shared data not found at " << test::data_dir();
+  for (const BodyFact& fact : body_facts()) {
+    const std::filesystem::path file = test::data_file(fact.file);
+    ASSERT_FALSE(file.empty()) << fact.file;
+    io::ImportSettings s;
+    s.units = fact.units;
+    Result<io::ImportInfo> info = io::inspect(file.string(), s);
+    ASSERT_TRUE(info.ok()) << info.message();
+    EXPECT_EQ(info->meshes.size(), fact.meshes) << fact.file;
+    EXPECT_EQ(info->bones, fact.bones) << fact.file;
+    EXPECT_LE(info->weighted_bones, info->bones) << fact.file;
+    EXPECT_GE(info->joints, info->bones) << fact.file;
+    ASSERT_EQ(info->clips.size(), fact.clips.size()) << fact.file;
+    for (std::size_t c = 0; c < fact.clips.size(); ++c) {
+      EXPECT_EQ(info->clips[c].name, fact.clips[c].name) << fact.file;
+      EXPECT_NEAR(info->clips[c].duration_s, fact.clips[c].seconds, 0.005) << fact.file << " " << fact.clips[c].name;
+    }
+    if (fact.warning != nullptr) {
+      EXPECT_TRUE(has_warning(info->warnings, fact.warning)) << fact.file << " should warn: " << fact.warning;
+    }
+
+    Result<Body> body = io::load_body(file.string(), s);
+    ASSERT_TRUE(body.ok()) << body.message();
+    EXPECT_TRUE(validate_body(body.value()).ok());
+    EXPECT_EQ(body->skin.mesh.positions.size(), info->vertices);
+    EXPECT_EQ(body->source_mesh.size(), body->skin.mesh.positions.size());
+    // Skinning with the bind pose reproduces the imported mesh.
+    std::vector<Vec3> skinned;
+    skin_mesh(body->skin, body->skeleton, bind_pose(body->skeleton), SkinningMethod::kLinearBlend, skinned);
+    const Real height = compute_bounds(body->skin.mesh.positions).extent().maxCoeff();
+    for (std::size_t v = 0; v < skinned.size(); ++v)
+      ASSERT_LT((skinned[v] - body->skin.mesh.positions[v]).norm(), 1e-5f * height) << fact.file << " vertex " << v;
+    // Each clip sampled at a channel's first key gives that key.
+    for (const AnimationClip& clip : body->clips) {
+      std::vector<JointTransform> local(body->skeleton.joint_count());
+      for (const JointChannel& ch : clip.channels) {
+        if (!ch.translation.empty()) {
+          sample_local(clip, body->skeleton, ch.translation.times[0], WrapMode::kClamp, local);
+          EXPECT_LT((local[static_cast<std::size_t>(ch.joint)].translation - ch.translation.values[0]).norm(), 1e-5f * height);
+        }
+        if (!ch.rotation.empty()) {
+          sample_local(clip, body->skeleton, ch.rotation.times[0], WrapMode::kClamp, local);
+          EXPECT_LT(local[static_cast<std::size_t>(ch.joint)].rotation.angularDistance(ch.rotation.values[0]), 1e-4f);
+        }
+      }
+    }
+  }
+}
+
+TEST(ImportRealData, HumanoidsStandUpright) {
+  for (const char* f : {"khronos-gltf/CesiumMan/CesiumMan.glb", "assimp/X/BCN_Epileptic.X", "raylib/robot.glb",
+                        "raylib/greenman.glb", "assimp-nonbsd/X/dwarf.x"}) {
+    const std::filesystem::path file = test::data_file(f);
+    if (file.empty()) GTEST_SKIP() << "shared data not found: " << test::data_dir() / f;
+    Result<Body> body = io::load_body(file.string());
+    ASSERT_TRUE(body.ok()) << body.message();
+    const Vec3 extent = compute_bounds(body->skin.mesh.positions).extent();
+    EXPECT_GT(extent.y(), extent.z()) << f << " must be taller than deep";
+    EXPECT_GT(extent.y(), 0.5f * extent.x()) << f;
+  }
+  // CesiumMan is Z-up in its mesh; the root node's matrix stands it up (about 1.5 m).
+  const std::filesystem::path cesium = test::data_file("khronos-gltf/CesiumMan/CesiumMan.glb");
+  Result<Body> man = io::load_body(cesium.string());
+  ASSERT_TRUE(man.ok());
+  const Aabb b = compute_bounds(man->skin.mesh.positions);
+  EXPECT_NEAR(b.extent().y(), 1.5f, 0.05f);
+  EXPECT_NEAR(b.min.y(), 0.0f, 0.02f);
+}
+
+TEST(ImportRealData, ClipsAreSelectedByNameOrIndex) {
+  CLOTHSIM_REQUIRE_DATA(file, "raylib/robot.glb");
+  Result<Body> robot = io::load_body(file.string());
+  ASSERT_TRUE(robot.ok());
+  const std::int32_t walking = robot->find_clip("Robot_Walking");
+  ASSERT_GE(walking, 0);
+  EXPECT_EQ(robot->clips[static_cast<std::size_t>(walking)].name, "Robot_Walking");
+  EXPECT_NEAR(robot->clips[static_cast<std::size_t>(walking)].duration, 0.958f, 1e-3f);
+  EXPECT_EQ(robot->find_clip("Robot_Moonwalk"), -1);
+  // The zero-duration clip of Testwuson samples to its keys.
+  CLOTHSIM_REQUIRE_DATA(wuson_file, "assimp/X/Testwuson.X");
+  Result<Body> wuson = io::load_body(wuson_file.string());
+  ASSERT_TRUE(wuson.ok());
+  const std::int32_t bind = wuson->find_clip("Wuson_Bind");
+  ASSERT_GE(bind, 0);
+  EXPECT_EQ(wuson->clips[static_cast<std::size_t>(bind)].duration, 0.0f);
+  Pose a, b;
+  sample_pose(wuson->clips[static_cast<std::size_t>(bind)], wuson->skeleton, 0, WrapMode::kLoop, a);
+  sample_pose(wuson->clips[static_cast<std::size_t>(bind)], wuson->skeleton, 7.3f, WrapMode::kLoop, b);
+  for (std::size_t j = 0; j < a.joints.size(); ++j) EXPECT_TRUE(a.joints[j].matrix().isApprox(b.joints[j].matrix(), 1e-5f));
+}
+
+TEST(ImportRealData, StaticBodiesGetOneRootJoint) {
+  CLOTHSIM_REQUIRE_DATA(guy, "arcsim/guy.obj");
+  io::ImportSettings s;
+  s.up = io::UpAxis::kZ;
+  Result<Body> body = io::load_body(guy.string(), s);
+  ASSERT_TRUE(body.ok()) << body.message();
+  EXPECT_EQ(body->skeleton.joint_count(), 1u);
+  EXPECT_TRUE(has_warning(body->warnings, "static body"));
+  EXPECT_NEAR(compute_bounds(body->skin.mesh.positions).extent().y(), 1.76f, 0.02f);  // Z-up in the file, Y-up here
+  CLOTHSIM_REQUIRE_DATA(base, "makehuman/3dobjs/base.obj");
+  io::ImportSettings mh;
+  mh.units = io::Units::kDecimetres;
+  mh.meshes = {"body"};
+  Result<Body> makehuman = io::load_body(base.string(), mh);
+  ASSERT_TRUE(makehuman.ok()) << makehuman.message();
+  // 13380 positions in the file; assimp keeps vertices split at UV seams apart (harmless for a body).
+  EXPECT_GE(makehuman->skin.mesh.positions.size(), 13380u);
+  EXPECT_EQ(makehuman->skin.mesh.triangles.size(), 26756u);
+  EXPECT_NEAR(compute_bounds(makehuman->skin.mesh.positions).extent().y(), 1.66f, 0.02f);
+  mh.meshes = {"no-such-group"};
+  EXPECT_FALSE(io::load_body(base.string(), mh).ok());
+}
+
+TEST(ImportRealData, GarmentsAreWeldedWithAMapBackToTheFile) {
+  struct GarmentFact {
+    const char* file;
+    std::size_t raw_vertices;  // `v` lines: the welded particle count
+    io::Units units;
+  };
+  for (const GarmentFact& g : {GarmentFact{"makehuman/clothes/male_casualsuit04/male_casualsuit04.obj", 1696, io::Units::kDecimetres},
+                               GarmentFact{"diffavatar/tshirt.obj", 2799, io::Units::kCentimetres},
+                               GarmentFact{"pbd/plane_30x30.obj", 961, io::Units::kMetres},
+                               GarmentFact{"pbd/plane_50x50.obj", 2601, io::Units::kMetres}}) {
+    const std::filesystem::path file = test::data_file(g.file);
+    if (file.empty()) GTEST_SKIP() << "shared data not found: " << test::data_dir() / g.file;
+    io::ImportSettings s;
+    s.units = g.units;
+    Result<io::ImportedGarment> garment = io::load_garment(file.string(), s);
+    ASSERT_TRUE(garment.ok()) << garment.message();
+    EXPECT_EQ(garment->mesh.vertex_count(), g.raw_vertices) << g.file;
+    EXPECT_GT(garment->source_to_mesh.size(), g.raw_vertices);  // the file's render vertices
+    for (std::uint32_t m : garment->source_to_mesh) ASSERT_LT(m, garment->mesh.vertex_count());
+    EXPECT_TRUE(validate_mesh(garment->mesh).ok());
+  }
+}
+
+TEST(Import, UnitsAxesWeldingAndColoursOfAProceduralObj) {
+  // Two triangles sharing an edge, written with split vertices (as a UV seam would), coloured.
+  const std::string obj =
+      "v 0 0 0 1 0 0\nv 100 0 0 1 0 0\nv 0 0 100 0 0 1\nv 100 0 0 1 0 0\nv 100 0 100 0 1 0\nv 0 0 100 0 0 1\n"
+      "f 1 2 3\nf 4 5 6\n";
+  const std::filesystem::path file = temp_file("seam.obj", obj);
+  io::ImportSettings s;
+  s.units = io::Units::kCentimetres;
+  s.up = io::UpAxis::kZ;
+  Result<io::ImportedGarment> g = io::load_garment(file.string(), s);
+  ASSERT_TRUE(g.ok()) << g.message();
+  EXPECT_EQ(g->mesh.vertex_count(), 4u);  // the seam is welded
+  EXPECT_EQ(g->mesh.triangle_count(), 2u);
+  ASSERT_EQ(g->source_to_mesh.size(), 6u);
+  EXPECT_EQ(g->source_to_mesh[1], g->source_to_mesh[3]);
+  // cm → m, and the file's +Z becomes +Y: (0, 0, 100) cm → (0, 1, 0) m.
+  const Vec3 p = g->mesh.positions[g->source_to_mesh[2]];
+  EXPECT_LT((p - Vec3(0, 1, 0)).norm(), 1e-6f);
+  ASSERT_EQ(g->mesh.colors.size(), 4u);
+  EXPECT_NEAR(g->mesh.colors[g->source_to_mesh[2]].z(), 1.0f, 1e-6f);
+  // The same bytes from memory give the same mesh.
+  const std::string bytes = read_all(file);
+  Result<io::ImportedGarment> m = io::load_garment_from_memory(std::vector<std::uint8_t>(bytes.begin(), bytes.end()), "obj", s);
+  ASSERT_TRUE(m.ok()) << m.message();
+  EXPECT_EQ(hash_positions(g->mesh.positions), hash_positions(m->mesh.positions));
+}
+
+TEST(Import, BadFilesGetAClearErrorNamingTheFile) {
+  std::mt19937 rng(3);
+  std::string random(4096, '\0');
+  for (char& c : random) c = static_cast<char>(rng() & 0xff);
+  std::vector<std::filesystem::path> bad = {
+      std::filesystem::temp_directory_path() / "clothsim_import_tests" / "does-not-exist.glb",
+      temp_file("empty.obj", ""),
+      temp_file("random.glb", random),
+      temp_file("random.x", random),
+      temp_file("random.fbx", random),
+      temp_file("random.gltf", random),
+      temp_file("random.obj", random),
+      temp_file("random.dae", random),
+      temp_file("nomesh.gltf", R"({"asset": {"version": "2.0"}, "scenes": [{"nodes": []}], "scene": 0})"),
+      temp_file("nan.obj", "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+      temp_file("points.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"),
+  };
+  const std::filesystem::path cesium = test::data_file("khronos-gltf/CesiumMan/CesiumMan.glb");
+  if (!cesium.empty()) bad.push_back(temp_file("truncated.glb", read_all(cesium).substr(0, 5000)));
+  for (const std::filesystem::path& file : bad) {
+    Result<Body> body = io::load_body(file.string());
+    Result<io::ImportedGarment> garment = io::load_garment(file.string());
+    const bool nan_garment_is_body_error = file.filename() == "nan.obj";
+    EXPECT_FALSE(garment.ok()) << file;
+    if (!nan_garment_is_body_error) {
+      EXPECT_FALSE(body.ok()) << file;
+    }
+    for (const std::string& message : {body.message(), garment.message()}) {
+      if (message.empty()) continue;
+      EXPECT_NE(message.find(file.filename().string()), std::string::npos) << message;
+      EXPECT_EQ(message.find('\n'), std::string::npos) << "one line: " << message;
+    }
+  }
+  // Truncated GLB: the header's length says so before assimp reads anything.
+  if (!cesium.empty()) {
+    const Result<Body> r = io::load_body((std::filesystem::temp_directory_path() / "clothsim_import_tests" / "truncated.glb").string());
+    EXPECT_NE(r.message().find("truncated"), std::string::npos) << r.message();
+  }
+  EXPECT_FALSE(io::load_body_from_memory({}, "glb").ok());
+}
