@@ -398,21 +398,26 @@ StepResult Garment::step(const Pose& pose, Real dt) {
     m.just_reset = false;
     m.solver->on_state_changed();
   }
-  // Inertia scale: carry the cloth along with a share (1 − scale) of the character's world motion.
-  if (s.inertia_scale < 1 && net.dynamic_count > 0) {
-    const Transform delta = pose.world * m.world_prev.inverse();
-    const Eigen::Transform<detail::SReal, 3, Eigen::Affine> carry =
-        detail::interpolate_transform(Transform::Identity(), delta, 1 - s.inertia_scale).cast<detail::SReal>();
-    for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
-      m.x[p] = carry * m.x[p];
-      m.v[p] = carry.linear() * m.v[p];
-    }
-  }
-
   // Proxies follow their joints; the broadphase decides which clusters each can reach.
   const bool collide = s.enable_collision && !m.collision.idle();
   m.place_proxies(pose);
   m.collision.set_frame_end(m.proxy_world);
+  // Inertia scale: a share (1 − scale) of the character's world motion carries everything at once
+  // (particles, the targets' and the proxies' start), so only the rest of it is felt as motion.
+  if (s.inertia_scale < 1) {
+    const Transform carry = detail::interpolate_transform(Transform::Identity(), pose.world * m.world_prev.inverse(),
+                                                          1 - s.inertia_scale);
+    const Eigen::Transform<detail::SReal, 3, Eigen::Affine> carry_sim = carry.cast<detail::SReal>();
+    const std::uint16_t world_slot = static_cast<std::uint16_t>(m.asset->joint_count);  // pinned in the world: stays
+    for (std::size_t p = 0; p < net.particle_count(); ++p) {
+      if (p >= net.dynamic_count && m.asset->skin[net.particle_vertex[p]].joints[0] == world_slot) continue;
+      m.x[p] = carry_sim * m.x[p];
+      m.v[p] = carry_sim.linear() * m.v[p];
+    }
+    for (std::size_t v = 0; v < m.skinned_prev.size(); ++v)
+      if (m.asset->skin[v].joints[0] != world_slot) m.skinned_prev[v] = carry * m.skinned_prev[v];
+    m.collision.carry_start(carry);
+  }
   if (collide) m.collision.broadphase(net, m.x.data(), m.v.data(), sim_dt, s, warnings);
   const auto t_proxies = Clock::now();
 

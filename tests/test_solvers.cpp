@@ -393,24 +393,31 @@ TEST(Teleport, HundredMetresMidRunLeavesNoSpringOverstretched) {
 }
 
 TEST(InertiaScale, ZeroCarriesTheClothWithTheCharacter) {
-  // A pinned cloth on a frame; the world moves 1 m in one frame. With inertia 0 the cloth
-  // keeps its shape relative to the character; with 1 it lags behind.
-  const auto asset = make_swinging_cloth(8, 2000, true);
+  // A cloth pinned to the character (frame 0); the character's world placement jumps 5 cm in one
+  // frame. With inertia 0 the free cloth moves with it; with 1 its far corner lags behind.
+  const int n = 8;
+  const TriangleMesh m = scenes::make_grid(n, n, Vec3(-0.25f, 1, 0), Vec3(0.5f, 0, 0), Vec3(0, -0.5f, 0));
+  std::vector<Pin> pins;
+  for (int c = 0; c < n; ++c) pins.push_back(Pin{static_cast<std::uint32_t>(c), 0});
+  BuildSettings b;
+  b.springs.total_mass = 0.2f;
+  const auto asset = build_cloth(m, pins, b).value();
+  const std::size_t corner = static_cast<std::size_t>(n * n - 1);
   for (Real inertia : {0.0f, 1.0f}) {
     GarmentSettings s;
     s.inertia_scale = inertia;
     auto garment = Garment::create(asset, s);
     Pose pose;
-    for (int f = 0; f < 60; ++f) ASSERT_TRUE(garment->step(pose, 1 / 60.f).ok());
-    const std::vector<Vec3> before(garment->positions().begin(), garment->positions().end());
-    // World pins ignore the pose; this moves the free particles only through inertia scaling.
+    pose.joints.assign(1, Transform::Identity());
+    for (int f = 0; f < 120; ++f) ASSERT_TRUE(garment->step(pose, 1 / 60.f).ok());
+    const Vec3 before = garment->positions()[corner];
     pose.world = Transform(Eigen::Translation<Real, 3>(0.05f, 0, 0));
     ASSERT_TRUE(garment->step(pose, 1 / 60.f).ok());
-    const std::size_t v = 63;  // a free corner
-    const Real moved = garment->positions()[v].x() - before[v].x();
-    if (inertia == 0)
-      EXPECT_NEAR(moved, 0.05f, 0.01f);
-    else
-      EXPECT_LT(std::abs(moved), 0.01f);
+    const Real moved = garment->positions()[corner].x() - before.x();
+    if (inertia == 0) {
+      EXPECT_NEAR(moved, 0.05f, 0.005f);
+    } else {
+      EXPECT_LT(moved, 0.02f);
+    }
   }
 }

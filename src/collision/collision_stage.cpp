@@ -115,6 +115,11 @@ void CollisionStage::collapse_motion() {
   for (std::size_t i = 0; i < m_end.size(); ++i) m_start[i] = m_end[i];
 }
 
+void CollisionStage::carry_start(const Transform& carry) {
+  for (std::size_t i = 0; i < m_start.size(); ++i)
+    if ((*m_proxies)[i].joint >= 0) m_start[i] = carry * m_start[i];  // world colliders stay in the world
+}
+
 void CollisionStage::broadphase(const SpringNetwork& net, const SVec3* x, const SVec3* v, Real dt,
                                 const GarmentSettings& settings, std::uint32_t& warnings) {
   const std::vector<ColliderProxy>& proxies = *m_proxies;

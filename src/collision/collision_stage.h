@@ -29,6 +29,8 @@ class CollisionStage {
   void set_frame_end(Span<const Transform> proxy_to_world);
   /// Forgets the motion: start = end (reset, teleport).
   void collapse_motion();
+  /// Moves the joint-bound proxies' start by `carry` (the share of world motion inertia scaling removes).
+  void carry_start(const Transform& carry);
 
   /// Once per frame: which proxies can reach which cluster during `dt`.
   void broadphase(const SpringNetwork& net, const SVec3* x, const SVec3* v, Real dt, const GarmentSettings& settings,

@@ -25,7 +25,7 @@ struct DistanceConstraint {
 // spatially clustered), colour by colour within a block. Consecutive constraints then do not wait
 // on each other's writes, so the CPU overlaps their square roots and divisions (sorted by particle
 // alone, each waited on the one before: 2.3× slower), and a block's particles stay in cache.
-void order_by_colour(std::vector<DistanceConstraint>& constraints, std::size_t particles) {
+void order_by_colour(std::vector<DistanceConstraint>& constraints, std::size_t particles, const std::vector<std::uint32_t>& band) {
   std::vector<std::uint64_t> used(particles, 0);  // colours (< 64) already touching each particle
   std::vector<std::uint8_t> colour(constraints.size(), 63);
   for (std::size_t i = 0; i < constraints.size(); ++i) {
@@ -38,7 +38,7 @@ void order_by_colour(std::vector<DistanceConstraint>& constraints, std::size_t p
   }
   std::vector<std::size_t> order(constraints.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  const auto block = [&](std::size_t i) { return constraints[i].a >> 8; };
+  const auto block = [&](std::size_t i) { return band.empty() ? constraints[i].a >> 8 : std::min(band[constraints[i].a], band[constraints[i].b]); };
   std::stable_sort(order.begin(), order.end(), [&](std::size_t p, std::size_t q) {
     if (block(p) != block(q)) return block(p) < block(q);
     return colour[p] != colour[q] ? colour[p] < colour[q] : constraints[p].a < constraints[q].a;
@@ -53,7 +53,15 @@ class XpbdSolver : public Solver {
   explicit XpbdSolver(const SpringNetwork& net) {
     for (const std::vector<Spring>* springs : {&net.structural, &net.shear, &net.bend})
       for (const Spring& s : *springs) m_constraints.push_back({s.a, s.b, s.rest_length, 1 / s.stiffness});
-    order_by_colour(m_constraints, net.particle_count());
+    // Sweep outward from the pins: a correction travels a whole hanging column in one pass.
+    std::vector<std::uint32_t> band;
+    if (!net.tethers.empty()) {
+      Real spacing = 0;
+      for (const Spring& sp : net.structural) spacing += sp.rest_length / Real(net.structural.size());
+      band.assign(net.particle_count(), 0);
+      for (const Tether& t : net.tethers) band[t.particle] = 1 + static_cast<std::uint32_t>(t.max_length / spacing);
+    }
+    order_by_colour(m_constraints, net.particle_count(), band);
     m_inv_mass.assign(net.inv_mass.begin(), net.inv_mass.end());
     m_alpha.resize(m_constraints.size());
     m_inv_denominator.resize(m_constraints.size());

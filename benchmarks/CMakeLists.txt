@@ -1,0 +1,18 @@
+find_package(CLI11 REQUIRED)
+
+# The scene runner; Bullet's btSoftBody rows when Debian's libbullet-dev is installed.
+add_executable(clothsim-bench clothsim-bench.cpp)
+target_link_libraries(clothsim-bench PRIVATE clothsim_scenes CLI11::CLI11)
+clothsim_warnings(clothsim-bench)
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(BULLET QUIET IMPORTED_TARGET bullet)
+endif()
+if(BULLET_FOUND)
+  target_sources(clothsim-bench PRIVATE bullet_scenes.cpp)
+  target_link_libraries(clothsim-bench PRIVATE PkgConfig::BULLET)
+  message(STATUS "clothsim-bench: Bullet ${BULLET_VERSION} rows enabled")
+else()
+  target_sources(clothsim-bench PRIVATE bullet_unavailable.cpp)
+  message(STATUS "clothsim-bench: libbullet-dev not found, no Bullet rows")
+endif()

@@ -1,0 +1,354 @@
+// SPDX-License-Identifier: MIT
+//
+// clothsim-bench: the scene runner of ../shared/docs/interfaces.md. Every scene × integrator ×
+// a few substep / iteration counts, and Bullet's btSoftBody on the same scenes in the same run.
+// Time only the step over frames [warmup, frames); median (and min) over repeats; quality from
+// the first repeat; error against a converged reference run (XPBD, 64 substeps).
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bullet_scenes.h"
+#include "clothsim/clothsim.h"
+#include "scenes.h"
+
+namespace {
+
+using namespace clothsim;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kExitOk = 0, kExitBadInput = 2, kExitHashMismatch = 4;
+
+struct Config {
+  Integrator integrator;
+  int substeps, iterations;
+};
+
+struct Row {
+  std::string engine, scene, integrator;
+  int substeps = 1, iterations = 1;
+  std::size_t particles = 0, springs = 0;
+  int threads = 1;
+  double us_min = 0, us_median = 0;
+  double max_strain = 0, peak_strain = 0, mean_strain = 0, max_penetration_mm = 0, rms_velocity = 0;
+  std::optional<double> rms_error_m;
+  std::uint64_t hash = 0;
+  bool blew_up = false;
+};
+
+struct Options {
+  int frames = 600, warmup = 60, repeats = 3, reference_substeps = 64, snapshot_every = 10;
+};
+
+using Snapshots = std::vector<std::vector<Vec3>>;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+bool is_explicit(Integrator i) {
+  return i == Integrator::kExplicitEuler || i == Integrator::kSymplecticEuler || i == Integrator::kVerlet;
+}
+
+// Substep / iteration counts to measure for one integrator on one scene.
+std::vector<Config> configs_for(Integrator integrator, const GarmentAsset& asset, Real dt) {
+  switch (integrator) {
+    case Integrator::kXpbd:
+      return {{integrator, 1, 1}, {integrator, 2, 1}, {integrator, 4, 1}, {integrator, 8, 1}, {integrator, 2, 4}};
+    case Integrator::kImplicitEuler:
+      return {{integrator, 1, 10}, {integrator, 1, 30}, {integrator, 2, 10}};
+    case Integrator::kFastMassSpring:
+      return {{integrator, 1, 5}, {integrator, 1, 10}, {integrator, 2, 5}};
+    default: {
+      // At the stable step (capped), and at a quarter of it (flagged unstable).
+      const Real stable = explicit_stable_step(asset.network);
+      const int needed = std::isfinite(stable) ? static_cast<int>(std::ceil(dt / (Real(0.9) * stable))) : 1;
+      const int stable_substeps = std::clamp(needed, 1, 400);
+      return {{integrator, stable_substeps, 1}, {integrator, std::max(1, stable_substeps / 4), 1}};
+    }
+  }
+}
+
+double rms_error(const Snapshots& run, const Snapshots& reference) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (std::size_t s = 0; s < std::min(run.size(), reference.size()); ++s)
+    for (std::size_t v = 0; v < run[s].size(); ++v) {
+      sum += double((run[s][v] - reference[s][v]).squaredNorm());
+      ++n;
+    }
+  return n > 0 ? std::sqrt(sum / double(n)) : 0;
+}
+
+// One clothsim run: per-frame step times (over the measured frames) and, optionally, metrics.
+struct RunOutput {
+  double us_per_frame = 0;
+  Snapshots snapshots;
+  Row metrics;
+};
+
+RunOutput run_clothsim(const scenes::Scene& scene, const GarmentSettings& settings, const Options& o, bool measure) {
+  RunOutput out;
+  Result<Garment> created = Garment::create(scene.asset, settings);
+  if (!created) {
+    out.metrics.blew_up = true;
+    return out;
+  }
+  Garment& g = created.value();
+  Pose pose;
+  const Real dt = 1 / scene.fps;
+  double total_us = 0;
+  for (int f = 0; f < o.frames; ++f) {
+    scene.pose_at(double(f + 1) / scene.fps, pose);
+    const auto t0 = Clock::now();
+    const StepResult r = g.step(pose, dt);
+    const auto t1 = Clock::now();
+    if (f >= o.warmup) total_us += std::chrono::duration<double, std::micro>(t1 - t0).count();
+    if (!measure) continue;
+    if (r.has(kWarnUnstableReset)) out.metrics.blew_up = true;
+    const StrainStats strain = structural_strain(*scene.asset, g.positions());
+    if (!std::isfinite(strain.max)) out.metrics.blew_up = true;
+    out.metrics.peak_strain = std::max(out.metrics.peak_strain, double(strain.max));
+    if (f >= 10) out.metrics.max_penetration_mm = std::max(out.metrics.max_penetration_mm, 1000.0 * double(max_penetration(g)));
+    if ((f + 1) % o.snapshot_every == 0) out.snapshots.emplace_back(g.positions().begin(), g.positions().end());
+  }
+  out.us_per_frame = total_us / double(std::max(1, o.frames - o.warmup));
+  if (measure) {
+    const StrainStats last = structural_strain(*scene.asset, g.positions());
+    out.metrics.max_strain = last.max;
+    out.metrics.mean_strain = last.mean;
+    out.metrics.rms_velocity = rms_velocity(g);
+    out.metrics.hash = hash_positions(g.positions());
+    for (const Vec3& p : g.positions())
+      if (!p.allFinite()) out.metrics.blew_up = true;
+  }
+  return out;
+}
+
+Row measure_clothsim(const scenes::Scene& scene, const Config& c, const Options& o, const Snapshots* reference) {
+  GarmentSettings s = scene.settings;
+  s.integrator = c.integrator;
+  s.substeps = c.substeps;
+  s.iterations = c.iterations;
+  std::vector<double> times;
+  Row row;
+  for (int r = 0; r < o.repeats; ++r) {
+    RunOutput out = run_clothsim(scene, s, o, r == 0);
+    times.push_back(out.us_per_frame);
+    if (r == 0) {
+      row = out.metrics;
+      if (reference != nullptr) row.rms_error_m = rms_error(out.snapshots, *reference);
+    }
+  }
+  row.engine = "clothsim";
+  row.scene = scene.name;
+  row.integrator = to_string(c.integrator);
+  row.substeps = c.substeps;
+  row.iterations = is_explicit(c.integrator) ? 1 : c.iterations;
+  row.particles = scene.asset->network.particle_count();
+  row.springs = scene.asset->network.spring_count();
+  row.us_min = *std::min_element(times.begin(), times.end());
+  row.us_median = median(times);
+  return row;
+}
+
+Row measure_bullet(const scenes::Scene& scene, int passes, const Options& o) {
+  Row row;
+  row.engine = "bullet";
+  row.scene = scene.name;
+  row.integrator = "bullet-pbd";
+  row.iterations = passes;
+  row.particles = scene.asset->vertex_count();
+  std::vector<double> times;
+  std::vector<Vec3> x;
+  for (int r = 0; r < o.repeats; ++r) {
+    std::unique_ptr<bench::BulletScene> b =
+        bench::make_bullet_scene(scene.name, passes, scene.asset->mesh.positions, scene.asset->mesh.triangles);
+    const double dt = 1.0 / double(scene.fps);
+    double total_us = 0;
+    for (int f = 0; f < o.frames; ++f) {
+      const auto t0 = Clock::now();
+      b->step(double(f + 1) * dt, dt);
+      const auto t1 = Clock::now();
+      if (f >= o.warmup) total_us += std::chrono::duration<double, std::micro>(t1 - t0).count();
+      if (r > 0) continue;
+      b->positions(x);
+      const StrainStats strain = structural_strain(*scene.asset, x);
+      row.peak_strain = std::max(row.peak_strain, double(strain.max));
+      if (!std::isfinite(strain.max)) row.blew_up = true;
+      if (f >= 10) row.max_penetration_mm = std::max(row.max_penetration_mm, 1000.0 * double(b->penetration()));
+      if (f + 1 == o.frames) {
+        const StrainStats last = structural_strain(*scene.asset, x);
+        row.max_strain = last.max;
+        row.mean_strain = last.mean;
+        row.hash = hash_positions(x);
+      }
+    }
+    times.push_back(total_us / double(std::max(1, o.frames - o.warmup)));
+  }
+  // Bullet's springs: its links (edges incl. diagonals) and distance-2 bending links.
+  row.springs = 0;
+  row.us_min = *std::min_element(times.begin(), times.end());
+  row.us_median = median(times);
+  return row;
+}
+
+std::string hex(std::uint64_t h) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+void print_row(const Row& r) {
+  const auto metric = [&](double v, int precision) -> std::string {
+    if (r.blew_up || !std::isfinite(v)) return "nan";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    return buf;
+  };
+  std::printf("%s,%s,%s,%d,%d,%zu,%zu,%d,%.2f,%.2f,%s,%s,%s,%s,%s,%s,%s\n", r.engine.c_str(), r.scene.c_str(), r.integrator.c_str(),
+              r.substeps, r.iterations, r.particles, r.springs, r.threads, r.us_min, r.us_median, metric(r.max_strain, 6).c_str(),
+              metric(r.peak_strain, 6).c_str(), metric(r.mean_strain, 6).c_str(), metric(r.max_penetration_mm, 5).c_str(),
+              metric(r.rms_velocity, 5).c_str(), r.rms_error_m ? metric(*r.rms_error_m, 5).c_str() : "", hex(r.hash).c_str());
+  std::fflush(stdout);
+}
+
+// S1 flags from 1k to 64k particles: time per frame and the fitted exponent of time on particles.
+int run_scaling(const Options& o) {
+  std::printf("particles,us_per_frame_median\n");
+  std::vector<double> lx, ly;
+  for (int n : {32, 45, 64, 90, 128, 181, 256}) {
+    const TriangleMesh mesh = scenes::make_grid(n, n, Vec3(-0.5f, 1, 0), Vec3(1, 0, 0), Vec3(0, -1, 0));
+    std::vector<Pin> pins;
+    for (int c = 0; c < n; ++c) pins.push_back(Pin{static_cast<std::uint32_t>(c), Pin::kWorld});
+    BuildSettings b;
+    b.springs.total_mass = 1;
+    scenes::Scene scene;
+    scene.name = "s1-flag-" + std::to_string(n);
+    scene.asset = build_cloth(mesh, pins, b).value();
+    scene.settings.integrator = Integrator::kXpbd;
+    scene.settings.substeps = 2;
+    scene.settings.iterations = 1;
+    scene.pose_at = [](double, Pose& p) { p.joints.clear(); };
+    std::vector<double> times;
+    for (int r = 0; r < o.repeats; ++r) times.push_back(run_clothsim(scene, scene.settings, o, false).us_per_frame);
+    const double t = median(times);
+    std::printf("%d,%.1f\n", n * n, t);
+    std::fflush(stdout);
+    lx.push_back(std::log(double(n * n)));
+    ly.push_back(std::log(t));
+  }
+  // Least-squares slope of log time on log particles.
+  double mx = 0, my = 0;
+  for (std::size_t i = 0; i < lx.size(); ++i) {
+    mx += lx[i] / double(lx.size());
+    my += ly[i] / double(ly.size());
+  }
+  double sxy = 0, sxx = 0;
+  for (std::size_t i = 0; i < lx.size(); ++i) {
+    sxy += (lx[i] - mx) * (ly[i] - my);
+    sxx += (lx[i] - mx) * (lx[i] - mx);
+  }
+  std::fprintf(stderr, "clothsim-bench: time ~ particles^%.3f (xpbd, 2 substeps, 1 iteration)\n", sxy / sxx);
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"clothsim-bench: scenes x integrators x settings, clothsim and Bullet side by side (CSV on stdout)"};
+  std::string scene_arg = "all", engine_arg = "all", integrator_arg = "all", validate;
+  Options o;
+  bool scaling = false;
+  app.add_option("--scene", scene_arg, "scene name or all")->capture_default_str();
+  app.add_option("--engine", engine_arg, "clothsim, bullet or all")->capture_default_str();
+  app.add_option("--frames", o.frames, "frames per run")->check(CLI::Range(2, 1000000))->capture_default_str();
+  app.add_option("--warmup", o.warmup, "first frames not timed")->check(CLI::Range(0, 1000000))->capture_default_str();
+  app.add_option("--repeats", o.repeats, "runs per row (median and min)")->check(CLI::Range(1, 1000))->capture_default_str();
+  app.add_option("--integrator", integrator_arg, "integrator name or all")->capture_default_str();
+  app.add_option("--reference-substeps", o.reference_substeps, "XPBD substeps of the converged reference")->check(CLI::Range(1, 4096));
+  app.add_option("--validate-hash", validate, "expected hash (16 hex digits) of the clothsim rows; exit 4 on mismatch");
+  app.add_flag("--scaling", scaling, "time S1 flags from 1k to 64k particles and fit the exponent (own CSV)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "clothsim-bench: " << e.what() << " (see --help)\n";
+    return kExitBadInput;
+  }
+  if (o.warmup >= o.frames) {
+    std::cerr << "clothsim-bench: --warmup must be below --frames\n";
+    return kExitBadInput;
+  }
+  if (scaling) return run_scaling(o);
+  if (engine_arg != "all" && engine_arg != "clothsim" && engine_arg != "bullet") {
+    std::cerr << "clothsim-bench: unknown engine '" << engine_arg << "'\n";
+    return kExitBadInput;
+  }
+  std::vector<Integrator> integrators;
+  if (integrator_arg == "all") {
+    integrators = {Integrator::kXpbd, Integrator::kImplicitEuler, Integrator::kFastMassSpring, Integrator::kVerlet,
+                   Integrator::kSymplecticEuler, Integrator::kExplicitEuler};
+  } else {
+    Integrator i;
+    if (!integrator_from_string(integrator_arg, i)) {
+      std::cerr << "clothsim-bench: unknown integrator '" << integrator_arg << "'\n";
+      return kExitBadInput;
+    }
+    integrators = {i};
+  }
+  std::vector<std::string> names = scene_arg == "all" ? scenes::scene_names() : std::vector<std::string>{scene_arg};
+  std::printf(
+      "engine,scene,integrator,substeps,iterations,particles,springs,threads,us_per_frame_min,us_per_frame_median,max_strain,"
+      "peak_strain,mean_strain,max_penetration_mm,rms_velocity,rms_error_m,hash\n");
+  std::uint64_t combined = 1469598103934665603ull;
+  int clothsim_rows = 0;
+  std::uint64_t single = 0;
+  for (const std::string& name : names) {
+    Result<scenes::Scene> made = scenes::make_scene(name);
+    if (!made) {
+      std::cerr << "clothsim-bench: " << made.message() << "\n";
+      return kExitBadInput;
+    }
+    const scenes::Scene& scene = made.value();
+    if (engine_arg != "bullet") {
+      std::fprintf(stderr, "clothsim-bench: %s: reference run (xpbd, %d substeps)\n", name.c_str(), o.reference_substeps);
+      GarmentSettings ref = scene.settings;
+      ref.integrator = Integrator::kXpbd;
+      ref.substeps = o.reference_substeps;
+      ref.iterations = 2;
+      const Snapshots reference = run_clothsim(scene, ref, o, true).snapshots;
+      for (Integrator integrator : integrators)
+        for (const Config& c : configs_for(integrator, *scene.asset, 1 / scene.fps)) {
+          const Row row = measure_clothsim(scene, c, o, &reference);
+          print_row(row);
+          for (int b = 0; b < 8; ++b) {
+            combined ^= (row.hash >> (8 * b)) & 0xffu;
+            combined *= 1099511628211ull;
+          }
+          single = row.hash;
+          ++clothsim_rows;
+        }
+    }
+    if (engine_arg != "clothsim" && bench::bullet_available() && name != "character") {
+      const std::vector<int> passes = name.rfind("s1-flag", 0) == 0 ? std::vector<int>{1, 2, 5, 10, 20} : std::vector<int>{1, 5};
+      for (int p : passes) print_row(measure_bullet(scene, p, o));
+    }
+  }
+  const std::uint64_t result = clothsim_rows == 1 ? single : combined;
+  if (clothsim_rows > 0) std::fprintf(stderr, "clothsim-bench: hash %s (%d clothsim rows)\n", hex(result).c_str(), clothsim_rows);
+  if (!validate.empty() && validate != hex(result)) {
+    std::fprintf(stderr, "clothsim-bench: hash mismatch: expected %s, got %s\n", validate.c_str(), hex(result).c_str());
+    return kExitHashMismatch;
+  }
+  return kExitOk;
+}
