@@ -16,3 +16,10 @@ else()
   target_sources(clothsim-bench PRIVATE bullet_unavailable.cpp)
   message(STATUS "clothsim-bench: libbullet-dev not found, no Bullet rows")
 endif()
+
+# Kernel micro-benchmarks (Google Benchmark; --benchmark_format=json).
+find_package(benchmark REQUIRED)
+add_executable(clothsim-micro micro_benchmarks.cpp)
+target_link_libraries(clothsim-micro PRIVATE clothsim_scenes benchmark::benchmark fcl)
+target_include_directories(clothsim-micro PRIVATE ${PROJECT_SOURCE_DIR}/src)
+clothsim_warnings(clothsim-micro)

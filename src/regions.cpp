@@ -198,9 +198,11 @@ Result<RegionMap> classify_regions(const Body& body, const TriangleBvh& body_ind
   RegionMap map;
   map.body_point.resize(n);
   map.body_distance.resize(n);
+  std::uint32_t hint = std::numeric_limits<std::uint32_t>::max();  // neighbouring vertices: neighbouring answers
   for (std::size_t v = 0; v < n; ++v) {
-    map.body_point[v] = body_index.closest_point(garment.positions[v]);
+    map.body_point[v] = body_index.closest_point(garment.positions[v], std::numeric_limits<Real>::infinity(), hint);
     map.body_distance[v] = map.body_point[v].distance;
+    hint = map.body_point[v].triangle;
   }
 
   // Painted mask: explicit array, or the vertex colours' red channel.

@@ -88,7 +88,7 @@ std::uint32_t TriangleBvh::build_node(std::uint32_t first, std::uint32_t count, 
     centre_bounds.grow(centroids[m_order[i]]);
   }
   m_nodes[index].bounds = bounds;
-  constexpr std::uint32_t kLeafSize = 4;
+  constexpr std::uint32_t kLeafSize = 8;
   if (count <= kLeafSize) {
     m_nodes[index].first = first;
     m_nodes[index].count = count;
@@ -109,21 +109,39 @@ std::uint32_t TriangleBvh::build_node(std::uint32_t first, std::uint32_t count, 
   return index;
 }
 
-ClosestPoint TriangleBvh::closest_point(const Vec3& p, Real max_distance) const {
+ClosestPoint TriangleBvh::closest_point(const Vec3& p, Real max_distance, std::uint32_t hint) const {
   ClosestPoint best;
   if (m_nodes.empty() || !p.allFinite()) return best;
   Real best_d2 = std::isfinite(max_distance) ? max_distance * max_distance : std::numeric_limits<Real>::infinity();
+  if (hint < m_triangles.size()) {
+    const Triangle& tri = m_triangles[hint];
+    Vec3 bary;
+    const Vec3 q = closest_point_on_triangle(p, m_positions[tri.v[0]], m_positions[tri.v[1]], m_positions[tri.v[2]], bary);
+    const Real d2 = (q - p).squaredNorm();
+    if (d2 <= best_d2) {
+      best_d2 = d2;
+      best.triangle = hint;
+      best.barycentric = bary;
+      best.point = q;
+    }
+  }
   const auto box_d2 = [&](const Aabb& b) {
     const Vec3 d = (b.min - p).cwiseMax(p - b.max).cwiseMax(Vec3::Zero());
     return d.squaredNorm();
   };
-  // Depth is O(log n) for median splits; 64 levels covers any mesh that fits in memory.
-  std::uint32_t stack[64];
+  // Depth is O(log n) for median splits; 64 levels covers any mesh that fits in memory. Each
+  // entry carries its box distance, computed once when its parent ordered its children.
+  struct Entry {
+    std::uint32_t node;
+    Real d2;
+  };
+  Entry stack[64];
   int top = 0;
-  stack[top++] = 0;
+  stack[top++] = {0, box_d2(m_nodes[0].bounds)};
   while (top > 0) {
-    const Node& node = m_nodes[stack[--top]];
-    if (box_d2(node.bounds) > best_d2) continue;
+    const Entry e = stack[--top];
+    if (e.d2 > best_d2) continue;
+    const Node& node = m_nodes[e.node];
     if (node.count > 0) {
       for (std::uint32_t i = node.first; i < node.first + node.count; ++i) {
         const std::uint32_t t = m_order[i];
@@ -144,11 +162,11 @@ ClosestPoint TriangleBvh::closest_point(const Vec3& p, Real max_distance) const 
     const Real dl = box_d2(m_nodes[node.first].bounds);
     const Real dr = box_d2(m_nodes[node.right].bounds);
     if (dl <= dr) {
-      stack[top++] = node.right;
-      stack[top++] = node.first;
+      if (dr <= best_d2) stack[top++] = {node.right, dr};
+      if (dl <= best_d2) stack[top++] = {node.first, dl};
     } else {
-      stack[top++] = node.first;
-      stack[top++] = node.right;
+      if (dl <= best_d2) stack[top++] = {node.first, dl};
+      if (dr <= best_d2) stack[top++] = {node.right, dr};
     }
   }
   if (best.found()) best.distance = std::sqrt(best_d2);

@@ -101,7 +101,9 @@ Result<SurfaceDistance> signed_distance(const ColliderShape& shape, const Transf
 
 /// The same through FCL's narrowphase (GJK/EPA or FCL's own closed forms); the oracle the
 /// closed-form routines are tested against, and the path for boxes and convex hulls. Tapered
-/// capsules go to FCL as a fine convex polyhedron inscribed in them.
+/// capsules go to FCL as a fine convex polyhedron inscribed in them (96 around × 50 profile
+/// points; the FCL-only collision path uses a coarse 24 × 14 one). Inside a polytope FCL's depth
+/// is MPR's penetration, not the minimal one.
 Result<SurfaceDistance> signed_distance_fcl(const ColliderShape& shape, const Transform& shape_to_world,
                                             const Vec3& p);
 

@@ -31,8 +31,10 @@ class TriangleBvh {
   /// Builds over the given geometry (copied). Degenerate triangles are fine.
   TriangleBvh(Span<const Vec3> positions, Span<const Triangle> triangles);
 
-  /// Closest point within `max_distance` (not found beyond it).
-  ClosestPoint closest_point(const Vec3& p, Real max_distance = std::numeric_limits<Real>::infinity()) const;
+  /// Closest point within `max_distance` (not found beyond it). `hint` is a triangle likely to be
+  /// close (e.g. the answer for a neighbouring query point): it bounds the search from the start.
+  ClosestPoint closest_point(const Vec3& p, Real max_distance = std::numeric_limits<Real>::infinity(),
+                             std::uint32_t hint = std::numeric_limits<std::uint32_t>::max()) const;
 
   std::size_t triangle_count() const { return m_triangles.size(); }
   const std::vector<Vec3>& positions() const { return m_positions; }

@@ -44,9 +44,11 @@ FclTransform to_fcl(const Transform& t, ShapeType type) {
 }
 
 // A tapered capsule for FCL: a convex polyhedron whose vertices lie on its surface (inscribed),
-// rings of revolution of the round cone's profile, axis along local Z.
-std::shared_ptr<fcl::Convex<S>> tapered_capsule_hull(S ra, S rb, S half_height) {
-  constexpr int kAround = 96, kCap = 24;
+// rings of revolution of the round cone's profile, axis along local Z. FCL searches its vertices
+// linearly (no faces), so the runtime path uses a coarse one and the test oracle a fine one.
+enum class HullDetail { kCoarse, kFine };
+std::shared_ptr<fcl::Convex<S>> tapered_capsule_hull(S ra, S rb, S half_height, HullDetail detail) {
+  const int kAround = detail == HullDetail::kFine ? 96 : 24, kCap = detail == HullDetail::kFine ? 24 : 6;
   const S d = 2 * half_height;
   const S sin_phi = d > std::abs(ra - rb) ? (ra - rb) / d : (ra > rb ? 1.0 : -1.0);
   const S phi = std::asin(std::clamp(sin_phi, -1.0, 1.0));
@@ -77,7 +79,8 @@ std::shared_ptr<fcl::Convex<S>> tapered_capsule_hull(S ra, S rb, S half_height) 
   return std::make_shared<fcl::Convex<S>>(vertices, 0, faces, false);
 }
 
-std::shared_ptr<fcl::CollisionGeometry<S>> make_geometry(const ColliderShape& shape, S scale) {
+std::shared_ptr<fcl::CollisionGeometry<S>> make_geometry(const ColliderShape& shape, S scale,
+                                                         HullDetail detail = HullDetail::kCoarse) {
   switch (shape.type) {
     case ShapeType::kSphere:
       return std::make_shared<fcl::Sphere<S>>(shape.radius * scale);
@@ -86,7 +89,7 @@ std::shared_ptr<fcl::CollisionGeometry<S>> make_geometry(const ColliderShape& sh
     case ShapeType::kCylinder:
       return std::make_shared<fcl::Cylinder<S>>(shape.radius * scale, 2 * shape.half_height * scale);
     case ShapeType::kTaperedCapsule:
-      return tapered_capsule_hull(shape.radius * scale, shape.radius_top * scale, shape.half_height * scale);
+      return tapered_capsule_hull(shape.radius * scale, shape.radius_top * scale, shape.half_height * scale, detail);
     case ShapeType::kPlane:
       return std::make_shared<fcl::Halfspace<S>>(fcl::Vector3<S>(0, 1, 0), 0);
     case ShapeType::kBox:
@@ -292,7 +295,7 @@ Result<SurfaceDistance> fcl_signed_distance_once(const ColliderShape& shape, con
                                                  const Vec3& p) {
   try {
     const S scale = shape_to_world.linear().col(0).norm();
-    auto g = make_geometry(shape, scale);
+    auto g = make_geometry(shape, scale, HullDetail::kFine);
     fcl::CollisionObject<S> o(g, to_fcl(shape_to_world, shape.type));
     auto point_shape = std::make_shared<fcl::Sphere<S>>(kPointRadius);
     fcl::CollisionObject<S> point(point_shape, FclTransform(Eigen::Translation<S, 3>(p.cast<S>())));

@@ -1,0 +1,238 @@
+// SPDX-License-Identifier: MIT
+//
+// Kernel micro-benchmarks (Google Benchmark; --benchmark_format=json for JSON): skinning, the
+// spring pass, particle–proxy queries closed-form vs FCL, the collision stage on the standard
+// scenes (closed-form vs FCL-only, with 50 far proxies), and bind time against the seed's
+// brute-force nearest vertex.
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "clothsim/clothsim.h"
+#include "collision/fcl_backend.h"
+#include "scenes.h"
+
+using namespace clothsim;
+
+namespace {
+
+// --- skinning ----------------------------------------------------------------------------------
+
+void BM_SkinLinearBlend(benchmark::State& state) {
+  const Body body = scenes::make_mannequin();
+  const Pose pose = [&] {
+    Pose p;
+    sample_pose(body.clips[0], body.skeleton, 0.3f, WrapMode::kLoop, p);
+    return p;
+  }();
+  std::vector<Transform> skin(body.skeleton.joint_count());
+  std::vector<Vec3> out(body.skin.mesh.positions.size());
+  for (auto _ : state) {
+    compute_skin_matrices(body.skeleton.inverse_bind, pose, skin);
+    skin_linear_blend(skin, body.skin.weights, body.skin.mesh.positions, {}, out, {});
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(out.size()));
+  state.counters["ns_per_vertex"] = benchmark::Counter(double(out.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_SkinLinearBlend);
+
+void BM_SkinDualQuaternion(benchmark::State& state) {
+  const Body body = scenes::make_mannequin();
+  Pose pose;
+  sample_pose(body.clips[0], body.skeleton, 0.3f, WrapMode::kLoop, pose);
+  std::vector<Transform> skin(body.skeleton.joint_count());
+  std::vector<DualQuat> dq(skin.size());
+  std::vector<Vec3> out(body.skin.mesh.positions.size());
+  for (auto _ : state) {
+    compute_skin_matrices(body.skeleton.inverse_bind, pose, skin);
+    for (std::size_t j = 0; j < skin.size(); ++j) dq[j] = DualQuat::from_transform(skin[j]);
+    skin_dual_quaternion(dq, body.skin.weights, body.skin.mesh.positions, {}, out, {});
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["ns_per_vertex"] = benchmark::Counter(double(out.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_SkinDualQuaternion);
+
+// --- the spring pass: a whole XPBD step of s1-flag-N at 1 substep, per particle and pass ---------
+
+void BM_XpbdPass(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  auto scene = scenes::make_scene("s1-flag-" + std::to_string(n));
+  GarmentSettings s = scene->settings;
+  s.substeps = 1;
+  s.iterations = static_cast<int>(state.range(1));
+  Garment g = Garment::create(scene->asset, s).value();
+  const Pose pose;
+  for (int f = 0; f < 60; ++f) (void)g.step(pose, 1 / 60.f);  // hanging
+  double solve_us = 0;
+  for (auto _ : state) {
+    (void)g.step(pose, 1 / 60.f);
+    solve_us += g.timings().solve_us;
+  }
+  const double passes = double(state.iterations()) * double(s.iterations);
+  state.counters["solve_ns_per_particle_per_pass"] = 1000.0 * solve_us / (passes * double(scene->asset->network.dynamic_count));
+  state.counters["springs"] = double(scene->asset->network.spring_count());
+}
+BENCHMARK(BM_XpbdPass)->Args({32, 1})->Args({64, 1})->Args({128, 1})->Args({32, 4})->Unit(benchmark::kMicrosecond);
+
+// --- one particle against one proxy ------------------------------------------------------------
+
+struct Points {
+  std::vector<Vec3> p;
+  explicit Points(std::size_t n) {
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<Real> u(-0.3f, 0.3f);
+    for (std::size_t i = 0; i < n; ++i) p.emplace_back(u(rng), u(rng), u(rng));
+  }
+};
+
+void BM_ClosedFormCapsule(benchmark::State& state) {
+  const Points pts(4096);
+  const Vec3 a(0, -0.2f, 0), b(0, 0.2f, 0);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(distance_to_capsule(pts.p[i++ & 4095], a, b, 0.08f));
+  }
+}
+BENCHMARK(BM_ClosedFormCapsule);
+
+void BM_ClosedFormTaperedCapsule(benchmark::State& state) {
+  const Points pts(4096);
+  const Vec3 a(0, -0.2f, 0), b(0, 0.2f, 0);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(distance_to_tapered_capsule(pts.p[i++ & 4095], a, b, 0.09f, 0.06f));
+  }
+}
+BENCHMARK(BM_ClosedFormTaperedCapsule);
+
+void BM_FclCapsuleReused(benchmark::State& state) {
+  const Points pts(4096);
+  ColliderProxy proxy;
+  proxy.shape = ColliderShape::capsule(0.08f, 0.2f);
+  detail::FclBackend fcl;
+  (void)fcl.init({proxy}, 1);
+  const Transform t = Transform::Identity();
+  SurfaceDistance d;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(fcl.point_distance(0, t, pts.p[i++ & 4095], d));
+  }
+}
+BENCHMARK(BM_FclCapsuleReused);
+
+void BM_FclCapsuleRebuiltPerQuery(benchmark::State& state) {
+  const Points pts(4096);
+  const ColliderShape capsule = ColliderShape::capsule(0.08f, 0.2f);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(signed_distance_fcl(capsule, Transform::Identity(), pts.p[i++ & 4095]));
+  }
+}
+BENCHMARK(BM_FclCapsuleRebuiltPerQuery);
+
+// --- the collision stage on a scene: closed-form vs FCL-only, and 50 far proxies ----------------
+
+std::shared_ptr<const GarmentAsset> with_far_proxies(const scenes::Scene& scene, int extra) {
+  if (extra == 0) return scene.asset;
+  const GarmentAsset& a = *scene.asset;
+  auto copy = std::make_shared<GarmentAsset>(a);
+  for (int i = 0; i < extra; ++i) {
+    ColliderProxy p;
+    p.shape = ColliderShape::capsule(0.1f, 0.2f);
+    p.joint = a.joint_count > 0 ? static_cast<std::int32_t>(static_cast<std::size_t>(i) % a.joint_count) : -1;
+    p.local = Transform(Eigen::Translation<Real, 3>(50.0f + Real(i), 20, 0));
+    copy->proxies.push_back(p);
+  }
+  return copy;
+}
+
+void BM_CollisionStage(benchmark::State& state, const char* scene_name, CollisionPath path, int far) {
+  auto scene = scenes::make_scene(scene_name);
+  GarmentSettings s = scene->settings;
+  s.collision_path = path;
+  Garment g = Garment::create(with_far_proxies(scene.value(), far), s).value();
+  Pose pose;
+  int frame = 0;
+  double collide_us = 0, broadphase_us = 0, tests = 0;
+  for (auto _ : state) {
+    scene->pose_at(double(++frame) / 60, pose);
+    (void)g.step(pose, 1 / 60.f);
+    collide_us += g.timings().collide_us;
+    broadphase_us += g.timings().proxies_us;
+    tests += double(g.stats().proxy_tests);
+  }
+  const double n = double(state.iterations());
+  state.counters["collide_us"] = collide_us / n;
+  state.counters["proxies_broadphase_us"] = broadphase_us / n;
+  state.counters["tests_per_step"] = tests / n;
+}
+BENCHMARK_CAPTURE(BM_CollisionStage, legs_closed_form, "s3-legs", CollisionPath::kClosedForm, 0)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CollisionStage, legs_fcl_only, "s3-legs", CollisionPath::kFclOnly, 0)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CollisionStage, legs_50_far_proxies, "s3-legs", CollisionPath::kClosedForm, 50)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CollisionStage, character_closed_form, "character", CollisionPath::kClosedForm, 0)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CollisionStage, character_fcl_only, "character", CollisionPath::kFclOnly, 0)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CollisionStage, character_50_far_proxies, "character", CollisionPath::kClosedForm, 50)->Unit(benchmark::kMicrosecond);
+
+// --- bind time: classification + skin transfer, garments of 1k–100k on bodies of 5k–100k -------
+
+// A vertical cylinder body with about `vertices` vertices on a 3-joint chain.
+Body cylinder_body(std::size_t vertices) {
+  const int around = std::max(16, static_cast<int>(std::sqrt(double(vertices) / 4)));
+  const int rings = std::max(4, static_cast<int>(vertices) / around);
+  Body body;
+  for (int j = 0; j < 3; ++j) {
+    JointTransform local;
+    local.translation = Vec3(0, j == 0 ? 0.0f : 0.5f, 0);
+    body.skeleton.add_joint("j" + std::to_string(j), j - 1, local, Transform::Identity());
+  }
+  bind_at_rest_pose(body.skeleton);
+  body.skin.mesh = scenes::make_tube(around, rings, 0.15f, 1.0f, 1.0f);
+  for (const Vec3& p : body.skin.mesh.positions) {
+    const Real f = std::clamp(p.y() * 2, Real(0), Real(1.999f));
+    const std::uint16_t ids[2] = {static_cast<std::uint16_t>(f), static_cast<std::uint16_t>(std::min(2, static_cast<int>(f) + 1))};
+    const Real w[2] = {1 - (f - std::floor(f)), f - std::floor(f)};
+    body.skin.weights.push_back(make_skin_weights(ids, w, 2));
+  }
+  return body;
+}
+
+// A garment tube of about `vertices` around the body: hugging at the top, flaring below.
+TriangleMesh garment_tube(std::size_t vertices) {
+  const int around = std::max(16, static_cast<int>(std::sqrt(double(vertices) / 2)));
+  const int rings = std::max(4, static_cast<int>(vertices) / around);
+  TriangleMesh m = scenes::make_tube(around, rings, 1.0f, 0.95f, 0.8f);
+  for (Vec3& p : m.positions) {
+    const Real s = (0.95f - p.y()) / 0.8f;
+    const Real r = 0.155f + 0.1f * s;
+    p.x() *= r;
+    p.z() *= r;
+  }
+  return m;
+}
+
+void BM_Bind(benchmark::State& state) {
+  const Body body = cylinder_body(static_cast<std::size_t>(state.range(1)));
+  const TriangleMesh garment = garment_tube(static_cast<std::size_t>(state.range(0)));
+  BuildSettings b;
+  b.fitting.enabled = false;  // classification + transfer + springs
+  for (auto _ : state) {
+    auto asset = build_garment(body, garment, b);
+    benchmark::DoNotOptimize(asset);
+  }
+  state.counters["garment_vertices"] = double(garment.vertex_count());
+  state.counters["body_vertices"] = double(body.skin.mesh.positions.size());
+}
+BENCHMARK(BM_Bind)->Args({1000, 5000})->Args({10000, 20000})->Args({100000, 100000})->Unit(benchmark::kMillisecond)->Iterations(1);
+
+void BM_SeedNearestVertexBruteForce(benchmark::State& state) {
+  const Body body = cylinder_body(static_cast<std::size_t>(state.range(1)));
+  const TriangleMesh garment = garment_tube(static_cast<std::size_t>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(nearest_vertices_brute_force(body.skin.mesh.positions, garment.positions));
+}
+BENCHMARK(BM_SeedNearestVertexBruteForce)->Args({1000, 5000})->Args({10000, 20000})->Args({100000, 100000})->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
+
+BENCHMARK_MAIN();
