@@ -2,6 +2,8 @@
 //
 // Bind time: build_garment (regions, skin transfer, spring network, proxies) and build_cloth.
 #include <algorithm>
+#include <map>
+#include <unordered_map>
 #include <cmath>
 #include <string>
 
@@ -39,9 +41,9 @@ Result<TriangleMesh> prepare_mesh(const TriangleMesh& mesh, Real min_area, std::
 // Fitted proxies are robust percentiles of the skin, so they bulge past it where cross-sections
 // are not round; a garment close to the body there would start inside them. Shrink each fitted
 // proxy until the loose particles clear it by `clearance` at bind time.
-void trim_fitted_proxies(const Skeleton& skeleton, const SpringNetwork& net, Real clearance,
+void trim_fitted_proxies(const Skeleton& skeleton, const SpringNetwork& net, Real clearance, Real reach,
                          std::vector<ColliderProxy>& proxies, std::vector<std::string>& warnings) {
-  std::size_t dropped = 0, trimmed = 0;
+  std::size_t dropped = 0, trimmed = 0, far = 0;
   std::vector<ColliderProxy> kept;
   for (ColliderProxy& proxy : proxies) {
     if (!proxy.fitted || !proxy.shape.closed_form() || proxy.shape.type == ShapeType::kPlane) {
@@ -53,6 +55,10 @@ void trim_fitted_proxies(const Skeleton& skeleton, const SpringNetwork& net, Rea
     Real nearest = std::numeric_limits<Real>::infinity();
     for (std::uint32_t p = 0; p < net.dynamic_count; ++p)
       nearest = std::min(nearest, distance_to(placed, net.rest_positions[p]).distance);
+    if (nearest > reach) {
+      ++far;
+      continue;
+    }
     if (nearest >= clearance) {
       kept.push_back(std::move(proxy));
       continue;
@@ -72,6 +78,67 @@ void trim_fitted_proxies(const Skeleton& skeleton, const SpringNetwork& net, Rea
   if (trimmed + dropped > 0)
     warnings.push_back("fitted proxies kept clear of the garment: " + std::to_string(trimmed) + " trimmed, " +
                        std::to_string(dropped) + " dropped");
+  (void)far;  // out of the garment's reach: not a finding worth a warning
+}
+
+// Union–find root of a vertex.
+std::uint32_t root_of(std::vector<std::uint32_t>& parent, std::uint32_t v) {
+  while (parent[v] != v) v = parent[v] = parent[parent[v]];
+  return v;
+}
+
+// Each connected loose region (through its triangles) blends from its nearest control point's
+// weights at the boundary (targets stay continuous there) to the mean weights of all its control
+// points over `blend` metres of geodesic distance (the far cloth moves as one piece). A backstop
+// is kept only where the vertex still moves with the body part beneath it.
+void average_loose_weights(GarmentAsset& asset, Real blend) {
+  const std::size_t n = asset.vertex_count();
+  const RegionMap& r = asset.regions;
+  std::vector<std::uint32_t> parent(n);
+  for (std::uint32_t v = 0; v < n; ++v) parent[v] = v;
+  for (std::size_t t = 0; t < asset.mesh.triangles.size(); ++t) {
+    if (r.triangle_tight[t]) continue;
+    const Triangle& tri = asset.mesh.triangles[t];
+    for (int k = 1; k < 3; ++k) parent[root_of(parent, tri.v[k])] = root_of(parent, tri.v[0]);
+  }
+  std::unordered_map<std::uint32_t, std::map<std::uint16_t, double>> sums;
+  std::unordered_map<std::uint32_t, double> counts;
+  for (std::uint32_t v = 0; v < n; ++v) {
+    if (r.vertex_class[v] != VertexClass::kControl) continue;
+    const std::uint32_t c = root_of(parent, v);
+    for (std::size_t k = 0; k < kMaxInfluences; ++k)
+      if (asset.skin[v].weights[k] > 0) sums[c][asset.skin[v].joints[k]] += asset.skin[v].weights[k];
+    counts[c] += 1;
+  }
+  std::unordered_map<std::uint32_t, SkinWeights> mean;
+  for (const auto& [c, joints] : sums) {
+    std::vector<std::uint16_t> ids;
+    std::vector<Real> ws;
+    for (const auto& [j, w] : joints) {
+      ids.push_back(j);
+      ws.push_back(static_cast<Real>(w / counts[c]));
+    }
+    mean[c] = make_skin_weights(ids.data(), ws.data(), ids.size());
+  }
+  const std::vector<SkinWeights> surface = asset.skin;
+  for (std::uint32_t v = 0; v < n; ++v) {
+    if (r.vertex_class[v] != VertexClass::kLoose) continue;
+    const auto it = mean.find(root_of(parent, v));
+    if (it == mean.end() || r.nearest_control[v] < 0) continue;
+    const Real s = blend > 0 ? std::min(Real(1), r.control_distance[v] / blend) : Real(1);
+    const Real f = s * s * (3 - 2 * s);  // smoothstep
+    const SkinWeights& near = surface[static_cast<std::size_t>(r.nearest_control[v])];
+    std::uint16_t ids[2 * kMaxInfluences];
+    Real ws[2 * kMaxInfluences];
+    for (std::size_t k = 0; k < kMaxInfluences; ++k) {
+      ids[k] = near.joints[k];
+      ws[k] = (1 - f) * near.weights[k];
+      ids[kMaxInfluences + k] = it->second.joints[k];
+      ws[kMaxInfluences + k] = f * it->second.weights[k];
+    }
+    asset.skin[v] = make_skin_weights(ids, ws, 2 * kMaxInfluences, it->second.joints[0]);
+    if (surface[v].joints[0] != asset.skin[v].joints[0]) asset.regions.backstop[v] = Backstop{};
+  }
 }
 
 // Loose vertices that no control point reaches hang on nothing: worth a word to the user.
@@ -109,19 +176,11 @@ Result<std::shared_ptr<const GarmentAsset>> build_garment(const Body& body, cons
                                                             : nullptr);
   if (!transfer) return make_error(transfer.error().code, "skin transfer: " + transfer.message());
   asset->skin = std::move(transfer.value().weights);
-  // Loose vertices hang from the tight region: their skinned (target) position follows their
-  // nearest control point, not the body part they happen to lie over (a skirt's hem must not
-  // be torn apart by the two thighs under it).
-  if (settings.loose_weights_from_control_points) {
-    const std::vector<SkinWeights> surface = asset->skin;
-    for (std::size_t v = 0; v < n; ++v) {
-      const std::int32_t c = asset->regions.nearest_control[v];
-      if (asset->regions.vertex_class[v] != VertexClass::kLoose || c < 0) continue;
-      asset->skin[v] = surface[static_cast<std::size_t>(c)];
-      // A backstop only makes sense where the vertex moves with the body part beneath it.
-      if (surface[v].joints[0] != asset->skin[v].joints[0]) asset->regions.backstop[v] = Backstop{};
-    }
-  }
+  // Loose regions hang from the tight one: their skinned (target) positions move with the average
+  // skinning of the control points they hang from, as one piece. Copying the body under each
+  // vertex instead tears a skirt's targets apart between the thighs, and copying the nearest
+  // control point makes neighbouring columns follow different legs.
+  if (settings.loose_weights_from_control_points) average_loose_weights(*asset, settings.loose_weight_blend);
   asset->joint_count = body.skeleton.joint_count();
   asset->inverse_bind = body.skeleton.inverse_bind;
 
@@ -146,7 +205,8 @@ Result<std::shared_ptr<const GarmentAsset>> build_garment(const Body& body, cons
 
   if (Status s = validate_proxies(settings.proxies, asset->joint_count); !s) return s.error();
   asset->proxies = fit_proxies(body, settings.fitting);
-  trim_fitted_proxies(body.skeleton, asset->network, settings.fitting.garment_clearance, asset->proxies, asset->warnings);
+  trim_fitted_proxies(body.skeleton, asset->network, settings.fitting.garment_clearance, settings.fitting.garment_reach,
+                      asset->proxies, asset->warnings);
   asset->proxies.insert(asset->proxies.end(), settings.proxies.begin(), settings.proxies.end());
   warn_unattached(*asset, asset->warnings);
   return std::shared_ptr<const GarmentAsset>(std::move(asset));

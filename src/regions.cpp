@@ -175,6 +175,34 @@ void detect_sleeves(const Body& body, const TriangleMesh& garment, const Adjacen
   }
 }
 
+// Connected components of tight triangles (sharing a vertex); those below `fraction` of all
+// triangles turn loose unless every vertex of a triangle was painted tight.
+void drop_small_tight_islands(const TriangleMesh& garment, const std::vector<PaintedClass>& painted, Real fraction,
+                              std::vector<std::uint8_t>& tight) {
+  const std::size_t nt = garment.triangles.size(), nv = garment.positions.size();
+  std::vector<std::uint32_t> parent(nv);
+  for (std::uint32_t v = 0; v < nv; ++v) parent[v] = v;
+  const auto root = [&](std::uint32_t v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  for (std::size_t t = 0; t < nt; ++t) {
+    if (!tight[t]) continue;
+    const Triangle& tri = garment.triangles[t];
+    for (int k = 1; k < 3; ++k) parent[root(tri.v[k])] = root(tri.v[0]);
+  }
+  std::vector<std::uint32_t> size(nv, 0);
+  for (std::size_t t = 0; t < nt; ++t)
+    if (tight[t]) ++size[root(garment.triangles[t].v[0])];
+  const double min_size = double(fraction) * double(nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    if (!tight[t] || double(size[root(garment.triangles[t].v[0])]) >= min_size) continue;
+    bool painted_tight = !painted.empty();
+    for (std::uint32_t v : garment.triangles[t].v) painted_tight &= !painted.empty() && painted[v] == PaintedClass::kTight;
+    if (!painted_tight) tight[t] = 0;
+  }
+}
+
 }  // namespace
 
 Result<RegionMap> classify_regions(const Body& body, const TriangleBvh& body_index, const TriangleMesh& garment,
@@ -242,6 +270,9 @@ Result<RegionMap> classify_regions(const Body& body, const TriangleBvh& body_ind
     }
     map.triangle_tight[t] = tight ? 1 : 0;
   }
+
+  // Small tight islands become loose (painted ones stay as painted).
+  if (settings.min_tight_island > 0) drop_small_tight_islands(garment, painted, settings.min_tight_island, map.triangle_tight);
 
   // Vertex classes from their polygons: tight + loose neighbours make a control point.
   std::vector<std::uint8_t> in_tight(n, 0), in_loose(n, 0);

@@ -120,17 +120,30 @@ Result<TriangleMesh> make_skirt(const Body& body, const SkirtOptions& o) {
     const SkinWeights& w = body.skin.weights[v];
     use[v] = w.joints[0] < region.size() && region[w.joints[0]] ? 1 : 0;
   }
-  // Body radius around the vertical axis through the hip joint, per angle, at height y.
+  // Body radius around the vertical axis through the hip joint, per angle, at height y: the
+  // outermost crossing of the plane y with the hip region's triangles (any mesh density).
   const int n = o.around;
+  const std::vector<Triangle>& tris = body.skin.mesh.triangles;
   const auto section = [&](Real y, std::vector<Real>& r) {
     r.assign(static_cast<std::size_t>(n), 0);
-    const Real band = 0.015f * height;
-    for (std::size_t v = 0; v < pos.size(); ++v) {
-      if (!use[v] || std::abs(pos[v].y() - y) > band) continue;
-      const Real dx = pos[v].x() - hip_pos.x(), dz = pos[v].z() - hip_pos.z();
+    const auto record = [&](const Vec3& p) {
+      const Real dx = p.x() - hip_pos.x(), dz = p.z() - hip_pos.z();
       const Real a = std::atan2(dz, dx);
       const int bin = static_cast<int>(std::floor((a + kPi) / (2 * kPi) * Real(n) + Real(0.5))) % n;
       r[static_cast<std::size_t>(bin)] = std::max(r[static_cast<std::size_t>(bin)], std::sqrt(dx * dx + dz * dz));
+    };
+    for (const Triangle& t : tris) {
+      if (!use[t.v[0]] && !use[t.v[1]] && !use[t.v[2]]) continue;
+      Vec3 cut[2];
+      int found = 0;
+      for (int k = 0; k < 3 && found < 2; ++k) {
+        const Vec3& a = pos[t.v[k]];
+        const Vec3& b = pos[t.v[(k + 1) % 3]];
+        if ((a.y() - y) * (b.y() - y) > 0 || a.y() == b.y()) continue;
+        cut[found++] = a + (y - a.y()) / (b.y() - a.y()) * (b - a);
+      }
+      if (found < 2) continue;
+      for (int k = 0; k <= 4; ++k) record(cut[0] + (Real(k) / 4) * (cut[1] - cut[0]));
     }
     // Fill empty bins from their neighbours, then smooth once.
     for (int pass = 0; pass < n; ++pass) {
@@ -166,7 +179,8 @@ Result<TriangleMesh> make_skirt(const Body& body, const SkirtOptions& o) {
     for (int k = 0; k < n; ++k) {
       const Real a = -kPi + 2 * kPi * Real(k) / Real(n);
       const Real base = (1 - f) * (top[static_cast<std::size_t>(k)] + o.offset) + f * hem;
-      const Real r = std::max(base, ring_r[static_cast<std::size_t>(k)] + o.offset);
+      // Below the waist the section includes the legs: keep clear of them, more toward the hem.
+      const Real r = std::max(base, ring_r[static_cast<std::size_t>(k)] + o.offset + Real(0.04) * height * s);
       m.positions.push_back(Vec3(hip_pos.x() + r * std::cos(a), y, hip_pos.z() + r * std::sin(a)));
     }
   }

@@ -135,13 +135,40 @@ Result<Scene> make_character(const SceneOverrides& o) {
 
 }  // namespace
 
+namespace {
+
+// Local (parent-relative) TRS of a model-space pose.
+std::vector<JointTransform> local_of(const Skeleton& skel, const Pose& pose) {
+  std::vector<JointTransform> local(skel.joint_count());
+  for (std::size_t j = 0; j < local.size(); ++j) {
+    const std::int32_t p = skel.parents[j];
+    const Transform l = p < 0 ? pose.joints[j] : Transform(pose.joints[static_cast<std::size_t>(p)].inverse() * pose.joints[j]);
+    JointTransform& out = local[j];
+    out.translation = l.translation();
+    Mat3 r = l.linear();
+    for (int c = 0; c < 3; ++c) {
+      out.scale[c] = r.col(c).norm();
+      if (out.scale[c] > Real(1e-20)) r.col(c) /= out.scale[c];
+    }
+    out.rotation = Quat(r).normalized();
+  }
+  return local;
+}
+
+}  // namespace
+
 Result<Scene> make_body_scene(std::string name, std::shared_ptr<const Body> body, const TriangleMesh& garment, int clip,
                               const BuildSettings& build) {
   if (!body) return make_error(ErrorCode::kInvalidArgument, "no body");
   if (clip >= static_cast<int>(body->clips.size()))
     return make_error(ErrorCode::kInvalidArgument, "clip " + std::to_string(clip) + " does not exist (" +
                                                        std::to_string(body->clips.size()) + " clips)");
-  Result<std::shared_ptr<const GarmentAsset>> asset = build_garment(*body, garment, build);
+  // A garment made for this body may hang farther from it on a big body than 0.5 m.
+  BuildSettings b = build;
+  const Real height = compute_bounds(body->skin.mesh.positions).extent().maxCoeff();
+  b.transfer.max_distance = std::max(b.transfer.max_distance, Real(0.5) * height);
+  b.fitting.garment_reach = std::max(b.fitting.garment_reach, Real(0.06) * height);
+  Result<std::shared_ptr<const GarmentAsset>> asset = build_garment(*body, garment, b);
   if (!asset) return asset.error();
   Scene scene;
   scene.name = std::move(name);
@@ -152,9 +179,30 @@ Result<Scene> make_body_scene(std::string name, std::shared_ptr<const Body> body
   scene.settings.iterations = 2;
   scene.frames = 180;
   if (clip >= 0) {
-    scene.pose_at = [body, clip](double t, Pose& pose) {
-      sample_pose(body->clips[static_cast<std::size_t>(clip)], body->skeleton, static_cast<Real>(t), WrapMode::kLoop, pose);
+    // The garment was made in the bind pose; the clip's first frame may be mid-stride. Ease from
+    // the bind pose into the clip over half a second, as a game would, instead of jumping: a
+    // blend of the joints' local transforms (model-space blends would stretch the bones).
+    auto bind = std::make_shared<const std::vector<JointTransform>>(local_of(body->skeleton, bind_pose(body->skeleton)));
+    auto local = std::make_shared<std::vector<JointTransform>>(body->skeleton.joint_count());
+    scene.pose_at = [body, clip, bind, local](double t, Pose& pose) {
+      const AnimationClip& c = body->clips[static_cast<std::size_t>(clip)];
+      const double s = std::min(1.0, t / 0.5);
+      const Real w = static_cast<Real>(s * s * (3 - 2 * s));
       pose.world = Transform::Identity();
+      if (w >= 1) {
+        sample_pose(c, body->skeleton, static_cast<Real>(t), WrapMode::kLoop, pose);
+        return;
+      }
+      sample_local(c, body->skeleton, static_cast<Real>(t), WrapMode::kLoop, *local);
+      for (std::size_t j = 0; j < local->size(); ++j) {
+        const JointTransform& a = (*bind)[j];
+        JointTransform& b = (*local)[j];
+        b.translation = a.translation + w * (b.translation - a.translation);
+        b.rotation = a.rotation.slerp(w, b.rotation);
+        b.scale = a.scale + w * (b.scale - a.scale);
+      }
+      pose.joints.resize(local->size());
+      local_to_model(body->skeleton, *local, pose.joints);
     };
   } else {
     const Pose rest = bind_pose(body->skeleton);

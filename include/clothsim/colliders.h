@@ -120,6 +120,9 @@ struct ProxyFitSettings {
   /// build_garment shrinks fitted proxies until every loose garment particle starts at least this
   /// far (m) outside them in the bind pose, and drops a proxy that would lose most of its radius.
   Real garment_clearance = Real(0.01);
+  /// build_garment drops fitted proxies farther than this (m) from every loose particle in the bind
+  /// pose (a T-posed hand is no collider for a skirt). Infinity keeps them all.
+  Real garment_reach = Real(0.1);
 };
 
 /// Fits proxies to the body's skin in its bind pose: per joint, the vertices it dominates give an

@@ -36,9 +36,11 @@ struct BuildSettings {
   SkinTransferSettings transfer;
   SpringNetworkSettings springs;
   ProxyFitSettings fitting;
-  /// Loose vertices take the skin weights of their nearest control point (their target moves
-  /// with what they hang from); false keeps the body-surface weights of the skin transfer.
+  /// Loose vertices take their skinning from the control points they hang from: the nearest
+  /// one's weights at the boundary, blending over `loose_weight_blend` metres of geodesic distance
+  /// into the mean of the region's control points. false keeps the body-surface weights.
   bool loose_weights_from_control_points = true;
+  Real loose_weight_blend = Real(0.1);
   /// Hand-made proxies (bound to joints of the body, or world colliders with joint = -1).
   std::vector<ColliderProxy> proxies;
   /// Degenerate triangles are dropped when their area is below this (m²).

@@ -30,6 +30,9 @@ struct RegionSettings {
   Real tight_factor = Real(0.25);
   /// Metres; keeps a garment that hugs the body everywhere from being called loose.
   Real tight_floor = Real(0.005);
+  /// Tight islands smaller than this fraction of the garment's triangles become loose (a patch of
+  /// cloth that happens to touch a thigh must not be dragged along by it). 0 keeps every island.
+  Real min_tight_island = Real(0.02);
   /// Cordier & Magnenat-Thalmann's third class: loose regions wrapped around a limb bone.
   bool detect_sleeves = false;
   /// Fraction of the full turn a loose region must cover around a bone to be a sleeve.
