@@ -175,28 +175,38 @@ void detect_sleeves(const Body& body, const TriangleMesh& garment, const Adjacen
   }
 }
 
-// Connected components of tight triangles (sharing a vertex); those below `fraction` of all
-// triangles turn loose unless every vertex of a triangle was painted tight.
+// Connected components of tight triangles (sharing a vertex); those below `fraction` of the piece
+// of cloth they lie on (its connected component) turn loose unless every vertex of a triangle was
+// painted tight.
 void drop_small_tight_islands(const TriangleMesh& garment, const std::vector<PaintedClass>& painted, Real fraction,
                               std::vector<std::uint8_t>& tight) {
   const std::size_t nt = garment.triangles.size(), nv = garment.positions.size();
-  std::vector<std::uint32_t> parent(nv);
-  for (std::uint32_t v = 0; v < nv; ++v) parent[v] = v;
-  const auto root = [&](std::uint32_t v) {
-    while (parent[v] != v) v = parent[v] = parent[parent[v]];
-    return v;
+  struct Sets {
+    std::vector<std::uint32_t> parent;
+    explicit Sets(std::size_t n) : parent(n) {
+      for (std::uint32_t v = 0; v < n; ++v) parent[v] = v;
+    }
+    std::uint32_t root(std::uint32_t v) {
+      while (parent[v] != v) v = parent[v] = parent[parent[v]];
+      return v;
+    }
+    void join(const Triangle& t) {
+      for (int k = 1; k < 3; ++k) parent[root(t.v[k])] = root(t.v[0]);
+    }
   };
+  Sets islands(nv), pieces(nv);
   for (std::size_t t = 0; t < nt; ++t) {
-    if (!tight[t]) continue;
-    const Triangle& tri = garment.triangles[t];
-    for (int k = 1; k < 3; ++k) parent[root(tri.v[k])] = root(tri.v[0]);
+    pieces.join(garment.triangles[t]);
+    if (tight[t]) islands.join(garment.triangles[t]);
   }
-  std::vector<std::uint32_t> size(nv, 0);
-  for (std::size_t t = 0; t < nt; ++t)
-    if (tight[t]) ++size[root(garment.triangles[t].v[0])];
-  const double min_size = double(fraction) * double(nt);
+  std::vector<std::uint32_t> island_size(nv, 0), piece_size(nv, 0);
   for (std::size_t t = 0; t < nt; ++t) {
-    if (!tight[t] || double(size[root(garment.triangles[t].v[0])]) >= min_size) continue;
+    ++piece_size[pieces.root(garment.triangles[t].v[0])];
+    if (tight[t]) ++island_size[islands.root(garment.triangles[t].v[0])];
+  }
+  for (std::size_t t = 0; t < nt; ++t) {
+    const std::uint32_t v0 = garment.triangles[t].v[0];
+    if (!tight[t] || double(island_size[islands.root(v0)]) >= double(fraction) * double(piece_size[pieces.root(v0)])) continue;
     bool painted_tight = !painted.empty();
     for (std::uint32_t v : garment.triangles[t].v) painted_tight &= !painted.empty() && painted[v] == PaintedClass::kTight;
     if (!painted_tight) tight[t] = 0;
