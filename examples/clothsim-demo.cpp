@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "clothsim/clothsim.h"
+#include "export.h"
 #include "scenes.h"
 
 namespace {
@@ -201,6 +202,8 @@ int main(int argc, char** argv) {
   app.add_option("--garment-up", garment_up, "up axis of --garment: x, y, z")->capture_default_str();
   app.add_option("--garment-mesh", garment_meshes, "only these meshes of --garment (repeatable)");
   app.add_option("--info", info_file, "print what importing this file finds, and exit");
+  std::string export_target;
+  app.add_option("--export", export_target, "write the garment's animation: FILE.glb, or DIR/frame_%04d.obj");
   app.add_flag("--json", info_json, "with --info: as JSON");
   try {
     app.parse(argc, argv);
@@ -255,6 +258,11 @@ int main(int argc, char** argv) {
   Real peak_strain = 0, max_penetration = 0;
   bool nan = false;
   std::uint32_t all_warnings = 0;
+  demo::Recording recording;
+  recording.fps = fps;
+  recording.triangles = asset.mesh.triangles;
+  if (!export_target.empty() && export_target.find(".glb") == std::string::npos && export_target.find('%') == std::string::npos)
+    return fail("--export needs FILE.glb or a pattern like DIR/frame_%04d.obj, got '" + export_target + "'");
   for (int f = 0; f < frames; ++f) {
     scene.pose_at(double(f + 1) / fps, pose);
     const auto t0 = std::chrono::steady_clock::now();
@@ -275,7 +283,13 @@ int main(int argc, char** argv) {
     peak_strain = std::max(peak_strain, strain.max);
     if (f >= 10) max_penetration = std::max(max_penetration, clothsim::max_penetration(garment));
     if (tty && (f % 10 == 9 || f + 1 == frames)) progress(f + 1, frames);
+    if (!export_target.empty()) {
+      recording.positions.emplace_back(garment.positions().begin(), garment.positions().end());
+      recording.normals.emplace_back(garment.normals().begin(), garment.normals().end());
+    }
   }
+  if (!export_target.empty())
+    if (Status s = demo::export_recording(recording, export_target); !s) return fail(s.message());
   const StrainStats last = structural_strain(asset, garment.positions());
   const double median = percentile(frame_ms, 0.5), p95 = percentile(frame_ms, 0.95);
   const RegionMap& regions = asset.regions;

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <random>
 
+#include "clothsim/clothsim.h"
 #include "support/test_support.h"
 
 namespace {
@@ -111,4 +112,23 @@ TEST(DemoCli, InfoReportsTheDwarfsMissingTicksPerSecond) {
   EXPECT_NE(r.out.find("\"weighted_bones\": 40"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"duration_s\": 2.2"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("ticks per second"), std::string::npos) << r.out;
+}
+
+TEST(DemoCli, ExportsAGlbThatAssimpReadsBackAndAnObjSequence) {
+  const std::filesystem::path glb = scratch() / "skirt.glb";
+  ProgramRun r = demo("--frames 12 --quiet --export '" + glb.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  clothsim::Result<clothsim::io::ImportInfo> info = clothsim::io::inspect(glb.string());
+  ASSERT_TRUE(info.ok()) << info.message();
+  EXPECT_EQ(info->meshes.size(), 12u);  // one node and mesh per frame
+  ASSERT_EQ(info->clips.size(), 1u);
+  EXPECT_NEAR(info->clips[0].duration_s, 11.0 / 60.0, 1e-3);
+  EXPECT_EQ(info->meshes[0].vertices, 1008u);
+  const std::filesystem::path objs = scratch() / "frames";
+  r = demo("--frames 5 --quiet --export '" + (objs / "frame_%04d.obj").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  clothsim::Result<clothsim::io::ImportedGarment> last = clothsim::io::load_garment((objs / "frame_0004.obj").string());
+  ASSERT_TRUE(last.ok()) << last.message();
+  EXPECT_EQ(last->mesh.vertex_count(), 1008u);
+  expect_bad_input(demo("--frames 5 --export out.txt"), "--export out.txt");
 }

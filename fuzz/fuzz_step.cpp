@@ -1,0 +1,115 @@
+// SPDX-License-Identifier: MIT
+//
+// Fuzz target: bytes → a small cloth (vertices, triangles, pins, proxies), build settings, garment
+// settings and ten poses / time steps → build_cloth + Garment::create + 10 steps. Any input must
+// give an error or finite output: a NaN or infinity reaching the positions is a failure.
+#include <fuzzer/FuzzedDataProvider.h>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "clothsim/clothsim.h"
+
+using namespace clothsim;
+
+namespace {
+
+Real any_real(FuzzedDataProvider& in) {
+  switch (in.ConsumeIntegralInRange<int>(0, 7)) {
+    case 0: return std::numeric_limits<Real>::quiet_NaN();
+    case 1: return std::numeric_limits<Real>::infinity();
+    case 2: return 0;
+    case 3: return in.ConsumeFloatingPoint<Real>();  // anything, huge included
+    default: return in.ConsumeFloatingPointInRange<Real>(-2, 2);
+  }
+}
+
+Real positive(FuzzedDataProvider& in, Real lo, Real hi) {
+  return in.ConsumeBool() ? any_real(in) : in.ConsumeFloatingPointInRange<Real>(lo, hi);
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  FuzzedDataProvider in(data, size);
+  TriangleMesh mesh;
+  const int n = in.ConsumeIntegralInRange<int>(0, 40);
+  for (int i = 0; i < n; ++i) {
+    const bool wild = in.ConsumeIntegralInRange<int>(0, 15) == 0;
+    mesh.positions.push_back(wild ? Vec3(any_real(in), any_real(in), any_real(in))
+                                  : Vec3(in.ConsumeFloatingPointInRange<Real>(-1, 1), in.ConsumeFloatingPointInRange<Real>(-1, 1),
+                                         in.ConsumeFloatingPointInRange<Real>(-1, 1)));
+  }
+  const int nt = in.ConsumeIntegralInRange<int>(0, 60);
+  for (int t = 0; t < nt; ++t)
+    mesh.triangles.push_back({{in.ConsumeIntegralInRange<std::uint32_t>(0, static_cast<std::uint32_t>(n + 1)),
+                               in.ConsumeIntegralInRange<std::uint32_t>(0, static_cast<std::uint32_t>(n + 1)),
+                               in.ConsumeIntegralInRange<std::uint32_t>(0, static_cast<std::uint32_t>(n + 1))}});
+  std::vector<Pin> pins;
+  const int np = in.ConsumeIntegralInRange<int>(0, 6);
+  for (int i = 0; i < np; ++i)
+    pins.push_back(Pin{in.ConsumeIntegralInRange<std::uint32_t>(0, static_cast<std::uint32_t>(n + 1)), in.ConsumeIntegralInRange<int>(-2, 2)});
+
+  BuildSettings b;
+  b.springs.density = positive(in, Real(0.01), 2);
+  b.springs.total_mass = in.ConsumeBool() ? positive(in, Real(1e-6), 10) : 0;
+  b.springs.stretch_stiffness = positive(in, 1, Real(1e9));
+  b.springs.shear_stiffness = positive(in, 1, Real(1e9));
+  b.springs.bend_stiffness = positive(in, 0, Real(1e6));
+  b.springs.bend = in.ConsumeBool() ? BendModel::kDihedral : BendModel::kDistance;
+  b.springs.tethers = in.ConsumeBool();
+  const int nproxies = in.ConsumeIntegralInRange<int>(0, 3);
+  for (int i = 0; i < nproxies; ++i) {
+    ColliderProxy p;
+    switch (in.ConsumeIntegralInRange<int>(0, 5)) {
+      case 0: p.shape = ColliderShape::sphere(positive(in, Real(0.01), 1)); break;
+      case 1: p.shape = ColliderShape::capsule(positive(in, Real(0.01), 1), positive(in, 0, 1)); break;
+      case 2: p.shape = ColliderShape::tapered_capsule(positive(in, Real(0.01), 1), positive(in, Real(0.01), 1), positive(in, 0, 1)); break;
+      case 3: p.shape = ColliderShape::cylinder(positive(in, Real(0.01), 1), positive(in, Real(0.01), 1)); break;
+      case 4: p.shape = ColliderShape::plane(); break;
+      default: p.shape = ColliderShape::box(Vec3(positive(in, Real(0.01), 1), positive(in, Real(0.01), 1), positive(in, Real(0.01), 1))); break;
+    }
+    p.joint = in.ConsumeIntegralInRange<int>(-2, 2);
+    p.local = Transform(Eigen::Translation<Real, 3>(any_real(in), in.ConsumeFloatingPointInRange<Real>(-1, 1), 0));
+    b.proxies.push_back(p);
+  }
+  Result<std::shared_ptr<const GarmentAsset>> asset = build_cloth(mesh, pins, b);
+  if (!asset) return 0;
+
+  GarmentSettings s;
+  s.integrator = static_cast<Integrator>(in.ConsumeIntegralInRange<int>(0, 5));
+  s.substeps = in.ConsumeIntegralInRange<int>(0, 6);
+  s.iterations = in.ConsumeIntegralInRange<int>(0, 8);
+  s.linear_damping = positive(in, 0, 5);
+  s.stiffness_scale = positive(in, Real(0.01), 100);
+  s.inertia_scale = in.ConsumeFloatingPointInRange<Real>(-0.5f, 1.5f);
+  s.thickness = positive(in, 0, Real(0.05));
+  s.max_speed = positive(in, 1, 100);
+  s.wind.velocity = in.ConsumeBool() ? Vec3(any_real(in), any_real(in), any_real(in)) : Vec3::Zero();
+  s.wind.gust_amplitude = positive(in, 0, 1);
+  s.wind.turbulence = positive(in, 0, 1);
+  s.continuous_collision = in.ConsumeBool();
+  s.collision_path = in.ConsumeBool() ? CollisionPath::kFclOnly : CollisionPath::kClosedForm;
+  Result<Garment> garment = Garment::create(asset.value(), s);
+  if (!garment) return 0;
+
+  const std::size_t joints = asset.value()->joint_count;
+  for (int f = 0; f < 10; ++f) {
+    Pose pose;
+    pose.joints.assign(joints, Transform::Identity());
+    for (Transform& t : pose.joints)
+      t = Transform(Eigen::Translation<Real, 3>(in.ConsumeFloatingPointInRange<Real>(-1, 1), 0, 0)) *
+          Transform(Eigen::AngleAxis<Real>(in.ConsumeFloatingPointInRange<Real>(-3, 3), Vec3::UnitZ()));
+    if (in.ConsumeIntegralInRange<int>(0, 20) == 0 && joints > 0) pose.joints[0](0, 3) = any_real(in);
+    if (in.ConsumeIntegralInRange<int>(0, 10) == 0) pose.world = Transform(Eigen::Translation<Real, 3>(any_real(in), 0, 0));
+    const Real dt = in.ConsumeIntegralInRange<int>(0, 6) == 0 ? any_real(in) : in.ConsumeFloatingPointInRange<Real>(Real(1e-4), Real(0.2));
+    if (in.ConsumeIntegralInRange<int>(0, 15) == 0) (void)garment->teleport(pose);
+    (void)garment->step(pose, dt);
+    for (const Vec3& p : garment->positions())
+      if (!p.allFinite()) __builtin_trap();
+    for (const Vec3& nrm : garment->normals())
+      if (!nrm.allFinite()) __builtin_trap();
+  }
+  return 0;
+}

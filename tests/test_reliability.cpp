@@ -1,0 +1,251 @@
+// SPDX-License-Identifier: MIT
+//
+// Reliability: determinism, the extremes matrix with collisions, degenerate geometry, and every
+// public entry point fed bad input (an error back, never a crash or a NaN).
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "clothsim/clothsim.h"
+#include "scenes.h"
+#include "support/test_support.h"
+
+using namespace clothsim;
+
+namespace {
+
+const Integrator kAll[] = {Integrator::kExplicitEuler, Integrator::kSymplecticEuler, Integrator::kVerlet,
+                           Integrator::kXpbd,          Integrator::kImplicitEuler,   Integrator::kFastMassSpring};
+
+std::uint64_t run_hash(const scenes::Scene& scene, const GarmentSettings& s, int frames) {
+  auto g = Garment::create(scene.asset, s);
+  EXPECT_TRUE(g.ok());
+  Pose pose;
+  for (int f = 0; f < frames; ++f) {
+    scene.pose_at(double(f + 1) / scene.fps, pose);
+    EXPECT_TRUE(g->step(pose, 1 / scene.fps).ok());
+  }
+  return hash_positions(g->positions());
+}
+
+constexpr Real kNaN = std::numeric_limits<Real>::quiet_NaN();
+
+}  // namespace
+
+TEST(Determinism, SameSceneSteppedTwiceGivesBitIdenticalPositions) {
+  for (const char* name : {"character", "s2-drape", "s3-legs"}) {
+    auto scene = scenes::make_scene(name);
+    ASSERT_TRUE(scene.ok());
+    for (Integrator i : {Integrator::kXpbd, Integrator::kImplicitEuler, Integrator::kFastMassSpring}) {
+      GarmentSettings s = scene->settings;
+      s.integrator = i;
+      s.iterations = i == Integrator::kImplicitEuler ? 10 : 2;
+      EXPECT_EQ(run_hash(scene.value(), s, 60), run_hash(scene.value(), s, 60)) << name << " " << to_string(i);
+    }
+  }
+}
+
+TEST(Determinism, ResetAndReplayGivesTheSameHash) {
+  auto scene = scenes::make_scene("s3-legs");
+  auto g = Garment::create(scene->asset, scene->settings);
+  Pose pose;
+  std::uint64_t first = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    scene->pose_at(1.0 / 60, pose);
+    ASSERT_TRUE(g->reset(pose).ok());
+    for (int f = 1; f < 60; ++f) {
+      scene->pose_at(double(f + 1) / 60, pose);
+      ASSERT_TRUE(g->step(pose, 1 / 60.f).ok());
+    }
+    if (pass == 0) first = hash_positions(g->positions());
+  }
+  EXPECT_EQ(first, hash_positions(g->positions()));
+}
+
+TEST(Determinism, GarmentsSharingAnAssetOnTwoThreadsMatchOneThread) {
+  auto scene = scenes::make_scene("character");
+  ASSERT_TRUE(scene.ok());
+  const std::uint64_t sequential = run_hash(scene.value(), scene->settings, 60);
+  std::uint64_t a = 0, b = 0;
+  std::thread ta([&] { a = run_hash(scene.value(), scene->settings, 60); });
+  std::thread tb([&] { b = run_hash(scene.value(), scene->settings, 60); });
+  ta.join();
+  tb.join();
+  EXPECT_EQ(a, sequential);
+  EXPECT_EQ(b, sequential);
+}
+
+TEST(Extremes, WithCollisionsNoNaNEverReachesTheOutput) {
+  const TriangleMesh m = scenes::make_grid(8, 8, Vec3(-0.2f, 0.5f, -0.2f), Vec3(0.4f, 0, 0), Vec3(0, 0, 0.4f));
+  for (Real stiffness : {1.0f, 1e4f, 1e9f})
+    for (Real mass : {1e-6f, 1e-2f, 10.0f}) {
+      BuildSettings b;
+      b.springs.total_mass = mass * 64;
+      b.springs.stretch_stiffness = stiffness;
+      b.springs.shear_stiffness = stiffness;
+      b.springs.bend_stiffness = stiffness / 10;
+      ColliderProxy sphere;
+      sphere.shape = ColliderShape::sphere(0.15f);
+      sphere.local = Transform(Eigen::Translation<Real, 3>(0, 0.3f, 0));
+      b.proxies.push_back(sphere);
+      ColliderProxy floor;
+      floor.shape = ColliderShape::plane();
+      b.proxies.push_back(floor);
+      auto asset = build_cloth(m, {Pin{0, Pin::kWorld}}, b);
+      ASSERT_TRUE(asset.ok()) << asset.message();
+      for (Real dt : {1e-4f, 1.0f / 60, 0.1f})
+        for (Integrator i : kAll) {
+          GarmentSettings s;
+          s.integrator = i;
+          s.iterations = i == Integrator::kImplicitEuler ? 20 : 4;
+          auto g = Garment::create(asset.value(), s);
+          const Pose pose;
+          for (int f = 0; f < 30; ++f) {
+            ASSERT_TRUE(g->step(pose, dt).ok());
+            for (const Vec3& p : g->positions())
+              ASSERT_TRUE(p.allFinite()) << to_string(i) << " k=" << stiffness << " m=" << mass << " dt=" << dt;
+            for (const Vec3& n : g->normals()) ASSERT_TRUE(n.allFinite());
+          }
+        }
+    }
+}
+
+TEST(Extremes, DegenerateGeometryStaysFinite) {
+  // A strip with coincident vertices (a zero-length edge between them), a zero-area triangle,
+  // and a quad folded flat onto itself (dihedral angle π), pinned at one corner.
+  TriangleMesh m;
+  m.positions = {Vec3(0, 1, 0), Vec3(0.1f, 1, 0), Vec3(0, 0.9f, 0), Vec3(0.1f, 0.9f, 0), Vec3(0.1f, 0.9f, 0),
+                 Vec3(0.2f, 0.9f, 0), Vec3(0.3f, 0.9f, 0), Vec3(0.05f, 1, 0)};
+  m.triangles = {{{0, 2, 1}}, {{1, 2, 3}}, {{1, 4, 5}}, {{4, 6, 5}}, {{5, 6, 3}}, {{0, 7, 1}} /* zero area */};
+  // Folded flat: a second quad on top of the first, sharing edge 1–2 and its wing lying over 0.
+  m.positions.push_back(Vec3(0, 1, 0));
+  m.triangles.push_back({{2, 1, 8}});
+  for (BendModel bend : {BendModel::kDistance, BendModel::kDihedral}) {
+    BuildSettings b;
+    b.springs.total_mass = 0.01f;
+    b.springs.bend = bend;
+    auto asset = build_cloth(m, {Pin{0, Pin::kWorld}}, b);
+    ASSERT_TRUE(asset.ok()) << asset.message();
+    EXPECT_FALSE(asset.value()->warnings.empty());  // the zero-area triangle was dropped
+    for (Integrator i : kAll) {
+      auto g = Garment::create(asset.value(), GarmentSettings{});
+      GarmentSettings s;
+      s.integrator = i;
+      ASSERT_TRUE(g->set_settings(s).ok());
+      for (int f = 0; f < 60; ++f) {
+        ASSERT_TRUE(g->step(Pose{}, 1 / 60.f).ok());
+        for (const Vec3& p : g->positions()) ASSERT_TRUE(p.allFinite()) << to_string(i);
+        for (const Vec3& n : g->normals()) ASSERT_TRUE(n.allFinite()) << to_string(i);
+      }
+    }
+  }
+}
+
+TEST(Extremes, AParticleExactlyOnACapsuleAxisIsPushedOutFinitely) {
+  // The cloth's centre vertex sits exactly on the capsule's axis: the push-out direction is
+  // undefined there, and must come out as the documented fixed perpendicular.
+  const TriangleMesh m = scenes::make_grid(5, 5, Vec3(-0.2f, 0, -0.2f), Vec3(0.4f, 0, 0), Vec3(0, 0, 0.4f));
+  BuildSettings b;
+  b.springs.total_mass = 0.05f;
+  ColliderProxy capsule;
+  capsule.shape = ColliderShape::capsule(0.05f, 0.3f);
+  b.proxies.push_back(capsule);  // axis along y through the origin, where vertex 12 is
+  auto asset = build_cloth(m, {}, b);
+  ASSERT_TRUE(asset.ok());
+  GarmentSettings s;
+  s.gravity.setZero();
+  auto g = Garment::create(asset.value(), s);
+  ASSERT_TRUE(g->step(Pose{}, 1 / 60.f).ok());
+  const Vec3 centre = g->positions()[12];
+  EXPECT_TRUE(centre.allFinite());
+  EXPECT_GE(Vec2(centre.x(), centre.z()).norm(), 0.05f - 1e-4f);  // outside the capsule
+}
+
+TEST(BadInput, EveryEntryPointReturnsAnError) {
+  const Body body = test::make_cylinder_body(2, 0.1f);
+  const TriangleMesh cloth = test::make_square(4, 0.3f, 0.5f);
+  // build_garment
+  Body nan_body = body;
+  nan_body.skin.mesh.positions[3].x() = kNaN;
+  EXPECT_FALSE(build_garment(nan_body, cloth).ok());
+  Body bad_joint = body;
+  bad_joint.skin.weights[2].joints[0] = 9;
+  EXPECT_FALSE(build_garment(bad_joint, cloth).ok());
+  Body bad_inverse = body;
+  bad_inverse.skeleton.inverse_bind[1].matrix().setZero();
+  EXPECT_FALSE(build_garment(bad_inverse, cloth).ok());
+  BuildSettings b;
+  b.springs.vertex_mass_scale = {1, 2};
+  EXPECT_FALSE(build_cloth(cloth, {}, b).ok());
+  b = {};
+  b.springs.vertex_mass_scale.assign(cloth.vertex_count(), 0);
+  EXPECT_FALSE(build_cloth(cloth, {}, b).ok());
+  b = {};
+  b.springs.vertex_stiffness_scale.assign(cloth.vertex_count(), kNaN);
+  EXPECT_FALSE(build_cloth(cloth, {}, b).ok());
+  b = {};
+  b.springs.density = -1;
+  EXPECT_FALSE(build_cloth(cloth, {}, b).ok());
+  b = {};
+  b.springs.stretch_stiffness = kNaN;
+  EXPECT_FALSE(build_cloth(cloth, {}, b).ok());
+  b = {};
+  ColliderProxy nan_proxy;
+  nan_proxy.local.matrix()(0, 3) = kNaN;
+  b.proxies.push_back(nan_proxy);
+  EXPECT_FALSE(build_cloth(cloth, {}, b).ok());
+  b = {};
+  b.regions.tight_factor = -1;
+  EXPECT_FALSE(build_garment(body, cloth, b).ok());
+  b = {};
+  b.transfer.max_distance = 0;
+  EXPECT_FALSE(build_garment(body, cloth, b).ok());
+  // build_strands
+  BuildSettings strands;
+  strands.springs.total_mass = 1;
+  EXPECT_FALSE(build_strands({}, {}, {}, strands).ok());
+  EXPECT_FALSE(build_strands({Vec3::Zero(), Vec3::UnitX()}, {{0, 5}}, {}, strands).ok());
+  EXPECT_FALSE(build_strands({Vec3::Zero(), Vec3(kNaN, 0, 0)}, {{0, 1}}, {}, strands).ok());
+  EXPECT_FALSE(build_strands({Vec3::Zero(), Vec3::UnitX()}, {{0, 1}}, {}, BuildSettings{}).ok());  // no total mass
+  // Lower-level builders
+  const TriangleBvh index(body.skin.mesh.positions, body.skin.mesh.triangles);
+  EXPECT_FALSE(classify_regions(body, TriangleBvh{}, cloth, RegionSettings{}).ok());
+  const std::vector<ClosestPoint> wrong(2);
+  EXPECT_FALSE(transfer_skin_weights(body, index, cloth, SkinTransferSettings{}, &wrong).ok());
+  const std::vector<std::uint8_t> two(2, 1);
+  EXPECT_FALSE(build_spring_network(cloth, two, std::vector<std::uint8_t>(cloth.vertex_count(), 0), SpringNetworkSettings{}).ok());
+  EXPECT_FALSE(build_spring_network(cloth, {}, two, SpringNetworkSettings{}).ok());
+  // Queries
+  EXPECT_FALSE(signed_distance(ColliderShape::sphere(0.1f), Transform::Identity(), Vec3(kNaN, 0, 0)).ok());
+  EXPECT_FALSE(signed_distance_fcl(ColliderShape::sphere(-1), Transform::Identity(), Vec3::Zero()).ok());
+  Transform nan_transform = Transform::Identity();
+  nan_transform(1, 1) = kNaN;
+  EXPECT_FALSE(signed_distance_fcl(ColliderShape::box(Vec3::Ones()), nan_transform, Vec3::Zero()).ok());
+  // Garment
+  auto asset = build_garment(body, test::make_square(4, 0.3f, 0.5f));
+  ASSERT_TRUE(asset.ok()) << asset.message();
+  EXPECT_FALSE(Garment::create(nullptr).ok());
+  GarmentSettings bad;
+  bad.max_speed = -1;
+  EXPECT_FALSE(Garment::create(asset.value(), bad).ok());
+  auto g = Garment::create(asset.value());
+  ASSERT_TRUE(g.ok());
+  Pose wrong_size;
+  wrong_size.joints.resize(7);
+  EXPECT_FALSE(g->step(wrong_size, 1 / 60.f).ok());
+  EXPECT_FALSE(g->reset(wrong_size).ok());
+  EXPECT_FALSE(g->teleport(wrong_size).ok());
+  EXPECT_FALSE(g->set_velocities(std::vector<Vec3>(3)).ok());
+  EXPECT_FALSE(g->set_velocities(std::vector<Vec3>(asset.value()->vertex_count(), Vec3(kNaN, 0, 0))).ok());
+  EXPECT_FALSE(g->set_world_collider(99, Transform::Identity()).ok());
+  float small[3];
+  EXPECT_FALSE(g->copy_positions(small, 12, sizeof small).ok());
+  for (const Vec3& p : g->positions()) EXPECT_TRUE(p.allFinite());
+  // Validators
+  EXPECT_FALSE(validate_pose(wrong_size, 2).ok());
+  Skeleton empty;
+  EXPECT_FALSE(validate_skeleton(empty).ok());
+  AnimationClip clip;
+  clip.channels.push_back(JointChannel{});
+  EXPECT_FALSE(validate_clip(clip, body.skeleton).ok());
+}
