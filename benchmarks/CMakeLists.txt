@@ -23,3 +23,8 @@ add_executable(clothsim-micro micro_benchmarks.cpp)
 target_link_libraries(clothsim-micro PRIVATE clothsim_scenes benchmark::benchmark fcl)
 target_include_directories(clothsim-micro PRIVATE ${PROJECT_SOURCE_DIR}/src)
 clothsim_warnings(clothsim-micro)
+
+# A long run of the character scene with teleports (memory, NaN, energy).
+add_executable(clothsim-soak clothsim-soak.cpp)
+target_link_libraries(clothsim-soak PRIVATE clothsim_scenes CLI11::CLI11)
+clothsim_warnings(clothsim-soak)

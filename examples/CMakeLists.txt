@@ -1,7 +1,7 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
-add_executable(clothsim-demo clothsim-demo.cpp export.cpp)
+add_executable(clothsim-demo clothsim-demo.cpp export.cpp file_scene.cpp)
 target_link_libraries(clothsim-demo PRIVATE clothsim_scenes CLI11::CLI11 nlohmann_json::nlohmann_json)
 clothsim_warnings(clothsim-demo)
 

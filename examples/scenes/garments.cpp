@@ -105,35 +105,41 @@ std::vector<std::uint8_t> hip_region(const Skeleton& skel, std::int32_t hip) {
 
 }  // namespace
 
-Result<TriangleMesh> make_skirt(const Body& body, const SkirtOptions& o) {
-  if (o.around < 8 || o.rings < 3) return make_error(ErrorCode::kInvalidArgument, "skirt needs >= 8 around and >= 3 rings");
-  const Skeleton& skel = body.skeleton;
-  const std::vector<Vec3>& pos = body.skin.mesh.positions;
-  if (skel.joint_count() == 0 || pos.empty()) return make_error(ErrorCode::kInvalidArgument, "skirt needs a skinned body");
-  const Aabb bounds = compute_bounds(pos);
-  const Real height = bounds.extent().y();
-  const std::int32_t hip = find_hip_joint(skel);
-  const Vec3 hip_pos = skel.inverse_bind[static_cast<std::size_t>(hip)].inverse().translation();
-  const std::vector<std::uint8_t> region = hip_region(skel, hip);
-  std::vector<std::uint8_t> use(pos.size(), 0);
-  for (std::size_t v = 0; v < pos.size(); ++v) {
-    const SkinWeights& w = body.skin.weights[v];
-    use[v] = w.joints[0] < region.size() && region[w.joints[0]] ? 1 : 0;
+namespace {
+
+// The body around its hip joint: the vertical axis through the hip, and the body's radius about it
+// per angle at any height (the outermost crossing of the plane with the hip region's triangles,
+// so any mesh density works). Arms are outside the hip region and do not count.
+class BodySections {
+ public:
+  BodySections(const Body& body, int around) : m_body(body), m_around(around) {
+    const Skeleton& skel = body.skeleton;
+    height = compute_bounds(body.skin.mesh.positions).extent().y();
+    const std::int32_t hip_joint = find_hip_joint(skel);
+    hip = skel.inverse_bind[static_cast<std::size_t>(hip_joint)].inverse().translation();
+    const std::vector<std::uint8_t> region = hip_region(skel, hip_joint);
+    m_use.resize(body.skin.mesh.positions.size());
+    for (std::size_t v = 0; v < m_use.size(); ++v) {
+      const SkinWeights& w = body.skin.weights[v];
+      m_use[v] = w.joints[0] < region.size() && region[w.joints[0]] ? 1 : 0;
+    }
   }
-  // Body radius around the vertical axis through the hip joint, per angle, at height y: the
-  // outermost crossing of the plane y with the hip region's triangles (any mesh density).
-  const int n = o.around;
-  const std::vector<Triangle>& tris = body.skin.mesh.triangles;
-  const auto section = [&](Real y, std::vector<Real>& r) {
-    r.assign(static_cast<std::size_t>(n), 0);
+
+  // Angle of bin k, from −π.
+  Real angle(int k) const { return -kPi + 2 * kPi * Real(k) / Real(m_around); }
+
+  std::vector<Real> at(Real y) const {
+    const int n = m_around;
+    std::vector<Real> r(static_cast<std::size_t>(n), 0);
+    const std::vector<Vec3>& pos = m_body.skin.mesh.positions;
     const auto record = [&](const Vec3& p) {
-      const Real dx = p.x() - hip_pos.x(), dz = p.z() - hip_pos.z();
+      const Real dx = p.x() - hip.x(), dz = p.z() - hip.z();
       const Real a = std::atan2(dz, dx);
       const int bin = static_cast<int>(std::floor((a + kPi) / (2 * kPi) * Real(n) + Real(0.5))) % n;
       r[static_cast<std::size_t>(bin)] = std::max(r[static_cast<std::size_t>(bin)], std::sqrt(dx * dx + dz * dz));
     };
-    for (const Triangle& t : tris) {
-      if (!use[t.v[0]] && !use[t.v[1]] && !use[t.v[2]]) continue;
+    for (const Triangle& t : m_body.skin.mesh.triangles) {
+      if (!m_use[t.v[0]] && !m_use[t.v[1]] && !m_use[t.v[2]]) continue;
       Vec3 cut[2];
       int found = 0;
       for (int k = 0; k < 3 && found < 2; ++k) {
@@ -155,41 +161,119 @@ Result<TriangleMesh> make_skirt(const Body& body, const SkirtOptions& o) {
         }
       if (!empty) break;
     }
-    std::vector<Real> s(r);
+    std::vector<Real> smooth(r);
     for (int k = 0; k < n; ++k)
-      s[static_cast<std::size_t>(k)] = std::max({r[static_cast<std::size_t>(k)],
-                                                 Real(0.5) * (r[static_cast<std::size_t>((k + 1) % n)] + r[static_cast<std::size_t>((k + n - 1) % n)])});
-    r.swap(s);
-  };
-  const Real y_top = hip_pos.y() + 0.03f * height;
-  const Real length = o.length > 0 ? o.length : 0.26f * height;
-  std::vector<Real> top, ring_r;
-  section(y_top, top);
-  Real mean_top = 0;
-  for (Real r : top) mean_top += r / Real(n);
+      smooth[static_cast<std::size_t>(k)] = std::max(r[static_cast<std::size_t>(k)], Real(0.5) * (r[static_cast<std::size_t>((k + 1) % n)] +
+                                                                                                 r[static_cast<std::size_t>((k + n - 1) % n)]));
+    return smooth;
+  }
+
+  Vec3 point(int k, Real radius, Real y) const {
+    return Vec3(hip.x() + radius * std::cos(angle(k)), y, hip.z() + radius * std::sin(angle(k)));
+  }
+
+  Real height = 0;
+  Vec3 hip = Vec3::Zero();
+
+ private:
+  const Body& m_body;
+  int m_around;
+  std::vector<std::uint8_t> m_use;
+};
+
+Real mean(const std::vector<Real>& v) {
+  Real s = 0;
+  for (Real x : v) s += x;
+  return v.empty() ? 0 : s / Real(v.size());
+}
+
+// A closed band of `rings` × `around` vertices (rings downward), triangulated outward.
+void close_band(TriangleMesh& m, int rings, int around, bool wrap) {
+  const auto id = [&](int r, int k) { return static_cast<std::uint32_t>(r * around + (k % around)); };
+  for (int r = 0; r + 1 < rings; ++r)
+    for (int k = 0; k < (wrap ? around : around - 1); ++k) {
+      m.triangles.push_back({{id(r, k), id(r, k + 1), id(r + 1, k + 1)}});
+      m.triangles.push_back({{id(r, k), id(r + 1, k + 1), id(r + 1, k)}});
+    }
+}
+
+Status check_body(const Body& body, int around, int rings) {
+  if (around < 8 || rings < 3) return make_error(ErrorCode::kInvalidArgument, "a built-in garment needs >= 8 around and >= 3 rings");
+  if (body.skeleton.joint_count() == 0 || body.skin.mesh.positions.empty() || body.skin.weights.size() != body.skin.mesh.positions.size())
+    return make_error(ErrorCode::kInvalidArgument, "a built-in garment needs a skinned body");
+  return {};
+}
+
+}  // namespace
+
+Result<TriangleMesh> make_skirt(const Body& body, const SkirtOptions& o) {
+  if (Status s = check_body(body, o.around, o.rings); !s) return s.error();
+  const BodySections sections(body, o.around);
+  const Real y_top = sections.hip.y() + 0.03f * sections.height;
+  const Real length = o.length > 0 ? o.length : 0.26f * sections.height;
+  const std::vector<Real> top = sections.at(y_top);
+  const Real mean_top = mean(top);
   if (!(mean_top > 0)) return make_error(ErrorCode::kInvalidArgument, "skirt: found no body surface around the hips");
   const Real hem = o.hem_flare * mean_top;
-
   TriangleMesh m;
   for (int i = 0; i < o.rings; ++i) {
     const Real s = Real(i) / Real(o.rings - 1);
     const Real y = y_top - s * length;
-    section(y, ring_r);
-    const Real f = std::pow(s, Real(1.0));
-    for (int k = 0; k < n; ++k) {
-      const Real a = -kPi + 2 * kPi * Real(k) / Real(n);
-      const Real base = (1 - f) * (top[static_cast<std::size_t>(k)] + o.offset) + f * hem;
+    const std::vector<Real> ring = sections.at(y);
+    for (int k = 0; k < o.around; ++k) {
+      const Real base = (1 - s) * (top[static_cast<std::size_t>(k)] + o.offset) + s * hem;
       // Below the waist the section includes the legs: keep clear of them, more toward the hem.
-      const Real r = std::max(base, ring_r[static_cast<std::size_t>(k)] + o.offset + Real(0.04) * height * s);
-      m.positions.push_back(Vec3(hip_pos.x() + r * std::cos(a), y, hip_pos.z() + r * std::sin(a)));
+      const Real r = std::max(base, ring[static_cast<std::size_t>(k)] + o.offset + Real(0.04) * sections.height * s);
+      m.positions.push_back(sections.point(k, r, y));
     }
   }
-  const auto id = [&](int r, int k) { return static_cast<std::uint32_t>(r * n + (k % n)); };
-  for (int r = 0; r + 1 < o.rings; ++r)
-    for (int k = 0; k < n; ++k) {
-      m.triangles.push_back({{id(r, k), id(r, k + 1), id(r + 1, k + 1)}});
-      m.triangles.push_back({{id(r, k), id(r + 1, k + 1), id(r + 1, k)}});
+  close_band(m, o.rings, o.around, true);
+  return m;
+}
+
+Result<TriangleMesh> make_torso_tube(const Body& body, const SkirtOptions& o) {
+  if (Status s = check_body(body, o.around, o.rings); !s) return s.error();
+  const BodySections sections(body, o.around);
+  // From the chest (below the arms) down past the hips: hugging at the top, 3 cm off below.
+  const Real y_top = sections.hip.y() + 0.24f * sections.height;
+  const Real y_bottom = sections.hip.y() - 0.06f * sections.height;
+  TriangleMesh m;
+  for (int i = 0; i < o.rings; ++i) {
+    const Real s = Real(i) / Real(o.rings - 1);
+    const Real y = y_top + s * (y_bottom - y_top);
+    const std::vector<Real> ring = sections.at(y);
+    if (!(mean(ring) > 0)) return make_error(ErrorCode::kInvalidArgument, "tube: found no body surface around the torso");
+    // The top two rings hug the chest closely (the tight band the rest hangs from).
+    const Real offset = i < 2 ? Real(0.5) * o.offset : o.offset + Real(0.02) * sections.height * std::min(Real(1), 3 * s);
+    for (int k = 0; k < o.around; ++k) m.positions.push_back(sections.point(k, ring[static_cast<std::size_t>(k)] + offset, y));
+  }
+  close_band(m, o.rings, o.around, true);
+  return m;
+}
+
+Result<TriangleMesh> make_cape(const Body& body, const SkirtOptions& o) {
+  if (Status s = check_body(body, o.around, o.rings); !s) return s.error();
+  const int around = 2 * o.around;  // finer bins: the cape spans a third of the turn
+  const BodySections sections(body, around);
+  // Across the back (the −Z side, glTF's back), from the shoulder blades down to the knees.
+  const Real y_top = sections.hip.y() + 0.27f * sections.height;
+  const Real y_bottom = sections.hip.y() - 0.30f * sections.height;
+  const std::vector<Real> top = sections.at(y_top);
+  if (!(mean(top) > 0)) return make_error(ErrorCode::kInvalidArgument, "cape: found no body surface at the shoulders");
+  const int first = around / 12, columns = around / 3 + 1;  // angles −150° … −30°
+  TriangleMesh m;
+  for (int i = 0; i < o.rings; ++i) {
+    const Real s = Real(i) / Real(o.rings - 1);
+    const Real y = y_top + s * (y_bottom - y_top);
+    const std::vector<Real> ring = sections.at(y);
+    for (int c = 0; c < columns; ++c) {
+      const int k = first + c;
+      const Real hang = top[static_cast<std::size_t>(k)] + (i < 2 ? Real(0.5) : Real(1)) * o.offset + Real(0.03) * sections.height * s;
+      const Real r = std::max(hang, ring[static_cast<std::size_t>(k)] + o.offset + Real(0.03) * sections.height * std::min(Real(1), 4 * s));
+      m.positions.push_back(sections.point(k, r, y));
     }
+  }
+  close_band(m, o.rings, columns, false);
   return m;
 }
 

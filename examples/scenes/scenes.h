@@ -49,6 +49,10 @@ struct SkirtOptions {
 /// A skirt generated to fit a body in its bind pose: the waistband follows the body's own
 /// cross-section at the pelvis, the hem flares into a circle.
 Result<TriangleMesh> make_skirt(const Body& body, const SkirtOptions& options = {});
+/// A tube around the torso from the chest to below the hips, hugging the chest.
+Result<TriangleMesh> make_torso_tube(const Body& body, const SkirtOptions& options = {});
+/// A cape across the back (the body's −Z side) from the shoulder blades to the knees.
+Result<TriangleMesh> make_cape(const Body& body, const SkirtOptions& options = {});
 
 // --- scenes ----------------------------------------------------------------------------------
 
