@@ -11,6 +11,10 @@ packages=(
   libgtest-dev libgmock-dev             # tests
   libbenchmark-dev                      # micro-benchmarks
   libcli11-dev nlohmann-json3-dev       # command-line programs
+  libbullet-dev                         # the peer engine in clothsim-bench
+  libglfw3-dev libimgui-dev libgl-dev   # clothsim-viewer (GLFW, Dear ImGui with its backends, OpenGL)
+  xvfb xauth                            # the viewer's offscreen screenshot test
+  gnuplot-nox                           # the speed/accuracy plot (benchmarks/plot_pareto.sh)
 )
 
 missing=()

@@ -35,9 +35,20 @@ if(TARGET clothsim-demo)
   add_dependencies(test_demo_cli clothsim-demo)
 endif()
 
+# The viewer's offscreen screenshot, under Xvfb.
+find_program(XVFB_RUN xvfb-run)
+if(TARGET clothsim-viewer AND XVFB_RUN)
+  clothsim_test(test_viewer)
+  target_compile_definitions(test_viewer PRIVATE CLOTHSIM_VIEWER="$<TARGET_FILE:clothsim-viewer>")
+  target_link_libraries(test_viewer PRIVATE stb)
+  target_include_directories(test_viewer PRIVATE /usr/include/stb)
+  add_dependencies(test_viewer clothsim-viewer)
+endif()
+
 # The installed package works from a separate project (find_package(clothsim CONFIG)).
 add_test(NAME consumer.find_package
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -DCONFIG=$<CONFIG>
+                 "-DLINK_FLAGS=$<$<BOOL:${CLOTHSIM_SANITIZE}>:-fsanitize=address,undefined>"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer.find_package PROPERTIES TIMEOUT 600)

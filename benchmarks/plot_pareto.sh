@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Speed / accuracy trade of every integrator and setting (the Pareto front), from clothsim-bench's
+# CSV: error against the converged reference (rms_error_m) against time per frame, log-log.
+#   benchmarks/plot_pareto.sh results.csv SCENE out.png
+set -euo pipefail
+csv=$1 scene=$2 out=$3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+# One data file per integrator: us_per_frame_median, rms_error_m, "substeps x iterations".
+awk -F, -v scene="$scene" -v dir="$tmp" 'NR > 1 && $1 == "clothsim" && $2 == scene && $16 != "" && $16 != "nan" {
+  print $10, $16, $4 "x" $5 > (dir "/" $3 ".dat") }' "$csv"
+plots=""
+for f in "$tmp"/*.dat; do
+  [ -e "$f" ] || continue
+  name=$(basename "$f" .dat)
+  plots="$plots${plots:+, }'$f' using 1:2 with linespoints pointtype 7 title '$name', '' using 1:2:3 with labels offset 0.7,0.7 font ',7' notitle"
+done
+[ -n "$plots" ] || { echo "plot_pareto: no clothsim rows for scene $scene in $csv" >&2; exit 2; }
+gnuplot <<GNUPLOT
+set terminal pngcairo size 900,600 font ',10'
+set output '$out'
+set logscale xy
+set grid
+set key outside right
+set xlabel 'time per frame, median (us)'
+set ylabel 'RMS position error against XPBD-64 (m)'
+set title 'clothsim on $scene: speed against accuracy (labels: substeps x iterations)'
+plot $plots
+GNUPLOT

@@ -1,0 +1,382 @@
+// SPDX-License-Identifier: MIT
+//
+// clothsim-viewer: plays a scene in real time (GLFW + OpenGL 3.3 + Dear ImGui). Orbit camera (drag
+// to turn, scroll to zoom), sliders for wind, stiffness, substeps and the integrator, overlays for
+// regions (tight / control / loose), proxies and springs, and a per-stage timing panel.
+// --screenshot FILE.png --frames N renders offscreen after N frames and exits (works under Xvfb
+// with Mesa's software renderer).
+#define GL_GLEXT_PROTOTYPES
+#include <GL/gl.h>
+#include <GL/glext.h>
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <stb_image_write.h>
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "clothsim/clothsim.h"
+#include "file_scene.h"
+#include "scenes.h"
+
+namespace {
+
+using namespace clothsim;
+
+constexpr int kExitOk = 0, kExitBadInput = 2;
+
+const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 normal;
+layout(location = 2) in vec3 colour;
+uniform mat4 view_projection;
+out vec3 v_normal;
+out vec3 v_colour;
+void main() {
+  gl_Position = view_projection * vec4(position, 1.0);
+  v_normal = normal;
+  v_colour = colour;
+})";
+
+const char* kFragmentShader = R"(#version 330 core
+in vec3 v_normal;
+in vec3 v_colour;
+uniform int lit;
+out vec4 frag;
+void main() {
+  if (lit == 0) { frag = vec4(v_colour, 1.0); return; }
+  vec3 n = normalize(v_normal);
+  vec3 light = normalize(vec3(0.4, 0.8, 0.5));
+  float diffuse = abs(dot(n, light));  // cloth is two-sided
+  frag = vec4(v_colour * (0.25 + 0.75 * diffuse), 1.0);
+})";
+
+GLuint compile(GLenum type, const char* source) {
+  const GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &source, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[1024];
+    glGetShaderInfoLog(s, sizeof log, nullptr, log);
+    std::fprintf(stderr, "clothsim-viewer: shader: %s\n", log);
+  }
+  return s;
+}
+
+// A dynamic vertex buffer of positions, normals and colours, drawn as triangles or lines.
+struct DrawBuffer {
+  GLuint vao = 0, vbo[3] = {0, 0, 0}, ebo = 0;
+  GLsizei count = 0;
+  void create() {
+    glGenVertexArrays(1, &vao);
+    glGenBuffers(3, vbo);
+    glGenBuffers(1, &ebo);
+    glBindVertexArray(vao);
+    for (GLuint i = 0; i < 3; ++i) {
+      glBindBuffer(GL_ARRAY_BUFFER, vbo[i]);
+      glEnableVertexAttribArray(i);
+      glVertexAttribPointer(i, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+    }
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
+  }
+  void upload(const std::vector<Vec3>& x, const std::vector<Vec3>& n, const std::vector<Vec3>& c, const std::vector<std::uint32_t>& idx) {
+    glBindVertexArray(vao);
+    const std::vector<Vec3>* arrays[3] = {&x, &n, &c};
+    for (int i = 0; i < 3; ++i) {
+      glBindBuffer(GL_ARRAY_BUFFER, vbo[i]);
+      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(arrays[i]->size() * sizeof(Vec3)), arrays[i]->data(), GL_DYNAMIC_DRAW);
+    }
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * 4), idx.data(), GL_DYNAMIC_DRAW);
+    count = static_cast<GLsizei>(idx.size());
+  }
+  void draw(GLenum mode) const {
+    glBindVertexArray(vao);
+    glDrawElements(mode, count, GL_UNSIGNED_INT, nullptr);
+  }
+};
+
+Mat4 perspective(Real fov_y, Real aspect, Real near, Real far) {
+  const Real f = 1 / std::tan(fov_y / 2);
+  Mat4 m = Mat4::Zero();
+  m(0, 0) = f / aspect;
+  m(1, 1) = f;
+  m(2, 2) = (far + near) / (near - far);
+  m(2, 3) = 2 * far * near / (near - far);
+  m(3, 2) = -1;
+  return m;
+}
+
+Mat4 look_at(const Vec3& eye, const Vec3& target, const Vec3& up) {
+  const Vec3 f = (target - eye).normalized(), s = f.cross(up).normalized(), u = s.cross(f);
+  Mat4 m = Mat4::Identity();
+  m.block<1, 3>(0, 0) = s.transpose();
+  m.block<1, 3>(1, 0) = u.transpose();
+  m.block<1, 3>(2, 0) = -f.transpose();
+  m(0, 3) = -s.dot(eye);
+  m(1, 3) = -u.dot(eye);
+  m(2, 3) = f.dot(eye);
+  return m;
+}
+
+// Line rings and ribs of a proxy, for the overlay.
+void proxy_lines(const ColliderShape& shape, const Transform& t, std::vector<Vec3>& x, std::vector<std::uint32_t>& idx) {
+  const auto ring = [&](const Transform& frame, Real y, Real r) {
+    const auto base = static_cast<std::uint32_t>(x.size());
+    constexpr int kSegments = 24;
+    for (int k = 0; k < kSegments; ++k) {
+      const Real a = 2 * kPi * Real(k) / kSegments;
+      x.push_back(frame * Vec3(r * std::cos(a), y, r * std::sin(a)));
+      idx.push_back(base + static_cast<std::uint32_t>(k));
+      idx.push_back(base + static_cast<std::uint32_t>((k + 1) % kSegments));
+    }
+  };
+  switch (shape.type) {
+    case ShapeType::kSphere:
+      ring(t, 0, shape.radius);
+      ring(t * Transform(Eigen::AngleAxis<Real>(kPi / 2, Vec3::UnitX())), 0, shape.radius);
+      ring(t * Transform(Eigen::AngleAxis<Real>(kPi / 2, Vec3::UnitZ())), 0, shape.radius);
+      break;
+    case ShapeType::kPlane:
+      ring(t, 0, 1.0f);
+      break;
+    case ShapeType::kBox:
+      ring(t, 0, shape.half_extents.head<2>().norm());
+      break;
+    default:
+      for (Real y : {-shape.half_height, Real(0), shape.half_height}) {
+        const Real s = (y + shape.half_height) / std::max(Real(1e-6), 2 * shape.half_height);
+        ring(t, y, shape.radius + s * (shape.radius_top - shape.radius));
+      }
+      for (int k = 0; k < 4; ++k) {
+        const Real a = kPi / 2 * Real(k);
+        const auto base = static_cast<std::uint32_t>(x.size());
+        x.push_back(t * Vec3(shape.radius * std::cos(a), -shape.half_height, shape.radius * std::sin(a)));
+        x.push_back(t * Vec3(shape.radius_top * std::cos(a), shape.half_height, shape.radius_top * std::sin(a)));
+        idx.push_back(base);
+        idx.push_back(base + 1);
+      }
+  }
+}
+
+bool save_png(const std::string& path, int width, int height) {
+  std::vector<unsigned char> pixels(static_cast<std::size_t>(width * height * 4));
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, pixels.data());
+  stbi_flip_vertically_on_write(1);
+  return stbi_write_png(path.c_str(), width, height, 4, pixels.data(), width * 4) != 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"clothsim-viewer: watch a scene in real time"};
+  std::string scene_name = "character", screenshot, body_file, garment_arg, clip_arg, wind_text;
+  int frames = 120, width = 1280, height = 720;
+  app.add_option("--scene", scene_name, "scene name")->capture_default_str();
+  app.add_option("--body", body_file, "a body file instead of a scene");
+  app.add_option("--garment", garment_arg, "with --body: garment file or skirt|cape|tube");
+  app.add_option("--clip", clip_arg, "with --body: clip name or index");
+  app.add_option("--wind", wind_text, "initial wind X,Y,Z (m/s)");
+  app.add_option("--screenshot", screenshot, "render offscreen after --frames frames into this PNG and exit");
+  app.add_option("--frames", frames, "frames before the screenshot")->check(CLI::Range(1, 1000000))->capture_default_str();
+  app.add_option("--size", width, "window width (height is 9/16 of it)")->check(CLI::Range(64, 8192));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "clothsim-viewer: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  height = width * 9 / 16;
+  Result<scenes::Scene> made = body_file.empty()
+                                   ? scenes::make_scene(scene_name)
+                                   : scenes::make_file_scene(body_file, io::ImportSettings{}, clip_arg, garment_arg, io::ImportSettings{}, {});
+  if (!made) return std::fprintf(stderr, "clothsim-viewer: %s\n", made.message().c_str()), kExitBadInput;
+  scenes::Scene& scene = made.value();
+  GarmentSettings settings = scene.settings;
+  if (!wind_text.empty()) {
+    Vec3 w;
+    if (std::sscanf(wind_text.c_str(), "%f,%f,%f", &w.x(), &w.y(), &w.z()) != 3 || !w.allFinite())
+      return std::fprintf(stderr, "clothsim-viewer: --wind needs X,Y,Z\n"), kExitBadInput;
+    settings.wind.velocity = w;
+    settings.wind.gust_amplitude = 0.3f;
+    settings.wind.turbulence = 0.2f;
+  }
+  Result<Garment> created = Garment::create(scene.asset, settings);
+  if (!created) return std::fprintf(stderr, "clothsim-viewer: %s\n", created.message().c_str()), kExitBadInput;
+  Garment& garment = created.value();
+
+  if (!glfwInit()) return std::fprintf(stderr, "clothsim-viewer: no display (try xvfb-run)\n"), kExitBadInput;
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  if (!screenshot.empty()) glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
+  GLFWwindow* window = glfwCreateWindow(width, height, "clothsim", nullptr, nullptr);
+  if (window == nullptr) {
+    glfwTerminate();
+    return std::fprintf(stderr, "clothsim-viewer: cannot create an OpenGL 3.3 window\n"), kExitBadInput;
+  }
+  glfwMakeContextCurrent(window);
+  glfwSwapInterval(1);
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;
+  ImGui_ImplGlfw_InitForOpenGL(window, true);
+  ImGui_ImplOpenGL3_Init("#version 330");
+
+  const GLuint program = glCreateProgram();
+  glAttachShader(program, compile(GL_VERTEX_SHADER, kVertexShader));
+  glAttachShader(program, compile(GL_FRAGMENT_SHADER, kFragmentShader));
+  glLinkProgram(program);
+  DrawBuffer body_draw, cloth_draw, lines_draw;
+  body_draw.create();
+  cloth_draw.create();
+  lines_draw.create();
+
+  const GarmentAsset& asset = *scene.asset;
+  std::vector<std::uint32_t> cloth_idx, body_idx;
+  for (const Triangle& t : asset.mesh.triangles) cloth_idx.insert(cloth_idx.end(), {t.v[0], t.v[1], t.v[2]});
+  if (scene.body)
+    for (const Triangle& t : scene.body->skin.mesh.triangles) body_idx.insert(body_idx.end(), {t.v[0], t.v[1], t.v[2]});
+  bool show_regions = false, show_proxies = false, show_springs = false, paused = false;
+  int integrator = static_cast<int>(settings.integrator);
+  float yaw = 0.6f, pitch = 0.25f, distance = scene.body ? 3.0f : 2.2f;
+  double last_x = 0, last_y = 0;
+  Pose pose;
+  std::vector<Vec3> body_x, body_n, colours, lines_x;
+  std::vector<std::uint32_t> lines_idx;
+  double sim_time = 0;
+  int frame = 0;
+  const Real dt = 1 / scene.fps;
+  const char* integrators[] = {"explicit-euler", "symplectic-euler", "verlet", "xpbd", "implicit-euler", "fast-mass-spring"};
+  while (!glfwWindowShouldClose(window)) {
+    glfwPollEvents();
+    if (!paused) {
+      sim_time += double(dt);
+      scene.pose_at(sim_time, pose);
+      (void)garment.step(pose, dt);
+      ++frame;
+    }
+    // Orbit camera following the cloth.
+    if (screenshot.empty() && !ImGui::GetIO().WantCaptureMouse) {
+      double mx, my;
+      glfwGetCursorPos(window, &mx, &my);
+      if (glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS) {
+        yaw += 0.01f * float(mx - last_x);
+        pitch = std::clamp(pitch + 0.01f * float(my - last_y), -1.4f, 1.4f);
+      }
+      last_x = mx;
+      last_y = my;
+      distance = std::clamp(distance * (1 - 0.1f * ImGui::GetIO().MouseWheel), 0.3f, 30.0f);
+    }
+    const Aabb cloth_box = compute_bounds(garment.positions());
+    const Vec3 target = cloth_box.center();
+    const Vec3 eye = target + distance * Vec3(std::sin(yaw) * std::cos(pitch), std::sin(pitch), std::cos(yaw) * std::cos(pitch));
+    int fw, fh;
+    glfwGetFramebufferSize(window, &fw, &fh);
+    const Mat4 vp = perspective(0.8f, float(fw) / float(std::max(1, fh)), 0.05f, 200.0f) * look_at(eye, target, Vec3::UnitY());
+
+    glViewport(0, 0, fw, fh);
+    glClearColor(0.93f, 0.94f, 0.96f, 1);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    glUseProgram(program);
+    glUniformMatrix4fv(glGetUniformLocation(program, "view_projection"), 1, GL_FALSE, vp.data());
+    glUniform1i(glGetUniformLocation(program, "lit"), 1);
+    if (scene.body) {
+      skin_mesh(scene.body->skin, scene.body->skeleton, pose, SkinningMethod::kLinearBlend, body_x, &body_n);
+      colours.assign(body_x.size(), Vec3(0.55f, 0.55f, 0.58f));
+      body_draw.upload(body_x, body_n, colours, body_idx);
+      body_draw.draw(GL_TRIANGLES);
+    }
+    colours.resize(asset.vertex_count());
+    for (std::size_t v = 0; v < colours.size(); ++v) {
+      const VertexClass c = asset.regions.vertex_class[v];
+      colours[v] = !show_regions ? Vec3(0.80f, 0.22f, 0.25f)
+                                 : (c == VertexClass::kTight ? Vec3(0.2f, 0.4f, 0.9f)
+                                                             : (c == VertexClass::kControl ? Vec3(0.95f, 0.8f, 0.1f) : Vec3(0.2f, 0.75f, 0.3f)));
+    }
+    cloth_draw.upload({garment.positions().begin(), garment.positions().end()}, {garment.normals().begin(), garment.normals().end()},
+                      colours, cloth_idx);
+    cloth_draw.draw(GL_TRIANGLES);
+    lines_x.clear();
+    lines_idx.clear();
+    if (show_proxies)
+      for (std::size_t i = 0; i < asset.proxies.size(); ++i) proxy_lines(asset.proxies[i].shape, garment.proxy_transforms()[i], lines_x, lines_idx);
+    if (show_springs)
+      for (const Spring& s : asset.network.structural) {
+        lines_idx.push_back(static_cast<std::uint32_t>(lines_x.size()));
+        lines_x.push_back(garment.positions()[asset.network.particle_vertex[s.a]]);
+        lines_idx.push_back(static_cast<std::uint32_t>(lines_x.size()));
+        lines_x.push_back(garment.positions()[asset.network.particle_vertex[s.b]]);
+      }
+    if (!lines_idx.empty()) {
+      glUniform1i(glGetUniformLocation(program, "lit"), 0);
+      lines_draw.upload(lines_x, std::vector<Vec3>(lines_x.size(), Vec3::UnitY()), std::vector<Vec3>(lines_x.size(), Vec3(0.1f, 0.1f, 0.1f)),
+                        lines_idx);
+      lines_draw.draw(GL_LINES);
+    }
+
+    if (!screenshot.empty()) {
+      if (frame >= frames) {
+        const bool ok = save_png(screenshot, fw, fh);
+        if (!ok) std::fprintf(stderr, "clothsim-viewer: cannot write '%s'\n", screenshot.c_str());
+        glfwDestroyWindow(window);
+        glfwTerminate();
+        return ok ? kExitOk : kExitBadInput;
+      }
+      continue;
+    }
+
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    ImGui::Begin("clothsim");
+    ImGui::Text("%s: %zu vertices, %zu loose", scene.name.c_str(), asset.vertex_count(), asset.regions.count(VertexClass::kLoose));
+    bool changed = false;
+    changed |= ImGui::Combo("integrator", &integrator, integrators, 6);
+    changed |= ImGui::SliderInt("substeps", &settings.substeps, 1, 32);
+    changed |= ImGui::SliderInt("iterations", &settings.iterations, 1, 64);
+    changed |= ImGui::SliderFloat("stiffness scale", &settings.stiffness_scale, 0.01f, 10.0f, "%.2f", ImGuiSliderFlags_Logarithmic);
+    changed |= ImGui::SliderFloat3("wind (m/s)", settings.wind.velocity.data(), -15.0f, 15.0f);
+    if (changed) {
+      settings.integrator = static_cast<Integrator>(integrator);
+      (void)garment.set_settings(settings);
+    }
+    ImGui::Checkbox("regions", &show_regions);
+    ImGui::SameLine();
+    ImGui::Checkbox("proxies", &show_proxies);
+    ImGui::SameLine();
+    ImGui::Checkbox("springs", &show_springs);
+    ImGui::Checkbox("pause", &paused);
+    const StageTimings& t = garment.timings();
+    ImGui::Separator();
+    ImGui::Text("step %.1f us: skin %.1f, proxies %.1f, solve %.1f, collide %.1f, normals %.1f", t.total_us, t.skin_us, t.proxies_us,
+                t.solve_us, t.collide_us, t.normals_us);
+    const StrainStats strain = structural_strain(asset, garment.positions());
+    ImGui::Text("strain max %.3f mean %.4f, %llu proxy tests, %u contacts", strain.max, strain.mean,
+                static_cast<unsigned long long>(garment.stats().proxy_tests), garment.stats().contacts);
+    ImGui::End();
+    ImGui::Render();
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    glfwSwapBuffers(window);
+  }
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+  glfwDestroyWindow(window);
+  glfwTerminate();
+  return kExitOk;
+}
