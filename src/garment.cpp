@@ -258,9 +258,14 @@ struct Garment::Impl {
     }
   }
 
+  // Finite in double is not enough: the output is float, and a state beyond ~1e38 would reach
+  // the user as infinity. Nothing physical is 1e15 m away or moves at 1e15 m/s.
   bool state_finite() const {
+    constexpr detail::SReal kLimit = 1e15;
     for (std::uint32_t p = 0; p < net().dynamic_count; ++p)
-      if (!x[p].allFinite() || !v[p].allFinite()) return false;
+      if (!x[p].allFinite() || !v[p].allFinite() || x[p].cwiseAbs().maxCoeff() >= kLimit ||
+          v[p].cwiseAbs().maxCoeff() >= kLimit)  // maxCoeff may skip NaN: test finiteness first
+        return false;
     return true;
   }
 };
@@ -344,15 +349,9 @@ StepResult Garment::step(const Pose& pose, Real dt) {
   Impl& m = *m_impl;
   const auto t0 = Clock::now();
   StepResult result;
-  if (pose.joints.size() != m.asset->joint_count) {
+  if (!validate_pose(pose, m.asset->joint_count)) {  // allocates only on this error path
     result.status = StepStatus::kInvalidPose;
-    result.message = "pose joint count does not match the garment's skeleton";
-    return result;
-  }
-  if (!pose.world.matrix().allFinite() ||
-      std::any_of(pose.joints.begin(), pose.joints.end(), [](const Transform& t) { return !t.matrix().allFinite(); })) {
-    result.status = StepStatus::kInvalidPose;
-    result.message = "pose has a non-finite transform";
+    result.message = "pose: wrong joint count, or a transform not finite or beyond 1e15 (see validate_pose)";
     return result;
   }
   if (!(std::isfinite(dt) && dt > 0)) {
@@ -367,7 +366,9 @@ StepResult Garment::step(const Pose& pose, Real dt) {
   Real sim_dt = dt;
   if (dt > s.max_dt) {
     if (s.dt_policy == DtPolicy::kSplit) {
-      splits = static_cast<int>(std::ceil(dt / s.max_dt));
+      // In double and clamped before the cast: dt / max_dt can overflow float (and int).
+      const double wanted = std::ceil(static_cast<double>(dt) / s.max_dt);
+      splits = static_cast<int>(std::min(wanted, static_cast<double>(s.max_dt_splits) + 1));
       warnings |= kWarnDtSplit;
       if (splits > s.max_dt_splits) {
         splits = s.max_dt_splits;

@@ -91,23 +91,91 @@ TEST(Extremes, WithCollisionsNoNaNEverReachesTheOutput) {
       ColliderProxy floor;
       floor.shape = ColliderShape::plane();
       b.proxies.push_back(floor);
+      // A tapered capsule is a convex hull to FCL: its GJK is the path the fuzzer found asserting.
+      ColliderProxy cone;
+      cone.shape = ColliderShape::tapered_capsule(0.08f, 0.03f, 0.1f);
+      cone.local = Transform(Eigen::Translation<Real, 3>(0.1f, 0.35f, 0));
+      b.proxies.push_back(cone);
       auto asset = build_cloth(m, {Pin{0, Pin::kWorld}}, b);
       ASSERT_TRUE(asset.ok()) << asset.message();
       for (Real dt : {1e-4f, 1.0f / 60, 0.1f})
-        for (Integrator i : kAll) {
-          GarmentSettings s;
-          s.integrator = i;
-          s.iterations = i == Integrator::kImplicitEuler ? 20 : 4;
-          auto g = Garment::create(asset.value(), s);
-          const Pose pose;
-          for (int f = 0; f < 30; ++f) {
-            ASSERT_TRUE(g->step(pose, dt).ok());
-            for (const Vec3& p : g->positions())
-              ASSERT_TRUE(p.allFinite()) << to_string(i) << " k=" << stiffness << " m=" << mass << " dt=" << dt;
-            for (const Vec3& n : g->normals()) ASSERT_TRUE(n.allFinite());
+        for (Integrator i : kAll)
+          for (CollisionPath path : {CollisionPath::kClosedForm, CollisionPath::kFclOnly}) {
+            const bool corner = (stiffness == 1.0f || stiffness == 1e9f) && (mass == 1e-6f || mass == 10.0f);
+            if (path == CollisionPath::kFclOnly && !corner) continue;  // FCL is slow: the corners suffice
+            GarmentSettings s;
+            s.integrator = i;
+            s.iterations = i == Integrator::kImplicitEuler ? 20 : 4;
+            s.collision_path = path;
+            auto g = Garment::create(asset.value(), s);
+            const Pose pose;
+            for (int f = 0; f < 30; ++f) {
+              const StepResult r = g->step(pose, dt);
+              ASSERT_TRUE(r.ok());
+              EXPECT_FALSE(r.has(kWarnCollisionBackend));
+              for (const Vec3& p : g->positions())
+                ASSERT_TRUE(p.allFinite()) << to_string(i) << " k=" << stiffness << " m=" << mass << " dt=" << dt;
+              for (const Vec3& n : g->normals()) ASSERT_TRUE(n.allFinite());
+            }
           }
-        }
     }
+}
+
+TEST(Extremes, WithoutASpeedLimitADivergedStateIsResetBeforeItOverflowsTheFloatOutput) {
+  // The state is double and the output float: with no speed limit, a 1e30 m/s wind on absurd
+  // stiffness drove the state past 1e38 (float infinity) while it was still finite in double.
+  // Found by fuzz_step; every value here passes validation on its own.
+  const TriangleMesh m = scenes::make_grid(6, 6, Vec3(-0.2f, 0.5f, -0.2f), Vec3(0.4f, 0, 0), Vec3(0, 0, 0.4f));
+  BuildSettings b;
+  b.springs.stretch_stiffness = b.springs.shear_stiffness = b.springs.bend_stiffness = 2e38f;
+  b.springs.total_mass = b.springs.density = 2e38f;
+  b.springs.bend = BendModel::kDihedral;
+  b.springs.tethers = true;
+  ColliderProxy box;  // FCL's sphere–box test aborts on a non-finite point: it must never get one
+  box.shape = ColliderShape::box(Vec3(0.7f, 0.7f, 0.7f));
+  b.proxies.push_back(box);
+  auto asset = build_cloth(m, {Pin{0, Pin::kWorld}}, b);
+  ASSERT_TRUE(asset.ok());
+  for (Integrator i : kAll) {
+    GarmentSettings s;
+    s.integrator = i;
+    s.collision_path = CollisionPath::kFclOnly;
+    s.max_speed = std::numeric_limits<Real>::infinity();
+    s.stiffness_scale = 2e38f;
+    s.wind.velocity = Vec3(2e38f, 2e38f, -1e38f);
+    s.wind.gust_amplitude = s.wind.turbulence = s.thickness = 2e38f;
+    s.linear_damping = 2.5f;
+    s.substeps = s.iterations = 2;
+    auto g = Garment::create(asset.value(), s);
+    ASSERT_TRUE(g.ok()) << g.message();
+    bool reset = false;
+    for (int f = 0; f < 10; ++f) {
+      const StepResult r = g->step(Pose{}, 0.1f);
+      ASSERT_TRUE(r.ok());
+      reset = reset || r.has(kWarnUnstableReset);
+      for (const Vec3& p : g->positions()) ASSERT_TRUE(p.allFinite()) << to_string(i) << " frame " << f;
+      for (const Vec3& n : g->normals()) ASSERT_TRUE(n.allFinite()) << to_string(i) << " frame " << f;
+    }
+    // The explicit integrators cannot survive this; the implicit ones may (finite output is the promise).
+    if (i == Integrator::kExplicitEuler || i == Integrator::kSymplecticEuler || i == Integrator::kVerlet) {
+      EXPECT_TRUE(reset) << to_string(i);
+    }
+  }
+}
+
+TEST(Extremes, AHugeFrameTimeIsSplitThenClampedNotOverflowed) {
+  // dt / max_dt overflowed float and then int before it was clamped. Found by fuzz_step.
+  const TriangleMesh m = scenes::make_grid(4, 4, Vec3(0, 1, 0), Vec3(0.3f, 0, 0), Vec3(0, -0.3f, 0));
+  auto asset = build_cloth(m, {Pin{0, Pin::kWorld}}, BuildSettings{});
+  ASSERT_TRUE(asset.ok());
+  GarmentSettings s;
+  s.max_dt = 1e-4f;
+  auto g = Garment::create(asset.value(), s);
+  const StepResult r = g->step(Pose{}, 3e38f);
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r.has(kWarnDtSplit));
+  EXPECT_TRUE(r.has(kWarnDtClamped));
+  for (const Vec3& p : g->positions()) ASSERT_TRUE(p.allFinite());
 }
 
 TEST(Extremes, DegenerateGeometryStaysFinite) {
@@ -217,6 +285,8 @@ TEST(BadInput, EveryEntryPointReturnsAnError) {
   EXPECT_FALSE(build_spring_network(cloth, {}, two, SpringNetworkSettings{}).ok());
   // Queries
   EXPECT_FALSE(signed_distance(ColliderShape::sphere(0.1f), Transform::Identity(), Vec3(kNaN, 0, 0)).ok());
+  EXPECT_FALSE(validate_shape(ColliderShape::sphere(2e38f)).ok());  // finite, but r² overflows float
+  EXPECT_FALSE(signed_distance_fcl(ColliderShape::box(Vec3::Ones()), Transform::Identity(), Vec3(1e30f, 0, 0)).ok());
   EXPECT_FALSE(signed_distance_fcl(ColliderShape::sphere(-1), Transform::Identity(), Vec3::Zero()).ok());
   Transform nan_transform = Transform::Identity();
   nan_transform(1, 1) = kNaN;
@@ -235,6 +305,11 @@ TEST(BadInput, EveryEntryPointReturnsAnError) {
   EXPECT_FALSE(g->step(wrong_size, 1 / 60.f).ok());
   EXPECT_FALSE(g->reset(wrong_size).ok());
   EXPECT_FALSE(g->teleport(wrong_size).ok());
+  // Finite but far enough to overflow float skinning (found by fuzz_step): an error, not infinity.
+  Pose far = bind_pose(body.skeleton);
+  far.world.translation().x() = 1e20f;
+  EXPECT_EQ(g->step(far, 1 / 60.f).status, StepStatus::kInvalidPose);
+  EXPECT_FALSE(g->teleport(far).ok());
   EXPECT_FALSE(g->set_velocities(std::vector<Vec3>(3)).ok());
   EXPECT_FALSE(g->set_velocities(std::vector<Vec3>(asset.value()->vertex_count(), Vec3(kNaN, 0, 0))).ok());
   EXPECT_FALSE(g->set_world_collider(99, Transform::Identity()).ok());

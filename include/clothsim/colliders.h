@@ -48,7 +48,7 @@ struct ColliderShape {
   bool closed_form() const { return type != ShapeType::kBox && type != ShapeType::kConvex; }
 };
 
-/// Checks that sizes are finite and positive where they must be.
+/// Checks that sizes are positive where they must be and at most 1e6 m (a larger one is a unit error).
 Status validate_shape(const ColliderShape& shape);
 
 /// A collider bound to a joint (moves with it) or to the world (`joint` = -1, `local` is its world

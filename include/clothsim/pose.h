@@ -28,7 +28,7 @@ Pose rest_pose(const Skeleton& skeleton);
 /// reproduces the bind-time mesh exactly.
 Pose bind_pose(const Skeleton& skeleton);
 
-/// Checks the joint count and that every transform is finite.
+/// Checks the joint count and that every transform is finite with entries below 1e15.
 Status validate_pose(const Pose& pose, std::size_t joint_count);
 
 }  // namespace clothsim

@@ -130,7 +130,7 @@ bool signed_distance(fcl::CollisionObject<S>& point, fcl::CollisionObject<S>& sh
     out.normal = n.cast<Real>();
     return true;
   }
-  fcl::DistanceRequest<S> request(/*nearest points*/ true, /*signed*/ false, 0, 0, /*tolerance*/ 1e-7, fcl::GST_LIBCCD);
+  fcl::DistanceRequest<S> request(/*nearest points*/ true, /*signed*/ false, 0, 0, /*tolerance*/ 1e-7, fcl::GST_INDEP);
   fcl::DistanceResult<S> result;
   fcl::distance(&point, &shape, request, result);
   const S d = result.min_distance + kPointRadius;
@@ -148,6 +148,12 @@ bool signed_distance(fcl::CollisionObject<S>& point, fcl::CollisionObject<S>& sh
   out.normal = dir.cast<Real>();
   return std::isfinite(d);
 }
+
+// FCL asserts (abort, nothing to catch) on non-finite queries, e.g. in its sphere–box test, and
+// a diverging substep can hand us one before the step's reset catches it: such queries are
+// refused here and reported as a backend warning.
+bool queryable(const Vec3& p) { return p.allFinite() && p.cwiseAbs().maxCoeff() < Real(1e15); }
+bool queryable(const Transform& t) { return t.matrix().allFinite() && t.matrix().cwiseAbs().maxCoeff() < Real(1e15); }
 
 // A collision object whose world AABB is set by us (swept bounds), not computed from its shape.
 class BoundsObject : public fcl::CollisionObject<S> {
@@ -248,6 +254,7 @@ bool FclBackend::overlapping_pairs(Span<const Aabb> proxy_boxes, Span<const Aabb
 
 bool FclBackend::point_distance(std::size_t proxy, const Transform& shape_to_world, const Vec3& p, SurfaceDistance& out) {
   Impl& m = *m_impl;
+  if (!queryable(p) || !queryable(shape_to_world)) return false;
   try {
     const ColliderShape& shape = m.shapes[proxy];
     const S scale = shape_to_world.linear().col(0).norm();
@@ -274,6 +281,7 @@ bool FclBackend::point_sweep(std::size_t proxy, const Transform& t0, const Trans
   Impl& m = *m_impl;
   hit = false;
   time = 1;
+  if (!queryable(p0) || !queryable(p1) || !queryable(t0) || !queryable(t1)) return false;
   try {
     const ColliderShape& shape = m.shapes[proxy];
     const FclTransform a0 = to_fcl(t0, shape.type), a1 = to_fcl(t1, shape.type);
@@ -314,8 +322,8 @@ namespace clothsim {
 
 Result<SurfaceDistance> signed_distance_fcl(const ColliderShape& shape, const Transform& shape_to_world, const Vec3& p) {
   if (Status s = validate_shape(shape); !s) return s.error();
-  if (!shape_to_world.matrix().allFinite() || !p.allFinite())
-    return make_error(ErrorCode::kInvalidArgument, "non-finite transform or point");
+  if (!detail::queryable(shape_to_world) || !detail::queryable(p))
+    return make_error(ErrorCode::kInvalidArgument, "transform or point not finite or beyond 1e15");
   return detail::fcl_signed_distance_once(shape, shape_to_world, p);
 }
 

@@ -66,34 +66,38 @@ ColliderShape ColliderShape::convex(std::vector<Vec3> points) {
 }
 
 Status validate_shape(const ColliderShape& s) {
-  const auto positive = [](Real x) { return std::isfinite(x) && x > 0; };
-  const auto non_negative = [](Real x) { return std::isfinite(x) && x >= 0; };
+  // Sizes are capped at 1000 km: beyond that a shape is a unit error, and the closed forms'
+  // squared distances in float would overflow.
+  constexpr Real kMaxSize = 1e6f;
+  const auto positive = [](Real x) { return x > 0 && x <= kMaxSize; };  // false for NaN
+  const auto non_negative = [](Real x) { return x >= 0 && x <= kMaxSize; };
   switch (s.type) {
     case ShapeType::kSphere:
-      if (!positive(s.radius)) return make_error(ErrorCode::kInvalidArgument, "sphere radius must be finite and > 0");
+      if (!positive(s.radius)) return make_error(ErrorCode::kInvalidArgument, "sphere radius must be in (0, 1e6] m");
       break;
     case ShapeType::kCapsule:
     case ShapeType::kCylinder:
       if (!positive(s.radius) || !non_negative(s.half_height))
         return make_error(ErrorCode::kInvalidArgument, std::string(to_string(s.type)) +
-                                                           " needs a finite radius > 0 and half_height >= 0");
+                                                           " needs a radius in (0, 1e6] m and half_height in [0, 1e6] m");
       if (s.type == ShapeType::kCylinder && !(s.half_height > 0))
         return make_error(ErrorCode::kInvalidArgument, "cylinder half_height must be > 0");
       break;
     case ShapeType::kTaperedCapsule:
       if (!positive(s.radius) || !positive(s.radius_top) || !non_negative(s.half_height))
-        return make_error(ErrorCode::kInvalidArgument, "tapered capsule needs finite radii > 0 and half_height >= 0");
+        return make_error(ErrorCode::kInvalidArgument, "tapered capsule needs radii in (0, 1e6] m and half_height in [0, 1e6] m");
       break;
     case ShapeType::kPlane:
       break;
     case ShapeType::kBox:
-      if (!s.half_extents.allFinite() || (s.half_extents.array() <= 0).any())
-        return make_error(ErrorCode::kInvalidArgument, "box half extents must be finite and > 0");
+      if (!positive(s.half_extents.x()) || !positive(s.half_extents.y()) || !positive(s.half_extents.z()))
+        return make_error(ErrorCode::kInvalidArgument, "box half extents must be in (0, 1e6] m");
       break;
     case ShapeType::kConvex:
       if (s.points.size() < 4) return make_error(ErrorCode::kInvalidArgument, "convex shape needs at least 4 points");
       for (const Vec3& p : s.points)
-        if (!p.allFinite()) return make_error(ErrorCode::kInvalidArgument, "convex shape has a non-finite point");
+        if (!(p.allFinite() && p.cwiseAbs().maxCoeff() <= kMaxSize))
+          return make_error(ErrorCode::kInvalidArgument, "convex shape has a point not finite or beyond 1e6 m");
       break;
   }
   return {};

@@ -59,7 +59,10 @@ class XpbdSolver : public Solver {
       Real spacing = 0;
       for (const Spring& sp : net.structural) spacing += sp.rest_length / Real(net.structural.size());
       band.assign(net.particle_count(), 0);
-      for (const Tether& t : net.tethers) band[t.particle] = 1 + static_cast<std::uint32_t>(t.max_length / spacing);
+      for (const Tether& t : net.tethers) {
+        const double hops = spacing > 0 ? static_cast<double>(t.max_length) / spacing : 0;  // clamped before the cast
+        band[t.particle] = 1 + static_cast<std::uint32_t>(std::clamp(hops, 0.0, 1e6));
+      }
     }
     order_by_colour(m_constraints, net.particle_count(), band);
     m_inv_mass.assign(net.inv_mass.begin(), net.inv_mass.end());
