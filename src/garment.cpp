@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "collision/collision_stage.h"
 #include "solvers/solver.h"
@@ -254,7 +255,12 @@ struct Garment::Impl {
       Vec3 n = Vec3::Zero();
       for (std::uint32_t k = vertex_face_begin[v]; k < vertex_face_begin[v + 1]; ++k) n += face_normals[vertex_faces[k]];
       const Real len2 = n.squaredNorm();
-      out_normals[v] = len2 > Real(1e-30) ? Vec3(n / std::sqrt(len2)) : Vec3::Zero();
+      if (len2 > Real(1e-30) && len2 <= std::numeric_limits<Real>::max())
+        out_normals[v] = n / std::sqrt(len2);
+      else if (n.allFinite() && len2 > 0)  // huge geometry: the square overflowed, rescale first
+        out_normals[v] = (n / n.cwiseAbs().maxCoeff()).normalized();
+      else  // degenerate, or a cross product that overflowed itself: no direction to give
+        out_normals[v].setZero();
     }
   }
 

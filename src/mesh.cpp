@@ -12,9 +12,13 @@ Status validate_mesh(const TriangleMesh& mesh) {
   if (mesh.triangles.empty()) return make_error(ErrorCode::kInvalidArgument, "mesh has no triangles");
   if (mesh.positions.size() >= std::numeric_limits<std::uint32_t>::max())
     return make_error(ErrorCode::kInvalidArgument, "mesh has too many vertices");
-  for (std::size_t i = 0; i < mesh.positions.size(); ++i)
+  // Beyond 1e9 (1e6 km in metres) float cross products and squared lengths overflow.
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
     if (!mesh.positions[i].allFinite())
       return make_error(ErrorCode::kInvalidArgument, "vertex " + std::to_string(i) + " has a non-finite coordinate");
+    if (mesh.positions[i].cwiseAbs().maxCoeff() > Real(1e9))
+      return make_error(ErrorCode::kInvalidArgument, "vertex " + std::to_string(i) + " has a coordinate beyond 1e9");
+  }
   const std::size_t n = mesh.positions.size();
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
     for (std::uint32_t v : mesh.triangles[t].v)

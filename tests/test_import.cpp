@@ -250,6 +250,10 @@ TEST(Import, BadFilesGetAClearErrorNamingTheFile) {
       temp_file("nomesh.gltf", R"({"asset": {"version": "2.0"}, "scenes": [{"nodes": []}], "scene": 0})"),
       temp_file("nan.obj", "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
       temp_file("points.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"),
+      // assimp 5.2 never returns on a PLY header without end_header (found by fuzz_import).
+      temp_file("no-end-header.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                     "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                                     "end_h eader\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
   };
   const std::filesystem::path cesium = test::data_file("khronos-gltf/CesiumMan/CesiumMan.glb");
   if (!cesium.empty()) bad.push_back(temp_file("truncated.glb", read_all(cesium).substr(0, 5000)));

@@ -236,6 +236,10 @@ TEST(BadInput, EveryEntryPointReturnsAnError) {
   Body nan_body = body;
   nan_body.skin.mesh.positions[3].x() = kNaN;
   EXPECT_FALSE(build_garment(nan_body, cloth).ok());
+  TriangleMesh far_cloth = cloth;  // finite, but its cross products overflow float (found by fuzz_step)
+  far_cloth.positions[2].y() = 3e38f;
+  EXPECT_FALSE(build_garment(body, far_cloth).ok());
+  EXPECT_FALSE(build_cloth(far_cloth, {}, BuildSettings{}).ok());
   Body bad_joint = body;
   bad_joint.skin.weights[2].joints[0] = 9;
   EXPECT_FALSE(build_garment(bad_joint, cloth).ok());

@@ -25,7 +25,7 @@ struct TriangleMesh {
   std::size_t triangle_count() const { return triangles.size(); }
 };
 
-/// Checks a mesh for user-input errors: no vertices or triangles, non-finite coordinates,
+/// Checks a mesh for user-input errors: no vertices or triangles, coordinates not finite or beyond 1e9,
 /// indices out of range, a colour array of the wrong size.
 Status validate_mesh(const TriangleMesh& mesh);
 

@@ -118,6 +118,14 @@ Status precheck(const std::vector<std::uint8_t>& b, const std::string& ext, cons
       const std::size_t i = first_non_space(b);
       if (i >= b.size() || b[i] != '<') return fail(file, ErrorCode::kParseError, "not a Collada (XML) file");
     }
+  } else if (ext == "ply") {
+    // assimp 5.2 loops forever on a PLY header with no end_header line: find it ourselves.
+    if (!starts_with("ply\n") && !starts_with("ply\r\n")) return fail(file, ErrorCode::kParseError, "not a PLY file (no 'ply' line)");
+    const char kEnd[] = "\nend_header";
+    const auto header_end = std::search(b.begin(), b.end(), kEnd, kEnd + sizeof kEnd - 1);
+    if (header_end == b.end()) return fail(file, ErrorCode::kParseError, "corrupt PLY: its header has no end_header line");
+    if (std::any_of(b.begin(), header_end, [](std::uint8_t c) { return c != '\n' && c != '\r' && c != '\t' && (c < 32 || c > 126); }))
+      return fail(file, ErrorCode::kParseError, "corrupt PLY: binary bytes in its text header");
   } else if (ext == "zae") {
     if (!starts_with("PK\x03\x04")) return fail(file, ErrorCode::kParseError, "not a zipped Collada (.zae) file");
   }
