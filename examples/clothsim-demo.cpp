@@ -152,7 +152,7 @@ int main(int argc, char** argv) {
   app.add_option("--body-units", body_units, "units of --body: m, dm, cm, mm")->capture_default_str();
   app.add_option("--body-up", body_up, "up axis of --body: x, y, z")->capture_default_str();
   app.add_option("--body-mesh", body_meshes, "only these meshes of --body (repeatable)");
-  app.add_option("--garment", garment_arg, "garment file in the body's bind pose, or a built-in: skirt")->capture_default_str();
+  app.add_option("--garment", garment_arg, "garment file in the body's bind pose, or a built-in fitted to --body: skirt, cape, tube")->capture_default_str();
   app.add_option("--garment-units", garment_units, "units of --garment: m, dm, cm, mm")->capture_default_str();
   app.add_option("--garment-up", garment_up, "up axis of --garment: x, y, z")->capture_default_str();
   app.add_option("--garment-mesh", garment_meshes, "only these meshes of --garment (repeatable)");

@@ -36,8 +36,10 @@ int main(int argc, char** argv) {
   const std::filesystem::path import_dir = argv[1], step_dir = argv[2];
   std::filesystem::create_directories(import_dir);
   std::filesystem::create_directories(step_dir);
-  // First byte: the hint index of fuzz_import (0 obj, 1 gltf, 2 glb, 3 x, 4 fbx, 5 dae, 6 ply, 7 stl).
+  // First byte: the hint index of fuzz_import (0 obj, 1 gltf, 2 glb, 3 x, 4 fbx, 5 dae, 6 ply, 7 stl),
+  // plus 8 to load a garment instead of a body.
   write(import_dir / "grid.obj", std::string(1, '\0') + grid_obj(4));
+  write(import_dir / "garment-grid.obj", std::string(1, '\x08') + grid_obj(4));
   write(import_dir / "coloured.obj", std::string(1, '\0') + "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nf 1 2 3\n");
   // A glTF triangle with its buffer as a data URI: 3 float positions, 3 ushort indices.
   write(import_dir / "triangle.gltf",

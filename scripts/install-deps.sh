@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what a fresh Debian 12 / Ubuntu 22.04+ machine lacks to build, test and benchmark
 # clothsim, and nothing else. Safe to run again: it only asks apt for missing packages.
+#   --fuzz   also clang and its libFuzzer runtime (scripts/fuzz.sh)
 set -euo pipefail
 
 packages=(
@@ -16,6 +17,10 @@ packages=(
   xvfb xauth                            # the viewer's offscreen screenshot test
   gnuplot-nox                           # the speed/accuracy plot (benchmarks/plot_pareto.sh)
 )
+
+if [ "${1:-}" = "--fuzz" ]; then
+  packages+=(clang libclang-rt-dev)  # Debian 12: clang 14 and libclang-rt-14-dev (libFuzzer, sanitizers)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

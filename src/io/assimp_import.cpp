@@ -15,6 +15,7 @@
 #include <iterator>
 #include <map>
 #include <set>
+#include <sstream>
 #include <string>
 #include <unordered_map>
 
@@ -86,6 +87,57 @@ std::size_t first_non_space(const std::vector<std::uint8_t>& b) {
   return i;
 }
 
+// assimp 5.2 loops forever on some malformed PLY headers (no end_header line, or one with bytes
+// glued to it): the header is small, so check its whole grammar before assimp sees it.
+Status check_ply_header(const std::vector<std::uint8_t>& b) {
+  const auto bad = [](const std::string& why) { return make_error(ErrorCode::kParseError, why); };
+  std::size_t at = 0;
+  const auto next_line = [&](std::string& line) {
+    const std::size_t start = at;
+    while (at < b.size() && b[at] != '\n') ++at;
+    if (at == b.size()) return false;  // the header never ends with a newline
+    line.assign(b.begin() + static_cast<std::ptrdiff_t>(start), b.begin() + static_cast<std::ptrdiff_t>(at));
+    ++at;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    return true;
+  };
+  std::string line;
+  if (!next_line(line) || line != "ply") return bad("no 'ply' line");
+  static const std::string kTypes[] = {"char", "uchar", "short", "ushort", "int", "uint", "float", "double",
+                                       "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
+  const auto is_type = [&](const std::string& t) { return std::find(std::begin(kTypes), std::end(kTypes), t) != std::end(kTypes); };
+  bool format = false;
+  for (int lines = 0; lines < 10000; ++lines) {
+    if (!next_line(line)) return bad("the header has no end_header line");
+    if (std::any_of(line.begin(), line.end(), [](char c) { return c != '\t' && (c < 32 || c > 126); }))
+      return bad("binary bytes in the text header");
+    std::istringstream words(line);
+    std::string keyword, a, c, d, extra;
+    words >> keyword;
+    if (keyword == "end_header") return line == "end_header" ? Status{} : bad("bytes after end_header on its line");
+    if (keyword == "comment" || keyword == "obj_info" || keyword.empty()) continue;
+    if (keyword == "format") {
+      words >> a >> c;
+      if (a != "ascii" && a != "binary_little_endian" && a != "binary_big_endian") return bad("unknown format '" + a + "'");
+      format = true;
+    } else if (keyword == "element") {
+      std::uint64_t count = 0;
+      if (!(words >> a >> count) || (words >> extra)) return bad("malformed element line '" + line + "'");
+    } else if (keyword == "property") {
+      words >> a;
+      if (a == "list") {
+        if (!(words >> c >> d >> extra) || !is_type(c) || !is_type(d)) return bad("malformed list property '" + line + "'");
+      } else if (!is_type(a) || !(words >> c)) {
+        return bad("malformed property '" + line + "'");
+      }
+    } else {
+      return bad("unknown header line '" + line.substr(0, 40) + "'");
+    }
+    if (!format && keyword != "format") return bad("the format line must come first");
+  }
+  return bad("the header is longer than 10000 lines");
+}
+
 // What can be checked before assimp sees the bytes: the format's signature and declared sizes.
 Status precheck(const std::vector<std::uint8_t>& b, const std::string& ext, const std::string& file) {
   if (b.empty()) return fail(file, ErrorCode::kParseError, "the file is empty");
@@ -119,13 +171,7 @@ Status precheck(const std::vector<std::uint8_t>& b, const std::string& ext, cons
       if (i >= b.size() || b[i] != '<') return fail(file, ErrorCode::kParseError, "not a Collada (XML) file");
     }
   } else if (ext == "ply") {
-    // assimp 5.2 loops forever on a PLY header with no end_header line: find it ourselves.
-    if (!starts_with("ply\n") && !starts_with("ply\r\n")) return fail(file, ErrorCode::kParseError, "not a PLY file (no 'ply' line)");
-    const char kEnd[] = "\nend_header";
-    const auto header_end = std::search(b.begin(), b.end(), kEnd, kEnd + sizeof kEnd - 1);
-    if (header_end == b.end()) return fail(file, ErrorCode::kParseError, "corrupt PLY: its header has no end_header line");
-    if (std::any_of(b.begin(), header_end, [](std::uint8_t c) { return c != '\n' && c != '\r' && c != '\t' && (c < 32 || c > 126); }))
-      return fail(file, ErrorCode::kParseError, "corrupt PLY: binary bytes in its text header");
+    if (Status s = check_ply_header(b); !s) return fail(file, ErrorCode::kParseError, "corrupt PLY: " + s.message());
   } else if (ext == "zae") {
     if (!starts_with("PK\x03\x04")) return fail(file, ErrorCode::kParseError, "not a zipped Collada (.zae) file");
   }
