@@ -256,6 +256,11 @@ TEST(Import, BadFilesGetAClearErrorNamingTheFile) {
                                      "end_h eader\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
       temp_file("glued-end-header.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
                                         "property float z\nend_header\xf8\xcf 0 0\n1 0 0\n0 1 0\n"),
+      // Fewer data lines than the header declares: assimp's triangulation asserts on what its PLY
+      // loader makes of it (found by fuzz_import).
+      temp_file("truncated-data.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                      "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                                      "end_header\n0 0 0\n1 0 0\n 0 1 2\n"),
   };
   const std::filesystem::path cesium = test::data_file("khronos-gltf/CesiumMan/CesiumMan.glb");
   if (!cesium.empty()) bad.push_back(temp_file("truncated.glb", read_all(cesium).substr(0, 5000)));

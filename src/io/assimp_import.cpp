@@ -192,13 +192,43 @@ struct LoadedScene {
   const aiScene* scene = nullptr;
 };
 
+// Checks every face's indices and recomputes each mesh's primitive-type mask from its faces. A
+// loader that declares polygons it did not produce (a truncated PLY does) trips an assert in
+// assimp's triangulation; the mask is the importer's own data, so it is fixed in place.
+Status repair_primitive_types(const aiScene* scene) {
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    aiMesh* mesh = scene->mMeshes[m];
+    if (mesh == nullptr) return make_error(ErrorCode::kParseError, "mesh " + std::to_string(m) + " is missing");
+    if (mesh->mNumFaces > 0 && mesh->mFaces == nullptr) return make_error(ErrorCode::kParseError, "mesh " + std::to_string(m) + " has no face array");
+    unsigned types = 0;
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices == 0 || face.mIndices == nullptr)
+        return make_error(ErrorCode::kParseError, "mesh " + std::to_string(m) + " face " + std::to_string(f) + " has no indices");
+      for (unsigned i = 0; i < face.mNumIndices; ++i)
+        if (face.mIndices[i] >= mesh->mNumVertices)
+          return make_error(ErrorCode::kParseError, "mesh " + std::to_string(m) + " face " + std::to_string(f) + " indexes past its vertices");
+      types |= face.mNumIndices == 1   ? aiPrimitiveType_POINT
+               : face.mNumIndices == 2 ? aiPrimitiveType_LINE
+               : face.mNumIndices == 3 ? aiPrimitiveType_TRIANGLE
+                                       : aiPrimitiveType_POLYGON;
+    }
+    mesh->mPrimitiveTypes = types;
+  }
+  return {};
+}
+
 Status read_scene(LoadedScene& out, const std::vector<std::uint8_t>& bytes, const std::string& ext, const std::string& file,
                   unsigned flags) {
   if (Status s = precheck(bytes, ext, file); !s) return s;
   out.importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);  // collapse FBX pivot nodes
   out.importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  flags |= aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_ValidateDataStructure;
-  out.scene = out.importer.ReadFileFromMemory(bytes.data(), bytes.size(), flags, ext.c_str());
+  // Load and validate first, post-process after our own face check: assimp's post-processing
+  // steps assert (abort) on face data its loaders produced wrongly.
+  out.scene = out.importer.ReadFileFromMemory(bytes.data(), bytes.size(), aiProcess_ValidateDataStructure, ext.c_str());
+  if (out.scene == nullptr) return fail(file, ErrorCode::kParseError, std::string("assimp: ") + out.importer.GetErrorString());
+  if (Status s = repair_primitive_types(out.scene); !s) return fail(file, ErrorCode::kParseError, s.message());
+  out.scene = out.importer.ApplyPostProcessing(flags | aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_ValidateDataStructure);
   if (out.scene == nullptr) return fail(file, ErrorCode::kParseError, std::string("assimp: ") + out.importer.GetErrorString());
   if ((out.scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0 || out.scene->mRootNode == nullptr)
     return fail(file, ErrorCode::kParseError, "the file holds no complete scene");
