@@ -28,8 +28,49 @@ corpus="$build/corpus"
 "$build/fuzz/make_corpus" "$corpus/import" "$corpus/step"
 "$build/fuzz/fuzz_import" fuzz/regressions/import-*.bin
 "$build/fuzz/fuzz_step" fuzz/regressions/step-*.bin
+# The first stack frame of a crash report that is not the sanitizer's, libFuzzer's or libc's.
+first_own_frame() {
+  grep -E '^ +#[0-9]+ ' "$1" | grep -vE '__sanitizer|fuzzer::|libc\.so|nptl/|raise|abort|__interceptor|__asan|__ubsan|libclang_rt|compiler-rt|operator new|malloc|calloc|realloc' | head -1
+}
+
+# Fuzzes one target for a time or a number of runs. A crash (or hang) whose top frame is inside
+# Debian's assimp is a bug of that package: its input is kept under $build/assimp-crashes/ and the
+# run goes on with the next seed. Any other crash fails the script.
+fuzz_target() {
+  local target=$1 left=$2 s=$seed start=$SECONDS assimp=0 log="$build/fuzz_$target.log"
+  mkdir -p "$build/assimp-crashes"
+  while :; do
+    local budget=$((seconds - (SECONDS - start)))
+    ((budget > 0)) || break
+    echo "fuzz.sh: fuzz_$target for ${budget} s or ${left} runs (seed $s)"
+    rm -f "$build/fuzz_$target"-{crash,timeout,oom,leak}-*
+    if "$build/fuzz/fuzz_$target" -seed="$s" -max_total_time="$budget" -runs="$left" -timeout=10 -rss_limit_mb=2048 \
+      -print_final_stats=1 -artifact_prefix="$build/fuzz_$target-" "$corpus/$target" >"$log" 2>&1; then
+      tail -6 "$log"
+      break
+    fi
+    local artifact frame
+    artifact=$(ls "$build/fuzz_$target"-{crash,timeout,oom,leak}-* 2>/dev/null | head -1 || true)
+    frame=$(first_own_frame "$log")
+    if [[ -z "$artifact" || "$frame" != *libassimp.so* ]]; then
+      tail -60 "$log"
+      echo "fuzz.sh: fuzz_$target crashed outside assimp; input: ${artifact:-none}" >&2
+      exit 1
+    fi
+    assimp=$((assimp + 1))
+    cp "$artifact" "$build/assimp-crashes/"
+    echo "fuzz.sh: crash inside assimp kept as $build/assimp-crashes/$(basename "$artifact"): $(grep -m1 -E 'ERROR|assert' "$log")"
+    if ((left > 0)); then
+      local done_runs
+      done_runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
+      left=$((left - ${done_runs:-0}))
+      ((left > 0)) || break
+    fi
+    s=$((s + 1))
+  done
+  echo "fuzz.sh: fuzz_$target done, no crash in clothsim; $assimp inside assimp"
+}
+
 for target in import step; do
-  echo "fuzz.sh: fuzz_$target for ${seconds} s or ${runs[$target]} runs (seed $seed)"
-  "$build/fuzz/fuzz_$target" -seed="$seed" -max_total_time="$seconds" -runs="${runs[$target]}" -timeout=10 -rss_limit_mb=2048 \
-    -print_final_stats=1 -artifact_prefix="$build/fuzz_$target-" "$corpus/$target"
+  fuzz_target "$target" "${runs[$target]}"
 done

@@ -285,3 +285,26 @@ TEST(Import, BadFilesGetAClearErrorNamingTheFile) {
   }
   EXPECT_FALSE(io::load_body_from_memory({}, "glb").ok());
 }
+
+// assimp's Collada reader dereferences past an array whose count attribute or accessor disagrees
+// with its data (found by fuzz_import), so both are checked first; a consistent file still loads.
+TEST(Import, ColladaArraysAreCheckedBeforeAssimp) {
+  const auto dae = [](const std::string& array_count, const std::string& accessor_count) {
+    return R"(<?xml version="1.0"?><COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">)"
+           R"(<library_geometries><geometry id="g"><mesh><source id="p"><float_array id="a" count=")" +
+           array_count + R"(">0 0 0 1 0 0 0 1 0</float_array><technique_common><accessor source="#a" count=")" + accessor_count +
+           R"(" stride="3"><param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/></accessor>)"
+           R"(</technique_common></source><vertices id="v"><input semantic="POSITION" source="#p"/></vertices>)"
+           R"(<triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles></mesh></geometry>)"
+           R"(</library_geometries><library_visual_scenes><visual_scene id="s"><node><instance_geometry url="#g"/></node>)"
+           R"(</visual_scene></library_visual_scenes><scene><instance_visual_scene url="#s"/></scene></COLLADA>)";
+  };
+  const auto load = [](const std::string& text) { return io::load_garment_from_memory(std::vector<std::uint8_t>(text.begin(), text.end()), "dae"); };
+  const Result<io::ImportedGarment> good = load(dae("9", "3"));
+  ASSERT_TRUE(good.ok()) << good.message();
+  EXPECT_EQ(good->mesh.vertex_count(), 3u);
+  const Result<io::ImportedGarment> empty_count = load(dae("0", "3"));
+  EXPECT_NE(empty_count.message().find("declares 0 values and holds 9"), std::string::npos) << empty_count.message();
+  const Result<io::ImportedGarment> past_end = load(dae("9", "4"));
+  EXPECT_NE(past_end.message().find("reads past its 9 values"), std::string::npos) << past_end.message();
+}

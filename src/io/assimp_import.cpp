@@ -138,6 +138,55 @@ Status check_ply_header(const std::vector<std::uint8_t>& b) {
   return bad("the header is longer than 10000 lines");
 }
 
+// assimp 5.2's Collada reader trusts an array's count attribute and an accessor's count × stride,
+// and dereferences past the data when they disagree (found by fuzz_import): check both.
+Status check_collada_arrays(const std::vector<std::uint8_t>& b) {
+  const std::string text(b.begin(), b.end());
+  const auto attribute = [](const std::string& tag, const std::string& name) -> std::string {
+    const std::size_t at = tag.find(" " + name + "=\"");
+    if (at == std::string::npos) return {};
+    const std::size_t start = at + name.size() + 3, end = tag.find('"', start);
+    return end == std::string::npos ? std::string() : tag.substr(start, end - start);
+  };
+  const auto number = [](const std::string& v, std::uint64_t fallback) -> std::uint64_t {
+    if (v.empty()) return fallback;
+    if (v.size() > 15 || !std::all_of(v.begin(), v.end(), [](char c) { return c >= '0' && c <= '9'; })) return UINT64_MAX;
+    return std::stoull(v);
+  };
+  std::unordered_map<std::string, std::uint64_t> array_size;
+  static const char* const kArrays[] = {"<float_array", "<int_array", "<Name_array", "<IDREF_array", "<bool_array"};
+  for (const char* kind : kArrays) {
+    for (std::size_t at = text.find(kind); at != std::string::npos; at = text.find(kind, at + 1)) {
+      const std::size_t tag_end = text.find('>', at);
+      if (tag_end == std::string::npos) return make_error(ErrorCode::kParseError, "unterminated array tag");
+      const std::string tag = text.substr(at, tag_end - at);
+      const std::uint64_t declared = number(attribute(tag, "count"), UINT64_MAX);
+      std::uint64_t values = 0;
+      if (tag.back() != '/') {
+        const std::size_t close = text.find('<', tag_end);
+        std::istringstream words(text.substr(tag_end + 1, (close == std::string::npos ? text.size() : close) - tag_end - 1));
+        for (std::string w; words >> w;) ++values;
+      }
+      if (declared != values)
+        return make_error(ErrorCode::kParseError, std::string(kind + 1) + " '" + attribute(tag, "id") + "' declares " +
+                                                      attribute(tag, "count") + " values and holds " + std::to_string(values));
+      array_size[attribute(tag, "id")] = values;
+    }
+  }
+  for (std::size_t at = text.find("<accessor"); at != std::string::npos; at = text.find("<accessor", at + 1)) {
+    const std::string tag = text.substr(at, text.find('>', at) - at);
+    std::string source = attribute(tag, "source");
+    if (!source.empty() && source[0] == '#') source.erase(0, 1);
+    const auto array = array_size.find(source);
+    const std::uint64_t count = number(attribute(tag, "count"), 0), stride = number(attribute(tag, "stride"), 1),
+                        offset = number(attribute(tag, "offset"), 0);
+    if (array != array_size.end() && count > 0 && (count > array->second || stride > array->second || offset > array->second ||
+                                                   offset + (count - 1) * stride + 1 > array->second))
+      return make_error(ErrorCode::kParseError, "an accessor of '" + source + "' reads past its " + std::to_string(array->second) + " values");
+  }
+  return {};
+}
+
 // What can be checked before assimp sees the bytes: the format's signature and declared sizes.
 Status precheck(const std::vector<std::uint8_t>& b, const std::string& ext, const std::string& file) {
   if (b.empty()) return fail(file, ErrorCode::kParseError, "the file is empty");
@@ -169,6 +218,7 @@ Status precheck(const std::vector<std::uint8_t>& b, const std::string& ext, cons
     if (ext == "dae") {
       const std::size_t i = first_non_space(b);
       if (i >= b.size() || b[i] != '<') return fail(file, ErrorCode::kParseError, "not a Collada (XML) file");
+      if (Status s = check_collada_arrays(b); !s) return fail(file, ErrorCode::kParseError, "corrupt Collada: " + s.message());
     }
   } else if (ext == "ply") {
     if (Status s = check_ply_header(b); !s) return fail(file, ErrorCode::kParseError, "corrupt PLY: " + s.message());
