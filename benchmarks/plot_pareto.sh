@@ -9,11 +9,13 @@ trap 'rm -rf "$tmp"' EXIT
 # One data file per integrator: us_per_frame_median, rms_error_m, "substeps x iterations".
 awk -F, -v scene="$scene" -v dir="$tmp" 'NR > 1 && $1 == "clothsim" && $2 == scene && $16 != "" && $16 != "nan" {
   print $10, $16, $4 "x" $5 > (dir "/" $3 ".dat") }' "$csv"
-plots=""
+plots="" colour=0
 for f in "$tmp"/*.dat; do
   [ -e "$f" ] || continue
   name=$(basename "$f" .dat)
-  plots="$plots${plots:+, }'$f' using 1:2 with linespoints pointtype 7 title '$name', '' using 1:2:3 with labels offset 0.7,0.7 font ',7' notitle"
+  sort -g -o "$f" "$f"  # the line runs from the fastest setting to the slowest
+  colour=$((colour + 1))
+  plots="$plots${plots:+, }'$f' using 1:2 with linespoints linecolor $colour pointtype 7 title '$name', '' using 1:2:3 with labels offset 0.7,0.7 font ',7' notitle"
 done
 [ -n "$plots" ] || { echo "plot_pareto: no clothsim rows for scene $scene in $csv" >&2; exit 2; }
 gnuplot <<GNUPLOT
