@@ -18,8 +18,10 @@ struct ProgramRun {
   std::string out, err;
 };
 
+// One folder per test: CTest runs the cases as parallel processes.
 std::filesystem::path scratch() {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "clothsim_demo_cli";
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "clothsim_demo_cli" /
+                                    ::testing::UnitTest::GetInstance()->current_test_info()->name();
   std::filesystem::create_directories(dir);
   return dir;
 }

@@ -620,7 +620,8 @@ Result<ImportedGarment> garment_from_scene(const aiScene* scene, const ImportSet
   // Weld on a grid of weld_distance: seams split by UVs or normals share bit-identical positions.
   struct CellHash {
     std::size_t operator()(const std::array<std::int64_t, 3>& c) const {
-      return std::size_t(c[0] * 73856093) ^ std::size_t(c[1] * 19349663) ^ std::size_t(c[2] * 83492791);
+      // In unsigned arithmetic: far cells overflow the product (signed overflow is undefined).
+      return (std::size_t(c[0]) * 73856093u) ^ (std::size_t(c[1]) * 19349663u) ^ (std::size_t(c[2]) * 83492791u);
     }
   };
   std::unordered_map<std::array<std::int64_t, 3>, std::uint32_t, CellHash> cells;
@@ -639,6 +640,8 @@ Result<ImportedGarment> garment_from_scene(const aiScene* scene, const ImportSet
       if (!std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(a.z))
         return fail(file, ErrorCode::kParseError, "vertex " + std::to_string(v) + " of mesh '" + m->mName.C_Str() + "' has a non-finite coordinate");
       const Vec3 p = to_canonical * Vec3(a.x, a.y, a.z);
+      if (!p.allFinite() || p.cwiseAbs().maxCoeff() > Real(1e9))  // the mesh limit; also keeps the weld key in range
+        return fail(file, ErrorCode::kParseError, "vertex " + std::to_string(v) + " of mesh '" + m->mName.C_Str() + "' lies beyond 1e9 m");
       std::uint32_t id;
       if (cell > 0) {
         const std::array<std::int64_t, 3> key = {std::llround(double(p.x()) / cell), std::llround(double(p.y()) / cell),
