@@ -91,6 +91,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   s.wind.turbulence = positive(in, 0, 1);
   s.continuous_collision = in.ConsumeBool();
   s.collision_path = in.ConsumeBool() ? CollisionPath::kFclOnly : CollisionPath::kClosedForm;
+  s.edge_collision = in.ConsumeBool();
   Result<Garment> garment = Garment::create(asset.value(), s);
   if (!garment) return 0;
 

@@ -46,7 +46,7 @@ fuzz_target() {
     rm -f "$build/fuzz_$target"-{crash,timeout,oom,leak}-*
     if "$build/fuzz/fuzz_$target" -seed="$s" -max_total_time="$budget" -runs="$left" -timeout=10 -rss_limit_mb=2048 \
       -print_final_stats=1 -artifact_prefix="$build/fuzz_$target-" "$corpus/$target" >"$log" 2>&1; then
-      tail -6 "$log"
+      grep -E "^Done|^stat::(number_of_executed_units|average_exec_per_sec)" "$log" || true
       break
     fi
     local artifact frame

@@ -196,6 +196,30 @@ TEST(Penetration, DrapeNeverSinksMoreThanAMillimetre) {
   EXPECT_LT(worst_penetration(scene.value(), scene->settings, 600), 1e-3f);
 }
 
+// Particle tests alone let a spring of the falling drape pass through the sphere at one
+// substep; its two particles then stay held on either side (max strain 30–50 from frame 60 on).
+// Edge tests push the spring out instead. (The impact itself still stretches this cloth up to
+// ~14x for a few frames at one XPBD pass: a convergence limit, not a collision one.)
+TEST(EdgeCollision, KeepsTheDrapesSpringsOutOfTheSphereAtOneSubstep) {
+  auto scene = scenes::make_scene("s2-drape");
+  ASSERT_TRUE(scene.ok());
+  GarmentSettings s = scene->settings;
+  s.substeps = 1;
+  s.iterations = 1;
+  s.edge_collision = true;
+  auto garment = Garment::create(scene->asset, s);
+  ASSERT_TRUE(garment.ok()) << garment.message();
+  Pose pose;
+  Real peak = 0;
+  for (int f = 0; f < 240; ++f) {
+    scene->pose_at(double(f + 1) / scene->fps, pose);
+    ASSERT_TRUE(garment->step(pose, 1 / scene->fps).ok());
+    if (f >= 120) peak = std::max(peak, structural_strain(*scene->asset, garment->positions()).max);
+    EXPECT_LT(max_penetration(garment.value()), 1e-3f) << "frame " << f;
+  }
+  EXPECT_LT(peak, 2.0f);
+}
+
 TEST(Penetration, LegsNeverEnterTheSkirtAtOneAndThreeMetresPerSecond) {
   for (Real speed : {1.0f, 3.0f}) {
     scenes::SceneOverrides o;

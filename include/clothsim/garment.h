@@ -133,6 +133,10 @@ struct GarmentSettings {
   bool enable_collision = true;
   CollisionPath collision_path = CollisionPath::kClosedForm;
   bool continuous_collision = true;  ///< Swept tests against moving proxies (no tunnelling).
+  /// Also push structural and shear edges out of spheres and (tapered) capsules, so that an edge
+  /// cannot pass through a proxy and leave its two particles held on either side of it. Off by
+  /// default until its cost is benchmarked; it stops the s2-drape overstretch at one substep.
+  bool edge_collision = false;
   Real thickness = Real(0.005);      ///< m kept between particles and proxy surfaces.
   Real static_friction = Real(0.5);
   Real kinetic_friction = Real(0.3);

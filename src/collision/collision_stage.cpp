@@ -202,16 +202,21 @@ void CollisionStage::place_substep(Real alpha0, Real alpha1) {
     // plus the rotation's chord at the bounding radius.
     Real local_radius = 0;
     switch (sh.type) {
-      case ShapeType::kBox: local_radius = sh.half_extents.norm(); break;
+      case ShapeType::kBox:
+        local_radius = sh.half_extents.norm();
+        break;
       case ShapeType::kConvex:
         for (const Vec3& q : sh.points) local_radius = std::max(local_radius, q.norm());
         break;
-      default: local_radius = sh.half_height + std::max(sh.radius, sh.radius_top); break;
+      default:
+        local_radius = sh.half_height + std::max(sh.radius, sh.radius_top);
+        break;
     }
     s.radius = s.scale * local_radius;
     s.centre = s.t_end.translation();
     const Real angle = rotation_of(s.t_start).angularDistance(rotation_of(s.t_end));
-    s.motion = (s.t_end.translation() - s.t_start.translation()).norm() + 2 * s.radius * std::sin(std::min(angle, kPi) / 2);
+    s.motion =
+        (s.t_end.translation() - s.t_start.translation()).norm() + 2 * s.radius * std::sin(std::min(angle, kPi) / 2);
   }
 }
 
@@ -243,8 +248,8 @@ bool CollisionStage::contact_closed_form(std::size_t k, const Vec3& x0, const Ve
   return false;
 }
 
-bool CollisionStage::contact_fcl(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd,
-                                 Vec3& target, Vec3& normal, bool& failed) {
+bool CollisionStage::contact_fcl(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd, Vec3& target,
+                                 Vec3& normal, bool& failed) {
   const Sub& s = m_sub[k];
   SurfaceDistance d1;
   if (!m_fcl.point_distance(k, s.t_end, x1, d1)) {
@@ -281,6 +286,91 @@ bool CollisionStage::contact_fcl(std::size_t k, const Vec3& x0, const Vec3& x1, 
     return true;
   }
   return false;
+}
+
+namespace {
+
+// Closest points of segments p0 + s·(p1 − p0) and q0 + t·(q1 − q0), s, t in [0, 1] (Ericson, RTCD 5.1.9).
+void closest_segment_points(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1, Real& s, Real& t) {
+  const Vec3 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const Real a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  const Real eps = Real(1e-12);
+  if (a <= eps && e <= eps) {
+    s = t = 0;
+    return;
+  }
+  if (a <= eps) {
+    s = 0;
+    t = std::clamp(f / e, Real(0), Real(1));
+    return;
+  }
+  const Real c = d1.dot(r);
+  if (e <= eps) {
+    t = 0;
+    s = std::clamp(-c / a, Real(0), Real(1));
+    return;
+  }
+  const Real b = d1.dot(d2), denom = a * e - b * b;
+  s = denom > eps ? std::clamp((b * f - c * e) / denom, Real(0), Real(1)) : Real(0);
+  t = (b * s + f) / e;
+  if (t < 0) {
+    t = 0;
+    s = std::clamp(-c / a, Real(0), Real(1));
+  } else if (t > 1) {
+    t = 1;
+    s = std::clamp((b - c) / a, Real(0), Real(1));
+  }
+}
+
+}  // namespace
+
+// Particle tests alone let an edge pass through a round proxy and leave its two particles on
+// either side, each pushed back out on its own side while the spring pulls it in. Each
+// structural edge is therefore also pushed out of the spheres and (tapered) capsules near it,
+// the correction shared by the two particles by their inverse masses and edge parameter.
+void CollisionStage::collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v, Real inv_h, Real thickness,
+                                   StepStats& stats) {
+  const std::vector<ColliderProxy>& proxies = *m_proxies;
+  const std::vector<std::uint32_t>& begin = net.cluster_begin;
+  for (const std::vector<Spring>* kind : {&net.structural, &net.shear}) {
+    for (const Spring& sp : *kind) {
+      const Real wa = net.inv_mass[sp.a], wb = net.inv_mass[sp.b];
+      if (wa + wb <= 0) continue;
+      const std::uint32_t owner = wa > 0 ? sp.a : sp.b;
+      const std::size_t c =
+          static_cast<std::size_t>(std::upper_bound(begin.begin(), begin.end(), owner) - begin.begin()) - 1;
+      if (c >= m_cluster_boxes.size()) continue;
+      for (std::uint32_t ci = m_candidate_begin[c]; ci < m_candidate_begin[c + 1]; ++ci) {
+        const std::uint32_t k = m_candidates[ci];
+        const ShapeType type = proxies[k].shape.type;
+        if (type != ShapeType::kSphere && type != ShapeType::kCapsule && type != ShapeType::kTaperedCapsule) continue;
+        const Sub& sub = m_sub[k];
+        const Vec3 xa = x[sp.a].cast<Real>(), xb = x[sp.b].cast<Real>();
+        // Bounding spheres of the edge and the shape apart: no contact possible.
+        const Real reach = sub.radius + thickness + Real(0.5) * (xb - xa).norm();
+        if ((Real(0.5) * (xa + xb) - sub.centre).squaredNorm() > reach * reach) continue;
+        const PlacedShape& shape = sub.end;
+        Real s = 0, t = 0;
+        closest_segment_points(xa, xb, shape.a, shape.b, s, t);
+        if (s <= 0 || s >= 1) continue;  // an end point: the particle test's case
+        const Vec3 p = xa + s * (xb - xa), q = shape.a + t * (shape.b - shape.a);
+        const Real radius = shape.ra + t * (shape.rb - shape.ra) + thickness;
+        const Vec3 d = p - q;
+        const Real dist2 = d.squaredNorm();
+        ++stats.proxy_tests;
+        if (dist2 >= radius * radius || dist2 < Real(1e-24)) continue;
+        const Real dist = std::sqrt(dist2);
+        const Vec3 n = d / dist;
+        const Real w = (1 - s) * (1 - s) * wa + s * s * wb;
+        const Real lambda = (radius - dist) / w;
+        const SVec3 da = ((1 - s) * wa * lambda * n).cast<SReal>(), db = (s * wb * lambda * n).cast<SReal>();
+        x[sp.a] += da;
+        x[sp.b] += db;
+        v[sp.a] += da * SReal(inv_h);
+        v[sp.b] += db * SReal(inv_h);
+      }
+    }
+  }
 }
 
 void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const SVec3* x_start, SReal h,
@@ -327,7 +417,8 @@ void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const
         const Vec3 rel_t = rel - rel.dot(n) * n;
         const Real t_len = rel_t.norm();
         Vec3 friction = Vec3::Zero();
-        if (t_len > 0) friction = t_len <= mu_s * depth ? Vec3(-rel_t) : Vec3(-rel_t * std::min(Real(1), mu_k * depth / t_len));
+        if (t_len > 0)
+          friction = t_len <= mu_s * depth ? Vec3(-rel_t) : Vec3(-rel_t * std::min(Real(1), mu_k * depth / t_len));
         const Vec3 corrected = target + friction;
         const SVec3 correction = (corrected - x1).cast<SReal>();
         v[p] += correction * SReal(inv_h);
@@ -340,6 +431,7 @@ void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const
       }
     }
   }
+  if (settings.edge_collision && !fcl_only) collide_edges(net, x, v, inv_h, thickness, stats);
   if (failed) warnings |= kWarnCollisionBackend;
   std::uint32_t active = 0;
   for (std::uint8_t a : m_active) active += a;

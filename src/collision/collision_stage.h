@@ -46,6 +46,8 @@ class CollisionStage {
   Span<const Transform> end_transforms() const { return m_end; }
 
  private:
+  void collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v, Real inv_h, Real thickness, StepStats& stats);
+
   struct Sub {  // one proxy within the current substep
     PlacedShape start, end, local;
     Transform t_start, t_end, inv_start, inv_end;
