@@ -326,7 +326,7 @@ void closest_segment_points(const Vec3& p0, const Vec3& p1, const Vec3& q0, cons
 
 // Particle tests alone let an edge pass through a round proxy and leave its two particles on
 // either side, each pushed back out on its own side while the spring pulls it in. Each
-// structural edge is therefore also pushed out of the spheres and (tapered) capsules near it,
+// structural and shear edge is therefore also pushed out of the spheres and (tapered) capsules near it,
 // the correction shared by the two particles by their inverse masses and edge parameter.
 void CollisionStage::collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v, Real inv_h, Real thickness,
                                    StepStats& stats) {
@@ -354,7 +354,8 @@ void CollisionStage::collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v,
         closest_segment_points(xa, xb, shape.a, shape.b, s, t);
         if (s <= 0 || s >= 1) continue;  // an end point: the particle test's case
         const Vec3 p = xa + s * (xb - xa), q = shape.a + t * (shape.b - shape.a);
-        const Real radius = shape.ra + t * (shape.rb - shape.ra) + thickness;
+        const Real radius =
+            (type == ShapeType::kTaperedCapsule ? shape.ra + t * (shape.rb - shape.ra) : shape.ra) + thickness;
         const Vec3 d = p - q;
         const Real dist2 = d.squaredNorm();
         ++stats.proxy_tests;
