@@ -117,22 +117,14 @@ Pose bind_pose(const Skeleton& s) {
   return p;
 }
 
-namespace {
-// Finite and below 1e15 (m, or unitless for the linear part): beyond that, skinning in float
-// overflows to infinity, and nothing in a game scene is that far away.
-bool transform_in_range(const Transform& t) {
-  return t.matrix().allFinite() && t.matrix().cwiseAbs().maxCoeff() < Real(1e15);  // maxCoeff may skip NaN
-}
-}  // namespace
-
 Status validate_pose(const Pose& pose, std::size_t joint_count) {
   if (pose.joints.size() != joint_count)
     return make_error(ErrorCode::kInvalidArgument, "pose has " + std::to_string(pose.joints.size()) +
                                                        " joints, expected " + std::to_string(joint_count));
-  if (!transform_in_range(pose.world))
+  if (!all_finite_below(pose.world.matrix(), kMaxMagnitude))
     return make_error(ErrorCode::kInvalidArgument, "pose world transform is not finite (or beyond 1e15)");
   for (std::size_t j = 0; j < joint_count; ++j)
-    if (!transform_in_range(pose.joints[j]))
+    if (!all_finite_below(pose.joints[j].matrix(), kMaxMagnitude))
       return make_error(ErrorCode::kInvalidArgument, "pose joint " + std::to_string(j) + " is not finite (or beyond 1e15)");
   return {};
 }

@@ -265,13 +265,10 @@ struct Garment::Impl {
   }
 
   // Finite in double is not enough: the output is float, and a state beyond ~1e38 would reach
-  // the user as infinity. Nothing physical is 1e15 m away or moves at 1e15 m/s.
+  // the user as infinity.
   bool state_finite() const {
-    constexpr detail::SReal kLimit = 1e15;
     for (std::uint32_t p = 0; p < net().dynamic_count; ++p)
-      if (!x[p].allFinite() || !v[p].allFinite() || x[p].cwiseAbs().maxCoeff() >= kLimit ||
-          v[p].cwiseAbs().maxCoeff() >= kLimit)  // maxCoeff may skip NaN: test finiteness first
-        return false;
+      if (!all_finite_below(x[p], kMaxMagnitude) || !all_finite_below(v[p], kMaxMagnitude)) return false;
     return true;
   }
 };

@@ -12,11 +12,10 @@ Status validate_mesh(const TriangleMesh& mesh) {
   if (mesh.triangles.empty()) return make_error(ErrorCode::kInvalidArgument, "mesh has no triangles");
   if (mesh.positions.size() >= std::numeric_limits<std::uint32_t>::max())
     return make_error(ErrorCode::kInvalidArgument, "mesh has too many vertices");
-  // Beyond 1e9 (1e6 km in metres) float cross products and squared lengths overflow.
   for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
     if (!mesh.positions[i].allFinite())
       return make_error(ErrorCode::kInvalidArgument, "vertex " + std::to_string(i) + " has a non-finite coordinate");
-    if (mesh.positions[i].cwiseAbs().maxCoeff() > Real(1e9))
+    if (!all_finite_below(mesh.positions[i], kMaxMeshCoordinate))
       return make_error(ErrorCode::kInvalidArgument, "vertex " + std::to_string(i) + " has a coordinate beyond 1e9");
   }
   const std::size_t n = mesh.positions.size();

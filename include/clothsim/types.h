@@ -63,4 +63,16 @@ inline bool all_finite(const Eigen::DenseBase<Derived>& m) {
   return m.allFinite();
 }
 
+/// The library's range for transforms, poses and solver state (m, m/s, or unitless): beyond it
+/// float skinning overflows to infinity and FCL asserts, and nothing in a game scene is that far.
+constexpr double kMaxMagnitude = 1e15;
+/// Mesh coordinates stop earlier: beyond 1e9 m float cross products and squared lengths overflow.
+constexpr double kMaxMeshCoordinate = 1e9;
+
+/// True when every coefficient is finite and below `limit` in magnitude (NaN fails).
+template <class Derived>
+inline bool all_finite_below(const Eigen::MatrixBase<Derived>& m, double limit) {
+  return m.allFinite() && double(m.cwiseAbs().maxCoeff()) < limit;  // maxCoeff may skip NaN: finiteness first
+}
+
 }  // namespace clothsim

@@ -152,8 +152,8 @@ bool signed_distance(fcl::CollisionObject<S>& point, fcl::CollisionObject<S>& sh
 // FCL asserts (abort, nothing to catch) on non-finite queries, e.g. in its sphere–box test, and
 // a diverging substep can hand us one before the step's reset catches it: such queries are
 // refused here and reported as a backend warning.
-bool queryable(const Vec3& p) { return p.allFinite() && p.cwiseAbs().maxCoeff() < Real(1e15); }
-bool queryable(const Transform& t) { return t.matrix().allFinite() && t.matrix().cwiseAbs().maxCoeff() < Real(1e15); }
+bool queryable(const Vec3& p) { return all_finite_below(p, kMaxMagnitude); }
+bool queryable(const Transform& t) { return all_finite_below(t.matrix(), kMaxMagnitude); }
 
 // A collision object whose world AABB is set by us (swept bounds), not computed from its shape.
 class BoundsObject : public fcl::CollisionObject<S> {

@@ -640,7 +640,7 @@ Result<ImportedGarment> garment_from_scene(const aiScene* scene, const ImportSet
       if (!std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(a.z))
         return fail(file, ErrorCode::kParseError, "vertex " + std::to_string(v) + " of mesh '" + m->mName.C_Str() + "' has a non-finite coordinate");
       const Vec3 p = to_canonical * Vec3(a.x, a.y, a.z);
-      if (!p.allFinite() || p.cwiseAbs().maxCoeff() > Real(1e9))  // the mesh limit; also keeps the weld key in range
+      if (!all_finite_below(p, kMaxMeshCoordinate))  // validate_mesh's limit; also keeps the weld key in range
         return fail(file, ErrorCode::kParseError, "vertex " + std::to_string(v) + " of mesh '" + m->mName.C_Str() + "' lies beyond 1e9 m");
       std::uint32_t id;
       if (cell > 0) {
