@@ -344,8 +344,9 @@ void CollisionStage::collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v,
         const std::uint32_t k = m_candidates[ci];
         const ShapeType type = proxies[k].shape.type;
         if (type != ShapeType::kSphere && type != ShapeType::kCapsule && type != ShapeType::kTaperedCapsule) continue;
-        const Sub& sub = m_sub[k];
+        // Read per proxy: an earlier proxy may have moved the edge.
         const Vec3 xa = x[sp.a].cast<Real>(), xb = x[sp.b].cast<Real>();
+        const Sub& sub = m_sub[k];
         // Bounding spheres of the edge and the shape apart: no contact possible.
         const Real reach = sub.radius + thickness + Real(0.5) * (xb - xa).norm();
         if ((Real(0.5) * (xa + xb) - sub.centre).squaredNorm() > reach * reach) continue;
