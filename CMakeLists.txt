@@ -12,6 +12,9 @@ option(CLOTHSIM_ENABLE_ASSERTS "Check contracts (CLOTHSIM_ASSERT) in every build
 option(CLOTHSIM_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(CLOTHSIM_WERROR "Treat warnings as errors" OFF)
 option(CLOTHSIM_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments everything with ASan + UBSan)" OFF)
+# ASan cannot reuse large blocks: assimp's OBJ reader takes a fresh 16 MB buffer per file, so
+# fuzz_import runs ~6x faster with "undefined" alone (the long throughput runs use that).
+set(CLOTHSIM_FUZZ_SANITIZERS "address,undefined" CACHE STRING "Sanitizers of the fuzz build")
 set(CLOTHSIM_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Shared test data (overridable at run time with the CLOTHSIM_DATA_DIR environment variable)")
 
@@ -26,9 +29,15 @@ find_package(assimp 5 REQUIRED)
 function(clothsim_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic $<$<BOOL:${CLOTHSIM_WERROR}>:-Werror>)
 endfunction()
-if(CLOTHSIM_SANITIZE OR CLOTHSIM_FUZZ)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+set(clothsim_sanitizers "")
+if(CLOTHSIM_FUZZ)
+  set(clothsim_sanitizers "${CLOTHSIM_FUZZ_SANITIZERS}")
+elseif(CLOTHSIM_SANITIZE)
+  set(clothsim_sanitizers "address,undefined")
+endif()
+if(clothsim_sanitizers)
+  add_compile_options(-fsanitize=${clothsim_sanitizers} -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=${clothsim_sanitizers})
 endif()
 if(CLOTHSIM_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

@@ -2,23 +2,29 @@
 # Builds the libFuzzer targets (clang, ASan + UBSan, contract checks on), replays every input
 # under fuzz/regressions/ (each one crashed or hung an earlier build), then fuzzes each target
 # from its generated seed corpus.
-#   scripts/fuzz.sh [SECONDS_PER_TARGET] [SEED]     (defaults 60 and 1; SEED 0 = random)
+#   scripts/fuzz.sh [SECONDS_PER_TARGET] [SEED] [TARGETS]   (defaults 60, 1, "import step";
+#                                                           SEED 0 = random)
 #   scripts/fuzz.sh --ci                            (fixed seed and execution counts, about 60 s
 #                                                    per target: the same inputs on every run)
+# FUZZ_SANITIZERS=undefined drops ASan (build-fuzz-undefined/): fuzz_import runs ~40x faster
+# there, because ASan maps and faults in a fresh 16 MB buffer for every OBJ assimp reads.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 seed="${2:-1}"
+targets="${3:-import step}"
+sanitizers="${FUZZ_SANITIZERS:-address,undefined}"
 declare -A runs=([import]=-1 [step]=-1)  # -1: until the time is up
 if [[ "$seconds" == "--ci" ]]; then
   seconds=300 seed=1
   runs=([import]=5000 [step]=25000)  # a time bound alone would make the inputs depend on speed
 fi
 build=build-fuzz
+[[ "$sanitizers" == "address,undefined" ]] || build="build-fuzz-${sanitizers//,/-}"
 
 ./scripts/install-deps.sh --fuzz
 cmake -S . -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCLOTHSIM_FUZZ=ON -DCLOTHSIM_ENABLE_ASSERTS=ON \
+  -DCLOTHSIM_FUZZ=ON -DCLOTHSIM_FUZZ_SANITIZERS="$sanitizers" -DCLOTHSIM_ENABLE_ASSERTS=ON \
   -DCLOTHSIM_BUILD_TESTS=OFF -DCLOTHSIM_BUILD_EXAMPLES=OFF -DCLOTHSIM_BUILD_BENCHMARKS=OFF
 cmake --build "$build" -j2
 
@@ -30,7 +36,7 @@ corpus="$build/corpus"
 "$build/fuzz/fuzz_step" fuzz/regressions/step-*.bin
 # The first stack frame of a crash report that is not the sanitizer's, libFuzzer's or libc's.
 first_own_frame() {
-  grep -E '^ +#[0-9]+ ' "$1" | grep -vE '__sanitizer|fuzzer::|libc\.so|nptl/|raise|abort|__interceptor|__asan|__ubsan|libclang_rt|compiler-rt|operator new|malloc|calloc|realloc' | head -1
+  grep -E '^ +#[0-9]+ ' "$1" | grep -vE '__sanitizer|fuzzer::|libc\.so|nptl/|raise|abort|__interceptor|__asan|__ubsan|libclang_rt|compiler-rt|operator new|malloc|calloc|realloc' | head -1 || true  # none (an out-of-memory report has no stack)
 }
 
 # Fuzzes one target for a time or a number of runs. A crash (or hang) whose top frame is inside
@@ -71,6 +77,6 @@ fuzz_target() {
   echo "fuzz.sh: fuzz_$target done, no crash in clothsim; $assimp inside assimp"
 }
 
-for target in import step; do
+for target in $targets; do
   fuzz_target "$target" "${runs[$target]}"
 done

@@ -286,6 +286,39 @@ TEST(Import, BadFilesGetAClearErrorNamingTheFile) {
   EXPECT_FALSE(io::load_body_from_memory({}, "glb").ok());
 }
 
+// assimp's PLY reader grows memory without bound on data shorter than its header declares and on
+// an integer part too long for 64 bits (found by fuzz_import): both are refused before it reads
+// them, while long fractions and binary files that hold their data still load.
+TEST(Import, PlyDataIsCheckedBeforeAssimp) {
+  const std::string header = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                             "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const auto load = [](const std::string& text) {
+    return io::load_garment_from_memory(std::vector<std::uint8_t>(text.begin(), text.end()), "ply");
+  };
+  const Result<io::ImportedGarment> good = load(header + "0 0 0\n1.00000000000000000000000001 0 0\n0 1 0\n3 0 1 2\n");
+  ASSERT_TRUE(good.ok()) << good.message();
+  EXPECT_EQ(good->mesh.triangles.size(), 1u);
+
+  const Result<io::ImportedGarment> truncated = load(header + "0 0 0\n1 0 0\n0 1\n");
+  EXPECT_NE(truncated.message().find("truncated"), std::string::npos) << truncated.message();
+  const Result<io::ImportedGarment> overlong = load(header + "0 0 0\n55555555555555555555555553 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_NE(overlong.message().find("integer digits"), std::string::npos) << overlong.message();
+
+  std::string binary = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                       "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const std::uint8_t count = 3;
+  const std::int32_t ids[3] = {0, 1, 2};
+  binary.append(reinterpret_cast<const char*>(xyz), sizeof(xyz));
+  binary.append(reinterpret_cast<const char*>(&count), 1);
+  binary.append(reinterpret_cast<const char*>(ids), sizeof(ids));
+  const Result<io::ImportedGarment> whole = load(binary);
+  ASSERT_TRUE(whole.ok()) << whole.message();
+  EXPECT_EQ(whole->mesh.triangles.size(), 1u);
+  const Result<io::ImportedGarment> cut = load(binary.substr(0, binary.size() - 14));
+  EXPECT_NE(cut.message().find("truncated"), std::string::npos) << cut.message();
+}
+
 // assimp's Collada reader dereferences past an array whose count attribute or accessor disagrees
 // with its data (found by fuzz_import), so both are checked first; a consistent file still loads.
 TEST(Import, ColladaArraysAreCheckedBeforeAssimp) {

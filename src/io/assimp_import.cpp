@@ -88,7 +88,10 @@ std::size_t first_non_space(const std::vector<std::uint8_t>& b) {
 }
 
 // assimp 5.2 loops forever on some malformed PLY headers (no end_header line, or one with bytes
-// glued to it): the header is small, so check its whole grammar before assimp sees it.
+// glued to it), and on data shorter than the header declares its ASCII reader keeps growing
+// memory until it runs out, as it does on an integer part too long for 64 bits (both found by
+// fuzz_import). The header is small: check its grammar, then that the data holds at least what
+// the elements declare (each list counts its length field) and no overlong number.
 Status check_ply_header(const std::vector<std::uint8_t>& b) {
   const auto bad = [](const std::string& why) { return make_error(ErrorCode::kParseError, why); };
   std::size_t at = 0;
@@ -103,10 +106,21 @@ Status check_ply_header(const std::vector<std::uint8_t>& b) {
   };
   std::string line;
   if (!next_line(line) || line != "ply") return bad("no 'ply' line");
-  static const std::string kTypes[] = {"char", "uchar", "short", "ushort", "int", "uint", "float", "double",
-                                       "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
-  const auto is_type = [&](const std::string& t) { return std::find(std::begin(kTypes), std::end(kTypes), t) != std::end(kTypes); };
-  bool format = false;
+  static const std::pair<const char*, int> kTypes[] = {
+      {"char", 1},  {"uchar", 1}, {"int8", 1},  {"uint8", 1},  {"short", 2},   {"ushort", 2},  {"int16", 2},   {"uint16", 2},
+      {"int", 4},   {"uint", 4},  {"int32", 4}, {"uint32", 4}, {"float", 4},   {"float32", 4}, {"double", 8}, {"float64", 8}};
+  const auto type_size = [&](const std::string& t) {
+    for (const auto& [name, size] : kTypes)
+      if (t == name) return size;
+    return 0;
+  };
+  // Lower bounds of the data every element declares: values (ASCII) and bytes (binary), saturated.
+  long double min_values = 0, min_bytes = 0, element_count = 0, element_values = 0, element_bytes = 0;
+  const auto close_element = [&] {
+    min_values += element_count * element_values;
+    min_bytes += element_count * element_bytes;
+  };
+  bool format = false, ascii = false, in_element = false;
   for (int lines = 0; lines < 10000; ++lines) {
     if (!next_line(line)) return bad("the header has no end_header line");
     if (std::any_of(line.begin(), line.end(), [](char c) { return c != '\t' && (c < 32 || c > 126); }))
@@ -114,22 +128,59 @@ Status check_ply_header(const std::vector<std::uint8_t>& b) {
     std::istringstream words(line);
     std::string keyword, a, c, d, extra;
     words >> keyword;
-    if (keyword == "end_header") return line == "end_header" ? Status{} : bad("bytes after end_header on its line");
+    if (keyword == "end_header") {
+      if (line != "end_header") return bad("bytes after end_header on its line");
+      close_element();
+      const std::size_t data = b.size() - at;
+      if (!ascii && min_bytes > static_cast<long double>(data))
+        return bad("truncated: the elements need at least " + std::to_string(static_cast<std::uint64_t>(std::min(min_bytes, 1e18L))) +
+                   " data bytes, the file has " + std::to_string(data));
+      if (ascii) {
+        std::uint64_t values = 0;
+        std::size_t digits = 0;  // of the digit run ending at i
+        bool fraction = false;   // that run follows a '.': assimp reads only its first digits
+        for (std::size_t i = at; i < b.size(); ++i) {
+          values += !std::isspace(b[i]) && (i == at || std::isspace(b[i - 1])) ? 1 : 0;
+          const bool digit = b[i] >= '0' && b[i] <= '9';
+          if (digit && digits == 0) fraction = i > at && b[i - 1] == '.';
+          digits = digit ? digits + 1 : 0;
+          if (fraction) continue;
+          // assimp's integer parse returns without advancing past a number that overflows 64 bits,
+          // and its PLY reader then loops, growing memory, on the same characters.
+          if (digits > 18) return bad("a number with more than 18 integer digits in the data");
+        }
+        if (min_values > static_cast<long double>(values))
+          return bad("truncated: the elements need at least " +
+                     std::to_string(static_cast<std::uint64_t>(std::min(min_values, 1e18L))) + " values, the file has " +
+                     std::to_string(values));
+      }
+      return {};
+    }
     if (keyword == "comment" || keyword == "obj_info" || keyword.empty()) continue;
     if (keyword == "format") {
       words >> a >> c;
       if (a != "ascii" && a != "binary_little_endian" && a != "binary_big_endian") return bad("unknown format '" + a + "'");
       format = true;
+      ascii = a == "ascii";
     } else if (keyword == "element") {
       std::uint64_t count = 0;
       if (!(words >> a >> count) || (words >> extra)) return bad("malformed element line '" + line + "'");
+      if (in_element) close_element();
+      in_element = true;
+      element_count = static_cast<long double>(count);
+      element_values = element_bytes = 0;
     } else if (keyword == "property") {
+      if (!in_element) return bad("a property before any element");
       words >> a;
       if (a == "list") {
-        if (!(words >> c >> d >> extra) || !is_type(c) || !is_type(d)) return bad("malformed list property '" + line + "'");
-      } else if (!is_type(a) || !(words >> c)) {
+        if (!(words >> c >> d >> extra) || type_size(c) == 0 || type_size(d) == 0) return bad("malformed list property '" + line + "'");
+        element_bytes += type_size(c);  // the list's length; its items may be none
+      } else if (type_size(a) == 0 || !(words >> c)) {
         return bad("malformed property '" + line + "'");
+      } else {
+        element_bytes += type_size(a);
       }
+      element_values += 1;
     } else {
       return bad("unknown header line '" + line.substr(0, 40) + "'");
     }
