@@ -226,6 +226,25 @@ void BM_Bind(benchmark::State& state) {
 }
 BENCHMARK(BM_Bind)->Args({1000, 5000})->Args({10000, 20000})->Args({100000, 100000})->Unit(benchmark::kMillisecond)->Iterations(1);
 
+// The bind's hot loop alone: one closest-point query per garment vertex, each hinted with the
+// previous vertex's answer as classify_regions does.
+void BM_BodyClosestPoint(benchmark::State& state) {
+  const Body body = cylinder_body(static_cast<std::size_t>(state.range(1)));
+  const TriangleMesh garment = garment_tube(static_cast<std::size_t>(state.range(0)));
+  const TriangleBvh index(body.skin.mesh.positions, body.skin.mesh.triangles);
+  for (auto _ : state) {
+    std::uint32_t hint = std::numeric_limits<std::uint32_t>::max();
+    for (const Vec3& p : garment.positions) {
+      const ClosestPoint cp = index.closest_point(p, std::numeric_limits<Real>::infinity(), hint);
+      hint = cp.triangle;
+      benchmark::DoNotOptimize(cp);
+    }
+  }
+  state.counters["s_per_query"] =
+      benchmark::Counter(double(garment.vertex_count()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_BodyClosestPoint)->Args({10000, 20000})->Args({100000, 100000})->Unit(benchmark::kMillisecond);
+
 void BM_SeedNearestVertexBruteForce(benchmark::State& state) {
   const Body body = cylinder_body(static_cast<std::size_t>(state.range(1)));
   const TriangleMesh garment = garment_tube(static_cast<std::size_t>(state.range(0)));

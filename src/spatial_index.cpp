@@ -3,8 +3,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace clothsim {
+
+namespace {
+constexpr std::uint32_t kLeafSize = 16;  // four packets: leaf tests are cheap next to node visits
+}  // namespace
 
 Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, Vec3& bary) {
   const Vec3 ab = b - a, ac = c - a, ap = p - a;
@@ -66,32 +71,33 @@ Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, cons
 TriangleBvh::TriangleBvh(Span<const Vec3> positions, Span<const Triangle> triangles)
     : m_positions(positions.begin(), positions.end()), m_triangles(triangles.begin(), triangles.end()) {
   const std::size_t n = m_triangles.size();
-  m_order.resize(n);
+  std::vector<std::uint32_t> order(n);
   std::vector<Vec3> centroids(n);
   for (std::size_t t = 0; t < n; ++t) {
-    m_order[t] = static_cast<std::uint32_t>(t);
+    order[t] = static_cast<std::uint32_t>(t);
     const Triangle& tri = m_triangles[t];
     centroids[t] = (m_positions[tri.v[0]] + m_positions[tri.v[1]] + m_positions[tri.v[2]]) / Real(3);
   }
   if (n == 0) return;
-  m_nodes.reserve(2 * n);
-  build_node(0, static_cast<std::uint32_t>(n), centroids);
+  m_nodes.reserve(2 * n / kLeafSize + 1);
+  m_packets.reserve(2 * n / TrianglePacket::kWidth + 1);
+  build_node(0, static_cast<std::uint32_t>(n), order, centroids);
 }
 
-std::uint32_t TriangleBvh::build_node(std::uint32_t first, std::uint32_t count, std::vector<Vec3>& centroids) {
+std::uint32_t TriangleBvh::build_node(std::uint32_t first, std::uint32_t count, std::vector<std::uint32_t>& order,
+                                      const std::vector<Vec3>& centroids) {
   const std::uint32_t index = static_cast<std::uint32_t>(m_nodes.size());
   m_nodes.emplace_back();
   Aabb bounds, centre_bounds;
   for (std::uint32_t i = first; i < first + count; ++i) {
-    const Triangle& tri = m_triangles[m_order[i]];
+    const Triangle& tri = m_triangles[order[i]];
     for (std::uint32_t v : tri.v) bounds.grow(m_positions[v]);
-    centre_bounds.grow(centroids[m_order[i]]);
+    centre_bounds.grow(centroids[order[i]]);
   }
   m_nodes[index].bounds = bounds;
-  constexpr std::uint32_t kLeafSize = 8;
   if (count <= kLeafSize) {
-    m_nodes[index].first = first;
     m_nodes[index].count = count;
+    add_packets(m_nodes[index], &order[first]);
     return index;
   }
   int axis = 0;
@@ -99,14 +105,99 @@ std::uint32_t TriangleBvh::build_node(std::uint32_t first, std::uint32_t count, 
   if (ext.y() > ext.x()) axis = 1;
   if (ext.z() > ext[axis]) axis = 2;
   const std::uint32_t mid = first + count / 2;
-  std::nth_element(m_order.begin() + first, m_order.begin() + mid, m_order.begin() + first + count,
+  std::nth_element(order.begin() + first, order.begin() + mid, order.begin() + first + count,
                    [&](std::uint32_t a, std::uint32_t b) { return centroids[a][axis] < centroids[b][axis]; });
-  const std::uint32_t left = build_node(first, mid - first, centroids);
-  const std::uint32_t right = build_node(mid, first + count - mid, centroids);
+  const std::uint32_t left = build_node(first, mid - first, order, centroids);
+  const std::uint32_t right = build_node(mid, first + count - mid, order, centroids);
   m_nodes[index].first = left;
   m_nodes[index].right = right;
   m_nodes[index].count = 0;
   return index;
+}
+
+void TriangleBvh::add_packets(Node& leaf, const std::uint32_t* triangles) {
+  leaf.first = static_cast<std::uint32_t>(m_packets.size());
+  const std::uint32_t count = std::max<std::uint32_t>(leaf.count, 1);
+  for (std::uint32_t start = 0; start < count; start += TrianglePacket::kWidth) {
+    TrianglePacket& k = m_packets.emplace_back();
+    for (int lane = 0; lane < TrianglePacket::kWidth; ++lane) {
+      const std::uint32_t t = triangles[std::min<std::uint32_t>(start + static_cast<std::uint32_t>(lane), count - 1)];
+      const Triangle& tri = m_triangles[t];
+      const Vec3 a = m_positions[tri.v[0]], u = m_positions[tri.v[1]] - a, v = m_positions[tri.v[2]] - a;
+      const Real uu = u.dot(u), uv = u.dot(v), vv = v.dot(v), ww = (v - u).squaredNorm(), det = uu * vv - uv * uv;
+      // Nearly collinear (or zero-area) triangles skip the bound: inv_det = 0 makes it 0 below.
+      const bool regular = det > Real(1e-6) * uu * vv && uu > 0 && vv > 0 && ww > 0;
+      k.ax[lane] = a.x(), k.ay[lane] = a.y(), k.az[lane] = a.z();
+      k.ux[lane] = u.x(), k.uy[lane] = u.y(), k.uz[lane] = u.z();
+      k.vx[lane] = v.x(), k.vy[lane] = v.y(), k.vz[lane] = v.z();
+      k.uu[lane] = uu, k.uv[lane] = uv, k.vv[lane] = vv;
+      k.regular[lane] = regular ? 1 : 0;
+      k.inv_det[lane] = regular ? 1 / det : 0;
+      k.inv_uu[lane] = regular ? 1 / uu : 0;
+      k.inv_vv[lane] = regular ? 1 / vv : 0;
+      k.inv_ww[lane] = regular ? 1 / ww : 0;
+      k.triangle[lane] = t;
+    }
+  }
+}
+
+void TriangleBvh::test_leaf(const Node& leaf, const Vec3& p, Real& best_d2, ClosestPoint& best) const {
+  constexpr int W = TrianglePacket::kWidth;
+  // Four lanes as one value: GCC's and Clang's vector extension (SSE on x86-64, NEON on ARM).
+  using Lanes = Real __attribute__((vector_size(W * sizeof(Real))));
+  const auto load = [](const Real* x) {
+    Lanes v;
+    std::memcpy(&v, x, sizeof v);
+    return v;
+  };
+  const Lanes zero = {}, one = zero + 1;
+  const auto unit = [&](Lanes x) {
+    x = x > zero ? x : zero;
+    return x < one ? x : one;
+  };
+  const auto min = [](Lanes a, Lanes b) { return a < b ? a : b; };
+  const std::uint32_t packets = (leaf.count + W - 1) / W;
+  for (std::uint32_t i = 0; i < packets; ++i) {
+    const TrianglePacket& k = m_packets[leaf.first + i];
+    // Squared distance to each triangle: to its plane when the projection falls inside, else to
+    // the nearest of its three edges, for four triangles at once and without a branch.
+    const Lanes ux = load(k.ux), uy = load(k.uy), uz = load(k.uz), vx = load(k.vx), vy = load(k.vy), vz = load(k.vz);
+    const Lanes px = p.x() - load(k.ax), py = p.y() - load(k.ay), pz = p.z() - load(k.az);
+    const Lanes pu = px * ux + py * uy + pz * uz, pv = px * vx + py * vy + pz * vz;
+    const Lanes uu = load(k.uu), uv = load(k.uv), vv = load(k.vv), inv_det = load(k.inv_det);
+    const Lanes s = (vv * pu - uv * pv) * inv_det, t = (uu * pv - uv * pu) * inv_det;
+    const Lanes fx = px - s * ux - t * vx, fy = py - s * uy - t * vy, fz = pz - s * uz - t * vz;
+    const Lanes face = fx * fx + fy * fy + fz * fz;
+    const Lanes ta = unit(pu * load(k.inv_uu));
+    const Lanes ax = px - ta * ux, ay = py - ta * uy, az = pz - ta * uz;
+    const Lanes tb = unit(pv * load(k.inv_vv));
+    const Lanes bx = px - tb * vx, by = py - tb * vy, bz = pz - tb * vz;
+    // Edge b → c: from b (p - b = p' - u) along w = v - u.
+    const Lanes wx = vx - ux, wy = vy - uy, wz = vz - uz, qx = px - ux, qy = py - uy, qz = pz - uz;
+    const Lanes tc = unit((qx * wx + qy * wy + qz * wz) * load(k.inv_ww));
+    const Lanes cx = qx - tc * wx, cy = qy - tc * wy, cz = qz - tc * wz;
+    const Lanes edge = min(min(ax * ax + ay * ay + az * az, bx * bx + by * by + bz * bz), cx * cx + cy * cy + cz * cz);
+    const auto inside = (s >= zero) & (t >= zero) & (s + t <= one);
+    const Lanes bound = load(k.regular) * (inside ? face : edge);
+    Real d2[W];
+    std::memcpy(d2, &bound, sizeof d2);
+    for (int l = 0; l < W; ++l) {
+      // The bound and the exact test round differently: keep a relative margin so that a
+      // triangle which is really closer is never skipped.
+      if (d2[l] * Real(0.999) > best_d2) continue;
+      const std::uint32_t id = k.triangle[l];
+      const Triangle& tri = m_triangles[id];
+      Vec3 bary;
+      const Vec3 q = closest_point_on_triangle(p, m_positions[tri.v[0]], m_positions[tri.v[1]], m_positions[tri.v[2]], bary);
+      const Real d = (q - p).squaredNorm();
+      if (d < best_d2 || (!best.found() && d <= best_d2)) {
+        best_d2 = d;
+        best.triangle = id;
+        best.barycentric = bary;
+        best.point = q;
+      }
+    }
+  }
 }
 
 ClosestPoint TriangleBvh::closest_point(const Vec3& p, Real max_distance, std::uint32_t hint) const {
@@ -143,19 +234,7 @@ ClosestPoint TriangleBvh::closest_point(const Vec3& p, Real max_distance, std::u
     if (e.d2 > best_d2) continue;
     const Node& node = m_nodes[e.node];
     if (node.count > 0) {
-      for (std::uint32_t i = node.first; i < node.first + node.count; ++i) {
-        const std::uint32_t t = m_order[i];
-        const Triangle& tri = m_triangles[t];
-        Vec3 bary;
-        const Vec3 q = closest_point_on_triangle(p, m_positions[tri.v[0]], m_positions[tri.v[1]], m_positions[tri.v[2]], bary);
-        const Real d2 = (q - p).squaredNorm();
-        if (d2 < best_d2 || (!best.found() && d2 <= best_d2)) {
-          best_d2 = d2;
-          best.triangle = t;
-          best.barycentric = bary;
-          best.point = q;
-        }
-      }
+      test_leaf(node, p, best_d2, best);
       continue;
     }
     // Visit the nearer child first: push it last.

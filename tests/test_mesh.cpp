@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "clothsim/clothsim.h"
 #include "support/test_support.h"
 
@@ -67,4 +69,41 @@ TEST(SpatialIndex, ClosestPointMatchesBruteForce) {
     EXPECT_NEAR(cp.barycentric.sum(), 1.0f, 1e-5f);
   }
   EXPECT_FALSE(bvh.closest_point(Vec3(0, 100, 0), 1.0f).found());
+}
+
+// The leaves bound four triangles at a time before the exact test: on a soup of big, tiny,
+// sliver, collinear and zero-area triangles (leaves padded with repeats) it must still find the
+// exact closest distance for points near, on and far from the triangles.
+TEST(SpatialIndex, ClosestPointMatchesBruteForceOnDegenerateTriangleSoup) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<Real> u(-1, 1);
+  std::vector<Vec3> positions;
+  std::vector<Triangle> triangles;
+  for (int i = 0; i < 301; ++i) {
+    const Vec3 a(u(rng), u(rng), u(rng));
+    const Real size = i % 3 == 0 ? Real(0.5) : (i % 3 == 1 ? Real(0.02) : Real(1e-4));
+    Vec3 b = a + size * Vec3(u(rng), u(rng), u(rng)), c = a + size * Vec3(u(rng), u(rng), u(rng));
+    if (i % 7 == 0) c = a + Real(0.5) * (b - a);                // collinear
+    if (i % 11 == 0) b = c = a;                                 // a point
+    if (i % 13 == 0) c = b + Real(1e-4) * Vec3(u(rng), 0, 0);   // sliver
+    const auto base = static_cast<std::uint32_t>(positions.size());
+    positions.insert(positions.end(), {a, b, c});
+    triangles.push_back(Triangle{{base, base + 1, base + 2}});
+  }
+  const TriangleBvh bvh(positions, triangles);
+  for (int i = 0; i < 2000; ++i) {
+    Vec3 p(u(rng), u(rng), u(rng));
+    if (i % 4 == 0) p *= 5;                                              // far
+    if (i % 4 == 1) p = positions[static_cast<std::size_t>(i) % positions.size()];  // on a vertex
+    Real best = std::numeric_limits<Real>::infinity();
+    for (const Triangle& t : triangles) {
+      Vec3 bary;
+      best = std::min(best, (closest_point_on_triangle(p, positions[t.v[0]], positions[t.v[1]], positions[t.v[2]], bary) - p).norm());
+    }
+    const ClosestPoint cp = bvh.closest_point(p, std::numeric_limits<Real>::infinity(),
+                                              static_cast<std::uint32_t>(i) % static_cast<std::uint32_t>(triangles.size()));
+    ASSERT_TRUE(cp.found());
+    ASSERT_NEAR(cp.distance, best, 1e-6f * (1 + best)) << "query " << i;
+    ASSERT_NEAR((cp.point - p).norm(), cp.distance, 1e-5f);
+  }
 }

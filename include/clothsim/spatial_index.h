@@ -43,16 +43,33 @@ class TriangleBvh {
  private:
   struct Node {
     Aabb bounds;
-    std::uint32_t first = 0;  ///< Leaf: first triangle in m_order; inner node: left child.
+    std::uint32_t first = 0;  ///< Leaf: its first packet in m_packets; inner node: left child.
     std::uint32_t count = 0;  ///< Leaf: triangle count; 0 for an inner node.
     std::uint32_t right = 0;  ///< Inner node: right child.
   };
-  std::uint32_t build_node(std::uint32_t first, std::uint32_t count, std::vector<Vec3>& centroids);
+  /// Four triangles of one leaf by coordinate, so that one pass of plain loops (vectorised by the
+  /// compiler, no branches) bounds all four distances; only a triangle that may beat the best so
+  /// far gets the exact (branchy) test. Short leaves repeat their last triangle.
+  struct TrianglePacket {
+    static constexpr int kWidth = 4;
+    Real ax[kWidth], ay[kWidth], az[kWidth];  ///< Vertex a.
+    Real ux[kWidth], uy[kWidth], uz[kWidth];  ///< b - a.
+    Real vx[kWidth], vy[kWidth], vz[kWidth];  ///< c - a.
+    Real uu[kWidth], uv[kWidth], vv[kWidth];  ///< Dot products of the edges.
+    Real inv_det[kWidth];                     ///< 1 / (uu·vv - uv²).
+    Real regular[kWidth];                     ///< 0 for a nearly degenerate triangle: bound 0.
+    Real inv_uu[kWidth], inv_vv[kWidth], inv_ww[kWidth];  ///< 1 / squared lengths of ab, ac, bc.
+    std::uint32_t triangle[kWidth];
+  };
+  std::uint32_t build_node(std::uint32_t first, std::uint32_t count, std::vector<std::uint32_t>& order,
+                           const std::vector<Vec3>& centroids);
+  void add_packets(Node& leaf, const std::uint32_t* triangles);
+  void test_leaf(const Node& leaf, const Vec3& p, Real& best_d2, ClosestPoint& best) const;
 
   std::vector<Vec3> m_positions;
   std::vector<Triangle> m_triangles;
-  std::vector<std::uint32_t> m_order;
   std::vector<Node> m_nodes;
+  std::vector<TrianglePacket> m_packets;
 };
 
 }  // namespace clothsim
