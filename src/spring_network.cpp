@@ -197,24 +197,39 @@ Result<SpringNetwork> build_spring_network(const TriangleMesh& garment, Span<con
                                       static_cast<std::uint32_t>(net.vertex_particle[tri.v[1]]),
                                       static_cast<std::uint32_t>(net.vertex_particle[tri.v[2]])}});
 
-  // Edge → adjacent faces (particle indices).
-  std::vector<EdgeFaces> edges;
-  edges.reserve(net.triangles.size() * 3);
-  for (std::size_t t = 0; t < net.triangles.size(); ++t) {
-    const Triangle& tri = net.triangles[t];
-    for (int k = 0; k < 3; ++k) {
-      EdgeFaces e;
-      e.a = std::min(tri.v[k], tri.v[(k + 1) % 3]);
-      e.b = std::max(tri.v[k], tri.v[(k + 1) % 3]);
-      e.opposite[0] = tri.v[(k + 2) % 3];
-      e.face[0] = static_cast<std::uint32_t>(t);
-      edges.push_back(e);
+  // Edge → adjacent faces (particle indices). Half-edges are bucketed by their smaller particle
+  // in face order (a counting sort, so equal edges stay in face order), then each short bucket
+  // is sorted by the other end.
+  const std::size_t np = net.particle_count();
+  std::vector<std::uint32_t> bucket(np + 1, 0);
+  for (const Triangle& tri : net.triangles)
+    for (int k = 0; k < 3; ++k) ++bucket[std::min(tri.v[k], tri.v[(k + 1) % 3]) + 1];
+  for (std::size_t p = 0; p < np; ++p) bucket[p + 1] += bucket[p];
+  std::vector<EdgeFaces> edges(net.triangles.size() * 3);
+  {
+    std::vector<std::uint32_t> fill(bucket.begin(), bucket.end() - 1);
+    for (std::size_t t = 0; t < net.triangles.size(); ++t) {
+      const Triangle& tri = net.triangles[t];
+      for (int k = 0; k < 3; ++k) {
+        EdgeFaces& e = edges[fill[std::min(tri.v[k], tri.v[(k + 1) % 3])]++];
+        e.a = std::min(tri.v[k], tri.v[(k + 1) % 3]);
+        e.b = std::max(tri.v[k], tri.v[(k + 1) % 3]);
+        e.opposite[0] = tri.v[(k + 2) % 3];
+        e.face[0] = static_cast<std::uint32_t>(t);
+      }
     }
   }
-  std::sort(edges.begin(), edges.end(), [](const EdgeFaces& x, const EdgeFaces& y) {
-    return x.a != y.a ? x.a < y.a : (x.b != y.b ? x.b < y.b : x.face[0] < y.face[0]);
-  });
+  for (std::size_t p = 0; p < np; ++p) {
+    const auto first = edges.begin() + bucket[p], last = edges.begin() + bucket[p + 1];
+    if (last - first <= 16) {  // the usual handful: insertion sort (stable)
+      for (auto i = first + 1; i < last; ++i)
+        for (auto j = i; j > first && j->b < (j - 1)->b; --j) std::iter_swap(j, j - 1);
+    } else {  // a fan's centre
+      std::sort(first, last, [](const EdgeFaces& x, const EdgeFaces& y) { return x.b != y.b ? x.b < y.b : x.face[0] < y.face[0]; });
+    }
+  }
   std::vector<EdgeFaces> merged;
+  merged.reserve(edges.size() / 2 + 1);
   for (const EdgeFaces& e : edges) {
     if (!merged.empty() && merged.back().a == e.a && merged.back().b == e.b) {
       if (merged.back().opposite[1] == kNone && e.opposite[0] != merged.back().opposite[0]) {
@@ -225,6 +240,9 @@ Result<SpringNetwork> build_spring_network(const TriangleMesh& garment, Span<con
     }
     merged.push_back(e);
   }
+  net.structural.reserve(merged.size());
+  net.shear.reserve(merged.size() / 2);
+  net.bend.reserve(merged.size());
 
   const std::vector<Vec3>& x = net.rest_positions;
   const auto stiffness_of = [&](std::uint32_t a, std::uint32_t b, Real base) {
