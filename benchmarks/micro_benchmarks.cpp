@@ -148,10 +148,11 @@ std::shared_ptr<const GarmentAsset> with_far_proxies(const scenes::Scene& scene,
   return copy;
 }
 
-void BM_CollisionStage(benchmark::State& state, const char* scene_name, CollisionPath path, int far) {
+void BM_CollisionStage(benchmark::State& state, const char* scene_name, CollisionPath path, int far, bool edges) {
   auto scene = scenes::make_scene(scene_name);
   GarmentSettings s = scene->settings;
   s.collision_path = path;
+  s.edge_collision = edges;
   Garment g = Garment::create(with_far_proxies(scene.value(), far), s).value();
   Pose pose;
   int frame = 0;
@@ -168,12 +169,17 @@ void BM_CollisionStage(benchmark::State& state, const char* scene_name, Collisio
   state.counters["proxies_broadphase_us"] = broadphase_us / n;
   state.counters["tests_per_step"] = tests / n;
 }
-BENCHMARK_CAPTURE(BM_CollisionStage, legs_closed_form, "s3-legs", CollisionPath::kClosedForm, 0)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_CollisionStage, legs_fcl_only, "s3-legs", CollisionPath::kFclOnly, 0)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_CollisionStage, legs_50_far_proxies, "s3-legs", CollisionPath::kClosedForm, 50)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_CollisionStage, character_closed_form, "character", CollisionPath::kClosedForm, 0)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_CollisionStage, character_fcl_only, "character", CollisionPath::kFclOnly, 0)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_CollisionStage, character_50_far_proxies, "character", CollisionPath::kClosedForm, 50)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CollisionStage, legs_closed_form, "s3-legs", CollisionPath::kClosedForm, 0, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CollisionStage, legs_fcl_only, "s3-legs", CollisionPath::kFclOnly, 0, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CollisionStage, legs_50_far_proxies, "s3-legs", CollisionPath::kClosedForm, 50, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CollisionStage, character_closed_form, "character", CollisionPath::kClosedForm, 0, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CollisionStage, character_fcl_only, "character", CollisionPath::kFclOnly, 0, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CollisionStage, character_50_far_proxies, "character", CollisionPath::kClosedForm, 50, false)->Unit(benchmark::kMicrosecond);
+// GarmentSettings::edge_collision's cost: the same scenes with springs pushed out of round proxies.
+BENCHMARK_CAPTURE(BM_CollisionStage, drape_closed_form, "s2-drape", CollisionPath::kClosedForm, 0, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CollisionStage, drape_edges, "s2-drape", CollisionPath::kClosedForm, 0, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CollisionStage, legs_edges, "s3-legs", CollisionPath::kClosedForm, 0, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CollisionStage, character_edges, "character", CollisionPath::kClosedForm, 0, true)->Unit(benchmark::kMicrosecond);
 
 // --- bind time: classification + skin transfer, garments of 1k–100k on bodies of 5k–100k -------
 

@@ -8,6 +8,8 @@ namespace clothsim::detail {
 
 namespace {
 
+constexpr std::uint32_t kNoCluster = std::numeric_limits<std::uint32_t>::max();
+
 Real uniform_scale(const Transform& t) { return t.linear().col(0).norm(); }
 
 Quat rotation_of(const Transform& t) {
@@ -101,6 +103,28 @@ Status CollisionStage::init(const GarmentAsset& asset) {
     if (asset.proxies[i].shape.type == ShapeType::kPlane) m_planes.push_back(static_cast<std::uint32_t>(i));
   }
   if (m_idle) return {};
+  // The edge pass visits springs cluster by cluster (a spring belongs to the cluster of its first
+  // dynamic particle), so it meets only that cluster's candidate proxies.
+  const SpringNetwork& net = asset.network;
+  std::vector<std::uint32_t> owner_cluster;
+  m_cluster_edge_begin.assign(nc + 1, 0);
+  for (const std::vector<Spring>* kind : {&net.structural, &net.shear})
+    for (const Spring& sp : *kind) {
+      const std::uint32_t owner = net.inv_mass[sp.a] > 0 ? sp.a : sp.b;
+      const auto c = static_cast<std::uint32_t>(
+          std::upper_bound(net.cluster_begin.begin(), net.cluster_begin.end(), owner) - net.cluster_begin.begin() - 1);
+      owner_cluster.push_back(net.inv_mass[sp.a] + net.inv_mass[sp.b] > 0 && c < nc ? c : kNoCluster);
+      if (owner_cluster.back() != kNoCluster) ++m_cluster_edge_begin[c + 1];
+    }
+  for (std::size_t c = 0; c < nc; ++c) m_cluster_edge_begin[c + 1] += m_cluster_edge_begin[c];
+  m_cluster_edges.resize(m_cluster_edge_begin[nc]);
+  std::vector<std::uint32_t> fill(m_cluster_edge_begin.begin(), m_cluster_edge_begin.end() - 1);
+  std::size_t i = 0;
+  for (const std::vector<Spring>* kind : {&net.structural, &net.shear})
+    for (const Spring& sp : *kind) {
+      const std::uint32_t c = owner_cluster[i++];
+      if (c != kNoCluster) m_cluster_edges[fill[c]++] = Edge{sp.a, sp.b};
+    }
   return m_fcl.init(asset.proxies, nc);
 }
 
@@ -213,6 +237,10 @@ void CollisionStage::place_substep(Real alpha0, Real alpha1) {
         break;
     }
     s.radius = s.scale * local_radius;
+    s.round = sh.type == ShapeType::kSphere || sh.type == ShapeType::kCapsule || sh.type == ShapeType::kTaperedCapsule;
+    s.round_radius = std::max(s.end.ra, s.end.rb);
+    s.axis = s.end.b - s.end.a;
+    s.inv_axis2 = s.axis.squaredNorm() > 0 ? 1 / s.axis.squaredNorm() : Real(0);
     s.centre = s.t_end.translation();
     const Real angle = rotation_of(s.t_start).angularDistance(rotation_of(s.t_end));
     s.motion =
@@ -330,33 +358,30 @@ void closest_segment_points(const Vec3& p0, const Vec3& p1, const Vec3& q0, cons
 // the correction shared by the two particles by their inverse masses and edge parameter.
 void CollisionStage::collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v, Real inv_h, Real thickness,
                                    StepStats& stats) {
-  const std::vector<ColliderProxy>& proxies = *m_proxies;
-  const std::vector<std::uint32_t>& begin = net.cluster_begin;
-  for (const std::vector<Spring>* kind : {&net.structural, &net.shear}) {
-    for (const Spring& sp : *kind) {
-      const Real wa = net.inv_mass[sp.a], wb = net.inv_mass[sp.b];
-      if (wa + wb <= 0) continue;
-      const std::uint32_t owner = wa > 0 ? sp.a : sp.b;
-      const std::size_t c =
-          static_cast<std::size_t>(std::upper_bound(begin.begin(), begin.end(), owner) - begin.begin()) - 1;
-      if (c >= m_cluster_boxes.size()) continue;
-      for (std::uint32_t ci = m_candidate_begin[c]; ci < m_candidate_begin[c + 1]; ++ci) {
-        const std::uint32_t k = m_candidates[ci];
-        const ShapeType type = proxies[k].shape.type;
-        if (type != ShapeType::kSphere && type != ShapeType::kCapsule && type != ShapeType::kTaperedCapsule) continue;
-        // Read per proxy: an earlier proxy may have moved the edge.
-        const Vec3 xa = x[sp.a].cast<Real>(), xb = x[sp.b].cast<Real>();
-        const Sub& sub = m_sub[k];
-        // Bounding spheres of the edge and the shape apart: no contact possible.
-        const Real reach = sub.radius + thickness + Real(0.5) * (xb - xa).norm();
-        if ((Real(0.5) * (xa + xb) - sub.centre).squaredNorm() > reach * reach) continue;
+  const std::size_t nc = m_cluster_boxes.size();
+  for (std::size_t c = 0; c < nc; ++c) {
+    const std::uint32_t first = m_candidate_begin[c], last = m_candidate_begin[c + 1];
+    if (first == last) continue;
+    for (std::uint32_t e = m_cluster_edge_begin[c]; e < m_cluster_edge_begin[c + 1]; ++e) {
+      const std::uint32_t a = m_cluster_edges[e].a, b = m_cluster_edges[e].b;
+      const Real wa = net.inv_mass[a], wb = net.inv_mass[b];
+      Vec3 xa = x[a].cast<Real>(), xb = x[b].cast<Real>();
+      Vec3 mid = Real(0.5) * (xa + xb);
+      Real half = Real(0.5) * (xb - xa).norm();
+      for (std::uint32_t ci = first; ci < last; ++ci) {
+        const Sub& sub = m_sub[m_candidates[ci]];
+        if (!sub.round) continue;
         const PlacedShape& shape = sub.end;
+        // The edge's bounding sphere against the shape's axis inflated by its larger radius.
+        const Vec3& axis = sub.axis;
+        const Real along = std::clamp((mid - shape.a).dot(axis) * sub.inv_axis2, Real(0), Real(1));
+        const Real reach = sub.round_radius + thickness + half;
+        if ((mid - shape.a - along * axis).squaredNorm() > reach * reach) continue;
         Real s = 0, t = 0;
         closest_segment_points(xa, xb, shape.a, shape.b, s, t);
         if (s <= 0 || s >= 1) continue;  // an end point: the particle test's case
-        const Vec3 p = xa + s * (xb - xa), q = shape.a + t * (shape.b - shape.a);
-        const Real radius =
-            (type == ShapeType::kTaperedCapsule ? shape.ra + t * (shape.rb - shape.ra) : shape.ra) + thickness;
+        const Vec3 p = xa + s * (xb - xa), q = shape.a + t * axis;
+        const Real radius = (shape.type == ShapeType::kTaperedCapsule ? shape.ra + t * (shape.rb - shape.ra) : shape.ra) + thickness;
         const Vec3 d = p - q;
         const Real dist2 = d.squaredNorm();
         ++stats.proxy_tests;
@@ -366,10 +391,14 @@ void CollisionStage::collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v,
         const Real w = (1 - s) * (1 - s) * wa + s * s * wb;
         const Real lambda = (radius - dist) / w;
         const SVec3 da = ((1 - s) * wa * lambda * n).cast<SReal>(), db = (s * wb * lambda * n).cast<SReal>();
-        x[sp.a] += da;
-        x[sp.b] += db;
-        v[sp.a] += da * SReal(inv_h);
-        v[sp.b] += db * SReal(inv_h);
+        x[a] += da;
+        x[b] += db;
+        v[a] += da * SReal(inv_h);
+        v[b] += db * SReal(inv_h);
+        // Later proxies see the moved edge.
+        xa = x[a].cast<Real>(), xb = x[b].cast<Real>();
+        mid = Real(0.5) * (xa + xb);
+        half = Real(0.5) * (xb - xa).norm();
       }
     }
   }

@@ -57,6 +57,10 @@ class CollisionStage {
     Real radius = 0;
     Real motion = 0;         // bound on how far any point of the proxy moved during the substep
     bool unbounded = false;  // planes
+    bool round = false;      // sphere or (tapered) capsule: the edge pass pushes springs out of it
+    Real round_radius = 0;   // the larger end radius of a round shape
+    Vec3 axis = Vec3::Zero();  // end.b - end.a, and 1 / its squared length (0 for a sphere)
+    Real inv_axis2 = 0;
   };
   bool contact_closed_form(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd, Vec3& target,
                            Vec3& normal) const;
@@ -70,6 +74,8 @@ class CollisionStage {
   std::vector<Aabb> m_proxy_boxes, m_cluster_boxes;
   std::vector<ClusterProxyPair> m_pairs;
   std::vector<std::uint32_t> m_candidate_begin, m_candidates;
+  std::vector<Edge> m_cluster_edges;  // structural and shear springs, grouped by their owner's cluster
+  std::vector<std::uint32_t> m_cluster_edge_begin;
   std::vector<std::uint8_t> m_active;
   std::vector<std::uint32_t> m_planes;
   FclBackend m_fcl;
