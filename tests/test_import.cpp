@@ -340,4 +340,8 @@ TEST(Import, ColladaArraysAreCheckedBeforeAssimp) {
   EXPECT_NE(empty_count.message().find("declares 0 values and holds 9"), std::string::npos) << empty_count.message();
   const Result<io::ImportedGarment> past_end = load(dae("9", "4"));
   EXPECT_NE(past_end.message().find("reads past its 9 values"), std::string::npos) << past_end.message();
+  std::string garbage = dae("9", "3");
+  garbage.replace(garbage.find("<p>0 1 2</p>"), 12, "<p>0 1 \xff\xff 2</p>");
+  const Result<io::ImportedGarment> bad_index = load(garbage);
+  EXPECT_NE(bad_index.message().find("integer indices"), std::string::npos) << bad_index.message();
 }

@@ -224,6 +224,19 @@ Status check_collada_arrays(const std::vector<std::uint8_t>& b) {
       array_size[attribute(tag, "id")] = values;
     }
   }
+  // Index lists hold integers only: on other bytes between its indices assimp's reader grows
+  // memory without bound (found by fuzz_import).
+  for (const char* tag : {"<p>", "<v>", "<vcount>"}) {
+    const std::size_t length = std::strlen(tag);
+    for (std::size_t at = text.find(tag); at != std::string::npos; at = text.find(tag, at + length)) {
+      const std::size_t close = std::min(text.find('<', at + length), text.size());
+      for (std::size_t i = at + length; i < close; ++i) {
+        const auto c = static_cast<unsigned char>(text[i]);
+        if (!std::isdigit(c) && !std::isspace(c) && c != '-' && c != '+')
+          return make_error(ErrorCode::kParseError, std::string(tag) + " holds something other than integer indices");
+      }
+    }
+  }
   for (std::size_t at = text.find("<accessor"); at != std::string::npos; at = text.find("<accessor", at + 1)) {
     const std::string tag = text.substr(at, text.find('>', at) - at);
     std::string source = attribute(tag, "source");
