@@ -79,8 +79,8 @@ TriangleBvh::TriangleBvh(Span<const Vec3> positions, Span<const Triangle> triang
     centroids[t] = (m_positions[tri.v[0]] + m_positions[tri.v[1]] + m_positions[tri.v[2]]) / Real(3);
   }
   if (n == 0) return;
-  m_nodes.reserve(2 * n / kLeafSize + 1);
-  m_packets.reserve(2 * n / TrianglePacket::kWidth + 1);
+  m_nodes.reserve(4 * n / kLeafSize + 1);  // leaves hold at least kLeafSize / 2
+  m_packets.reserve(n / TrianglePacket::kWidth + 4 * n / kLeafSize + 1);
   build_node(0, static_cast<std::uint32_t>(n), order, centroids);
 }
 
