@@ -220,6 +220,29 @@ TEST(EdgeCollision, KeepsTheDrapesSpringsOutOfTheSphereAtOneSubstep) {
   EXPECT_LT(peak, 2.0f);
 }
 
+// A converged implicit step at one substep per frame used to pull the skirt's contact particles
+// into the swinging legs for the push-out to undo, frame after frame, until the skirt hung at
+// max strain 6 (30 CG iterations). The contact filter in the CG keeps them out of the solve.
+TEST(ImplicitContacts, ConvergedImplicitStepsDoNotRatchetTheSkirtOnTheLegs) {
+  auto scene = scenes::make_scene("s3-legs");
+  ASSERT_TRUE(scene.ok());
+  GarmentSettings s = scene->settings;
+  s.integrator = Integrator::kImplicitEuler;
+  s.substeps = 1;
+  s.iterations = 30;
+  auto garment = Garment::create(scene->asset, s);
+  ASSERT_TRUE(garment.ok()) << garment.message();
+  Pose pose;
+  Real late = 0;
+  for (int f = 0; f < 360; ++f) {
+    scene->pose_at(double(f + 1) / scene->fps, pose);
+    ASSERT_TRUE(garment->step(pose, 1 / scene->fps).ok());
+    if (f >= 240) late = std::max(late, structural_strain(*scene->asset, garment->positions()).max);
+    EXPECT_LT(max_penetration(garment.value()), 1e-3f) << "frame " << f;
+  }
+  EXPECT_LT(late, 1.5f);
+}
+
 TEST(Penetration, LegsNeverEnterTheSkirtAtOneAndThreeMetresPerSecond) {
   for (Real speed : {1.0f, 3.0f}) {
     scenes::SceneOverrides o;

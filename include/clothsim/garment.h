@@ -134,8 +134,9 @@ struct GarmentSettings {
   CollisionPath collision_path = CollisionPath::kClosedForm;
   bool continuous_collision = true;  ///< Swept tests against moving proxies (no tunnelling).
   /// Also push structural and shear edges out of spheres and (tapered) capsules, so that an edge
-  /// cannot pass through a proxy and leave its two particles held on either side of it. Off by
-  /// default until its cost is benchmarked; it stops the s2-drape overstretch at one substep.
+  /// cannot pass through a proxy and leave its two particles held on either side of it. It stops
+  /// the s2-drape overstretch at one substep; off by default because it costs 3–4.5× the
+  /// collision stage on bodies (README, Kernels).
   bool edge_collision = false;
   Real thickness = Real(0.005);      ///< m kept between particles and proxy surfaces.
   Real static_friction = Real(0.5);

@@ -102,6 +102,7 @@ Status CollisionStage::init(const GarmentAsset& asset) {
     m_sub[i].local = place_shape(asset.proxies[i].shape, Transform::Identity());
     if (asset.proxies[i].shape.type == ShapeType::kPlane) m_planes.push_back(static_cast<std::uint32_t>(i));
   }
+  m_contact_normals.assign(asset.network.dynamic_count, Vec3::Zero());
   if (m_idle) return {};
   // The edge pass visits springs cluster by cluster (a spring belongs to the cluster of its first
   // dynamic particle), so it meets only that cluster's candidate proxies.
@@ -137,6 +138,7 @@ void CollisionStage::set_frame_end(Span<const Transform> proxy_to_world) {
 
 void CollisionStage::collapse_motion() {
   for (std::size_t i = 0; i < m_end.size(); ++i) m_start[i] = m_end[i];
+  std::fill(m_contact_normals.begin(), m_contact_normals.end(), Vec3::Zero());  // contacts of a state left behind
 }
 
 void CollisionStage::carry_start(const Transform& carry) {
@@ -413,6 +415,7 @@ void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const
   const Real mu_s = settings.static_friction, mu_k = settings.kinetic_friction;
   const Real inv_h = static_cast<Real>(1 / h);
   bool failed = false;
+  std::fill(m_contact_normals.begin(), m_contact_normals.end(), Vec3::Zero());
   const std::size_t nc = m_cluster_boxes.size();
   for (std::size_t c = 0; c < nc; ++c) {
     const std::uint32_t first = m_candidate_begin[c], last = m_candidate_begin[c + 1];
@@ -439,6 +442,7 @@ void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const
                                     : contact_fcl(k, x0, x1, thickness, swept, target, n, failed);
         if (!contact) continue;
         ++stats.contacts;
+        m_contact_normals[p] = n;
         // Motion of the proxy surface at the contact point over this substep.
         const Vec3 surface_start = s.t_start * (s.inv_end * target);
         const Vec3 surface_motion = target - surface_start;

@@ -44,6 +44,8 @@ class CollisionStage {
                const GarmentSettings& settings, StepStats& stats, std::uint32_t& warnings);
 
   Span<const Transform> end_transforms() const { return m_end; }
+  /// Per dynamic particle, the normal of its last contact in the last collide() (zero: none).
+  const Vec3* contact_normals() const { return m_contact_normals.data(); }
 
  private:
   void collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v, Real inv_h, Real thickness, StepStats& stats);
@@ -76,6 +78,7 @@ class CollisionStage {
   std::vector<std::uint32_t> m_candidate_begin, m_candidates;
   std::vector<Edge> m_cluster_edges;  // structural and shear springs, grouped by their owner's cluster
   std::vector<std::uint32_t> m_cluster_edge_begin;
+  std::vector<Vec3> m_contact_normals;
   std::vector<std::uint8_t> m_active;
   std::vector<std::uint32_t> m_planes;
   FclBackend m_fcl;

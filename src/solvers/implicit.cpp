@@ -39,6 +39,7 @@ class ImplicitSolver : public Solver {
     m_dv.assign(n, SVec3::Zero());
     m_diag.resize(n);
     m_kv.resize(n);
+    m_constrained.reserve(net.dynamic_count);  // filled per substep without allocating
   }
 
   void substep(const SubstepContext& c) override {
@@ -86,6 +87,19 @@ class ImplicitSolver : public Solver {
       if (sp.b < nd) m_diag[sp.b] += dg;
     }
 
+    // Contacts (Baraff & Witkin 1998, §5): a particle that touched a proxy in the last substep
+    // and is pushed into it keeps its normal velocity; the filter removes the normal component
+    // from every CG vector, so the solve cannot pull it into the proxy for the push-out to undo.
+    m_constrained.clear();
+    if (c.contact_normals != nullptr)
+      for (std::uint32_t p = 0; p < nd; ++p) {
+        const SVec3 n = c.contact_normals[p].cast<SReal>();
+        if (n.squaredNorm() > 0 && m_b[p].dot(n) < 0) m_constrained.push_back({p, n});
+      }
+    const auto filter = [&](SVec3* a) {
+      for (const Constraint& k : m_constrained) a[k.particle] -= a[k.particle].dot(k.normal) * k.normal;
+    };
+
     // Preconditioned CG on A·Δv = b from Δv = 0: truncated early, CG leaves the slow modes
     // under-corrected, which damps; warm-starting from the last Δv instead re-injects their
     // stale error and went unstable on 64×64 flags at 40 iterations.
@@ -96,9 +110,11 @@ class ImplicitSolver : public Solver {
     };
     apply_a(m_dv.data(), m_q.data());
     double b_norm2 = 0, rz = 0;
+    for (std::uint32_t p = 0; p < nd; ++p) m_r[p] = m_b[p] - m_q[p];
+    filter(m_r.data());
+    for (std::uint32_t p = 0; p < nd; ++p) m_z[p] = m_r[p].cwiseQuotient(m_diag[p]);
+    filter(m_z.data());
     for (std::uint32_t p = 0; p < nd; ++p) {
-      m_r[p] = m_b[p] - m_q[p];
-      m_z[p] = m_r[p].cwiseQuotient(m_diag[p]);
       m_p[p] = m_z[p];
       b_norm2 += m_b[p].squaredNorm();
       rz += m_r[p].dot(m_z[p]);
@@ -114,6 +130,7 @@ class ImplicitSolver : public Solver {
         break;
       }
       apply_a(m_p.data(), m_q.data());
+      filter(m_q.data());
       double pq = 0;
       for (std::uint32_t p = 0; p < nd; ++p) pq += m_p[p].dot(m_q[p]);
       if (!(pq > 0)) break;  // breakdown (A not SPD in floating point): keep what we have
@@ -123,8 +140,9 @@ class ImplicitSolver : public Solver {
         m_dv[p] += alpha * m_p[p];
         m_r[p] -= alpha * m_q[p];
         m_z[p] = m_r[p].cwiseQuotient(m_diag[p]);
-        rz_new += m_r[p].dot(m_z[p]);
       }
+      filter(m_z.data());
+      for (std::uint32_t p = 0; p < nd; ++p) rz_new += m_r[p].dot(m_z[p]);
       const SReal beta = static_cast<SReal>(rz_new / rz);
       rz = rz_new;
       for (std::uint32_t p = 0; p < nd; ++p) m_p[p] = m_z[p] + beta * m_p[p];
@@ -156,8 +174,13 @@ class ImplicitSolver : public Solver {
     }
   }
 
+  struct Constraint {
+    std::uint32_t particle;
+    SVec3 normal;
+  };
   std::vector<Spring> m_springs;
   std::vector<SpringBlock> m_blocks;
+  std::vector<Constraint> m_constrained;
   std::vector<SVec3> m_force, m_b, m_r, m_z, m_p, m_q, m_dv, m_diag, m_kv;
 };
 

@@ -30,6 +30,9 @@ struct SubstepContext {
   const SVec3* kinematic_end = nullptr;   ///< Per kinematic particle: target at substep end.
   const SVec3* kinematic_velocity = nullptr;  ///< Per kinematic particle: velocity over the substep.
   const SVec3* acceleration = nullptr; ///< Per dynamic particle external acceleration, or null = gravity only.
+  /// Per dynamic particle: the outward normal of its contact in the last substep (zero: none),
+  /// or null without colliders. Implicit Euler keeps such a particle from being solved into it.
+  const Vec3* contact_normals = nullptr;
 };
 
 class Solver {
