@@ -319,6 +319,22 @@ TEST(Import, PlyDataIsCheckedBeforeAssimp) {
   EXPECT_NE(cut.message().find("truncated"), std::string::npos) << cut.message();
 }
 
+// assimp's text .X reader never returns on a number whose integer part overflows 64 bits (found
+// by fuzz_import); the same file with an ordinary number loads.
+TEST(Import, OverlongNumbersInTextXAreRefusedBeforeAssimp) {
+  const auto x_file = [](const std::string& number) {
+    return "xof 0303txt 0032\nMesh m {\n 3;\n 0.0;0.0;0.0;,\n " + number + ";0.0;0.0;,\n 0.0;1.0;0.0;;\n 1;\n 3;0,1,2;;\n}\n";
+  };
+  const auto load = [](const std::string& text) {
+    return io::load_garment_from_memory(std::vector<std::uint8_t>(text.begin(), text.end()), "x");
+  };
+  const Result<io::ImportedGarment> good = load(x_file("1.000000000000000000000001"));
+  ASSERT_TRUE(good.ok()) << good.message();
+  EXPECT_EQ(good->mesh.triangles.size(), 1u);
+  const Result<io::ImportedGarment> overlong = load(x_file("4444444444444444444444444.0"));
+  EXPECT_NE(overlong.message().find("integer digits"), std::string::npos) << overlong.message();
+}
+
 // assimp's Collada reader dereferences past an array whose count attribute or accessor disagrees
 // with its data (found by fuzz_import), so both are checked first; a consistent file still loads.
 TEST(Import, ColladaArraysAreCheckedBeforeAssimp) {

@@ -87,11 +87,26 @@ std::size_t first_non_space(const std::vector<std::uint8_t>& b) {
   return i;
 }
 
+// assimp's integer parse returns without advancing past a number that overflows 64 bits, and its
+// PLY and text .X readers then loop on the same characters (growing memory, or forever; found
+// by fuzz_import). Digits after a '.' do not count: assimp reads only the first of them.
+Status check_number_lengths(const std::vector<std::uint8_t>& b, std::size_t from) {
+  std::size_t digits = 0;  // of the digit run ending at i
+  bool fraction = false;
+  for (std::size_t i = from; i < b.size(); ++i) {
+    const bool digit = b[i] >= '0' && b[i] <= '9';
+    if (digit && digits == 0) fraction = i > from && b[i - 1] == '.';
+    digits = digit ? digits + 1 : 0;
+    if (!fraction && digits > 18) return make_error(ErrorCode::kParseError, "a number with more than 18 integer digits");
+  }
+  return {};
+}
+
 // assimp 5.2 loops forever on some malformed PLY headers (no end_header line, or one with bytes
 // glued to it), and on data shorter than the header declares its ASCII reader keeps growing
-// memory until it runs out, as it does on an integer part too long for 64 bits (both found by
-// fuzz_import). The header is small: check its grammar, then that the data holds at least what
-// the elements declare (each list counts its length field) and no overlong number.
+// memory until it runs out (found by fuzz_import). The header is small: check its grammar, then
+// that the data holds at least what the elements declare (each list counts its length field)
+// and no overlong number.
 Status check_ply_header(const std::vector<std::uint8_t>& b) {
   const auto bad = [](const std::string& why) { return make_error(ErrorCode::kParseError, why); };
   std::size_t at = 0;
@@ -136,19 +151,10 @@ Status check_ply_header(const std::vector<std::uint8_t>& b) {
         return bad("truncated: the elements need at least " + std::to_string(static_cast<std::uint64_t>(std::min(min_bytes, 1e18L))) +
                    " data bytes, the file has " + std::to_string(data));
       if (ascii) {
+        if (Status s = check_number_lengths(b, at); !s) return s;
         std::uint64_t values = 0;
-        std::size_t digits = 0;  // of the digit run ending at i
-        bool fraction = false;   // that run follows a '.': assimp reads only its first digits
-        for (std::size_t i = at; i < b.size(); ++i) {
+        for (std::size_t i = at; i < b.size(); ++i)
           values += !std::isspace(b[i]) && (i == at || std::isspace(b[i - 1])) ? 1 : 0;
-          const bool digit = b[i] >= '0' && b[i] <= '9';
-          if (digit && digits == 0) fraction = i > at && b[i - 1] == '.';
-          digits = digit ? digits + 1 : 0;
-          if (fraction) continue;
-          // assimp's integer parse returns without advancing past a number that overflows 64 bits,
-          // and its PLY reader then loops, growing memory, on the same characters.
-          if (digits > 18) return bad("a number with more than 18 integer digits in the data");
-        }
         if (min_values > static_cast<long double>(values))
           return bad("truncated: the elements need at least " +
                      std::to_string(static_cast<std::uint64_t>(std::min(min_values, 1e18L))) + " values, the file has " +
@@ -273,6 +279,8 @@ Status precheck(const std::vector<std::uint8_t>& b, const std::string& ext, cons
     if (i >= b.size() || b[i] != '{') return fail(file, ErrorCode::kParseError, "not a glTF JSON file");
   } else if (ext == "x") {
     if (!starts_with("xof ")) return fail(file, ErrorCode::kParseError, "not a DirectX .X file (no 'xof ' header)");
+    if (b.size() >= 12 && std::memcmp(b.data() + 8, "txt ", 4) == 0)
+      if (Status s = check_number_lengths(b, 12); !s) return fail(file, ErrorCode::kParseError, "corrupt .X: " + s.message());
   } else if (ext == "fbx") {
     const bool binary = starts_with("Kaydara FBX Binary");
     if (!binary && has_nul) return fail(file, ErrorCode::kParseError, "not an FBX file (neither binary nor text FBX)");
