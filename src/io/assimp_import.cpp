@@ -196,8 +196,9 @@ Status check_ply_header(const std::vector<std::uint8_t>& b) {
 }
 
 // assimp 5.2's Collada reader trusts an array's count attribute and an accessor's count × stride,
-// and dereferences past the data when they disagree (found by fuzz_import): check both.
-Status check_collada_arrays(const std::vector<std::uint8_t>& b) {
+// and dereferences past the data when they disagree, and it cannot skip a non-number in an index
+// list (all found by fuzz_import): check the three.
+Status check_collada_data(const std::vector<std::uint8_t>& b) {
   const std::string text(b.begin(), b.end());
   const auto attribute = [](const std::string& tag, const std::string& name) -> std::string {
     const std::size_t at = tag.find(" " + name + "=\"");
@@ -231,7 +232,7 @@ Status check_collada_arrays(const std::vector<std::uint8_t>& b) {
     }
   }
   // Index lists hold integers only: on other bytes between its indices assimp's reader grows
-  // memory without bound (found by fuzz_import).
+  // memory without bound.
   for (const char* tag : {"<p>", "<v>", "<vcount>"}) {
     const std::size_t length = std::strlen(tag);
     for (std::size_t at = text.find(tag); at != std::string::npos; at = text.find(tag, at + length)) {
@@ -290,7 +291,7 @@ Status precheck(const std::vector<std::uint8_t>& b, const std::string& ext, cons
     if (ext == "dae") {
       const std::size_t i = first_non_space(b);
       if (i >= b.size() || b[i] != '<') return fail(file, ErrorCode::kParseError, "not a Collada (XML) file");
-      if (Status s = check_collada_arrays(b); !s) return fail(file, ErrorCode::kParseError, "corrupt Collada: " + s.message());
+      if (Status s = check_collada_data(b); !s) return fail(file, ErrorCode::kParseError, "corrupt Collada: " + s.message());
     }
   } else if (ext == "ply") {
     if (Status s = check_ply_header(b); !s) return fail(file, ErrorCode::kParseError, "corrupt PLY: " + s.message());
