@@ -172,18 +172,26 @@ TEST(ClosedForm, InvalidShapesAreRejected) {
 
 namespace {
 
-// Worst penetration of any dynamic particle into the scene's proxies over `frames` frames.
-Real worst_penetration(scenes::Scene& scene, GarmentSettings settings, int frames, int skip = 0) {
+// The worst of a scene's run: penetration of any dynamic particle into its proxies, and strain.
+struct Worst {
+  Real penetration = 0;  ///< m, over every frame
+  Real strain = 0;       ///< max structural strain from frame `strain_from` on
+};
+
+// Steps a scene for `frames` frames; no step may fail or reset.
+Worst run_scene(scenes::Scene& scene, GarmentSettings settings, int frames, int strain_from = 0) {
+  Worst worst;
   auto garment = Garment::create(scene.asset, settings);
   EXPECT_TRUE(garment.ok()) << garment.message();
+  if (!garment) return worst;
   Pose pose;
-  Real worst = 0;
   for (int f = 0; f < frames; ++f) {
     scene.pose_at(double(f + 1) / scene.fps, pose);
     const StepResult r = garment->step(pose, 1 / scene.fps);
     EXPECT_TRUE(r.ok());
     EXPECT_FALSE(r.has(kWarnUnstableReset)) << "frame " << f;
-    if (f >= skip) worst = std::max(worst, max_penetration(garment.value()));
+    worst.penetration = std::max(worst.penetration, max_penetration(garment.value()));
+    if (f >= strain_from) worst.strain = std::max(worst.strain, structural_strain(*scene.asset, garment->positions()).max);
   }
   return worst;
 }
@@ -193,7 +201,7 @@ Real worst_penetration(scenes::Scene& scene, GarmentSettings settings, int frame
 TEST(Penetration, DrapeNeverSinksMoreThanAMillimetre) {
   auto scene = scenes::make_scene("s2-drape");
   ASSERT_TRUE(scene.ok());
-  EXPECT_LT(worst_penetration(scene.value(), scene->settings, 600), 1e-3f);
+  EXPECT_LT(run_scene(scene.value(), scene->settings, 600).penetration, 1e-3f);
 }
 
 // Particle tests alone let a spring of the falling drape pass through the sphere at one
@@ -207,17 +215,9 @@ TEST(EdgeCollision, KeepsTheDrapesSpringsOutOfTheSphereAtOneSubstep) {
   s.substeps = 1;
   s.iterations = 1;
   s.edge_collision = true;
-  auto garment = Garment::create(scene->asset, s);
-  ASSERT_TRUE(garment.ok()) << garment.message();
-  Pose pose;
-  Real peak = 0;
-  for (int f = 0; f < 240; ++f) {
-    scene->pose_at(double(f + 1) / scene->fps, pose);
-    ASSERT_TRUE(garment->step(pose, 1 / scene->fps).ok());
-    if (f >= 120) peak = std::max(peak, structural_strain(*scene->asset, garment->positions()).max);
-    EXPECT_LT(max_penetration(garment.value()), 1e-3f) << "frame " << f;
-  }
-  EXPECT_LT(peak, 2.0f);
+  const Worst worst = run_scene(scene.value(), s, 240, 120);
+  EXPECT_LT(worst.penetration, 1e-3f);
+  EXPECT_LT(worst.strain, 2.0f);
 }
 
 // A converged implicit step at one substep per frame used to pull the skirt's contact particles
@@ -230,17 +230,9 @@ TEST(ImplicitContacts, ConvergedImplicitStepsDoNotRatchetTheSkirtOnTheLegs) {
   s.integrator = Integrator::kImplicitEuler;
   s.substeps = 1;
   s.iterations = 30;
-  auto garment = Garment::create(scene->asset, s);
-  ASSERT_TRUE(garment.ok()) << garment.message();
-  Pose pose;
-  Real late = 0;
-  for (int f = 0; f < 360; ++f) {
-    scene->pose_at(double(f + 1) / scene->fps, pose);
-    ASSERT_TRUE(garment->step(pose, 1 / scene->fps).ok());
-    if (f >= 240) late = std::max(late, structural_strain(*scene->asset, garment->positions()).max);
-    EXPECT_LT(max_penetration(garment.value()), 1e-3f) << "frame " << f;
-  }
-  EXPECT_LT(late, 1.5f);
+  const Worst worst = run_scene(scene.value(), s, 360, 240);
+  EXPECT_LT(worst.penetration, 1e-3f);
+  EXPECT_LT(worst.strain, 1.5f);
 }
 
 TEST(Penetration, LegsNeverEnterTheSkirtAtOneAndThreeMetresPerSecond) {
@@ -249,7 +241,7 @@ TEST(Penetration, LegsNeverEnterTheSkirtAtOneAndThreeMetresPerSecond) {
     o.hip_speed = speed;
     auto scene = scenes::make_scene("s3-legs", o);
     ASSERT_TRUE(scene.ok());
-    EXPECT_LT(worst_penetration(scene.value(), scene->settings, 600), 1e-3f) << speed << " m/s";
+    EXPECT_LT(run_scene(scene.value(), scene->settings, 600).penetration, 1e-3f) << speed << " m/s";
   }
 }
 
@@ -258,7 +250,7 @@ TEST(Penetration, FclOnlyPathAgreesWithTheClosedForm) {
   ASSERT_TRUE(scene.ok());
   GarmentSettings s = scene->settings;
   s.collision_path = CollisionPath::kFclOnly;
-  EXPECT_LT(worst_penetration(scene.value(), s, 120), 1e-3f);
+  EXPECT_LT(run_scene(scene.value(), s, 120).penetration, 1e-3f);
 }
 
 TEST(ContinuousCollision, AThinCapsuleSweptThroughACalmClothInOneFrameDoesNotTunnel) {
