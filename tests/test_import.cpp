@@ -286,9 +286,10 @@ TEST(Import, BadFilesGetAClearErrorNamingTheFile) {
   EXPECT_FALSE(io::load_body_from_memory({}, "glb").ok());
 }
 
-// assimp's PLY reader grows memory without bound on data shorter than its header declares and on
-// an integer part too long for 64 bits (found by fuzz_import): both are refused before it reads
-// them, while long fractions and binary files that hold their data still load.
+// PLY data shorter than its header declares (assimp fills meshes by half) and an integer part too
+// long for 64 bits (assimp's reader then grows memory without bound; found by fuzz_import) are
+// refused before assimp reads them, while long fractions and binary files that hold their data
+// still load.
 TEST(Import, PlyDataIsCheckedBeforeAssimp) {
   const std::string header = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
                              "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";

@@ -103,10 +103,10 @@ Status check_number_lengths(const std::vector<std::uint8_t>& b, std::size_t from
 }
 
 // assimp 5.2 loops forever on some malformed PLY headers (no end_header line, or one with bytes
-// glued to it), and on data shorter than the header declares its ASCII reader keeps growing
-// memory until it runs out (found by fuzz_import). The header is small: check its grammar, then
-// that the data holds at least what the elements declare (each list counts its length field)
-// and no overlong number.
+// glued to it; found by fuzz_import), and makes half-filled meshes of data shorter than the
+// header declares (one made its triangulation abort). The header is small: check its grammar,
+// then that the data holds at least what the elements declare (each list counts its length
+// field) and no overlong number.
 Status check_ply_header(const std::vector<std::uint8_t>& b) {
   const auto bad = [](const std::string& why) { return make_error(ErrorCode::kParseError, why); };
   std::size_t at = 0;
