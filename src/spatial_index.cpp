@@ -141,6 +141,19 @@ void TriangleBvh::add_packets(Node& leaf, const std::uint32_t* triangles) {
   }
 }
 
+void TriangleBvh::test_triangle(std::uint32_t id, const Vec3& p, Real& best_d2, ClosestPoint& best) const {
+  const Triangle& tri = m_triangles[id];
+  Vec3 bary;
+  const Vec3 q = closest_point_on_triangle(p, m_positions[tri.v[0]], m_positions[tri.v[1]], m_positions[tri.v[2]], bary);
+  const Real d2 = (q - p).squaredNorm();
+  if (d2 < best_d2 || (!best.found() && d2 <= best_d2)) {  // the first one found may sit exactly at max_distance
+    best_d2 = d2;
+    best.triangle = id;
+    best.barycentric = bary;
+    best.point = q;
+  }
+}
+
 void TriangleBvh::test_leaf(const Node& leaf, const Vec3& p, Real& best_d2, ClosestPoint& best) const {
   constexpr int W = TrianglePacket::kWidth;
   // Four lanes as one value: GCC's and Clang's vector extension (SSE on x86-64, NEON on ARM).
@@ -184,18 +197,7 @@ void TriangleBvh::test_leaf(const Node& leaf, const Vec3& p, Real& best_d2, Clos
     for (int l = 0; l < W; ++l) {
       // The bound and the exact test round differently: keep a relative margin so that a
       // triangle which is really closer is never skipped.
-      if (d2[l] * Real(0.999) > best_d2) continue;
-      const std::uint32_t id = k.triangle[l];
-      const Triangle& tri = m_triangles[id];
-      Vec3 bary;
-      const Vec3 q = closest_point_on_triangle(p, m_positions[tri.v[0]], m_positions[tri.v[1]], m_positions[tri.v[2]], bary);
-      const Real d = (q - p).squaredNorm();
-      if (d < best_d2 || (!best.found() && d <= best_d2)) {
-        best_d2 = d;
-        best.triangle = id;
-        best.barycentric = bary;
-        best.point = q;
-      }
+      if (d2[l] * Real(0.999) <= best_d2) test_triangle(k.triangle[l], p, best_d2, best);
     }
   }
 }
@@ -204,18 +206,7 @@ ClosestPoint TriangleBvh::closest_point(const Vec3& p, Real max_distance, std::u
   ClosestPoint best;
   if (m_nodes.empty() || !p.allFinite()) return best;
   Real best_d2 = std::isfinite(max_distance) ? max_distance * max_distance : std::numeric_limits<Real>::infinity();
-  if (hint < m_triangles.size()) {
-    const Triangle& tri = m_triangles[hint];
-    Vec3 bary;
-    const Vec3 q = closest_point_on_triangle(p, m_positions[tri.v[0]], m_positions[tri.v[1]], m_positions[tri.v[2]], bary);
-    const Real d2 = (q - p).squaredNorm();
-    if (d2 <= best_d2) {
-      best_d2 = d2;
-      best.triangle = hint;
-      best.barycentric = bary;
-      best.point = q;
-    }
-  }
+  if (hint < m_triangles.size()) test_triangle(hint, p, best_d2, best);
   const auto box_d2 = [&](const Aabb& b) {
     const Vec3 d = (b.min - p).cwiseMax(p - b.max).cwiseMax(Vec3::Zero());
     return d.squaredNorm();

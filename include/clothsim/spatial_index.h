@@ -64,6 +64,8 @@ class TriangleBvh {
   std::uint32_t build_node(std::uint32_t first, std::uint32_t count, std::vector<std::uint32_t>& order,
                            const std::vector<Vec3>& centroids);
   void add_packets(Node& leaf, const std::uint32_t* triangles);
+  /// Exact test of one triangle; it becomes `best` when closer (or the first within best_d2).
+  void test_triangle(std::uint32_t id, const Vec3& p, Real& best_d2, ClosestPoint& best) const;
   void test_leaf(const Node& leaf, const Vec3& p, Real& best_d2, ClosestPoint& best) const;
 
   std::vector<Vec3> m_positions;
