@@ -59,6 +59,8 @@ class CollisionStage {
     Real radius = 0;
     Real motion = 0;         // bound on how far any point of the proxy moved during the substep
     bool unbounded = false;  // planes
+    // For the edge pass, which tests every edge against every candidate: derived from `end` once
+    // per substep (deriving them per test, or calling distance_to_capsule, measured 5–25 % slower).
     bool round = false;      // sphere or (tapered) capsule: the edge pass pushes springs out of it
     Real round_radius = 0;   // the larger end radius of a round shape
     Vec3 axis = Vec3::Zero();  // end.b - end.a, and 1 / its squared length (0 for a sphere)
