@@ -446,6 +446,7 @@ StepResult Garment::step(const Pose& pose, Real dt) {
   ctx.kinematic_velocity = m.kinematic_velocity.data();
   ctx.acceleration = windy ? m.acceleration.data() : nullptr;
   ctx.contact_normals = collide ? m.collision.contact_normals() : nullptr;
+  ctx.held_depth = collide ? m.collision.held_depth() : nullptr;
   for (int k = 0; k < substeps; ++k) {
     const Real a0 = Real(k) / Real(substeps), a1 = Real(k + 1) / Real(substeps);
     for (std::size_t q = nd; q < net.particle_count(); ++q) {

@@ -235,6 +235,20 @@ TEST(ImplicitContacts, ConvergedImplicitStepsDoNotRatchetTheSkirtOnTheLegs) {
   EXPECT_LT(worst.strain, 1.5f);
 }
 
+// Fast mass-spring's global step did the same at every setting (max strain 8 on the legs at 1×5,
+// 12 on the character): the last global step of each substep now holds the contact particles.
+TEST(FastMassSpringContacts, DoNotRatchetTheSkirtOnTheLegs) {
+  auto scene = scenes::make_scene("s3-legs");
+  ASSERT_TRUE(scene.ok());
+  GarmentSettings s = scene->settings;
+  s.integrator = Integrator::kFastMassSpring;
+  s.substeps = 1;
+  s.iterations = 5;
+  const Worst worst = run_scene(scene.value(), s, 360, 240);
+  EXPECT_LT(worst.penetration, 1e-3f);
+  EXPECT_LT(worst.strain, 1.5f);
+}
+
 TEST(Penetration, LegsNeverEnterTheSkirtAtOneAndThreeMetresPerSecond) {
   for (Real speed : {1.0f, 3.0f}) {
     scenes::SceneOverrides o;
@@ -304,20 +318,26 @@ TEST(Friction, HoldsADrapedClothThatSlidesOffWithoutIt) {
   b.proxies.push_back(sphere);
   const TriangleMesh m = scenes::make_grid(20, 20, Vec3(-0.35f, 0.4f, -0.5f), Vec3(1, 0, 0), Vec3(0, 0, 1));
   auto asset = build_cloth(m, {}, b).value();
-  Real mean_y[2];
-  for (int with_friction = 0; with_friction < 2; ++with_friction) {
-    GarmentSettings s;
-    s.static_friction = with_friction ? 1.0f : 0.0f;
-    s.kinetic_friction = with_friction ? 0.8f : 0.0f;
-    auto garment = Garment::create(asset, s);
-    const Pose pose;
-    for (int f = 0; f < 240; ++f) ASSERT_TRUE(garment->step(pose, 1 / 60.f).ok());
-    Real sum = 0;
-    for (const Vec3& p : garment->positions()) sum += p.y();
-    mean_y[with_friction] = sum / Real(garment->positions().size());
+  // Fast mass-spring holds contact particles out of the sphere in its solve; friction must still
+  // feel the normal force that took up.
+  for (Integrator integrator : {Integrator::kXpbd, Integrator::kFastMassSpring}) {
+    SCOPED_TRACE(to_string(integrator));
+    Real mean_y[2];
+    for (int with_friction = 0; with_friction < 2; ++with_friction) {
+      GarmentSettings s;
+      s.integrator = integrator;
+      s.static_friction = with_friction ? 1.0f : 0.0f;
+      s.kinetic_friction = with_friction ? 0.8f : 0.0f;
+      auto garment = Garment::create(asset, s);
+      const Pose pose;
+      for (int f = 0; f < 240; ++f) ASSERT_TRUE(garment->step(pose, 1 / 60.f).ok());
+      Real sum = 0;
+      for (const Vec3& p : garment->positions()) sum += p.y();
+      mean_y[with_friction] = sum / Real(garment->positions().size());
+    }
+    EXPECT_LT(mean_y[0], -0.3f) << "frictionless cloth slides off and falls";
+    EXPECT_GT(mean_y[1], 0.0f) << "with friction it stays draped";
   }
-  EXPECT_LT(mean_y[0], -0.3f) << "frictionless cloth slides off and falls";
-  EXPECT_GT(mean_y[1], 0.0f) << "with friction it stays draped";
 }
 
 TEST(Culling, FiftyFarProxiesLeaveTheResultBitIdentical) {

@@ -103,6 +103,7 @@ Status CollisionStage::init(const GarmentAsset& asset) {
     if (asset.proxies[i].shape.type == ShapeType::kPlane) m_planes.push_back(static_cast<std::uint32_t>(i));
   }
   m_contact_normals.assign(asset.network.dynamic_count, Vec3::Zero());
+  m_held_depth.assign(asset.network.dynamic_count, Real(0));
   if (m_idle) return {};
   // The edge pass visits springs cluster by cluster (a spring belongs to the cluster of its first
   // dynamic particle), so it meets only that cluster's candidate proxies.
@@ -139,6 +140,7 @@ void CollisionStage::set_frame_end(Span<const Transform> proxy_to_world) {
 void CollisionStage::collapse_motion() {
   for (std::size_t i = 0; i < m_end.size(); ++i) m_start[i] = m_end[i];
   std::fill(m_contact_normals.begin(), m_contact_normals.end(), Vec3::Zero());  // contacts of a state left behind
+  std::fill(m_held_depth.begin(), m_held_depth.end(), Real(0));
 }
 
 void CollisionStage::carry_start(const Transform& carry) {
@@ -447,7 +449,7 @@ void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const
         const Vec3 surface_start = s.t_start * (s.inv_end * target);
         const Vec3 surface_motion = target - surface_start;
         // Coulomb friction on the displacement relative to the surface (Macklin et al. 2014).
-        const Real depth = std::max(Real(0), (target - x1).dot(n));
+        const Real depth = std::max(Real(0), (target - x1).dot(n)) + m_held_depth[p];
         const Vec3 rel = (target - x0) - surface_motion;
         const Vec3 rel_t = rel - rel.dot(n) * n;
         const Real t_len = rel_t.norm();
@@ -466,6 +468,7 @@ void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const
       }
     }
   }
+  std::fill(m_held_depth.begin(), m_held_depth.end(), Real(0));
   if (settings.edge_collision && !fcl_only) collide_edges(net, x, v, inv_h, thickness, stats);
   if (failed) warnings |= kWarnCollisionBackend;
   std::uint32_t active = 0;

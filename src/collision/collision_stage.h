@@ -46,6 +46,10 @@ class CollisionStage {
   Span<const Transform> end_transforms() const { return m_end; }
   /// Per dynamic particle, the normal of its last contact in the last collide() (zero: none).
   const Vec3* contact_normals() const { return m_contact_normals.data(); }
+  /// Per dynamic particle, how far the solver held it out of its contact in this substep (m).
+  /// collide() counts it as pressed in for friction (the normal force the hold took up), then
+  /// clears it.
+  Real* held_depth() { return m_held_depth.data(); }
 
  private:
   void collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v, Real inv_h, Real thickness, StepStats& stats);
@@ -81,6 +85,7 @@ class CollisionStage {
   std::vector<Edge> m_cluster_edges;  // structural and shear springs, grouped by their owner's cluster
   std::vector<std::uint32_t> m_cluster_edge_begin;
   std::vector<Vec3> m_contact_normals;
+  std::vector<Real> m_held_depth;
   std::vector<std::uint8_t> m_active;
   std::vector<std::uint32_t> m_planes;
   FclBackend m_fcl;

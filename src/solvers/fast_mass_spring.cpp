@@ -5,9 +5,18 @@
 // alternating a local step (each spring's rest-length direction d_s) and a global step, the
 // constant sparse system (M + h²·L)·x = M·y + h²·(J·d + kinematic terms), prefactored once with
 // Eigen's SimplicialLDLT and refactored only when h or the stiffness scale changes.
+//
+// Contacts: the global step, left alone, pulls particles resting on a proxy into it for the
+// push-out to undo, step after step, until the skirt hangs caught on the legs at 8–12× its
+// rest length. So the last global step of a substep holds every particle that was in contact in
+// the last substep and that the springs would pull into it: its normal coordinate stays where
+// inertia alone puts it (Baraff & Witkin 1998, §5), and the held system is solved by a few
+// conjugate-gradient iterations preconditioned with the same factorisation. No contact, no
+// extra cost.
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -26,8 +35,9 @@ class FastMassSpringSolver : public Solver {
     for (const std::vector<Spring>* s : {&net.structural, &net.shear, &net.bend})
       m_springs.insert(m_springs.end(), s->begin(), s->end());
     const Eigen::Index nd = net.dynamic_count;
-    m_rhs.resize(nd, 3);
-    m_solution.resize(nd, 3);
+    for (Dense3* m : {&m_rhs, &m_solution, &m_scratch, &m_residual, &m_z, &m_direction, &m_a_direction})
+      m->resize(nd, 3);
+    m_constrained.reserve(net.dynamic_count);  // filled per global step without allocating
     m_y.resize(net.dynamic_count);
     m_d.resize(m_springs.size());
     m_force.resize(net.particle_count());
@@ -76,7 +86,8 @@ class FastMassSpringSolver : public Solver {
         if (sp.a < nd) m_rhs.row(sp.a) += (k * (m_d[s] + (sp.b < nd ? SVec3::Zero() : SVec3(c.x[sp.b])))).transpose();
         if (sp.b < nd) m_rhs.row(sp.b) += (k * (-m_d[s] + (sp.a < nd ? SVec3::Zero() : SVec3(c.x[sp.a])))).transpose();
       }
-      solve();
+      solve(m_rhs, m_solution);
+      if (c.contact_normals != nullptr && it + 1 == c.settings->iterations) hold_contacts(c);
       for (std::uint32_t p = 0; p < nd; ++p) c.x[p] = m_solution.row(p).transpose();
       ++iterations_run;
     }
@@ -85,6 +96,11 @@ class FastMassSpringSolver : public Solver {
   }
 
  private:
+  struct Held {  // a particle whose normal coordinate the contact solve keeps
+    std::uint32_t particle;
+    SVec3 normal;
+  };
+
   void factor(const SpringNetwork& net, SReal h, SReal scale) {
     const Eigen::Index nd = net.dynamic_count;
     std::vector<Eigen::Triplet<SReal>> entries;
@@ -101,13 +117,13 @@ class FastMassSpringSolver : public Solver {
         entries.emplace_back(sp.b, sp.a, -k);
       }
     }
-    SparseMatrix a(nd, nd);
-    a.setFromTriplets(entries.begin(), entries.end());
+    m_a.resize(nd, nd);
+    m_a.setFromTriplets(entries.begin(), entries.end());
     if (!m_analyzed) {
-      m_ldlt.analyzePattern(a);
+      m_ldlt.analyzePattern(m_a);
       m_analyzed = true;
     }
-    m_ldlt.factorize(a);
+    m_ldlt.factorize(m_a);
     m_factored_h = h;
     m_factored_scale = scale;
     // Permutation as plain indices for the allocation-free solve.
@@ -117,23 +133,82 @@ class FastMassSpringSolver : public Solver {
       m_perm[static_cast<std::size_t>(i)] = permuted ? m_ldlt.permutationP().indices()[i] : i;
   }
 
-  // x = A⁻¹·rhs with A = Pᵀ L D Lᵀ P, without temporaries.
-  void solve() {
-    const Eigen::Index nd = m_rhs.rows();
-    for (Eigen::Index i = 0; i < nd; ++i) m_solution.row(m_perm[static_cast<std::size_t>(i)]) = m_rhs.row(i);
-    m_ldlt.matrixL().solveInPlace(m_solution);
-    for (Eigen::Index i = 0; i < nd; ++i) m_solution.row(i) /= m_ldlt.vectorD()[i];
-    m_ldlt.matrixU().solveInPlace(m_solution);
-    for (Eigen::Index i = 0; i < nd; ++i) m_rhs.row(i) = m_solution.row(m_perm[static_cast<std::size_t>(i)]);
-    m_solution.swap(m_rhs);
+  // x = A⁻¹·b with A = Pᵀ L D Lᵀ P, without temporaries.
+  void solve(const Dense3& b, Dense3& x) {
+    const Eigen::Index nd = b.rows();
+    for (Eigen::Index i = 0; i < nd; ++i) m_scratch.row(m_perm[static_cast<std::size_t>(i)]) = b.row(i);
+    m_ldlt.matrixL().solveInPlace(m_scratch);
+    for (Eigen::Index i = 0; i < nd; ++i) m_scratch.row(i) /= m_ldlt.vectorD()[i];
+    m_ldlt.matrixU().solveInPlace(m_scratch);
+    for (Eigen::Index i = 0; i < nd; ++i) x.row(i) = m_scratch.row(m_perm[static_cast<std::size_t>(i)]);
   }
 
+  void apply_a(const Dense3& in, Dense3& out) const {
+    out.setZero();
+    for (Eigen::Index j = 0; j < m_a.outerSize(); ++j)
+      for (SparseMatrix::InnerIterator it(m_a, j); it; ++it) out.row(it.row()) += it.value() * in.row(j);
+  }
+
+  // Removes the normal component of the held particles' rows.
+  void filter(Dense3& m) const {
+    for (const Held& k : m_constrained)
+      m.row(k.particle) -= m.row(k.particle).dot(k.normal.transpose()) * k.normal.transpose();
+  }
+
+  // m_solution = A⁻¹·m_rhs on entry. Holds the contact particles that it moves deeper along
+  // their normals than their inertial prediction y, at y's normal coordinate, and re-solves.
+  void hold_contacts(const SubstepContext& c) {
+    const std::uint32_t nd = c.network->dynamic_count;
+    m_constrained.clear();
+    for (std::uint32_t p = 0; p < nd; ++p) {
+      const SVec3 n = c.contact_normals[p].cast<SReal>();
+      if (n.squaredNorm() == 0) continue;
+      const SReal into = (m_solution.row(p).transpose() - m_y[p]).dot(n);
+      if (into >= 0) continue;
+      m_constrained.push_back({p, n});
+      m_solution.row(p) -= into * n.transpose();
+      if (c.held_depth != nullptr) c.held_depth[p] = Real(-into);
+    }
+    if (m_constrained.empty()) return;
+    // Preconditioned CG on the held system, from the projected solution.
+    apply_a(m_solution, m_a_direction);
+    m_residual = m_rhs - m_a_direction;
+    filter(m_residual);
+    solve(m_residual, m_z);
+    filter(m_z);
+    m_direction = m_z;
+    SReal rz = (m_residual.array() * m_z.array()).sum();
+    const SReal rz0 = rz;
+    for (int it = 0; it < kContactIterations && rz > kContactTolerance * rz0; ++it) {
+      apply_a(m_direction, m_a_direction);
+      const SReal curvature = (m_direction.array() * m_a_direction.array()).sum();
+      if (!(curvature > 0)) break;
+      const SReal alpha = rz / curvature;
+      m_solution += alpha * m_direction;
+      if (it + 1 == kContactIterations) break;
+      m_residual -= alpha * m_a_direction;
+      filter(m_residual);
+      solve(m_residual, m_z);
+      filter(m_z);
+      const SReal rz_next = (m_residual.array() * m_z.array()).sum();
+      m_direction = m_z + (rz_next / rz) * m_direction;
+      rz = rz_next;
+    }
+  }
+
+  // Measured on s2-drape, s3-legs and character: 1–2 iterations let the drape slide off its
+  // sphere, 3 and more hold it; tolerance-driven runs took 6 and more for no better strain.
+  static constexpr int kContactIterations = 4;
+  static constexpr SReal kContactTolerance = 1e-8;
+
   std::vector<Spring> m_springs;
+  SparseMatrix m_a;  // the system matrix, for the contact solve's products
   Eigen::SimplicialLDLT<SparseMatrix> m_ldlt;
   bool m_analyzed = false;
   SReal m_factored_h = -1, m_factored_scale = -1;
   std::vector<Eigen::Index> m_perm;
-  Dense3 m_rhs, m_solution;
+  Dense3 m_rhs, m_solution, m_scratch, m_residual, m_z, m_direction, m_a_direction;
+  std::vector<Held> m_constrained;
   std::vector<SVec3> m_y, m_d, m_force;
 };
 

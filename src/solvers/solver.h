@@ -33,6 +33,9 @@ struct SubstepContext {
   /// Per dynamic particle: the outward normal of its contact in the last substep (zero: none),
   /// or null without colliders. Implicit Euler keeps such a particle from being solved into it.
   const Vec3* contact_normals = nullptr;
+  /// Per dynamic particle (with contact_normals): a solver that holds a particle out of its
+  /// contact raises this to the depth it held off, so friction still feels that normal force.
+  Real* held_depth = nullptr;
 };
 
 class Solver {
