@@ -97,6 +97,23 @@ std::vector<Edge> unique_edges(Span<const Triangle> triangles) {
   return edges;
 }
 
+VertexAdjacency vertex_adjacency(Span<const Edge> edges, std::size_t vertex_count) {
+  VertexAdjacency adj;
+  adj.begin.assign(vertex_count + 1, 0);
+  for (const Edge& e : edges) {
+    ++adj.begin[e.a + 1];
+    ++adj.begin[e.b + 1];
+  }
+  for (std::size_t v = 0; v < vertex_count; ++v) adj.begin[v + 1] += adj.begin[v];
+  adj.neighbours.resize(adj.begin[vertex_count]);
+  std::vector<std::uint32_t> fill(adj.begin.begin(), adj.begin.end() - 1);
+  for (const Edge& e : edges) {
+    adj.neighbours[fill[e.a]++] = e.b;
+    adj.neighbours[fill[e.b]++] = e.a;
+  }
+  return adj;
+}
+
 Aabb compute_bounds(Span<const Vec3> points) {
   Aabb box;
   for (const Vec3& p : points) box.grow(p);

@@ -22,9 +22,8 @@ namespace {
 
 constexpr Real kInf = std::numeric_limits<Real>::infinity();
 
-struct Adjacency {
-  std::vector<std::uint32_t> begin, other;
-  std::vector<Real> length;
+struct Adjacency : VertexAdjacency {
+  std::vector<Real> length;  ///< per neighbour entry: the edge's rest length
 };
 
 // Vertex adjacency over the edges of the selected triangles.
@@ -32,25 +31,12 @@ Adjacency adjacency(const TriangleMesh& mesh, const std::vector<std::uint8_t>& t
   std::vector<Triangle> tris;
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
     if (triangle_selected[t]) tris.push_back(mesh.triangles[t]);
-  const std::vector<Edge> edges = unique_edges(tris);
-  const std::size_t n = mesh.positions.size();
   Adjacency adj;
-  adj.begin.assign(n + 1, 0);
-  for (const Edge& e : edges) {
-    ++adj.begin[e.a + 1];
-    ++adj.begin[e.b + 1];
-  }
-  for (std::size_t v = 0; v < n; ++v) adj.begin[v + 1] += adj.begin[v];
-  adj.other.resize(adj.begin[n]);
-  adj.length.resize(adj.begin[n]);
-  std::vector<std::uint32_t> fill(adj.begin.begin(), adj.begin.end() - 1);
-  for (const Edge& e : edges) {
-    const Real l = (mesh.positions[e.a] - mesh.positions[e.b]).norm();
-    adj.other[fill[e.a]] = e.b;
-    adj.length[fill[e.a]++] = l;
-    adj.other[fill[e.b]] = e.a;
-    adj.length[fill[e.b]++] = l;
-  }
+  static_cast<VertexAdjacency&>(adj) = vertex_adjacency(unique_edges(tris), mesh.positions.size());
+  adj.length.resize(adj.neighbours.size());
+  for (std::size_t v = 0; v + 1 < adj.begin.size(); ++v)
+    for (std::uint32_t k = adj.begin[v]; k < adj.begin[v + 1]; ++k)
+      adj.length[k] = (mesh.positions[v] - mesh.positions[adj.neighbours[k]]).norm();
   return adj;
 }
 
@@ -73,7 +59,7 @@ std::vector<Real> geodesic_from(const Adjacency& adj, const std::vector<std::uin
     queue.pop();
     if (d > dist[v]) continue;
     for (std::uint32_t k = adj.begin[v]; k < adj.begin[v + 1]; ++k) {
-      const std::uint32_t w = adj.other[k];
+      const std::uint32_t w = adj.neighbours[k];
       const Real nd = d + adj.length[k];
       if (nd < dist[w]) {
         dist[w] = nd;
@@ -109,7 +95,7 @@ void detect_sleeves(const Body& body, const TriangleMesh& garment, const Adjacen
       stack.pop_back();
       members.back().push_back(u);
       for (std::uint32_t k = loose_adj.begin[u]; k < loose_adj.begin[u + 1]; ++k) {
-        const std::uint32_t w = loose_adj.other[k];
+        const std::uint32_t w = loose_adj.neighbours[k];
         if (component[w] < 0 && map.vertex_class[w] == VertexClass::kLoose) {
           component[w] = c;
           stack.push_back(w);

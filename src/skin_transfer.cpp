@@ -104,25 +104,13 @@ Result<SkinTransfer> transfer_skin_weights(const Body& body, const TriangleBvh& 
                           " such vertices); move the garment onto the body or raise transfer.max_distance");
 
   if (settings.smoothing_passes > 0) {
-    const std::vector<Edge> edges = unique_edges(garment.triangles);
-    std::vector<std::uint32_t> begin(n + 1, 0);
-    for (const Edge& e : edges) {
-      ++begin[e.a + 1];
-      ++begin[e.b + 1];
-    }
-    for (std::size_t v = 0; v < n; ++v) begin[v + 1] += begin[v];
-    std::vector<std::uint32_t> adj(begin[n]);
-    std::vector<std::uint32_t> fill(begin.begin(), begin.end() - 1);
-    for (const Edge& e : edges) {
-      adj[fill[e.a]++] = e.b;
-      adj[fill[e.b]++] = e.a;
-    }
+    const VertexAdjacency adj = vertex_adjacency(unique_edges(garment.triangles), n);
     std::vector<SkinWeights> next(n);
     std::vector<const SkinWeights*> sets;
     std::vector<Real> factors;
     for (int pass = 0; pass < settings.smoothing_passes; ++pass) {
       for (std::size_t v = 0; v < n; ++v) {
-        const std::uint32_t deg = begin[v + 1] - begin[v];
+        const std::uint32_t deg = adj.begin[v + 1] - adj.begin[v];
         if (deg == 0) {
           next[v] = out.weights[v];
           continue;
@@ -131,7 +119,7 @@ Result<SkinTransfer> transfer_skin_weights(const Body& body, const TriangleBvh& 
         factors.assign(1, 1 - settings.smoothing_strength);
         const std::uint32_t take = std::min<std::uint32_t>(deg, 15);
         for (std::uint32_t k = 0; k < take; ++k) {
-          sets.push_back(&out.weights[adj[begin[v] + k]]);
+          sets.push_back(&out.weights[adj.neighbours[adj.begin[v] + k]]);
           factors.push_back(settings.smoothing_strength / Real(take));
         }
         next[v] = blend(sets.data(), factors.data(), sets.size());

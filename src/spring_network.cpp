@@ -122,18 +122,7 @@ void add_tethers(const std::vector<Edge>& particle_edges, const SpringNetworkSet
   const std::size_t np = net.particle_count();
   if (!s.tethers || net.dynamic_count == 0 || net.dynamic_count == np) return;
   const std::vector<Vec3>& x = net.rest_positions;
-  std::vector<std::uint32_t> begin(np + 1, 0);
-  for (const Edge& e : particle_edges) {
-    ++begin[e.a + 1];
-    ++begin[e.b + 1];
-  }
-  for (std::size_t p = 0; p < np; ++p) begin[p + 1] += begin[p];
-  std::vector<std::uint32_t> adj(begin[np]);
-  std::vector<std::uint32_t> fill(begin.begin(), begin.end() - 1);
-  for (const Edge& e : particle_edges) {
-    adj[fill[e.a]++] = e.b;
-    adj[fill[e.b]++] = e.a;
-  }
+  const VertexAdjacency adj = vertex_adjacency(particle_edges, np);
   std::vector<Real> dist(np, std::numeric_limits<Real>::infinity());
   std::vector<std::uint32_t> anchor(np, kNone);
   using Item = std::pair<Real, std::uint32_t>;
@@ -147,8 +136,8 @@ void add_tethers(const std::vector<Edge>& particle_edges, const SpringNetworkSet
     const auto [d, p] = queue.top();
     queue.pop();
     if (d > dist[p]) continue;
-    for (std::uint32_t k = begin[p]; k < begin[p + 1]; ++k) {
-      const std::uint32_t q = adj[k];
+    for (std::uint32_t k = adj.begin[p]; k < adj.begin[p + 1]; ++k) {
+      const std::uint32_t q = adj.neighbours[k];
       const Real nd = d + (x[p] - x[q]).norm();
       if (nd < dist[q]) {
         dist[q] = nd;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <set>
 
 #include "clothsim/clothsim.h"
 #include "support/test_support.h"
@@ -48,6 +49,23 @@ TEST(Mesh, NormalsOfAFlatSheetPointOneWay) {
 TEST(Mesh, UniqueEdgesOfAGrid) {
   const TriangleMesh m = test::make_square(3, 1, 0);  // 2×2 quads: 12 sides + 4 diagonals
   EXPECT_EQ(unique_edges(m.triangles).size(), 16u);
+}
+
+TEST(Mesh, VertexAdjacencyListsEachEdgeFromBothEnds) {
+  const TriangleMesh m = test::make_square(3, 1, 0);
+  const std::vector<Edge> edges = unique_edges(m.triangles);
+  const VertexAdjacency adj = vertex_adjacency(edges, m.positions.size() + 1);  // one isolated vertex
+  ASSERT_EQ(adj.begin.size(), m.positions.size() + 2);
+  ASSERT_EQ(adj.neighbours.size(), 2 * edges.size());
+  EXPECT_EQ(adj.begin.back() - adj.begin[m.positions.size()], 0u);
+  std::set<std::pair<std::uint32_t, std::uint32_t>> seen;
+  for (std::uint32_t v = 0; v + 1 < adj.begin.size(); ++v)
+    for (std::uint32_t k = adj.begin[v]; k < adj.begin[v + 1]; ++k) EXPECT_TRUE(seen.insert({v, adj.neighbours[k]}).second);
+  for (const Edge& e : edges) {
+    EXPECT_EQ(seen.count({e.a, e.b}), 1u);
+    EXPECT_EQ(seen.count({e.b, e.a}), 1u);
+  }
+  EXPECT_EQ(adj.begin[5] - adj.begin[4], 6u);  // the centre of the 3×3 grid
 }
 
 TEST(SpatialIndex, ClosestPointMatchesBruteForce) {

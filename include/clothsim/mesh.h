@@ -46,6 +46,15 @@ struct Edge {
 };
 std::vector<Edge> unique_edges(Span<const Triangle> triangles);
 
+/// The vertices joined to each vertex by `edges`, as compressed rows: vertex v's neighbours are
+/// `neighbours[begin[v]]` up to `neighbours[begin[v + 1]]`, in edge order.
+struct VertexAdjacency {
+  std::vector<std::uint32_t> begin;  ///< vertex_count + 1 offsets
+  std::vector<std::uint32_t> neighbours;
+};
+/// Every edge index must be < vertex_count.
+VertexAdjacency vertex_adjacency(Span<const Edge> edges, std::size_t vertex_count);
+
 /// Axis-aligned bounds of a point set.
 struct Aabb {
   Vec3 min = Vec3::Constant(std::numeric_limits<Real>::max());
