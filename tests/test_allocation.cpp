@@ -99,3 +99,10 @@ TEST(Allocation, ClosedFormCollisionPathAllocatesNothing) {
   EXPECT_EQ(allocations_in_steps("s2-drape", Integrator::kXpbd, 40), 0);
   EXPECT_EQ(allocations_in_steps("character", Integrator::kXpbd, 40), 0);
 }
+
+// Their contact handling (implicit Euler's CG filter, fast mass-spring's held solve) fills
+// lists sized at creation; the character touches its body from frame 6 on.
+TEST(Allocation, ImplicitSolversWithContactsAllocateNothing) {
+  EXPECT_EQ(allocations_in_steps("character", Integrator::kImplicitEuler, 40), 0);
+  EXPECT_EQ(allocations_in_steps("character", Integrator::kFastMassSpring, 40), 0);
+}

@@ -197,7 +197,7 @@ class FastMassSpringSolver : public Solver {
   }
 
   // Measured on s2-drape, s3-legs and character: 1–2 iterations let the drape slide off its
-  // sphere, 3 and more hold it; tolerance-driven runs took 6 and more for no better strain.
+  // sphere, 3 and more hold it; runs to a tolerance went to 6 and more for no better strain.
   static constexpr int kContactIterations = 4;
   static constexpr SReal kContactTolerance = 1e-8;
 
