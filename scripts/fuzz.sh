@@ -4,7 +4,7 @@
 # from its generated seed corpus.
 #   scripts/fuzz.sh [SECONDS_PER_TARGET] [SEED] [TARGETS]   (defaults 60, 1, "import step";
 #                                                           SEED 0 = random)
-#   scripts/fuzz.sh --ci                            (fixed seed and execution counts, about 60 s
+#   scripts/fuzz.sh --ci                            (fixed seeds and execution counts, 0.5–3 min
 #                                                    per target: the same inputs on every run)
 # FUZZ_SANITIZERS=undefined drops ASan (build-fuzz-undefined/): fuzz_import runs ~40x faster
 # there, because ASan maps and faults in a fresh 16 MB buffer for every OBJ assimp reads.
@@ -15,9 +15,13 @@ seed="${2:-1}"
 targets="${3:-import step}"
 sanitizers="${FUZZ_SANITIZERS:-address,undefined}"
 declare -A runs=([import]=-1 [step]=-1)  # -1: until the time is up
+declare -A seeds=()                        # per target, instead of SEED
 if [[ "$seconds" == "--ci" ]]; then
-  seconds=300 seed=1
+  seconds=300
   runs=([import]=5000 [step]=25000)  # a time bound alone would make the inputs depend on speed
+  # fuzz_step from seed 4 reaches twice the coverage of seed 1 in its 25 000 runs (4785 / 2396
+  # on 026e29b; 5445 in 152 s on 1f28c53).
+  seeds=([import]=1 [step]=4)
 fi
 build=build-fuzz
 [[ "$sanitizers" == "address,undefined" ]] || build="build-fuzz-${sanitizers//,/-}"
@@ -43,7 +47,7 @@ first_own_frame() {
 # Debian's assimp is a bug of that package: its input is kept under $build/assimp-crashes/ and the
 # run goes on with the next seed. Any other crash fails the script.
 fuzz_target() {
-  local target=$1 left=$2 s=$seed start=$SECONDS assimp=0 log="$build/fuzz_$target.log"
+  local target=$1 left=$2 s=${seeds[$1]:-$seed} start=$SECONDS assimp=0 log="$build/fuzz_$target.log"
   mkdir -p "$build/assimp-crashes"
   while :; do
     local budget=$((seconds - (SECONDS - start)))
