@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <string>
 
 #include "clothsim/clothsim.h"
@@ -244,6 +245,42 @@ TEST(Xpbd, RestShapeDoesNotDependOnTheFrameRate) {
   const Real sag = asset->mesh.positions[corner].y() - at60[corner].y();
   EXPECT_GT(sag, 0.005f);
   EXPECT_LT(rms_difference(at60, at120), 0.01 * sag);
+}
+
+// x86-64 CPUs with AVX2 run the distance pass four constraints at a time; it must give the
+// scalar pass's bits (CLOTHSIM_NO_AVX2 selects the scalar one). The walking character is
+// chaotic, so a difference in the last bit of one constraint shows in the positions.
+TEST(Xpbd, WidePassGivesTheScalarPassesBits) {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "this CPU has no AVX2: only the scalar pass runs";
+#else
+  GTEST_SKIP() << "the wide pass is built for x86-64 only";
+#endif
+  auto scene = scenes::make_scene("character");
+  ASSERT_TRUE(scene.ok());
+  for (int iterations : {1, 3}) {  // without and with XPBD's multipliers
+    GarmentSettings s = scene->settings;
+    s.integrator = Integrator::kXpbd;
+    s.substeps = 2;
+    s.iterations = iterations;
+    std::vector<Vec3> out[2];
+    for (int scalar = 0; scalar < 2; ++scalar) {
+      if (scalar) setenv("CLOTHSIM_NO_AVX2", "1", 1);
+      auto garment = Garment::create(scene->asset, s);
+      unsetenv("CLOTHSIM_NO_AVX2");
+      ASSERT_TRUE(garment.ok()) << garment.message();
+      Pose pose;
+      for (int f = 0; f < 120; ++f) {
+        scene->pose_at(double(f + 1) / scene->fps, pose);
+        ASSERT_TRUE(garment->step(pose, 1 / scene->fps).ok());
+      }
+      out[scalar].assign(garment->positions().begin(), garment->positions().end());
+    }
+    ASSERT_EQ(out[0].size(), out[1].size());
+    std::size_t differing = 0;
+    for (std::size_t v = 0; v < out[0].size(); ++v) differing += out[0][v] == out[1][v] ? 0 : 1;
+    EXPECT_EQ(differing, 0u) << iterations << " iterations";
+  }
 }
 
 TEST(Tethers, LargeFlagsStayFiniteAndBelowTwoPercentStrain) {

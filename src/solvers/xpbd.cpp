@@ -4,7 +4,14 @@
 // α = 1/k, so stiffness means the same at any frame rate or substep count.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <vector>
+
+// x86-64 builds carry an AVX2 copy of the distance pass, chosen at run time (GCC, Clang).
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define CLOTHSIM_XPBD_AVX2 1
+#include <immintrin.h>
+#endif
 
 #include "solvers/dihedral.h"
 #include "solvers/solver.h"
@@ -25,7 +32,10 @@ struct DistanceConstraint {
 // spatially clustered), colour by colour within a block. Consecutive constraints then do not wait
 // on each other's writes, so the CPU overlaps their square roots and divisions (sorted by particle
 // alone, each waited on the one before: 2.3× slower), and a block's particles stay in cache.
-void order_by_colour(std::vector<DistanceConstraint>& constraints, std::size_t particles, const std::vector<std::uint32_t>& band) {
+// Returns where each run of one block and colour begins, then the end: the constraints of a run
+// share no particle, so they can be projected four at a time with the result of one by one.
+std::vector<std::uint32_t> order_by_colour(std::vector<DistanceConstraint>& constraints, std::size_t particles,
+                                           const std::vector<std::uint32_t>& band) {
   std::vector<std::uint64_t> used(particles, 0);  // colours (< 64) already touching each particle
   std::vector<std::uint8_t> colour(constraints.size(), 63);
   for (std::size_t i = 0; i < constraints.size(); ++i) {
@@ -44,8 +54,24 @@ void order_by_colour(std::vector<DistanceConstraint>& constraints, std::size_t p
     return colour[p] != colour[q] ? colour[p] < colour[q] : constraints[p].a < constraints[q].a;
   });
   std::vector<DistanceConstraint> sorted(constraints.size());
-  for (std::size_t i = 0; i < order.size(); ++i) sorted[i] = constraints[order[i]];
+  std::vector<std::uint32_t> runs;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    sorted[i] = constraints[order[i]];
+    if (i == 0 || block(order[i]) != block(order[i - 1]) || colour[order[i]] != colour[order[i - 1]])
+      runs.push_back(static_cast<std::uint32_t>(i));
+  }
+  runs.push_back(static_cast<std::uint32_t>(order.size()));
   constraints.swap(sorted);
+  return runs;
+}
+
+// Whether this CPU runs the AVX2 pass; CLOTHSIM_NO_AVX2 (any value) turns it off, e.g. to compare.
+bool use_avx2() {
+#if defined(CLOTHSIM_XPBD_AVX2)
+  return __builtin_cpu_supports("avx2") && std::getenv("CLOTHSIM_NO_AVX2") == nullptr;
+#else
+  return false;
+#endif
 }
 
 class XpbdSolver : public Solver {
@@ -64,8 +90,19 @@ class XpbdSolver : public Solver {
         band[t.particle] = 1 + static_cast<std::uint32_t>(std::clamp(hops, 0.0, 1e6));
       }
     }
-    order_by_colour(m_constraints, net.particle_count(), band);
+    m_runs = order_by_colour(m_constraints, net.particle_count(), band);
     m_inv_mass.assign(net.inv_mass.begin(), net.inv_mass.end());
+    if (use_avx2()) {
+      // The wide pass reads each constraint's coordinate offsets, rest length and inverse masses
+      // from flat arrays in constraint order.
+      for (const DistanceConstraint& k : m_constraints) {
+        m_wide.a3.push_back(static_cast<std::int32_t>(3 * k.a));
+        m_wide.b3.push_back(static_cast<std::int32_t>(3 * k.b));
+        m_wide.rest.push_back(k.rest);
+        m_wide.wa.push_back(m_inv_mass[k.a]);
+        m_wide.wb.push_back(m_inv_mass[k.b]);
+      }
+    }
     m_alpha.resize(m_constraints.size());
     m_inv_denominator.resize(m_constraints.size());
     m_lambda.resize(m_constraints.size() + net.dihedral.size());
@@ -84,11 +121,11 @@ class XpbdSolver : public Solver {
     prepare(h, c.settings->stiffness_scale);
     const int iterations = c.settings->iterations;
     if (iterations == 1 && net.dihedral.empty()) {
-      project_distances_once(c.x);  // small steps: λ is 0 at the start of the only pass
+      project_distances<false>(c.x);  // small steps: λ is 0 at the start of the only pass
     } else {
       std::fill(m_lambda.begin(), m_lambda.end(), SReal(0));
       for (int it = 0; it < iterations; ++it) {
-        project_distances(c.x);
+        project_distances<true>(c.x);
         if (!net.dihedral.empty()) project_bending(net, c.x, h, c.settings->stiffness_scale);
       }
     }
@@ -111,42 +148,94 @@ class XpbdSolver : public Solver {
     m_prepared_scale = scale;
   }
 
-  void project_distances_once(SVec3* x) const {
-    const DistanceConstraint* k = m_constraints.data();
-    const SReal* w = m_inv_mass.data();
-    const SReal* inv_den = m_inv_denominator.data();
-    for (std::size_t i = 0, n = m_constraints.size(); i < n; ++i) {
-      const DistanceConstraint& ci = k[i];
-      const SVec3 d = x[ci.b] - x[ci.a];
-      const SReal l2 = d.squaredNorm();
-      if (!(l2 > 1e-24)) continue;
-      const SReal l = std::sqrt(l2);
-      const SReal dl = (SReal(ci.rest) - l) * inv_den[i];
-      const SVec3 corr = d * (dl / l);
-      x[ci.a] -= w[ci.a] * corr;
-      x[ci.b] += w[ci.b] * corr;
+  // One Gauss–Seidel pass over the distance constraints; with kLambda, XPBD's accumulated
+  // multipliers (without: every λ is 0, as in the first pass of a substep).
+  template <bool kLambda>
+  void project_distances(SVec3* x) {
+#if defined(CLOTHSIM_XPBD_AVX2)
+    if (!m_wide.a3.empty()) {
+      static_assert(sizeof(SVec3) == 3 * sizeof(double), "particles as packed xyz triples");
+      project_wide<kLambda>(x[0].data());
+      return;
     }
+#endif
+    for (std::size_t i = 0, n = m_constraints.size(); i < n; ++i) project_one<kLambda>(x, i);
   }
 
-  void project_distances(SVec3* x) {
-    const DistanceConstraint* k = m_constraints.data();
-    const SReal* w = m_inv_mass.data();
-    const SReal* inv_den = m_inv_denominator.data();
-    const SReal* alpha = m_alpha.data();
-    SReal* lambda = m_lambda.data();
-    for (std::size_t i = 0, n = m_constraints.size(); i < n; ++i) {
-      const DistanceConstraint& ci = k[i];
-      const SVec3 d = x[ci.b] - x[ci.a];
-      const SReal l2 = d.squaredNorm();
-      if (!(l2 > 1e-24)) continue;
-      const SReal l = std::sqrt(l2);
-      const SReal dl = (SReal(ci.rest) - l - alpha[i] * lambda[i]) * inv_den[i];
-      lambda[i] += dl;
-      const SVec3 corr = d * (dl / l);
-      x[ci.a] -= w[ci.a] * corr;
-      x[ci.b] += w[ci.b] * corr;
+  template <bool kLambda>
+  void project_one(SVec3* x, std::size_t i) {
+    const DistanceConstraint& ci = m_constraints[i];
+    const SVec3 d = x[ci.b] - x[ci.a];
+    const SReal l2 = d.squaredNorm();
+    if (!(l2 > 1e-24)) return;
+    const SReal l = std::sqrt(l2);
+    const SReal dl = (SReal(ci.rest) - l - (kLambda ? m_alpha[i] * m_lambda[i] : 0)) * m_inv_denominator[i];
+    if (kLambda) m_lambda[i] += dl;
+    const SVec3 corr = d * (dl / l);
+    x[ci.a] -= m_inv_mass[ci.a] * corr;
+    x[ci.b] += m_inv_mass[ci.b] * corr;
+  }
+
+#if defined(CLOTHSIM_XPBD_AVX2)
+  // Particles p[0..3] as x, y, z lanes: (x, y) as one 16-byte load, then z.
+  __attribute__((target("avx2"))) static void load_lanes(double* const* p, __m256d& x, __m256d& y, __m256d& z) {
+    const __m256d even = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p[0])), _mm_loadu_pd(p[2]), 1);
+    const __m256d odd = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p[1])), _mm_loadu_pd(p[3]), 1);
+    x = _mm256_unpacklo_pd(even, odd);
+    y = _mm256_unpackhi_pd(even, odd);
+    z = _mm256_set_pd(p[3][2], p[2][2], p[1][2], p[0][2]);
+  }
+  // Writes lane j of x, y, z to particle p[j]: (x, y) as one 16-byte store, then z.
+  __attribute__((target("avx2"))) static void store_lanes(double* const* p, __m256d x, __m256d y, __m256d z) {
+    const __m256d even = _mm256_unpacklo_pd(x, y), odd = _mm256_unpackhi_pd(x, y);  // (x0 y0 x2 y2), (x1 y1 x3 y3)
+    _mm_storeu_pd(p[0], _mm256_castpd256_pd128(even));
+    _mm_storeu_pd(p[1], _mm256_castpd256_pd128(odd));
+    _mm_storeu_pd(p[2], _mm256_extractf128_pd(even, 1));
+    _mm_storeu_pd(p[3], _mm256_extractf128_pd(odd, 1));
+    const __m128d z01 = _mm256_castpd256_pd128(z), z23 = _mm256_extractf128_pd(z, 1);
+    _mm_storel_pd(p[0] + 2, z01);
+    _mm_storeh_pd(p[1] + 2, z01);
+    _mm_storel_pd(p[2] + 2, z23);
+    _mm_storeh_pd(p[3] + 2, z23);
+  }
+
+  // The same arithmetic as project_one, lane by lane in the same order (no fused multiply-add),
+  // four constraints of a run at a time: the same bits as the scalar pass.
+  template <bool kLambda>
+  __attribute__((target("avx2"))) void project_wide(double* x) {
+    const Wide& k = m_wide;
+    for (std::size_t r = 0; r + 1 < m_runs.size(); ++r) {
+      std::size_t i = m_runs[r];
+      const std::size_t end = m_runs[r + 1];
+      for (; i + 4 <= end; i += 4) {
+        double* pa[4] = {x + k.a3[i], x + k.a3[i + 1], x + k.a3[i + 2], x + k.a3[i + 3]};
+        double* pb[4] = {x + k.b3[i], x + k.b3[i + 1], x + k.b3[i + 2], x + k.b3[i + 3]};
+        __m256d xa, ya, za, xb, yb, zb;
+        load_lanes(pa, xa, ya, za);
+        load_lanes(pb, xb, yb, zb);
+        const __m256d dx = _mm256_sub_pd(xb, xa), dy = _mm256_sub_pd(yb, ya), dz = _mm256_sub_pd(zb, za);
+        const __m256d l2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+        if (_mm256_movemask_pd(_mm256_cmp_pd(l2, _mm256_set1_pd(1e-24), _CMP_GT_OQ)) != 0xF) {
+          for (std::size_t j = i; j < i + 4; ++j) project_one<kLambda>(reinterpret_cast<SVec3*>(x), j);  // a degenerate one
+          continue;
+        }
+        const __m256d l = _mm256_sqrt_pd(l2);
+        __m256d dl = _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(k.rest.data() + i)), l);
+        if (kLambda) dl = _mm256_sub_pd(dl, _mm256_mul_pd(_mm256_loadu_pd(m_alpha.data() + i), _mm256_loadu_pd(m_lambda.data() + i)));
+        dl = _mm256_mul_pd(dl, _mm256_loadu_pd(m_inv_denominator.data() + i));
+        if (kLambda) _mm256_storeu_pd(m_lambda.data() + i, _mm256_add_pd(_mm256_loadu_pd(m_lambda.data() + i), dl));
+        const __m256d s = _mm256_div_pd(dl, l);
+        const __m256d cx = _mm256_mul_pd(dx, s), cy = _mm256_mul_pd(dy, s), cz = _mm256_mul_pd(dz, s);
+        const __m256d wa = _mm256_loadu_pd(k.wa.data() + i), wb = _mm256_loadu_pd(k.wb.data() + i);
+        store_lanes(pa, _mm256_sub_pd(xa, _mm256_mul_pd(wa, cx)), _mm256_sub_pd(ya, _mm256_mul_pd(wa, cy)),
+                    _mm256_sub_pd(za, _mm256_mul_pd(wa, cz)));
+        store_lanes(pb, _mm256_add_pd(xb, _mm256_mul_pd(wb, cx)), _mm256_add_pd(yb, _mm256_mul_pd(wb, cy)),
+                    _mm256_add_pd(zb, _mm256_mul_pd(wb, cz)));
+      }
+      for (; i < end; ++i) project_one<kLambda>(reinterpret_cast<SVec3*>(x), i);
     }
   }
+#endif
 
   void project_bending(const SpringNetwork& net, SVec3* x, SReal h, Real scale) {
     const SReal inv_h2 = 1 / (h * h);
@@ -171,6 +260,12 @@ class XpbdSolver : public Solver {
   }
 
   std::vector<DistanceConstraint> m_constraints;
+  std::vector<std::uint32_t> m_runs;  // from order_by_colour
+  struct Wide {                       // per constraint, for the AVX2 pass (empty without it)
+    std::vector<std::int32_t> a3, b3;  // 3 × particle index: offsets of x
+    std::vector<float> rest;
+    std::vector<SReal> wa, wb;  // inverse masses of a and b
+  } m_wide;
   std::vector<SReal> m_inv_mass, m_alpha, m_inv_denominator, m_lambda;
   SReal m_prepared_h = -1;
   Real m_prepared_scale = -1;
