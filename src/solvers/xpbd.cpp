@@ -92,17 +92,7 @@ class XpbdSolver : public Solver {
     }
     m_runs = order_by_colour(m_constraints, net.particle_count(), band);
     m_inv_mass.assign(net.inv_mass.begin(), net.inv_mass.end());
-    if (use_avx2()) {
-      // The wide pass reads each constraint's coordinate offsets, rest length and inverse masses
-      // from flat arrays in constraint order.
-      for (const DistanceConstraint& k : m_constraints) {
-        m_wide.a3.push_back(static_cast<std::int32_t>(3 * k.a));
-        m_wide.b3.push_back(static_cast<std::int32_t>(3 * k.b));
-        m_wide.rest.push_back(k.rest);
-        m_wide.wa.push_back(m_inv_mass[k.a]);
-        m_wide.wb.push_back(m_inv_mass[k.b]);
-      }
-    }
+    m_wide = use_avx2();
     m_alpha.resize(m_constraints.size());
     m_inv_denominator.resize(m_constraints.size());
     m_lambda.resize(m_constraints.size() + net.dihedral.size());
@@ -153,7 +143,7 @@ class XpbdSolver : public Solver {
   template <bool kLambda>
   void project_distances(SVec3* x) {
 #if defined(CLOTHSIM_XPBD_AVX2)
-    if (!m_wide.a3.empty()) {
+    if (m_wide) {
       static_assert(sizeof(SVec3) == 3 * sizeof(double), "particles as packed xyz triples");
       project_wide<kLambda>(x[0].data());
       return;
@@ -203,13 +193,16 @@ class XpbdSolver : public Solver {
   // four constraints of a run at a time: the same bits as the scalar pass.
   template <bool kLambda>
   __attribute__((target("avx2"))) void project_wide(double* x) {
-    const Wide& k = m_wide;
+    const DistanceConstraint* k = m_constraints.data();
+    const double* w = m_inv_mass.data();
     for (std::size_t r = 0; r + 1 < m_runs.size(); ++r) {
       std::size_t i = m_runs[r];
       const std::size_t end = m_runs[r + 1];
       for (; i + 4 <= end; i += 4) {
-        double* pa[4] = {x + k.a3[i], x + k.a3[i + 1], x + k.a3[i + 2], x + k.a3[i + 3]};
-        double* pb[4] = {x + k.b3[i], x + k.b3[i + 1], x + k.b3[i + 2], x + k.b3[i + 3]};
+        double* pa[4] = {x + 3 * std::size_t(k[i].a), x + 3 * std::size_t(k[i + 1].a), x + 3 * std::size_t(k[i + 2].a),
+                         x + 3 * std::size_t(k[i + 3].a)};
+        double* pb[4] = {x + 3 * std::size_t(k[i].b), x + 3 * std::size_t(k[i + 1].b), x + 3 * std::size_t(k[i + 2].b),
+                         x + 3 * std::size_t(k[i + 3].b)};
         __m256d xa, ya, za, xb, yb, zb;
         load_lanes(pa, xa, ya, za);
         load_lanes(pb, xb, yb, zb);
@@ -220,13 +213,15 @@ class XpbdSolver : public Solver {
           continue;
         }
         const __m256d l = _mm256_sqrt_pd(l2);
-        __m256d dl = _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(k.rest.data() + i)), l);
+        const __m256d rest = _mm256_set_pd(k[i + 3].rest, k[i + 2].rest, k[i + 1].rest, k[i].rest);
+        __m256d dl = _mm256_sub_pd(rest, l);
         if (kLambda) dl = _mm256_sub_pd(dl, _mm256_mul_pd(_mm256_loadu_pd(m_alpha.data() + i), _mm256_loadu_pd(m_lambda.data() + i)));
         dl = _mm256_mul_pd(dl, _mm256_loadu_pd(m_inv_denominator.data() + i));
         if (kLambda) _mm256_storeu_pd(m_lambda.data() + i, _mm256_add_pd(_mm256_loadu_pd(m_lambda.data() + i), dl));
         const __m256d s = _mm256_div_pd(dl, l);
         const __m256d cx = _mm256_mul_pd(dx, s), cy = _mm256_mul_pd(dy, s), cz = _mm256_mul_pd(dz, s);
-        const __m256d wa = _mm256_loadu_pd(k.wa.data() + i), wb = _mm256_loadu_pd(k.wb.data() + i);
+        const __m256d wa = _mm256_set_pd(w[k[i + 3].a], w[k[i + 2].a], w[k[i + 1].a], w[k[i].a]);
+        const __m256d wb = _mm256_set_pd(w[k[i + 3].b], w[k[i + 2].b], w[k[i + 1].b], w[k[i].b]);
         store_lanes(pa, _mm256_sub_pd(xa, _mm256_mul_pd(wa, cx)), _mm256_sub_pd(ya, _mm256_mul_pd(wa, cy)),
                     _mm256_sub_pd(za, _mm256_mul_pd(wa, cz)));
         store_lanes(pb, _mm256_add_pd(xb, _mm256_mul_pd(wb, cx)), _mm256_add_pd(yb, _mm256_mul_pd(wb, cy)),
@@ -261,11 +256,7 @@ class XpbdSolver : public Solver {
 
   std::vector<DistanceConstraint> m_constraints;
   std::vector<std::uint32_t> m_runs;  // from order_by_colour
-  struct Wide {                       // per constraint, for the AVX2 pass (empty without it)
-    std::vector<std::int32_t> a3, b3;  // 3 × particle index: offsets of x
-    std::vector<float> rest;
-    std::vector<SReal> wa, wb;  // inverse masses of a and b
-  } m_wide;
+  bool m_wide = false;                // the AVX2 pass
   std::vector<SReal> m_inv_mass, m_alpha, m_inv_denominator, m_lambda;
   SReal m_prepared_h = -1;
   Real m_prepared_scale = -1;
