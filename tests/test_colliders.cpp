@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <utility>
 
 #include "clothsim/clothsim.h"
 #include "scenes.h"
@@ -222,31 +223,22 @@ TEST(EdgeCollision, KeepsTheDrapesSpringsOutOfTheSphereAtOneSubstep) {
 
 // A converged implicit step at one substep per frame used to pull the skirt's contact particles
 // into the swinging legs for the push-out to undo, frame after frame, until the skirt hung at
-// max strain 6 (30 CG iterations). The contact filter in the CG keeps them out of the solve.
+// max strain 6 (implicit Euler, 30 CG iterations) or 8 (fast mass-spring, 5 iterations). Implicit
+// Euler's CG filters those contacts; fast mass-spring's last global step holds them.
 TEST(ImplicitContacts, ConvergedImplicitStepsDoNotRatchetTheSkirtOnTheLegs) {
   auto scene = scenes::make_scene("s3-legs");
   ASSERT_TRUE(scene.ok());
-  GarmentSettings s = scene->settings;
-  s.integrator = Integrator::kImplicitEuler;
-  s.substeps = 1;
-  s.iterations = 30;
-  const Worst worst = run_scene(scene.value(), s, 360, 240);
-  EXPECT_LT(worst.penetration, 1e-3f);
-  EXPECT_LT(worst.strain, 1.5f);
-}
-
-// Fast mass-spring's global step did the same at every setting (max strain 8 on the legs at 1×5,
-// 12 on the character): the last global step of each substep now holds the contact particles.
-TEST(FastMassSpringContacts, DoNotRatchetTheSkirtOnTheLegs) {
-  auto scene = scenes::make_scene("s3-legs");
-  ASSERT_TRUE(scene.ok());
-  GarmentSettings s = scene->settings;
-  s.integrator = Integrator::kFastMassSpring;
-  s.substeps = 1;
-  s.iterations = 5;
-  const Worst worst = run_scene(scene.value(), s, 360, 240);
-  EXPECT_LT(worst.penetration, 1e-3f);
-  EXPECT_LT(worst.strain, 1.5f);
+  for (const auto& [integrator, iterations] :
+       {std::pair{Integrator::kImplicitEuler, 30}, std::pair{Integrator::kFastMassSpring, 5}}) {
+    SCOPED_TRACE(to_string(integrator));
+    GarmentSettings s = scene->settings;
+    s.integrator = integrator;
+    s.substeps = 1;
+    s.iterations = iterations;
+    const Worst worst = run_scene(scene.value(), s, 360, 240);
+    EXPECT_LT(worst.penetration, 1e-3f);
+    EXPECT_LT(worst.strain, 1.5f);
+  }
 }
 
 TEST(Penetration, LegsNeverEnterTheSkirtAtOneAndThreeMetresPerSecond) {
