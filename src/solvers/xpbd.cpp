@@ -143,7 +143,7 @@ class XpbdSolver : public Solver {
   template <bool kLambda>
   void project_distances(SVec3* x) {
 #if defined(CLOTHSIM_XPBD_AVX2)
-    if (m_wide) {
+    if (m_wide && !m_constraints.empty()) {  // no constraint: x may be null (no particle)
       static_assert(sizeof(SVec3) == 3 * sizeof(double), "particles as packed xyz triples");
       project_wide<kLambda>(x[0].data());
       return;
