@@ -20,7 +20,7 @@ if [[ "$seconds" == "--ci" ]]; then
   seconds=300
   runs=([import]=5000 [step]=25000)  # a time bound alone would make the inputs depend on speed
   # fuzz_step from seed 4 reaches twice the coverage of seed 1 in its 25 000 runs (4785 / 2396
-  # on 026e29b; 5445 in 152 s on 1f28c53).
+  # on 026e29b; 5219 in 15 s from CI's fresh corpus at b11550e).
   seeds=([import]=1 [step]=4)
 fi
 build=build-fuzz
