@@ -22,27 +22,17 @@ namespace {
 
 constexpr Real kInf = std::numeric_limits<Real>::infinity();
 
-struct Adjacency : VertexAdjacency {
-  std::vector<Real> length;  ///< per neighbour entry: the edge's rest length
-};
-
 // Vertex adjacency over the edges of the selected triangles.
-Adjacency adjacency(const TriangleMesh& mesh, const std::vector<std::uint8_t>& triangle_selected) {
+VertexAdjacency adjacency(const TriangleMesh& mesh, const std::vector<std::uint8_t>& triangle_selected) {
   std::vector<Triangle> tris;
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
     if (triangle_selected[t]) tris.push_back(mesh.triangles[t]);
-  Adjacency adj;
-  static_cast<VertexAdjacency&>(adj) = vertex_adjacency(unique_edges(tris), mesh.positions.size());
-  adj.length.resize(adj.neighbours.size());
-  for (std::size_t v = 0; v + 1 < adj.begin.size(); ++v)
-    for (std::uint32_t k = adj.begin[v]; k < adj.begin[v + 1]; ++k)
-      adj.length[k] = (mesh.positions[v] - mesh.positions[adj.neighbours[k]]).norm();
-  return adj;
+  return vertex_adjacency(unique_edges(tris), mesh.positions.size());
 }
 
 // Multi-source Dijkstra: geodesic (edge-path) distance from the nearest source vertex, and which.
-std::vector<Real> geodesic_from(const Adjacency& adj, const std::vector<std::uint8_t>& source,
-                                std::vector<std::int32_t>& nearest) {
+std::vector<Real> geodesic_from(const VertexAdjacency& adj, const std::vector<Vec3>& positions,
+                                const std::vector<std::uint8_t>& source, std::vector<std::int32_t>& nearest) {
   const std::size_t n = source.size();
   std::vector<Real> dist(n, kInf);
   nearest.assign(n, -1);
@@ -60,7 +50,7 @@ std::vector<Real> geodesic_from(const Adjacency& adj, const std::vector<std::uin
     if (d > dist[v]) continue;
     for (std::uint32_t k = adj.begin[v]; k < adj.begin[v + 1]; ++k) {
       const std::uint32_t w = adj.neighbours[k];
-      const Real nd = d + adj.length[k];
+      const Real nd = d + (positions[v] - positions[w]).norm();
       if (nd < dist[w]) {
         dist[w] = nd;
         nearest[w] = nearest[v];
@@ -72,7 +62,7 @@ std::vector<Real> geodesic_from(const Adjacency& adj, const std::vector<std::uin
 }
 
 // Sleeves: connected loose components that wrap a bone segment, centred on it.
-void detect_sleeves(const Body& body, const TriangleMesh& garment, const Adjacency& loose_adj,
+void detect_sleeves(const Body& body, const TriangleMesh& garment, const VertexAdjacency& loose_adj,
                     const RegionSettings& settings, RegionMap& map) {
   const Skeleton& skel = body.skeleton;
   const std::size_t joints = skel.joint_count();
@@ -290,10 +280,10 @@ Result<RegionMap> classify_regions(const Body& body, const TriangleBvh& body_ind
   // Max distance: grows with the geodesic distance from the nearest control point.
   std::vector<std::uint8_t> loose_tri(nt);
   for (std::size_t t = 0; t < nt; ++t) loose_tri[t] = map.triangle_tight[t] ? 0 : 1;
-  const Adjacency loose_adj = adjacency(garment, loose_tri);
+  const VertexAdjacency loose_adj = adjacency(garment, loose_tri);
   std::vector<std::uint8_t> is_control(n);
   for (std::size_t v = 0; v < n; ++v) is_control[v] = map.vertex_class[v] == VertexClass::kControl ? 1 : 0;
-  const std::vector<Real> geodesic = geodesic_from(loose_adj, is_control, map.nearest_control);
+  const std::vector<Real> geodesic = geodesic_from(loose_adj, garment.positions, is_control, map.nearest_control);
   map.control_distance = geodesic;
   map.max_distance.assign(n, 0);
   for (std::size_t v = 0; v < n; ++v)
