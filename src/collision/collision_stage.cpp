@@ -468,7 +468,6 @@ void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const
       }
     }
   }
-  std::fill(m_held_depth.begin(), m_held_depth.end(), Real(0));
   if (settings.edge_collision && !fcl_only) collide_edges(net, x, v, inv_h, thickness, stats);
   if (failed) warnings |= kWarnCollisionBackend;
   std::uint32_t active = 0;

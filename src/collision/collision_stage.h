@@ -46,9 +46,10 @@ class CollisionStage {
   Span<const Transform> end_transforms() const { return m_end; }
   /// Per dynamic particle, the normal of its last contact in the last collide() (zero: none).
   const Vec3* contact_normals() const { return m_contact_normals.data(); }
-  /// Per dynamic particle, how far the solver held it out of its contact in this substep (m).
-  /// collide() counts it as pressed in for friction (the normal force the hold took up), then
-  /// clears it.
+  /// Per dynamic particle, how far the solver held it out of its contact in this substep (m);
+  /// collide() counts it as pressed in for friction (the normal force the hold took up). The
+  /// solver that writes it clears its own entries of the substep before, so an integrator that
+  /// holds nothing costs nothing here.
   Real* held_depth() { return m_held_depth.data(); }
 
  private:

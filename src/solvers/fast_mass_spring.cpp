@@ -159,6 +159,8 @@ class FastMassSpringSolver : public Solver {
   // their normals than their inertial prediction y, at y's normal coordinate, and re-solves.
   void hold_contacts(const SubstepContext& c) {
     const std::uint32_t nd = c.network->dynamic_count;
+    if (c.held_depth != nullptr)
+      for (const Held& k : m_constrained) c.held_depth[k.particle] = 0;  // the last substep's, read by its collide()
     m_constrained.clear();
     for (std::uint32_t p = 0; p < nd; ++p) {
       const SVec3 n = c.contact_normals[p].cast<SReal>();

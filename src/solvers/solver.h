@@ -34,7 +34,8 @@ struct SubstepContext {
   /// or null without colliders. Implicit Euler keeps such a particle from being solved into it.
   const Vec3* contact_normals = nullptr;
   /// Per dynamic particle (with contact_normals): a solver that holds a particle out of its
-  /// contact sets this to the depth it held off, so friction still feels that normal force.
+  /// contact sets this to the depth it held off, so friction still feels that normal force, and
+  /// zeroes the entries it set in the substep before.
   Real* held_depth = nullptr;
 };
 
