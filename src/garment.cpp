@@ -58,6 +58,7 @@ Status validate_settings(const GarmentSettings& s) {
   if (!finite_ge0(s.thickness)) return bad("thickness must be finite and >= 0 (m)");
   if (!finite_ge0(s.static_friction) || !finite_ge0(s.kinetic_friction)) return bad("friction must be finite and >= 0");
   if (!(std::isfinite(s.cg_tolerance) && s.cg_tolerance > 0)) return bad("cg_tolerance must be finite and > 0");
+  if (s.kernels != KernelPath::kAuto && s.kernels != KernelPath::kScalar) return bad("kernels must be kAuto or kScalar");
   return {};
 }
 

@@ -107,6 +107,13 @@ enum class DtPolicy {
   kClamp,  ///< A frame longer than max_dt is simulated as max_dt.
 };
 
+/// Which kernels a Garment runs. Every SIMD kernel gives the scalar one's bits (tests/test_golden.cpp);
+/// kScalar exists to record and compare, and for CPUs where a wide kernel is not wanted.
+enum class KernelPath {
+  kAuto,    ///< The widest kernels this CPU runs (AVX2 on x86-64), unless CLOTHSIM_NO_AVX2 is set.
+  kScalar,  ///< The scalar reference kernels.
+};
+
 enum class CollisionPath {
   kClosedForm,  ///< Closed-form queries for round shapes, FCL for boxes and convex hulls.
   kFclOnly,     ///< FCL narrowphase for every shape (for measurement).
@@ -122,6 +129,7 @@ struct GarmentSettings {
   Real stiffness_scale = 1;         ///< Multiplies every spring's stiffness. > 0.
   Real inertia_scale = 1;           ///< Share of the character's world motion the cloth feels, in [0, 1].
   SkinningMethod skinning = SkinningMethod::kLinearBlend;
+  KernelPath kernels = KernelPath::kAuto;
   Real max_dt = Real(1.0 / 15.0);   ///< s; longer frames are split or clamped (flagged).
   DtPolicy dt_policy = DtPolicy::kSplit;
   int max_dt_splits = 4;

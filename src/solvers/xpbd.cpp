@@ -109,6 +109,7 @@ class XpbdSolver : public Solver {
     finish_kinematic(c);  // kinematic particles at their end targets while constraints are solved
 
     prepare(h, c.settings->stiffness_scale);
+    m_kernels = c.settings->kernels;
     const int iterations = c.settings->iterations;
     if (iterations == 1 && net.dihedral.empty()) {
       project_distances<false>(c.x);  // small steps: λ is 0 at the start of the only pass
@@ -143,7 +144,7 @@ class XpbdSolver : public Solver {
   template <bool kLambda>
   void project_distances(SVec3* x) {
 #if defined(CLOTHSIM_XPBD_AVX2)
-    if (m_wide && !m_constraints.empty()) {  // no constraint: x may be null (no particle)
+    if (m_wide && m_kernels == KernelPath::kAuto && !m_constraints.empty()) {  // no constraint: x may be null
       static_assert(sizeof(SVec3) == 3 * sizeof(double), "particles as packed xyz triples");
       project_wide<kLambda>(x[0].data());
       return;
@@ -256,7 +257,8 @@ class XpbdSolver : public Solver {
 
   std::vector<DistanceConstraint> m_constraints;
   std::vector<std::uint32_t> m_runs;  // from order_by_colour
-  bool m_wide = false;                // the AVX2 pass
+  bool m_wide = false;                // the AVX2 pass runs on this CPU
+  KernelPath m_kernels = KernelPath::kAuto;
   std::vector<SReal> m_inv_mass, m_alpha, m_inv_denominator, m_lambda;
   SReal m_prepared_h = -1;
   Real m_prepared_scale = -1;
