@@ -55,6 +55,7 @@ add_library(clothsim
   src/mesh.cpp
   src/metrics.cpp
   src/regions.cpp
+  src/serialize.cpp
   src/skin_transfer.cpp
   src/skinning.cpp
   src/spatial_index.cpp

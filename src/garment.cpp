@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "collision/collision_stage.h"
+#include "serialize.h"
 #include "solvers/solver.h"
 #include "wind_field.h"
 
@@ -97,6 +98,7 @@ struct Garment::Impl {
   Transform world_prev = Transform::Identity();
   bool initialized = false;
   bool just_reset = false;  // the next step starts the particles with their targets' velocity
+  bool velocity_is_physical = true;  // see SubstepContext::velocity_is_physical
   double time = 0;
   StageTimings timings;
   StepStats stats;
@@ -174,7 +176,7 @@ struct Garment::Impl {
     world_prev = pose.world;
     initialized = true;
     just_reset = true;
-    solver->on_state_changed();
+    velocity_is_physical = true;
     write_output(0);
   }
 
@@ -401,7 +403,7 @@ StepResult Garment::step(const Pose& pose, Real dt) {
       m.v[p] = ((m.skinned[vtx] - m.skinned_prev[vtx]) / sim_dt).cast<detail::SReal>();
     }
     m.just_reset = false;
-    m.solver->on_state_changed();
+    m.velocity_is_physical = true;
   }
   // Proxies follow their joints; the broadphase decides which clusters each can reach.
   const bool collide = s.enable_collision && !m.collision.idle();
@@ -458,7 +460,9 @@ StepResult Garment::step(const Pose& pose, Real dt) {
     }
     std::copy(m.x.begin(), m.x.end(), m.x_start.begin());
     if (windy) m.compute_wind(static_cast<Real>(m.time) + a0 * sim_dt);
+    ctx.velocity_is_physical = m.velocity_is_physical;
     m.solver->substep(ctx);
+    m.velocity_is_physical = false;
     m.stats.solver_iterations += m.solver->iterations_run;
     if (!m.solver->converged) warnings |= kWarnSolverNotConverged;
     clamped = std::max(clamped, m.apply_limits(a1, h));
@@ -567,7 +571,7 @@ Status Garment::set_velocities(Span<const Vec3> velocities) {
   const SpringNetwork& net = m.net();
   for (std::uint32_t p = 0; p < net.dynamic_count; ++p) m.v[p] = velocities[net.particle_vertex[p]].cast<detail::SReal>();
   m.just_reset = false;  // the caller's velocities win over "move with the character"
-  m.solver->on_state_changed();
+  m.velocity_is_physical = true;
   m.write_output(0);
   return {};
 }
@@ -579,6 +583,170 @@ Status Garment::set_world_collider(std::size_t proxy, const Transform& shape_to_
     return make_error(ErrorCode::kInvalidArgument, "proxy is bound to a joint; it follows the pose");
   if (!shape_to_world.matrix().allFinite()) return make_error(ErrorCode::kInvalidArgument, "non-finite transform");
   m.world_collider[proxy] = shape_to_world;
+  return {};
+}
+
+// --- saved state --------------------------------------------------------------------------------
+
+namespace {
+
+constexpr std::uint32_t kStateMagic = detail::make_tag("CLST");
+constexpr std::uint32_t kStateVersion = 1;
+
+// What ties a state to its asset: the sizes, and a hash of the rest shape and the springs.
+std::uint64_t asset_fingerprint(const GarmentAsset& a) {
+  std::vector<std::uint8_t> bytes;
+  detail::ByteWriter w(bytes, 0, 0);
+  for (std::size_t n : {a.vertex_count(), a.network.particle_count(), std::size_t(a.network.dynamic_count), a.proxies.size(),
+                        a.joint_count, a.network.spring_count()})
+    w.u64(n);
+  for (const Vec3& p : a.network.rest_positions)
+    for (int c = 0; c < 3; ++c) w.f32(p[c]);
+  return detail::fnv1a(bytes.data(), bytes.size());
+}
+
+template <class V>
+void write_vectors(detail::ByteWriter& w, const std::vector<V>& values) {
+  w.u32(static_cast<std::uint32_t>(values.size()));
+  for (const V& v : values)
+    for (int c = 0; c < 3; ++c) {
+      if constexpr (std::is_same_v<typename V::Scalar, double>)
+        w.f64(v[c]);
+      else
+        w.f32(v[c]);
+    }
+}
+
+// Reads exactly `expected` vectors (a size mismatch is another asset or a corrupt file).
+template <class V>
+bool read_vectors(detail::ByteReader& r, std::size_t expected, std::vector<V>& values) {
+  constexpr std::size_t bytes = 3 * sizeof(typename V::Scalar);
+  if (r.count(bytes) != expected || !r.ok()) return false;
+  values.resize(expected);
+  for (V& v : values)
+    for (int c = 0; c < 3; ++c) {
+      if constexpr (std::is_same_v<typename V::Scalar, double>)
+        v[c] = r.f64();
+      else
+        v[c] = r.f32();
+    }
+  return r.ok();
+}
+
+void write_transform(detail::ByteWriter& w, const Transform& t) {
+  for (int i = 0; i < 12; ++i) w.f32(t.matrix()(i % 3, i / 3));
+}
+Transform read_transform(detail::ByteReader& r) {
+  Transform t = Transform::Identity();
+  for (int i = 0; i < 12; ++i) t.matrix()(i % 3, i / 3) = r.f32();
+  return t;
+}
+
+bool read_transforms(detail::ByteReader& r, std::size_t expected, std::vector<Transform>& out) {
+  if (r.count(48) != expected || !r.ok()) return false;
+  out.resize(expected);
+  for (Transform& t : out) t = read_transform(r);
+  return r.ok();
+}
+
+}  // namespace
+
+Status Garment::save_state(std::vector<std::uint8_t>& out) const {
+  const Impl& m = *m_impl;
+  out.clear();
+  detail::ByteWriter w(out, kStateMagic, kStateVersion);
+  w.begin_section(detail::make_tag("ASST"));
+  w.u64(asset_fingerprint(*m.asset));
+  w.end_section();
+  w.begin_section(detail::make_tag("PART"));
+  write_vectors(w, m.x);
+  write_vectors(w, m.v);
+  w.end_section();
+  w.begin_section(detail::make_tag("TARG"));
+  write_vectors(w, m.skinned);
+  write_vectors(w, m.skinned_prev);
+  write_vectors(w, m.out_velocities);
+  w.end_section();
+  w.begin_section(detail::make_tag("PROX"));
+  const Span<const Transform> end = m.collision.end_transforms();
+  w.u32(static_cast<std::uint32_t>(end.size()));
+  for (const Transform& t : end) write_transform(w, t);
+  w.u32(static_cast<std::uint32_t>(m.world_collider.size()));
+  for (const Transform& t : m.world_collider) write_transform(w, t);
+  w.u32(static_cast<std::uint32_t>(m.proxy_world.size()));
+  for (const Transform& t : m.proxy_world) write_transform(w, t);
+  w.end_section();
+  w.begin_section(detail::make_tag("CONT"));
+  const Span<const Vec3> contacts = m.collision.contacts();
+  write_vectors(w, std::vector<Vec3>(contacts.begin(), contacts.end()));
+  w.end_section();
+  w.begin_section(detail::make_tag("CLCK"));
+  w.f64(m.time);
+  write_transform(w, m.world_prev);
+  w.u8(m.initialized ? 1 : 0);
+  w.u8(m.just_reset ? 1 : 0);
+  w.u8(m.velocity_is_physical ? 1 : 0);
+  w.end_section();
+  w.finish();
+  return {};
+}
+
+Status Garment::restore_state(Span<const std::uint8_t> data) {
+  Impl& m = *m_impl;
+  detail::ByteReader r(data.data(), data.size());
+  if (Status s = r.open(kStateMagic, kStateVersion, "garment state"); !s) return s;
+  const GarmentAsset& a = *m.asset;
+  const std::size_t nv = a.vertex_count(), np = a.network.particle_count(), nproxy = a.proxies.size();
+  std::vector<detail::SVec3> x, v;
+  std::vector<Vec3> skinned, skinned_prev, velocities, contacts;
+  std::vector<Transform> end, world_collider, proxy_world;
+  Transform world_prev = Transform::Identity();
+  double time = 0;
+  std::uint8_t flags[3] = {0, 0, 0};
+  // Each of the six sections exactly once, the asset's first.
+  const std::uint32_t tags[6] = {detail::make_tag("ASST"), detail::make_tag("PART"), detail::make_tag("TARG"),
+                                 detail::make_tag("PROX"), detail::make_tag("CONT"), detail::make_tag("CLCK")};
+  unsigned seen = 0;
+  std::uint32_t tag = 0;
+  while (r.next_section(tag)) {
+    const int k = static_cast<int>(std::find(tags, tags + 6, tag) - tags);
+    if (k == 6 || (seen >> k & 1u) || (k > 0 && !(seen & 1u))) break;
+    bool ok = true;
+    switch (k) {
+      case 0:
+        if (r.u64() != asset_fingerprint(a)) return make_error(ErrorCode::kInvalidArgument, "garment state: saved from another asset");
+        break;
+      case 1: ok = read_vectors(r, np, x) && read_vectors(r, np, v); break;
+      case 2: ok = read_vectors(r, nv, skinned) && read_vectors(r, nv, skinned_prev) && read_vectors(r, nv, velocities); break;
+      case 3:
+        ok = read_transforms(r, nproxy, end) && read_transforms(r, nproxy, world_collider) &&
+             read_transforms(r, nproxy, proxy_world);
+        break;
+      case 4: ok = read_vectors(r, a.network.dynamic_count, contacts); break;
+      default:
+        time = r.f64();
+        world_prev = read_transform(r);
+        for (std::uint8_t& f : flags) f = r.u8();
+    }
+    if (!ok || !r.end_section()) break;
+    seen |= 1u << k;
+  }
+  if (!r.ok() || seen != 0x3f) return make_error(ErrorCode::kParseError, "garment state: corrupt or incomplete");
+  m.x = std::move(x);
+  m.v = std::move(v);
+  m.skinned = std::move(skinned);
+  m.skinned_prev = std::move(skinned_prev);
+  m.collision.restore(end, contacts);
+  m.world_collider = std::move(world_collider);
+  m.proxy_world = std::move(proxy_world);
+  m.time = time;
+  m.world_prev = world_prev;
+  m.initialized = flags[0] != 0;
+  m.just_reset = flags[1] != 0;
+  m.velocity_is_physical = flags[2] != 0;
+  m.write_output(0);
+  m.out_velocities = std::move(velocities);
+  m.compute_normals();
   return {};
 }
 

@@ -59,7 +59,23 @@ using namespace clothsim;
 
 namespace {
 
-long allocations_in_steps(const std::string& scene_name, Integrator integrator, int frames) {
+// How frame times vary between steps: fixed at the scene's, alternating 1/60 ↔ 1/50 s (a game
+// whose frame rate wobbles), or drawn in [1/90, 1/30] s from a fixed seed.
+enum class FrameTimes { kFixed, kAlternating, kRandom };
+
+Real frame_time(FrameTimes kind, int frame, Real fixed, std::uint32_t& seed) {
+  switch (kind) {
+    case FrameTimes::kFixed: return fixed;
+    case FrameTimes::kAlternating: return frame % 2 == 0 ? Real(1.0 / 60.0) : Real(1.0 / 50.0);
+    case FrameTimes::kRandom:
+      seed = seed * 1664525u + 1013904223u;  // LCG
+      return Real(1.0 / 90.0) + Real(seed >> 8) / Real(1 << 24) * Real(1.0 / 30.0 - 1.0 / 90.0);
+  }
+  return fixed;
+}
+
+long allocations_in_steps(const std::string& scene_name, Integrator integrator, int frames,
+                          FrameTimes times = FrameTimes::kFixed) {
   auto scene = scenes::make_scene(scene_name);
   EXPECT_TRUE(scene.ok()) << scene.message();
   GarmentSettings s = scene->settings;
@@ -68,14 +84,19 @@ long allocations_in_steps(const std::string& scene_name, Integrator integrator, 
   auto g = Garment::create(scene->asset, s);
   EXPECT_TRUE(g.ok()) << g.message();
   Pose pose;
-  const Real dt = 1 / scene->fps;
+  std::uint32_t seed = 7;
+  double t = 0;
   for (int f = 0; f < 2; ++f) {
-    scene->pose_at(double(f + 1) * dt, pose);
+    const Real dt = frame_time(times, f, 1 / scene->fps, seed);
+    t += dt;
+    scene->pose_at(t, pose);
     EXPECT_TRUE(g->step(pose, dt).ok());
   }
   long counted = 0;
   for (int f = 2; f < frames; ++f) {
-    scene->pose_at(double(f + 1) * dt, pose);  // sized already: does not allocate
+    const Real dt = frame_time(times, f, 1 / scene->fps, seed);
+    t += dt;
+    scene->pose_at(t, pose);  // sized already: does not allocate
     g_allocations = 0;
     g_counting = true;
     const StepResult r = g->step(pose, dt);
@@ -86,12 +107,23 @@ long allocations_in_steps(const std::string& scene_name, Integrator integrator, 
   return counted;
 }
 
+const Integrator kAll[] = {Integrator::kExplicitEuler, Integrator::kSymplecticEuler, Integrator::kVerlet,
+                           Integrator::kXpbd,          Integrator::kImplicitEuler,   Integrator::kFastMassSpring};
+
 }  // namespace
 
 TEST(Allocation, StepAllocatesNothingAfterTwoStepsForEveryIntegrator) {
-  for (Integrator i : {Integrator::kExplicitEuler, Integrator::kSymplecticEuler, Integrator::kVerlet, Integrator::kXpbd,
-                       Integrator::kImplicitEuler, Integrator::kFastMassSpring})
-    EXPECT_EQ(allocations_in_steps("s1-flag-32", i, 20), 0) << to_string(i);
+  for (Integrator i : kAll) EXPECT_EQ(allocations_in_steps("s1-flag-32", i, 20), 0) << to_string(i);
+}
+
+// A new substep length refactors what depends on it (fast mass-spring's matrix, XPBD's
+// compliance terms) in place: varying frame times allocate nothing either, with contacts.
+TEST(Allocation, AlternatingAndRandomFrameTimesAllocateNothingForEveryIntegrator) {
+  for (const char* scene : {"s1-flag-32", "s3-legs"})
+    for (FrameTimes times : {FrameTimes::kAlternating, FrameTimes::kRandom})
+      for (Integrator i : kAll)
+        EXPECT_EQ(allocations_in_steps(scene, i, 12, times), 0)
+            << scene << " " << to_string(i) << (times == FrameTimes::kRandom ? " random dt" : " alternating dt");
 }
 
 TEST(Allocation, ClosedFormCollisionPathAllocatesNothing) {

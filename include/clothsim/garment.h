@@ -242,6 +242,14 @@ class Garment {
   /// Overrides simulated particle velocities (garment order; tight entries ignored).
   Status set_velocities(Span<const Vec3> velocities);
 
+  /// Saves everything later steps depend on (particles, targets, proxy placement, contacts,
+  /// world colliders, clock; not the settings) into `out` (replaced). restore_state on any Garment
+  /// of the same asset then continues bit for bit as this one would: replay, rollback, streaming.
+  Status save_state(std::vector<std::uint8_t>& out) const;
+  /// Restores a saved state. Errors (the state is then untouched): another asset, another format
+  /// version, corrupt or truncated data.
+  Status restore_state(Span<const std::uint8_t> data);
+
   /// Places world collider `proxy` (an asset proxy with joint = -1) for the next step.
   Status set_world_collider(std::size_t proxy, const Transform& shape_to_world);
   /// Shape → world transform of each proxy at the last step.

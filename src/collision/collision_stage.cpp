@@ -143,6 +143,13 @@ void CollisionStage::collapse_motion() {
   std::fill(m_held_depth.begin(), m_held_depth.end(), Real(0));
 }
 
+void CollisionStage::restore(Span<const Transform> end, Span<const Vec3> contact_normals) {
+  std::copy(end.begin(), end.end(), m_end.begin());
+  std::copy(end.begin(), end.end(), m_start.begin());
+  std::copy(contact_normals.begin(), contact_normals.end(), m_contact_normals.begin());
+  std::fill(m_held_depth.begin(), m_held_depth.end(), Real(0));
+}
+
 void CollisionStage::carry_start(const Transform& carry) {
   for (std::size_t i = 0; i < m_start.size(); ++i)
     if ((*m_proxies)[i].joint >= 0) m_start[i] = carry * m_start[i];  // world colliders stay in the world

@@ -43,7 +43,12 @@ class CollisionStage {
   void collide(const SpringNetwork& net, SVec3* x, SVec3* v, const SVec3* x_start, SReal h,
                const GarmentSettings& settings, StepStats& stats, std::uint32_t& warnings);
 
+  /// What the next frame depends on: the proxies' placement at the end of the last frame and the
+  /// contacts of the last substep (saved states).
   Span<const Transform> end_transforms() const { return m_end; }
+  Span<const Vec3> contacts() const { return m_contact_normals; }
+  /// Restores both (sizes checked by the caller); the held depths are the solver's, cleared.
+  void restore(Span<const Transform> end, Span<const Vec3> contact_normals);
   /// Per dynamic particle, the normal of its last contact in the last collide() (zero: none).
   const Vec3* contact_normals() const { return m_contact_normals.data(); }
   /// Per dynamic particle, how far the solver held it out of its contact in this substep (m);

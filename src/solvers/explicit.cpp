@@ -15,8 +15,6 @@ class ExplicitSolver : public Solver {
   enum class Kind { kEuler, kSymplectic, kVerlet };
   ExplicitSolver(Kind kind, const SpringNetwork& net) : m_kind(kind), m_force(net.particle_count()) {}
 
-  void on_state_changed() override { m_velocity_is_physical = true; }
-
   void substep(const SubstepContext& c) override {
     const SpringNetwork& net = *c.network;
     const SReal h = c.h;
@@ -38,19 +36,17 @@ class ExplicitSolver : public Solver {
           // Position Verlet x(n+1) = 2x(n) − x(n−1) + a·h², carried as the half-step velocity
           // v(n+½) = (x(n+1) − x(n)) / h. From a physical velocity the first half step is h/2, so a
           // uniform acceleration is integrated exactly: x0 + v0·t + ½·a·t².
-          c.v[p] += (m_velocity_is_physical ? SReal(0.5) : SReal(1)) * h * a;
+          c.v[p] += (c.velocity_is_physical ? SReal(0.5) : SReal(1)) * h * a;
           c.x[p] += h * c.v[p];
           break;
       }
     }
-    m_velocity_is_physical = false;
     finish_kinematic(c);
   }
 
  private:
   Kind m_kind;
   std::vector<SVec3> m_force;
-  bool m_velocity_is_physical = true;
 };
 
 }  // namespace

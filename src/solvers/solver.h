@@ -37,14 +37,15 @@ struct SubstepContext {
   /// contact sets this to the depth it held off, so friction still feels that normal force, and
   /// zeroes the entries it set in the substep before.
   Real* held_depth = nullptr;
+  /// True when the velocities were set from outside (reset, set_velocities) since the last
+  /// substep, not made by an integrator: Verlet then takes a half step first.
+  bool velocity_is_physical = false;
 };
 
 class Solver {
  public:
   virtual ~Solver() = default;
   virtual void substep(const SubstepContext& ctx) = 0;
-  /// Velocities were set from outside (reset, teleport, set_velocities): not the solver's own.
-  virtual void on_state_changed() {}
   std::uint32_t iterations_run = 0;  ///< Of the last substep (CG / local-global), else 0.
   bool converged = true;             ///< False when CG hit its cap above tolerance.
 };

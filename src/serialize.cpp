@@ -1,0 +1,116 @@
+// SPDX-License-Identifier: MIT
+#include "serialize.h"
+
+namespace clothsim::detail {
+
+namespace {
+constexpr std::uint32_t kTrailerTag = make_tag("END ");
+constexpr std::size_t kHeaderBytes = 8, kTrailerBytes = 12;
+}  // namespace
+
+std::uint64_t fnv1a(const std::uint8_t* data, std::size_t size) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::size_t i = 0; i < size; ++i) {
+    h ^= data[i];
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+ByteWriter::ByteWriter(std::vector<std::uint8_t>& out, std::uint32_t magic, std::uint32_t version)
+    : m_out(out), m_begin(out.size()) {
+  u32(magic);
+  u32(version);
+}
+
+void ByteWriter::string(const std::string& s) {
+  u32(static_cast<std::uint32_t>(s.size()));
+  m_out.insert(m_out.end(), s.begin(), s.end());
+}
+
+void ByteWriter::begin_section(std::uint32_t tag) {
+  u32(tag);
+  m_section = m_out.size();
+  u64(0);
+}
+
+void ByteWriter::end_section() {
+  const std::uint64_t size = m_out.size() - (m_section + 8);
+  for (int i = 0; i < 8; ++i) m_out[m_section + std::size_t(i)] = static_cast<std::uint8_t>(size >> (8 * i));
+}
+
+void ByteWriter::finish() {
+  u32(kTrailerTag);
+  u64(fnv1a(m_out.data() + m_begin, m_out.size() - m_begin));
+}
+
+Status ByteReader::open(std::uint32_t magic, std::uint32_t version, const char* what) {
+  const std::size_t size = m_end;
+  const std::string kind(what);
+  if (size < kHeaderBytes + kTrailerBytes) return make_error(ErrorCode::kParseError, kind + ": truncated (" + std::to_string(size) + " bytes)");
+  m_section_end = size;
+  if (u32() != magic) return make_error(ErrorCode::kParseError, kind + ": not a clothsim " + kind + " (wrong magic number)");
+  const std::uint32_t found = u32();
+  if (found != version)
+    return make_error(ErrorCode::kUnsupported, kind + ": written by format version " + std::to_string(found) +
+                                                   "; this library reads version " + std::to_string(version) +
+                                                   " only: re-cook it from its sources (old versions are not migrated)");
+  m_pos = size - kTrailerBytes;
+  const std::uint32_t trailer = u32();
+  const std::uint64_t checksum = u64();
+  if (trailer != kTrailerTag || checksum != fnv1a(m_data, size - 8))
+    return make_error(ErrorCode::kParseError, kind + ": corrupt or truncated (checksum mismatch)");
+  m_pos = kHeaderBytes;
+  m_end = m_section_end = size - kTrailerBytes;
+  return {};
+}
+
+bool ByteReader::next_section(std::uint32_t& tag) {
+  m_section_end = m_end;
+  if (!m_ok || m_pos == m_end) return false;
+  tag = u32();
+  const std::uint64_t size = u64();
+  if (!m_ok || size > m_end - m_pos) {
+    m_ok = false;
+    return false;
+  }
+  m_section_end = m_pos + static_cast<std::size_t>(size);
+  return true;
+}
+
+bool ByteReader::end_section() {
+  if (m_pos != m_section_end) m_ok = false;
+  m_pos = m_section_end;
+  m_section_end = m_end;
+  return m_ok;
+}
+
+bool ByteReader::string(std::string& s) {
+  const std::size_t n = count(1);
+  if (!m_ok) return false;
+  s.assign(reinterpret_cast<const char*>(m_data + m_pos), n);
+  m_pos += n;
+  return true;
+}
+
+std::size_t ByteReader::count(std::size_t min_element_bytes, std::size_t limit) {
+  const std::uint64_t n = u32();
+  if (!m_ok || n > limit || n * min_element_bytes > m_section_end - m_pos) {
+    m_ok = false;
+    return 0;
+  }
+  return static_cast<std::size_t>(n);
+}
+
+std::uint64_t ByteReader::get(int bytes) {
+  if (!m_ok || m_section_end - m_pos < std::size_t(bytes)) {
+    m_ok = false;
+    return 0;
+  }
+  std::uint64_t v = 0;
+  for (int i = 0; i < bytes; ++i) v |= std::uint64_t(m_data[m_pos + std::size_t(i)]) << (8 * i);
+  m_pos += std::size_t(bytes);
+  return v;
+}
+
+}  // namespace clothsim::detail
