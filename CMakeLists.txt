@@ -54,8 +54,12 @@ add_library(clothsim
   src/garment.cpp
   src/mesh.cpp
   src/metrics.cpp
+  src/pipeline.cpp
   src/regions.cpp
   src/serialize.cpp
+  src/simulation_asset.cpp
+  src/simulation_state.cpp
+  src/state_io.cpp
   src/skin_transfer.cpp
   src/skinning.cpp
   src/spatial_index.cpp
@@ -69,7 +73,15 @@ add_library(clothsim
   src/solvers/fast_mass_spring.cpp
   src/solvers/implicit.cpp
   src/solvers/kernels.cpp
+  src/solvers/registry.cpp
+  src/solvers/sparse_ldlt.cpp
   src/solvers/xpbd.cpp
+  src/stages/forces.cpp
+  src/stages/limits.cpp
+  src/stages/output.cpp
+  src/stages/proxies.cpp
+  src/stages/skin.cpp
+  src/stages/substep.cpp
 )
 add_library(clothsim::clothsim ALIAS clothsim)
 target_compile_features(clothsim PUBLIC cxx_std_17)

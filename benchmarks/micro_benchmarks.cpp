@@ -6,6 +6,7 @@
 // brute-force nearest vertex.
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
 #include <random>
 
 #include "clothsim/clothsim.h"
@@ -145,6 +146,7 @@ std::shared_ptr<const GarmentAsset> with_far_proxies(const scenes::Scene& scene,
     p.local = Transform(Eigen::Translation<Real, 3>(50.0f + Real(i), 20, 0));
     copy->proxies.push_back(p);
   }
+  if (Status s = cook_asset(*copy); !s) std::abort();  // edited after build: re-cook
   return copy;
 }
 

@@ -209,6 +209,8 @@ Result<std::shared_ptr<const GarmentAsset>> build_garment(const Body& body, cons
                       asset->proxies, asset->warnings);
   asset->proxies.insert(asset->proxies.end(), settings.proxies.begin(), settings.proxies.end());
   warn_unattached(*asset, asset->warnings);
+  asset->joint_parents = body.skeleton.parents;
+  if (Status s = cook_asset(*asset); !s) return s.error();
   return std::shared_ptr<const GarmentAsset>(std::move(asset));
 }
 
@@ -284,6 +286,8 @@ Result<std::shared_ptr<const GarmentAsset>> build_pinned(std::shared_ptr<Garment
   asset->network = std::move(network.value());
   if (Status s = validate_proxies(settings.proxies, asset->joint_count); !s) return s.error();
   asset->proxies = settings.proxies;
+  asset->joint_parents.assign(asset->joint_count, -1);
+  if (Status s = cook_asset(*asset); !s) return s.error();
   return std::shared_ptr<const GarmentAsset>(std::move(asset));
 }
 

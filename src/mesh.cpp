@@ -5,6 +5,8 @@
 #include <cmath>
 #include <string>
 
+#include "detail/grouping.h"
+
 namespace clothsim {
 
 Status validate_mesh(const TriangleMesh& mesh) {
@@ -98,20 +100,11 @@ std::vector<Edge> unique_edges(Span<const Triangle> triangles) {
 }
 
 VertexAdjacency vertex_adjacency(Span<const Edge> edges, std::size_t vertex_count) {
-  VertexAdjacency adj;
-  adj.begin.assign(vertex_count + 1, 0);
-  for (const Edge& e : edges) {
-    ++adj.begin[e.a + 1];
-    ++adj.begin[e.b + 1];
-  }
-  for (std::size_t v = 0; v < vertex_count; ++v) adj.begin[v + 1] += adj.begin[v];
-  adj.neighbours.resize(adj.begin[vertex_count]);
-  std::vector<std::uint32_t> fill(adj.begin.begin(), adj.begin.end() - 1);
-  for (const Edge& e : edges) {
-    adj.neighbours[fill[e.a]++] = e.b;
-    adj.neighbours[fill[e.b]++] = e.a;
-  }
-  return adj;
+  detail::Groups g = detail::group_by_key(edges.size(), vertex_count, [&](std::size_t i, auto emit) {
+    emit(edges[i].a, edges[i].b);
+    emit(edges[i].b, edges[i].a);
+  });
+  return VertexAdjacency{std::move(g.begin), std::move(g.values)};
 }
 
 Aabb compute_bounds(Span<const Vec3> points) {

@@ -7,7 +7,7 @@
 #include <queue>
 #include <string>
 
-#include "solvers/dihedral.h"
+#include "detail/dihedral.h"
 
 namespace clothsim {
 

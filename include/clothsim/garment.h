@@ -28,6 +28,10 @@
 
 namespace clothsim {
 
+namespace detail {
+struct SimulationAsset;
+}  // namespace detail
+
 // ---------------------------------------------------------------------------------------------
 // Bind time
 
@@ -65,10 +69,19 @@ struct GarmentAsset {
   RegionMap regions;
   SpringNetwork network;
   std::vector<ColliderProxy> proxies;
+  /// Per joint, its parent or -1 (the body skeleton's; all -1 for build_cloth frames).
+  std::vector<std::int32_t> joint_parents;
   std::vector<std::string> warnings;
+  /// What the per-frame side derives from the rest once, shared by every Garment of the asset
+  /// (build_* and load_asset cook it; after editing an asset, call cook_asset).
+  std::shared_ptr<const detail::SimulationAsset> cooked;
 
   std::size_t vertex_count() const { return mesh.positions.size(); }
 };
+
+/// (Re)cooks `asset.cooked` from the rest of the asset: call it after editing an asset that
+/// build_* or load_asset made (Garment::create refuses an asset whose sizes no longer match).
+Status cook_asset(GarmentAsset& asset);
 
 /// Dresses a garment on a body. The garment must be in the body's bind pose and frame.
 Result<std::shared_ptr<const GarmentAsset>> build_garment(const Body& body, const TriangleMesh& garment,
@@ -101,6 +114,25 @@ enum class Integrator {
 const char* to_string(Integrator integrator);
 /// Parses an integrator name; false if unknown.
 bool integrator_from_string(const std::string& name, Integrator& out);
+
+/// What GarmentSettings::iterations means for an integrator.
+enum class IterationsMeaning {
+  kNone,                  ///< Not used (reported as 1).
+  kConstraintPasses,      ///< Constraint passes per substep.
+  kConjugateGradientCap,  ///< Most conjugate-gradient iterations per substep.
+  kLocalGlobal,           ///< Local/global iterations per substep.
+};
+
+struct IntegratorInfo {
+  Integrator integrator;
+  const char* name;               ///< As in flags, JSON and CSV.
+  IterationsMeaning iterations;
+  bool conditionally_stable;      ///< Explicit: stable only below explicit_stable_step.
+};
+/// Every integrator, in the order the programs list them (the registry, src/solvers/registry.cpp).
+Span<const IntegratorInfo> integrators();
+/// The registry's row for an integrator, or null for a value outside the enum.
+const IntegratorInfo* integrator_info(Integrator integrator);
 
 enum class DtPolicy {
   kSplit,  ///< A frame longer than max_dt is split into up to max_dt_splits steps, then clamped.
@@ -203,6 +235,7 @@ struct StepStats {
   std::uint64_t proxy_tests = 0;        ///< Particle–proxy tests run.
   std::uint32_t contacts = 0;           ///< Particle–proxy contacts resolved (all substeps).
   std::uint32_t solver_iterations = 0;  ///< CG or local/global iterations actually run.
+  std::uint32_t refactors = 0;          ///< Numeric refactorisations (fast mass-spring, when h or the stiffness changed).
 };
 
 class Garment {

@@ -83,14 +83,14 @@ Transform interpolate_transform(const Transform& a, const Transform& b, Real alp
   return out;
 }
 
-Status CollisionStage::init(const GarmentAsset& asset) {
+Status CollisionStage::init(const GarmentAsset& asset, const SimulationAsset& cooked) {
   m_proxies = &asset.proxies;
+  m_cooked = &cooked;
   const std::size_t np = asset.proxies.size();
   const std::size_t nc = asset.network.cluster_begin.empty() ? 0 : asset.network.cluster_begin.size() - 1;
   m_idle = np == 0 || asset.network.dynamic_count == 0;
   m_start.assign(np, Transform::Identity());
   m_end.assign(np, Transform::Identity());
-  for (std::size_t i = 0; i < np; ++i) m_start[i] = m_end[i] = asset.proxies[i].local;
   m_sub.resize(np);
   m_proxy_boxes.resize(np);
   m_cluster_boxes.resize(nc);
@@ -102,53 +102,19 @@ Status CollisionStage::init(const GarmentAsset& asset) {
     m_sub[i].local = place_shape(asset.proxies[i].shape, Transform::Identity());
     if (asset.proxies[i].shape.type == ShapeType::kPlane) m_planes.push_back(static_cast<std::uint32_t>(i));
   }
-  m_contact_normals.assign(asset.network.dynamic_count, Vec3::Zero());
-  m_held_depth.assign(asset.network.dynamic_count, Real(0));
   if (m_idle) return {};
-  // The edge pass visits springs cluster by cluster (a spring belongs to the cluster of its first
-  // dynamic particle), so it meets only that cluster's candidate proxies.
-  const SpringNetwork& net = asset.network;
-  std::vector<std::uint32_t> owner_cluster;
-  m_cluster_edge_begin.assign(nc + 1, 0);
-  for (const std::vector<Spring>* kind : {&net.structural, &net.shear})
-    for (const Spring& sp : *kind) {
-      const std::uint32_t owner = net.inv_mass[sp.a] > 0 ? sp.a : sp.b;
-      const auto c = static_cast<std::uint32_t>(
-          std::upper_bound(net.cluster_begin.begin(), net.cluster_begin.end(), owner) - net.cluster_begin.begin() - 1);
-      owner_cluster.push_back(net.inv_mass[sp.a] + net.inv_mass[sp.b] > 0 && c < nc ? c : kNoCluster);
-      if (owner_cluster.back() != kNoCluster) ++m_cluster_edge_begin[c + 1];
-    }
-  for (std::size_t c = 0; c < nc; ++c) m_cluster_edge_begin[c + 1] += m_cluster_edge_begin[c];
-  m_cluster_edges.resize(m_cluster_edge_begin[nc]);
-  std::vector<std::uint32_t> fill(m_cluster_edge_begin.begin(), m_cluster_edge_begin.end() - 1);
-  std::size_t i = 0;
-  for (const std::vector<Spring>* kind : {&net.structural, &net.shear})
-    for (const Spring& sp : *kind) {
-      const std::uint32_t c = owner_cluster[i++];
-      if (c != kNoCluster) m_cluster_edges[fill[c]++] = Edge{sp.a, sp.b};
-    }
   return m_fcl.init(asset.proxies, nc);
 }
 
-void CollisionStage::set_frame_end(Span<const Transform> proxy_to_world) {
-  for (std::size_t i = 0; i < m_end.size(); ++i) {
-    m_start[i] = m_end[i];
-    m_end[i] = proxy_to_world[i];
-  }
+Status CollisionStage::configure(const GarmentSettings& settings) {
+  if (m_idle || m_fcl.narrowphase_enabled()) return {};
+  bool needed = settings.collision_path == CollisionPath::kFclOnly;
+  for (const ColliderProxy& p : *m_proxies) needed |= !p.shape.closed_form();
+  return needed ? m_fcl.enable_narrowphase() : Status{};
 }
 
-void CollisionStage::collapse_motion() {
-  for (std::size_t i = 0; i < m_end.size(); ++i) m_start[i] = m_end[i];
-  std::fill(m_contact_normals.begin(), m_contact_normals.end(), Vec3::Zero());  // contacts of a state left behind
-  std::fill(m_held_depth.begin(), m_held_depth.end(), Real(0));
-}
-
-void CollisionStage::restore(Span<const Transform> end, Span<const Vec3> contact_normals) {
-  std::copy(end.begin(), end.end(), m_end.begin());
-  std::copy(end.begin(), end.end(), m_start.begin());
-  std::copy(contact_normals.begin(), contact_normals.end(), m_contact_normals.begin());
-  std::fill(m_held_depth.begin(), m_held_depth.end(), Real(0));
-}
+void CollisionStage::begin_frame(Span<const Transform> start) { std::copy(start.begin(), start.end(), m_start.begin()); }
+void CollisionStage::end_frame(Span<const Transform> end) { std::copy(end.begin(), end.end(), m_end.begin()); }
 
 void CollisionStage::carry_start(const Transform& carry) {
   for (std::size_t i = 0; i < m_start.size(); ++i)
@@ -373,8 +339,8 @@ void CollisionStage::collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v,
   for (std::size_t c = 0; c < nc; ++c) {
     const std::uint32_t first = m_candidate_begin[c], last = m_candidate_begin[c + 1];
     if (first == last) continue;
-    for (std::uint32_t e = m_cluster_edge_begin[c]; e < m_cluster_edge_begin[c + 1]; ++e) {
-      const std::uint32_t a = m_cluster_edges[e].a, b = m_cluster_edges[e].b;
+    for (std::uint32_t e = m_cooked->cluster_edge_begin[c]; e < m_cooked->cluster_edge_begin[c + 1]; ++e) {
+      const std::uint32_t a = m_cooked->cluster_edges[e].a, b = m_cooked->cluster_edges[e].b;
       const Real wa = net.inv_mass[a], wb = net.inv_mass[b];
       Vec3 xa = x[a].cast<Real>(), xb = x[b].cast<Real>();
       Vec3 mid = Real(0.5) * (xa + xb);
@@ -416,7 +382,8 @@ void CollisionStage::collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v,
 }
 
 void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const SVec3* x_start, SReal h,
-                             const GarmentSettings& settings, StepStats& stats, std::uint32_t& warnings) {
+                             const GarmentSettings& settings, const HeldContacts& held, Span<Vec3> contact_normals,
+                             StepStats& stats, std::uint32_t& warnings) {
   const std::vector<ColliderProxy>& proxies = *m_proxies;
   const bool fcl_only = settings.collision_path == CollisionPath::kFclOnly;
   const bool ccd = settings.continuous_collision;
@@ -424,7 +391,7 @@ void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const
   const Real mu_s = settings.static_friction, mu_k = settings.kinetic_friction;
   const Real inv_h = static_cast<Real>(1 / h);
   bool failed = false;
-  std::fill(m_contact_normals.begin(), m_contact_normals.end(), Vec3::Zero());
+  std::fill(contact_normals.begin(), contact_normals.end(), Vec3::Zero());
   const std::size_t nc = m_cluster_boxes.size();
   for (std::size_t c = 0; c < nc; ++c) {
     const std::uint32_t first = m_candidate_begin[c], last = m_candidate_begin[c + 1];
@@ -451,12 +418,12 @@ void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const
                                     : contact_fcl(k, x0, x1, thickness, swept, target, n, failed);
         if (!contact) continue;
         ++stats.contacts;
-        m_contact_normals[p] = n;
+        contact_normals[p] = n;
         // Motion of the proxy surface at the contact point over this substep.
         const Vec3 surface_start = s.t_start * (s.inv_end * target);
         const Vec3 surface_motion = target - surface_start;
         // Coulomb friction on the displacement relative to the surface (Macklin et al. 2014).
-        const Real depth = std::max(Real(0), (target - x1).dot(n)) + m_held_depth[p];
+        const Real depth = std::max(Real(0), (target - x1).dot(n)) + held.depth[p];
         const Vec3 rel = (target - x0) - surface_motion;
         const Vec3 rel_t = rel - rel.dot(n) * n;
         const Real t_len = rel_t.norm();

@@ -11,24 +11,29 @@
 
 #include "clothsim/garment.h"
 #include "collision/fcl_backend.h"
-#include "solvers/solver.h"
+#include "detail/scalar.h"
+#include "simulation_asset.h"
+#include "simulation_state.h"
 
 namespace clothsim::detail {
 
 /// Transform between a and b: translation lerp, rotation slerp, uniform scale lerp.
 Transform interpolate_transform(const Transform& a, const Transform& b, Real alpha);
 
+/// The collide stage's scratch and FCL objects; what persists between frames (the proxies' last
+/// placement, the contacts) is in SimulationState.
 class CollisionStage {
  public:
-  Status init(const GarmentAsset& asset);
+  Status init(const GarmentAsset& asset, const SimulationAsset& cooked);
 
   /// True when the stage has nothing to do (no proxies, or no dynamic particle).
   bool idle() const { return m_idle; }
+  /// Readies FCL's narrowphase when these settings need it (boxes, hulls, the FCL-only path).
+  Status configure(const GarmentSettings& settings);
 
-  /// Sets the proxies' shape → world transforms at the end of the frame; the start is the last end.
-  void set_frame_end(Span<const Transform> proxy_to_world);
-  /// Forgets the motion: start = end (reset, teleport).
-  void collapse_motion();
+  /// The proxies' shape → world transforms at the start of this frame, then at its end.
+  void begin_frame(Span<const Transform> start);
+  void end_frame(Span<const Transform> end);
   /// Moves the joint-bound proxies' start by `carry` (the share of world motion inertia scaling removes).
   void carry_start(const Transform& carry);
 
@@ -39,23 +44,12 @@ class CollisionStage {
   /// Places the active proxies for the substep from frame fraction alpha0 to alpha1.
   void place_substep(Real alpha0, Real alpha1);
 
-  /// Resolves contacts of the dynamic particles for one substep.
+  /// Resolves contacts of the dynamic particles for one substep and writes each particle's
+  /// contact normal (zero: none). A depth the solver held off this substep (`held`) counts as
+  /// pressed in for friction: the normal force the hold took up.
   void collide(const SpringNetwork& net, SVec3* x, SVec3* v, const SVec3* x_start, SReal h,
-               const GarmentSettings& settings, StepStats& stats, std::uint32_t& warnings);
-
-  /// What the next frame depends on: the proxies' placement at the end of the last frame and the
-  /// contacts of the last substep (saved states).
-  Span<const Transform> end_transforms() const { return m_end; }
-  Span<const Vec3> contacts() const { return m_contact_normals; }
-  /// Restores both (sizes checked by the caller); the held depths are the solver's, cleared.
-  void restore(Span<const Transform> end, Span<const Vec3> contact_normals);
-  /// Per dynamic particle, the normal of its last contact in the last collide() (zero: none).
-  const Vec3* contact_normals() const { return m_contact_normals.data(); }
-  /// Per dynamic particle, how far the solver held it out of its contact in this substep (m);
-  /// collide() counts it as pressed in for friction (the normal force the hold took up). The
-  /// solver that writes it clears its own entries of the substep before, so an integrator that
-  /// holds nothing costs nothing here.
-  Real* held_depth() { return m_held_depth.data(); }
+               const GarmentSettings& settings, const HeldContacts& held, Span<Vec3> contact_normals, StepStats& stats,
+               std::uint32_t& warnings);
 
  private:
   void collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v, Real inv_h, Real thickness, StepStats& stats);
@@ -88,10 +82,7 @@ class CollisionStage {
   std::vector<Aabb> m_proxy_boxes, m_cluster_boxes;
   std::vector<ClusterProxyPair> m_pairs;
   std::vector<std::uint32_t> m_candidate_begin, m_candidates;
-  std::vector<Edge> m_cluster_edges;  // structural and shear springs, grouped by their owner's cluster
-  std::vector<std::uint32_t> m_cluster_edge_begin;
-  std::vector<Vec3> m_contact_normals;
-  std::vector<Real> m_held_depth;
+  const SimulationAsset* m_cooked = nullptr;  // cluster edges for the edge pass
   std::vector<std::uint8_t> m_active;
   std::vector<std::uint32_t> m_planes;
   FclBackend m_fcl;

@@ -199,7 +199,6 @@ FclBackend::~FclBackend() = default;
 FclBackend::FclBackend(FclBackend&&) noexcept = default;
 FclBackend& FclBackend::operator=(FclBackend&&) noexcept = default;
 
-std::size_t FclBackend::proxy_count() const { return m_impl->shapes.size(); }
 
 Status FclBackend::init(const std::vector<ColliderProxy>& proxies, std::size_t cluster_count) {
   try {
@@ -207,8 +206,6 @@ Status FclBackend::init(const std::vector<ColliderProxy>& proxies, std::size_t c
     m.point = std::make_unique<fcl::CollisionObject<S>>(m.point_shape);
     for (std::size_t i = 0; i < proxies.size(); ++i) {
       m.shapes.push_back(proxies[i].shape);
-      m.geometry.push_back(make_geometry(proxies[i].shape, 1.0));
-      m.narrow.push_back(std::make_unique<fcl::CollisionObject<S>>(m.geometry.back()));
       m.proxy_bounds.push_back(std::make_unique<BoundsObject>(m.bounds_shape));
       m.proxy_bounds.back()->setUserData(reinterpret_cast<void*>(static_cast<std::uintptr_t>(i)));
     }
@@ -221,6 +218,24 @@ Status FclBackend::init(const std::vector<ColliderProxy>& proxies, std::size_t c
   }
   return {};
 }
+
+Status FclBackend::enable_narrowphase() {
+  Impl& m = *m_impl;
+  if (!m.narrow.empty() || m.shapes.empty()) return {};
+  try {
+    for (const ColliderShape& shape : m.shapes) {
+      m.geometry.push_back(make_geometry(shape, 1.0));
+      m.narrow.push_back(std::make_unique<fcl::CollisionObject<S>>(m.geometry.back()));
+    }
+  } catch (const std::exception& e) {
+    m.geometry.clear();
+    m.narrow.clear();
+    return make_error(ErrorCode::kUnsupported, std::string("FCL could not create a collider: ") + e.what());
+  }
+  return {};
+}
+
+bool FclBackend::narrowphase_enabled() const { return !m_impl->narrow.empty(); }
 
 bool FclBackend::overlapping_pairs(Span<const Aabb> proxy_boxes, Span<const Aabb> cluster_boxes,
                                    std::vector<ClusterProxyPair>& pairs) {
@@ -254,7 +269,7 @@ bool FclBackend::overlapping_pairs(Span<const Aabb> proxy_boxes, Span<const Aabb
 
 bool FclBackend::point_distance(std::size_t proxy, const Transform& shape_to_world, const Vec3& p, SurfaceDistance& out) {
   Impl& m = *m_impl;
-  if (!queryable(p) || !queryable(shape_to_world)) return false;
+  if (m.narrow.empty() || !queryable(p) || !queryable(shape_to_world)) return false;
   try {
     const ColliderShape& shape = m.shapes[proxy];
     const S scale = shape_to_world.linear().col(0).norm();
@@ -281,7 +296,7 @@ bool FclBackend::point_sweep(std::size_t proxy, const Transform& t0, const Trans
   Impl& m = *m_impl;
   hit = false;
   time = 1;
-  if (!queryable(p0) || !queryable(p1) || !queryable(t0) || !queryable(t1)) return false;
+  if (m.narrow.empty() || !queryable(p0) || !queryable(p1) || !queryable(t0) || !queryable(t1)) return false;
   try {
     const ColliderShape& shape = m.shapes[proxy];
     const FclTransform a0 = to_fcl(t0, shape.type), a1 = to_fcl(t1, shape.type);

@@ -24,8 +24,12 @@ class FclBackend {
   FclBackend(FclBackend&&) noexcept;
   FclBackend& operator=(FclBackend&&) noexcept;
 
-  /// Creates the FCL geometry and objects once: one per proxy, one box per cluster.
+  /// Creates the broadphase objects: one box per proxy, one per cluster.
   Status init(const std::vector<ColliderProxy>& proxies, std::size_t cluster_count);
+  /// Creates the narrowphase geometry (one per proxy; a tapered capsule's is a polytope), once:
+  /// only a Garment that can query FCL's narrowphase pays for it.
+  Status enable_narrowphase();
+  bool narrowphase_enabled() const;
 
   /// Broadphase through FCL's dynamic AABB trees: every (cluster, proxy) whose boxes overlap, in a
   /// deterministic order, into `pairs` (capacity reserved by init: no allocation here).
@@ -39,8 +43,6 @@ class FclBackend {
   /// `hit` tells whether they meet; `time` is the fraction of the motion at first contact.
   bool point_sweep(std::size_t proxy, const Transform& t0, const Transform& t1, const Vec3& p0, const Vec3& p1,
                    bool& hit, Real& time);
-
-  std::size_t proxy_count() const;
 
  private:
   struct Impl;

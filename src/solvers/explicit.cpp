@@ -13,14 +13,15 @@ namespace {
 class ExplicitSolver : public Solver {
  public:
   enum class Kind { kEuler, kSymplectic, kVerlet };
-  ExplicitSolver(Kind kind, const SpringNetwork& net) : m_kind(kind), m_force(net.particle_count()) {}
+  ExplicitSolver(Kind kind, const SpringNetwork& net, const SimulationAsset& cooked)
+      : m_kind(kind), m_springs(cooked.springs), m_force(net.particle_count()) {}
 
   void substep(const SubstepContext& c) override {
     const SpringNetwork& net = *c.network;
     const SReal h = c.h;
     const SReal damping = c.settings->linear_damping;
     for (SVec3& f : m_force) f.setZero();
-    accumulate_internal_forces(net, c.x, c.settings->stiffness_scale, m_force.data());
+    accumulate_internal_forces(net, m_springs, c.x, c.settings->stiffness_scale, m_force.data());
     for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
       const SVec3 a = net.inv_mass[p] * m_force[p] + external_acceleration(c, p) - damping * c.v[p];
       switch (m_kind) {
@@ -46,22 +47,17 @@ class ExplicitSolver : public Solver {
 
  private:
   Kind m_kind;
+  const std::vector<Spring>& m_springs;  // the asset's, shared
   std::vector<SVec3> m_force;
 };
 
 }  // namespace
 
-std::unique_ptr<Solver> make_explicit_solver(Integrator integrator, const SpringNetwork& net) {
-  switch (integrator) {
-    case Integrator::kExplicitEuler:
-      return std::make_unique<ExplicitSolver>(ExplicitSolver::Kind::kEuler, net);
-    case Integrator::kSymplecticEuler:
-      return std::make_unique<ExplicitSolver>(ExplicitSolver::Kind::kSymplectic, net);
-    case Integrator::kVerlet:
-      return std::make_unique<ExplicitSolver>(ExplicitSolver::Kind::kVerlet, net);
-    default:
-      return nullptr;
-  }
+std::unique_ptr<Solver> make_explicit_solver(Integrator integrator, const SpringNetwork& net, const SimulationAsset& cooked) {
+  const ExplicitSolver::Kind kind = integrator == Integrator::kExplicitEuler     ? ExplicitSolver::Kind::kEuler
+                                    : integrator == Integrator::kSymplecticEuler ? ExplicitSolver::Kind::kSymplectic
+                                                                                 : ExplicitSolver::Kind::kVerlet;
+  return std::make_unique<ExplicitSolver>(kind, net, cooked);
 }
 
 }  // namespace clothsim::detail

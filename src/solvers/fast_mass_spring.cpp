@@ -4,7 +4,8 @@
 //   ½/h²·|x − y|²_M + Σ ½·k·|x_a − x_b − d_s|²,
 // alternating a local step (each spring's rest-length direction d_s) and a global step, the
 // constant sparse system (M + h²·L)·x = M·y + h²·(J·d + kinematic terms), prefactored once with
-// Eigen's SimplicialLDLT and refactored only when h or the stiffness scale changes.
+// a sparse LDLᵀ (sparse_ldlt.h) whose symbolic half is cooked once per asset; the numeric half is
+// refactored in place, without allocating, only when h or the stiffness scale changes.
 //
 // Contacts: the global step, left alone, pulls particles resting on a proxy into it for the
 // push-out to undo, step after step, until the skirt hangs caught on the legs at 8–12× its
@@ -13,27 +14,22 @@
 // inertia alone puts it (Baraff & Witkin 1998, §5), and the held system is solved by a few
 // conjugate-gradient iterations preconditioned with the same factorisation. No contact, no
 // extra cost.
-#include <Eigen/SparseCholesky>
-#include <Eigen/SparseCore>
-
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "solvers/solver.h"
+#include "solvers/sparse_ldlt.h"
 
 namespace clothsim::detail {
 
 namespace {
 
-using SparseMatrix = Eigen::SparseMatrix<SReal>;
-using Dense3 = Eigen::Matrix<SReal, Eigen::Dynamic, 3>;
-
 class FastMassSpringSolver : public Solver {
  public:
-  explicit FastMassSpringSolver(const SpringNetwork& net) {
-    for (const std::vector<Spring>* s : {&net.structural, &net.shear, &net.bend})
-      m_springs.insert(m_springs.end(), s->begin(), s->end());
+  FastMassSpringSolver(const SpringNetwork& net, const SimulationAsset& cooked)
+      : m_springs(cooked.springs), m_pattern(cooked.fast_mass_spring(net)) {
+    m_factor.init(m_pattern);
     const Eigen::Index nd = net.dynamic_count;
     for (Dense3* m : {&m_rhs, &m_solution, &m_scratch, &m_residual, &m_z, &m_direction, &m_a_direction})
       m->resize(nd, 3);
@@ -52,7 +48,13 @@ class FastMassSpringSolver : public Solver {
     }
     const SReal h = c.h, h2 = h * h;
     const SReal scale = c.settings->stiffness_scale;
-    if (h != m_factored_h || scale != m_factored_scale) factor(net, h, scale);
+    refactors = 0;
+    if (h != m_factored_h || scale != m_factored_scale) {
+      m_factor.factorize(m_pattern, net, m_springs, h2, scale);
+      m_factored_h = h;
+      m_factored_scale = scale;
+      refactors = 1;
+    }
 
     // Inertial prediction y (with implicit linear damping) and the dihedral bending force, which
     // is not in the constant matrix and enters explicitly.
@@ -86,7 +88,7 @@ class FastMassSpringSolver : public Solver {
         if (sp.a < nd) m_rhs.row(sp.a) += (k * (m_d[s] + (sp.b < nd ? SVec3::Zero() : SVec3(c.x[sp.b])))).transpose();
         if (sp.b < nd) m_rhs.row(sp.b) += (k * (-m_d[s] + (sp.a < nd ? SVec3::Zero() : SVec3(c.x[sp.a])))).transpose();
       }
-      solve(m_rhs, m_solution);
+      m_factor.solve(m_pattern, m_rhs, m_solution);
       if (c.contact_normals != nullptr && it + 1 == c.settings->iterations) hold_contacts(c);
       for (std::uint32_t p = 0; p < nd; ++p) c.x[p] = m_solution.row(p).transpose();
       ++iterations_run;
@@ -101,54 +103,6 @@ class FastMassSpringSolver : public Solver {
     SVec3 normal;
   };
 
-  void factor(const SpringNetwork& net, SReal h, SReal scale) {
-    const Eigen::Index nd = net.dynamic_count;
-    std::vector<Eigen::Triplet<SReal>> entries;
-    entries.reserve(static_cast<std::size_t>(nd) + 4 * m_springs.size());
-    for (Eigen::Index p = 0; p < nd; ++p) entries.emplace_back(p, p, net.mass[static_cast<std::size_t>(p)]);
-    const SReal h2 = h * h;
-    for (const Spring& sp : m_springs) {
-      const SReal k = h2 * sp.stiffness * scale;
-      const bool da = sp.a < net.dynamic_count, db = sp.b < net.dynamic_count;
-      if (da) entries.emplace_back(sp.a, sp.a, k);
-      if (db) entries.emplace_back(sp.b, sp.b, k);
-      if (da && db) {
-        entries.emplace_back(sp.a, sp.b, -k);
-        entries.emplace_back(sp.b, sp.a, -k);
-      }
-    }
-    m_a.resize(nd, nd);
-    m_a.setFromTriplets(entries.begin(), entries.end());
-    if (!m_analyzed) {
-      m_ldlt.analyzePattern(m_a);
-      m_analyzed = true;
-    }
-    m_ldlt.factorize(m_a);
-    m_factored_h = h;
-    m_factored_scale = scale;
-    // Permutation as plain indices for the allocation-free solve.
-    m_perm.resize(static_cast<std::size_t>(nd));
-    const bool permuted = m_ldlt.permutationP().size() == nd;
-    for (Eigen::Index i = 0; i < nd; ++i)
-      m_perm[static_cast<std::size_t>(i)] = permuted ? m_ldlt.permutationP().indices()[i] : i;
-  }
-
-  // x = A⁻¹·b with A = Pᵀ L D Lᵀ P, without temporaries.
-  void solve(const Dense3& b, Dense3& x) {
-    const Eigen::Index nd = b.rows();
-    for (Eigen::Index i = 0; i < nd; ++i) m_scratch.row(m_perm[static_cast<std::size_t>(i)]) = b.row(i);
-    m_ldlt.matrixL().solveInPlace(m_scratch);
-    for (Eigen::Index i = 0; i < nd; ++i) m_scratch.row(i) /= m_ldlt.vectorD()[i];
-    m_ldlt.matrixU().solveInPlace(m_scratch);
-    for (Eigen::Index i = 0; i < nd; ++i) x.row(i) = m_scratch.row(m_perm[static_cast<std::size_t>(i)]);
-  }
-
-  void apply_a(const Dense3& in, Dense3& out) const {
-    out.setZero();
-    for (Eigen::Index j = 0; j < m_a.outerSize(); ++j)
-      for (SparseMatrix::InnerIterator it(m_a, j); it; ++it) out.row(it.row()) += it.value() * in.row(j);
-  }
-
   // Removes the normal component of the held particles' rows.
   void filter(Dense3& m) const {
     for (const Held& k : m_constrained)
@@ -159,8 +113,6 @@ class FastMassSpringSolver : public Solver {
   // their normals than their inertial prediction y, at y's normal coordinate, and re-solves.
   void hold_contacts(const SubstepContext& c) {
     const std::uint32_t nd = c.network->dynamic_count;
-    if (c.held_depth != nullptr)
-      for (const Held& k : m_constrained) c.held_depth[k.particle] = 0;  // the last substep's, read by its collide()
     m_constrained.clear();
     for (std::uint32_t p = 0; p < nd; ++p) {
       const SVec3 n = c.contact_normals[p].cast<SReal>();
@@ -169,20 +121,20 @@ class FastMassSpringSolver : public Solver {
       if (into >= 0) continue;
       m_constrained.push_back({p, n});
       m_solution.row(p) -= into * n.transpose();
-      if (c.held_depth != nullptr) c.held_depth[p] = Real(-into);
+      if (c.held != nullptr) c.held->hold(p, Real(-into));
     }
     if (m_constrained.empty()) return;
     // Preconditioned CG on the held system, from the projected solution.
-    apply_a(m_solution, m_a_direction);
+    m_factor.multiply(m_pattern, m_solution, m_a_direction);
     m_residual = m_rhs - m_a_direction;
     filter(m_residual);
-    solve(m_residual, m_z);
+    m_factor.solve(m_pattern, m_residual, m_z);
     filter(m_z);
     m_direction = m_z;
     SReal rz = (m_residual.array() * m_z.array()).sum();
     const SReal rz0 = rz;
     for (int it = 0; it < kContactIterations && rz > kContactTolerance * rz0; ++it) {
-      apply_a(m_direction, m_a_direction);
+      m_factor.multiply(m_pattern, m_direction, m_a_direction);
       const SReal curvature = (m_direction.array() * m_a_direction.array()).sum();
       if (!(curvature > 0)) break;
       const SReal alpha = rz / curvature;
@@ -190,7 +142,7 @@ class FastMassSpringSolver : public Solver {
       if (it + 1 == kContactIterations) break;
       m_residual -= alpha * m_a_direction;
       filter(m_residual);
-      solve(m_residual, m_z);
+      m_factor.solve(m_pattern, m_residual, m_z);
       filter(m_z);
       const SReal rz_next = (m_residual.array() * m_z.array()).sum();
       m_direction = m_z + (rz_next / rz) * m_direction;
@@ -203,12 +155,10 @@ class FastMassSpringSolver : public Solver {
   static constexpr int kContactIterations = 4;
   static constexpr SReal kContactTolerance = 1e-8;
 
-  std::vector<Spring> m_springs;
-  SparseMatrix m_a;  // the system matrix, for the contact solve's products
-  Eigen::SimplicialLDLT<SparseMatrix> m_ldlt;
-  bool m_analyzed = false;
+  const std::vector<Spring>& m_springs;  // the asset's, shared
+  const LdltPattern& m_pattern;
+  LdltFactor m_factor;
   SReal m_factored_h = -1, m_factored_scale = -1;
-  std::vector<Eigen::Index> m_perm;
   Dense3 m_rhs, m_solution, m_scratch, m_residual, m_z, m_direction, m_a_direction;
   std::vector<Held> m_constrained;
   std::vector<SVec3> m_y, m_d, m_force;
@@ -216,8 +166,8 @@ class FastMassSpringSolver : public Solver {
 
 }  // namespace
 
-std::unique_ptr<Solver> make_fast_mass_spring_solver(const SpringNetwork& net) {
-  return std::make_unique<FastMassSpringSolver>(net);
+std::unique_ptr<Solver> make_fast_mass_spring_solver(Integrator, const SpringNetwork& net, const SimulationAsset& cooked) {
+  return std::make_unique<FastMassSpringSolver>(net, cooked);
 }
 
 }  // namespace clothsim::detail

@@ -25,10 +25,8 @@ struct SpringBlock {
 
 class ImplicitSolver : public Solver {
  public:
-  explicit ImplicitSolver(const SpringNetwork& net) {
+  ImplicitSolver(const SpringNetwork& net, const SimulationAsset& cooked) : m_springs(cooked.springs) {
     const std::size_t n = net.particle_count();
-    for (const std::vector<Spring>* s : {&net.structural, &net.shear, &net.bend})
-      m_springs.insert(m_springs.end(), s->begin(), s->end());
     m_blocks.resize(m_springs.size());
     m_force.resize(n);
     m_b.resize(n);
@@ -53,7 +51,7 @@ class ImplicitSolver : public Solver {
 
     // Forces at x and the spring blocks.
     std::fill(m_force.begin(), m_force.end(), SVec3::Zero());
-    accumulate_internal_forces(net, c.x, scale, m_force.data());
+    accumulate_internal_forces(net, m_springs, c.x, scale, m_force.data());
     for (std::size_t s = 0; s < m_springs.size(); ++s) {
       const Spring& sp = m_springs[s];
       const SVec3 d = c.x[sp.b] - c.x[sp.a];
@@ -178,7 +176,7 @@ class ImplicitSolver : public Solver {
     std::uint32_t particle;
     SVec3 normal;
   };
-  std::vector<Spring> m_springs;
+  const std::vector<Spring>& m_springs;  // the asset's, shared
   std::vector<SpringBlock> m_blocks;
   std::vector<Constraint> m_constrained;
   std::vector<SVec3> m_force, m_b, m_r, m_z, m_p, m_q, m_dv, m_diag, m_kv;
@@ -186,6 +184,8 @@ class ImplicitSolver : public Solver {
 
 }  // namespace
 
-std::unique_ptr<Solver> make_implicit_solver(const SpringNetwork& net) { return std::make_unique<ImplicitSolver>(net); }
+std::unique_ptr<Solver> make_implicit_solver(Integrator, const SpringNetwork& net, const SimulationAsset& cooked) {
+  return std::make_unique<ImplicitSolver>(net, cooked);
+}
 
 }  // namespace clothsim::detail

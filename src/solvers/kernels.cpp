@@ -1,21 +1,20 @@
 // SPDX-License-Identifier: MIT
 #include <cmath>
 
-#include "solvers/dihedral.h"
+#include "detail/dihedral.h"
 #include "solvers/solver.h"
 
 namespace clothsim::detail {
 
-void accumulate_internal_forces(const SpringNetwork& net, const SVec3* x, SReal scale, SVec3* f) {
-  for (const std::vector<Spring>* springs : {&net.structural, &net.shear, &net.bend})
-    for (const Spring& s : *springs) {
-      const SVec3 d = x[s.b] - x[s.a];
-      const SReal l = d.norm();
-      if (!(l > SReal(1e-12))) continue;
-      const SVec3 force = (s.stiffness * scale * (l - s.rest_length) / l) * d;  // pulls a toward b when stretched
-      f[s.a] += force;
-      f[s.b] -= force;
-    }
+void accumulate_internal_forces(const SpringNetwork& net, Span<const Spring> springs, const SVec3* x, SReal scale, SVec3* f) {
+  for (const Spring& s : springs) {
+    const SVec3 d = x[s.b] - x[s.a];
+    const SReal l = d.norm();
+    if (!(l > SReal(1e-12))) continue;
+    const SVec3 force = (s.stiffness * scale * (l - s.rest_length) / l) * d;  // pulls a toward b when stretched
+    f[s.a] += force;
+    f[s.b] -= force;
+  }
   accumulate_dihedral_forces(net, x, scale, f);
 }
 
@@ -30,27 +29,6 @@ void accumulate_dihedral_forces(const SpringNetwork& net, const SVec3* x, SReal 
     f[b.c] += k * g.g[2];
     f[b.d] += k * g.g[3];
   }
-}
-
-std::unique_ptr<Solver> make_explicit_solver(Integrator integrator, const SpringNetwork& net);
-std::unique_ptr<Solver> make_xpbd_solver(const SpringNetwork& net);
-std::unique_ptr<Solver> make_implicit_solver(const SpringNetwork& net);
-std::unique_ptr<Solver> make_fast_mass_spring_solver(const SpringNetwork& net);
-
-std::unique_ptr<Solver> make_solver(Integrator integrator, const SpringNetwork& net) {
-  switch (integrator) {
-    case Integrator::kExplicitEuler:
-    case Integrator::kSymplecticEuler:
-    case Integrator::kVerlet:
-      return make_explicit_solver(integrator, net);
-    case Integrator::kXpbd:
-      return make_xpbd_solver(net);
-    case Integrator::kImplicitEuler:
-      return make_implicit_solver(net);
-    case Integrator::kFastMassSpring:
-      return make_fast_mass_spring_solver(net);
-  }
-  return nullptr;
 }
 
 void finish_kinematic(const SubstepContext& c) {

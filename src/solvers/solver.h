@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 //
-// Integrators of the spring network (internal). One Solver per Garment; it owns its scratch,
-// allocated at creation, so substep() never allocates.
+// The integrate stage (internal): one Solver per Garment, made from the integrator registry
+// (registry.cpp). A solver reads the shared network and cooked asset and owns only its scratch,
+// sized at creation, so substep() never allocates; it keeps nothing between substeps that a
+// saved state would need (see simulation_state.h).
 #pragma once
 
 #include <cstdint>
@@ -9,19 +11,17 @@
 
 #include "clothsim/garment.h"
 #include "clothsim/spring_network.h"
+#include "detail/scalar.h"
+#include "simulation_asset.h"
+#include "simulation_state.h"
 
 namespace clothsim::detail {
-
-/// The solver keeps particle state in double: a substep's displacement (h²·g is 4e-8 m at 256
-/// substeps) must not vanish against a position's magnitude (float resolves 1.2e-7 m at 1 m,
-/// 7.6e-6 m at 100 m). Assets and the API stay in float.
-using SReal = double;
-using SVec3 = Eigen::Matrix<SReal, 3, 1>;
 
 /// What one substep sees. Particle arrays cover every particle; kinematic ones (index >=
 /// dynamic_count) are at their substep-start targets on entry and must be at `kinematic_end` on exit.
 struct SubstepContext {
   const SpringNetwork* network = nullptr;
+  const SimulationAsset* cooked = nullptr;
   const GarmentSettings* settings = nullptr;
   SReal h = 0;                         ///< Substep length (s).
   SVec3* x = nullptr;                  ///< Positions, updated in place.
@@ -30,13 +30,11 @@ struct SubstepContext {
   const SVec3* kinematic_end = nullptr;   ///< Per kinematic particle: target at substep end.
   const SVec3* kinematic_velocity = nullptr;  ///< Per kinematic particle: velocity over the substep.
   const SVec3* acceleration = nullptr; ///< Per dynamic particle external acceleration, or null = gravity only.
-  /// Per dynamic particle: the outward normal of its contact in the last substep (zero: none),
-  /// or null without colliders. Implicit Euler keeps such a particle from being solved into it.
+  /// Per dynamic particle, the normal of its contact in the last substep (zero: none), or null
+  /// when nothing collides. The implicit solvers keep such particles from being solved into it.
   const Vec3* contact_normals = nullptr;
-  /// Per dynamic particle (with contact_normals): a solver that holds a particle out of its
-  /// contact sets this to the depth it held off, so friction still feels that normal force, and
-  /// zeroes the entries it set in the substep before.
-  Real* held_depth = nullptr;
+  /// Where a solver that holds contacts out of its solve records the depths it held (with contact_normals).
+  HeldContacts* held = nullptr;
   /// True when the velocities were set from outside (reset, set_velocities) since the last
   /// substep, not made by an integrator: Verlet then takes a half step first.
   bool velocity_is_physical = false;
@@ -47,10 +45,12 @@ class Solver {
   virtual ~Solver() = default;
   virtual void substep(const SubstepContext& ctx) = 0;
   std::uint32_t iterations_run = 0;  ///< Of the last substep (CG / local-global), else 0.
+  std::uint32_t refactors = 0;       ///< Numeric refactorisations in the last substep (fast mass-spring).
   bool converged = true;             ///< False when CG hit its cap above tolerance.
 };
 
-std::unique_ptr<Solver> make_solver(Integrator integrator, const SpringNetwork& network);
+/// A registered integrator's solver for one Garment.
+std::unique_ptr<Solver> make_solver(Integrator integrator, const SpringNetwork& network, const SimulationAsset& cooked);
 
 // --- shared kernels --------------------------------------------------------------------------
 
@@ -59,8 +59,10 @@ inline SVec3 external_acceleration(const SubstepContext& c, std::uint32_t p) {
   return c.acceleration != nullptr ? c.acceleration[p] : SVec3(c.settings->gravity.cast<SReal>());
 }
 
-/// f += spring and bending forces at positions x (every kind; stiffness × scale).
-void accumulate_internal_forces(const SpringNetwork& net, const SVec3* x, SReal stiffness_scale, SVec3* f);
+/// f += forces of `springs` (the cooked array of every kind) and the network's dihedral bending
+/// at positions x (stiffness × scale).
+void accumulate_internal_forces(const SpringNetwork& net, Span<const Spring> springs, const SVec3* x, SReal stiffness_scale,
+                                SVec3* f);
 /// f += dihedral bending forces only, f = −k·C·∇C.
 void accumulate_dihedral_forces(const SpringNetwork& net, const SVec3* x, SReal stiffness_scale, SVec3* f);
 

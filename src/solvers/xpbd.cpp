@@ -13,57 +13,77 @@
 #include <immintrin.h>
 #endif
 
-#include "solvers/dihedral.h"
+#include "detail/dihedral.h"
 #include "solvers/solver.h"
 
 namespace clothsim::detail {
 
 namespace {
 
-// A distance constraint as the kernel reads it: 16 bytes, every kind in one array.
-struct DistanceConstraint {
-  std::uint32_t a, b;
-  float rest;
-  float compliance;  // 1 / stiffness (m/N)
-};
-
 // Gauss–Seidel order with independent neighbours: constraints are greedily coloured so that no two
 // of one colour share a particle, and run block by block of 256 particles (dynamic particles are
 // spatially clustered), colour by colour within a block. Consecutive constraints then do not wait
 // on each other's writes, so the CPU overlaps their square roots and divisions (sorted by particle
 // alone, each waited on the one before: 2.3× slower), and a block's particles stay in cache.
-// Returns where each run of one block and colour begins, then the end: the constraints of a run
-// share no particle, so they can be projected four at a time with the result of one by one.
-std::vector<std::uint32_t> order_by_colour(std::vector<DistanceConstraint>& constraints, std::size_t particles,
-                                           const std::vector<std::uint32_t>& band) {
-  std::vector<std::uint64_t> used(particles, 0);  // colours (< 64) already touching each particle
-  std::vector<std::uint8_t> colour(constraints.size(), 63);
+// The runs of one block and colour share no particle, so they can be projected four at a time
+// with the result of one by one, except in the overflow colour (a particle in more than 63
+// constraints), which the greedy colouring fills without that guarantee.
+constexpr int kOverflowColour = 63;
+
+void order_by_colour(const std::vector<DistanceConstraint>& constraints, std::size_t particles,
+                     const std::vector<std::uint32_t>& band, XpbdLayout& out) {
+  std::vector<std::uint64_t> used(particles, 0);  // colours (< 63) already touching each particle
+  std::vector<std::uint8_t> colour(constraints.size(), kOverflowColour);
   for (std::size_t i = 0; i < constraints.size(); ++i) {
     const std::uint64_t taken = used[constraints[i].a] | used[constraints[i].b];
     int c = 0;
-    while (c < 63 && (taken >> c) & 1u) ++c;
+    while (c < kOverflowColour && (taken >> c) & 1u) ++c;
     colour[i] = static_cast<std::uint8_t>(c);
     used[constraints[i].a] |= std::uint64_t(1) << c;
     used[constraints[i].b] |= std::uint64_t(1) << c;
   }
-  std::vector<std::size_t> order(constraints.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::vector<std::uint32_t>& order = out.order;
+  order.resize(constraints.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::uint32_t>(i);
   const auto block = [&](std::size_t i) { return band.empty() ? constraints[i].a >> 8 : std::min(band[constraints[i].a], band[constraints[i].b]); };
   std::stable_sort(order.begin(), order.end(), [&](std::size_t p, std::size_t q) {
     if (block(p) != block(q)) return block(p) < block(q);
     return colour[p] != colour[q] ? colour[p] < colour[q] : constraints[p].a < constraints[q].a;
   });
-  std::vector<DistanceConstraint> sorted(constraints.size());
-  std::vector<std::uint32_t> runs;
+  out.constraints.resize(constraints.size());
   for (std::size_t i = 0; i < order.size(); ++i) {
-    sorted[i] = constraints[order[i]];
-    if (i == 0 || block(order[i]) != block(order[i - 1]) || colour[order[i]] != colour[order[i - 1]])
-      runs.push_back(static_cast<std::uint32_t>(i));
+    out.constraints[i] = constraints[order[i]];
+    if (i == 0 || block(order[i]) != block(order[i - 1]) || colour[order[i]] != colour[order[i - 1]]) {
+      out.run_begin.push_back(static_cast<std::uint32_t>(i));
+      out.run_independent.push_back(colour[order[i]] != kOverflowColour ? 1 : 0);
+    }
   }
-  runs.push_back(static_cast<std::uint32_t>(order.size()));
-  constraints.swap(sorted);
-  return runs;
+  out.run_begin.push_back(static_cast<std::uint32_t>(order.size()));
 }
+
+}  // namespace
+
+XpbdLayout cook_xpbd_layout(const SpringNetwork& net, const std::vector<Spring>& springs) {
+  std::vector<DistanceConstraint> constraints;
+  constraints.reserve(springs.size());
+  for (const Spring& s : springs) constraints.push_back({s.a, s.b, s.rest_length, 1 / s.stiffness});
+  // Sweep outward from the pins: a correction travels a whole hanging column in one pass.
+  std::vector<std::uint32_t> band;
+  if (!net.tethers.empty()) {
+    Real spacing = 0;
+    for (const Spring& sp : net.structural) spacing += sp.rest_length / Real(net.structural.size());
+    band.assign(net.particle_count(), 0);
+    for (const Tether& t : net.tethers) {
+      const double hops = spacing > 0 ? static_cast<double>(t.max_length) / spacing : 0;  // clamped before the cast
+      band[t.particle] = 1 + static_cast<std::uint32_t>(std::clamp(hops, 0.0, 1e6));
+    }
+  }
+  XpbdLayout out;
+  order_by_colour(constraints, net.particle_count(), band, out);
+  return out;
+}
+
+namespace {
 
 // Whether this CPU runs the AVX2 pass; CLOTHSIM_NO_AVX2 (any value) turns it off, e.g. to compare.
 bool use_avx2() {
@@ -76,26 +96,12 @@ bool use_avx2() {
 
 class XpbdSolver : public Solver {
  public:
-  explicit XpbdSolver(const SpringNetwork& net) {
-    for (const std::vector<Spring>* springs : {&net.structural, &net.shear, &net.bend})
-      for (const Spring& s : *springs) m_constraints.push_back({s.a, s.b, s.rest_length, 1 / s.stiffness});
-    // Sweep outward from the pins: a correction travels a whole hanging column in one pass.
-    std::vector<std::uint32_t> band;
-    if (!net.tethers.empty()) {
-      Real spacing = 0;
-      for (const Spring& sp : net.structural) spacing += sp.rest_length / Real(net.structural.size());
-      band.assign(net.particle_count(), 0);
-      for (const Tether& t : net.tethers) {
-        const double hops = spacing > 0 ? static_cast<double>(t.max_length) / spacing : 0;  // clamped before the cast
-        band[t.particle] = 1 + static_cast<std::uint32_t>(std::clamp(hops, 0.0, 1e6));
-      }
-    }
-    m_runs = order_by_colour(m_constraints, net.particle_count(), band);
+  XpbdSolver(const SpringNetwork& net, const XpbdLayout& layout) : m_layout(layout) {
     m_inv_mass.assign(net.inv_mass.begin(), net.inv_mass.end());
     m_wide = use_avx2();
-    m_alpha.resize(m_constraints.size());
-    m_inv_denominator.resize(m_constraints.size());
-    m_lambda.resize(m_constraints.size() + net.dihedral.size());
+    m_alpha.resize(layout.constraints.size());
+    m_inv_denominator.resize(layout.constraints.size());
+    m_lambda.resize(layout.constraints.size() + net.dihedral.size());
   }
 
   void substep(const SubstepContext& c) override {
@@ -129,8 +135,8 @@ class XpbdSolver : public Solver {
   void prepare(SReal h, Real scale) {
     if (h == m_prepared_h && scale == m_prepared_scale) return;
     const SReal inv_h2 = 1 / (h * h);
-    for (std::size_t i = 0; i < m_constraints.size(); ++i) {
-      const DistanceConstraint& k = m_constraints[i];
+    for (std::size_t i = 0; i < m_layout.constraints.size(); ++i) {
+      const DistanceConstraint& k = m_layout.constraints[i];
       const SReal alpha = SReal(k.compliance) / SReal(scale) * inv_h2;
       m_alpha[i] = alpha;
       m_inv_denominator[i] = 1 / (m_inv_mass[k.a] + m_inv_mass[k.b] + alpha);
@@ -144,18 +150,18 @@ class XpbdSolver : public Solver {
   template <bool kLambda>
   void project_distances(SVec3* x) {
 #if defined(CLOTHSIM_XPBD_AVX2)
-    if (m_wide && m_kernels == KernelPath::kAuto && !m_constraints.empty()) {  // no constraint: x may be null
+    if (m_wide && m_kernels == KernelPath::kAuto && !m_layout.constraints.empty()) {  // no constraint: x may be null
       static_assert(sizeof(SVec3) == 3 * sizeof(double), "particles as packed xyz triples");
       project_wide<kLambda>(x[0].data());
       return;
     }
 #endif
-    for (std::size_t i = 0, n = m_constraints.size(); i < n; ++i) project_one<kLambda>(x, i);
+    for (std::size_t i = 0, n = m_layout.constraints.size(); i < n; ++i) project_one<kLambda>(x, i);
   }
 
   template <bool kLambda>
   void project_one(SVec3* x, std::size_t i) {
-    const DistanceConstraint& ci = m_constraints[i];
+    const DistanceConstraint& ci = m_layout.constraints[i];
     const SVec3 d = x[ci.b] - x[ci.a];
     const SReal l2 = d.squaredNorm();
     if (!(l2 > 1e-24)) return;
@@ -194,12 +200,13 @@ class XpbdSolver : public Solver {
   // four constraints of a run at a time: the same bits as the scalar pass.
   template <bool kLambda>
   __attribute__((target("avx2"))) void project_wide(double* x) {
-    const DistanceConstraint* k = m_constraints.data();
+    const DistanceConstraint* k = m_layout.constraints.data();
     const double* w = m_inv_mass.data();
-    for (std::size_t r = 0; r + 1 < m_runs.size(); ++r) {
-      std::size_t i = m_runs[r];
-      const std::size_t end = m_runs[r + 1];
-      for (; i + 4 <= end; i += 4) {
+    const std::vector<std::uint32_t>& runs = m_layout.run_begin;
+    for (std::size_t r = 0; r + 1 < runs.size(); ++r) {
+      std::size_t i = runs[r];
+      const std::size_t end = runs[r + 1];
+      for (; m_layout.run_independent[r] && i + 4 <= end; i += 4) {
         double* pa[4] = {x + 3 * std::size_t(k[i].a), x + 3 * std::size_t(k[i + 1].a), x + 3 * std::size_t(k[i + 2].a),
                          x + 3 * std::size_t(k[i + 3].a)};
         double* pb[4] = {x + 3 * std::size_t(k[i].b), x + 3 * std::size_t(k[i + 1].b), x + 3 * std::size_t(k[i + 2].b),
@@ -235,7 +242,7 @@ class XpbdSolver : public Solver {
 
   void project_bending(const SpringNetwork& net, SVec3* x, SReal h, Real scale) {
     const SReal inv_h2 = 1 / (h * h);
-    SReal* lambda = m_lambda.data() + m_constraints.size();
+    SReal* lambda = m_lambda.data() + m_layout.constraints.size();
     const SReal* w = m_inv_mass.data();
     for (const DihedralBend& b : net.dihedral) {
       SReal& lam = *lambda++;
@@ -255,8 +262,7 @@ class XpbdSolver : public Solver {
     }
   }
 
-  std::vector<DistanceConstraint> m_constraints;
-  std::vector<std::uint32_t> m_runs;  // from order_by_colour
+  const XpbdLayout& m_layout;  // the asset's, shared
   bool m_wide = false;                // the AVX2 pass runs on this CPU
   KernelPath m_kernels = KernelPath::kAuto;
   std::vector<SReal> m_inv_mass, m_alpha, m_inv_denominator, m_lambda;
@@ -266,6 +272,8 @@ class XpbdSolver : public Solver {
 
 }  // namespace
 
-std::unique_ptr<Solver> make_xpbd_solver(const SpringNetwork& net) { return std::make_unique<XpbdSolver>(net); }
+std::unique_ptr<Solver> make_xpbd_solver(Integrator, const SpringNetwork& net, const SimulationAsset& cooked) {
+  return std::make_unique<XpbdSolver>(net, cooked.xpbd(net));
+}
 
 }  // namespace clothsim::detail

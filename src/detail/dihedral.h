@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "solvers/solver.h"
+#include "detail/scalar.h"
 
 namespace clothsim::detail {
 

@@ -1,0 +1,245 @@
+// SPDX-License-Identifier: MIT
+//
+// The order of a step, in one place: skin → proxies and broadphase → per substep (prepare →
+// forces → integrate → limits → collide) → output. The stages are in stages/, solvers/ and
+// collision/; this file only sequences them, times them and handles divergence.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "simulation.h"
+
+namespace clothsim::detail {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double micros(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::micro>(b - a).count(); }
+
+// A frame hitch is split into more substeps over the same motion, or clamped.
+struct FramePlan {
+  int splits = 1;
+  Real dt = 0;  // simulated seconds
+};
+
+FramePlan plan_frame(Real dt, const GarmentSettings& s, std::uint32_t& warnings) {
+  FramePlan plan{1, dt};
+  if (dt <= s.max_dt) return plan;
+  if (s.dt_policy == DtPolicy::kClamp) {
+    plan.dt = s.max_dt;
+    warnings |= kWarnDtClamped;
+    return plan;
+  }
+  // In double and clamped before the cast: dt / max_dt can overflow float (and int).
+  const double wanted = std::ceil(static_cast<double>(dt) / s.max_dt);
+  plan.splits = static_cast<int>(std::min(wanted, static_cast<double>(s.max_dt_splits) + 1));
+  warnings |= kWarnDtSplit;
+  if (plan.splits > s.max_dt_splits) {
+    plan.splits = s.max_dt_splits;
+    plan.dt = s.max_dt * Real(plan.splits);
+    warnings |= kWarnDtClamped;
+  }
+  return plan;
+}
+
+IndexRange all(std::size_t n) { return IndexRange{0, n}; }
+
+// The substeps of one frame; returns the collide stage's time (µs).
+double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, std::uint32_t& warnings) {
+  const StageInput in = m.input();
+  const GarmentSettings& s = m.settings;
+  const SpringNetwork& net = m.asset->network;
+  SimulationState& st = m.state;
+  StepScratch& scratch = m.scratch;
+  const std::size_t nd = net.dynamic_count, nk = net.particle_count() - nd;
+  const Real h = frame_dt / Real(substeps);
+  const SReal h_sim = SReal(frame_dt) / SReal(substeps);
+  const bool windy = s.wind.active() && nd > 0;
+  SubstepContext ctx;
+  ctx.network = &net;
+  ctx.cooked = m.cooked.get();
+  ctx.settings = &s;
+  ctx.h = h_sim;
+  ctx.x = st.x.data();
+  ctx.v = st.v.data();
+  ctx.x_start = scratch.x_start.data();
+  ctx.kinematic_end = scratch.kinematic_end.data();
+  ctx.kinematic_velocity = scratch.kinematic_velocity.data();
+  ctx.acceleration = windy ? scratch.acceleration.data() : nullptr;
+  ctx.contact_normals = collide ? st.contact_normals.data() : nullptr;
+  ctx.held = collide ? &scratch.held : nullptr;
+  std::uint32_t clamped = 0;
+  double collide_us = 0;
+  for (int k = 0; k < substeps; ++k) {
+    const Real a0 = Real(k) / Real(substeps), a1 = Real(k + 1) / Real(substeps);
+    prepare_substep(in, all(nk), a1, h_sim, st, scratch);
+    if (windy)
+      external_accelerations(in, m.wind, static_cast<Real>(st.time) + a0 * frame_dt, all(nd), all(net.triangles.size()), st,
+                             scratch);
+    ctx.velocity_is_physical = st.velocity_is_physical;
+    m.solver->substep(ctx);
+    st.velocity_is_physical = false;
+    m.stats.solver_iterations += m.solver->iterations_run;
+    m.stats.refactors += m.solver->refactors;
+    if (!m.solver->converged) warnings |= kWarnSolverNotConverged;
+    apply_limits(in, all(net.tethers.size()), all(m.cooked->limited.size()), a1, h, st);
+    clamped = std::max(clamped, clamp_speeds(in, all(nd), st));
+    if (collide) {
+      const auto tc = Clock::now();
+      m.collision.place_substep(a0, a1);
+      m.collision.collide(net, st.x.data(), st.v.data(), scratch.x_start.data(), h, s, scratch.held, st.contact_normals,
+                          m.stats, warnings);
+      collide_us += micros(tc, Clock::now());
+    }
+  }
+  if (clamped > 0) warnings |= kWarnSpeedClamped;
+  // Divergence: most of the cloth at the speed limit (the non-finite case is checked after).
+  if (nd > 0 && clamped * 4 > nd && std::isfinite(s.max_speed)) warnings |= kWarnUnstableReset;
+  return collide_us;
+}
+
+void output(Simulation& m, Real dt) {
+  const StageInput in = m.input();
+  write_output(in, all(m.asset->vertex_count()), dt, m.state);
+  face_normals(in, all(m.asset->mesh.triangles.size()), m.state, m.scratch);
+  vertex_normals(in, all(m.asset->vertex_count()), m.scratch, m.state);
+}
+
+}  // namespace
+
+Status create(Simulation& m, const GarmentSettings& settings) {
+  allocate(*m.asset, m.state, m.scratch);
+  if (Status s = m.collision.init(*m.asset, *m.cooked); !s) return s;
+  if (Status s = configure(m, settings); !s) return s;
+  // At rest in the bind pose until the first step resets to its pose.
+  m.state.positions = m.asset->mesh.positions;
+  m.state.skinned = m.asset->mesh.positions;
+  m.state.skinned_prev = m.asset->mesh.positions;
+  face_normals(m.input(), all(m.asset->mesh.triangles.size()), m.state, m.scratch);
+  vertex_normals(m.input(), all(m.asset->vertex_count()), m.scratch, m.state);
+  return {};
+}
+
+Status configure(Simulation& m, const GarmentSettings& s) {
+  if (Status st = m.collision.configure(s); !st) return st;
+  const bool new_solver = !m.solver || s.integrator != m.settings.integrator;
+  m.settings = s;
+  if (new_solver) m.solver = make_solver(s.integrator, m.asset->network, *m.cooked);
+  m.wind = WindField(s.wind);
+  m.stable_step = explicit_stable_step(m.asset->network, s.stiffness_scale);
+  return {};
+}
+
+StepResult step(Simulation& m, const Pose& pose, Real dt) {
+  const auto t0 = Clock::now();
+  const GarmentSettings& s = m.settings;
+  SimulationState& st = m.state;
+  const StageInput in = m.input();
+  const SpringNetwork& net = m.asset->network;
+  StepResult result;
+  std::uint32_t warnings = kWarnNone;
+  const FramePlan plan = plan_frame(dt, s, warnings);
+  const bool first_step = !st.initialized;  // no previous pose: nothing moves this step
+  if (first_step) reset(m, pose);
+  m.stats = StepStats{};
+
+  // Skin: every vertex on the step after a reset, whose particles then take their targets' velocity.
+  const bool after_reset = st.just_reset && !first_step;
+  skin_matrices(in, pose, m.scratch);
+  if (after_reset)
+    skin_all_targets(in, m.scratch, st);
+  else
+    skin_targets(in, m.scratch, all(m.cooked->skin_every_step.size()), all(m.cooked->normal_every_step.size()), st);
+  const auto t_skin = Clock::now();
+  if (after_reset) {
+    start_with_target_velocity(in, all(net.dynamic_count), plan.dt, st);
+    st.just_reset = false;
+    st.velocity_is_physical = true;
+  }
+
+  // Proxies move from where they were to where the pose puts them; inertia scaling carries a
+  // share (1 − scale) of the character's world motion at once (particles, targets, proxies' start).
+  const bool collide = s.enable_collision && !m.collision.idle();
+  m.collision.begin_frame(st.proxy_world);
+  place_proxies(in, pose, st);
+  m.collision.end_frame(st.proxy_world);
+  if (s.inertia_scale < 1) {
+    const Transform carry = interpolate_transform(Transform::Identity(), pose.world * st.world_prev.inverse(), 1 - s.inertia_scale);
+    carry_world_motion(in, carry, st);
+    m.collision.carry_start(carry);
+  }
+  if (collide) m.collision.broadphase(net, st.x.data(), st.v.data(), plan.dt, s, warnings);
+  const auto t_proxies = Clock::now();
+
+  const int substeps = s.substeps * plan.splits;
+  if (integrator_info(s.integrator)->conditionally_stable && plan.dt / Real(substeps) > m.stable_step)
+    warnings |= kWarnExplicitUnstable;
+  const double collide_us = run_substeps(m, plan.dt, substeps, collide, warnings);
+  m.stats.substeps = static_cast<std::uint32_t>(substeps);
+  if (!state_finite(in, st)) warnings |= kWarnUnstableReset;
+  if (warnings & kWarnUnstableReset) reset(m, pose);
+  const auto t_solve = Clock::now();
+
+  output(m, plan.dt);  // tight vertices' velocities from the last targets
+  std::copy(st.skinned.begin(), st.skinned.end(), st.skinned_prev.begin());
+  st.world_prev = pose.world;
+  st.time += plan.dt;
+  const auto t_end = Clock::now();
+
+  m.timings.skin_us = micros(t0, t_skin);
+  m.timings.proxies_us = micros(t_skin, t_proxies);
+  m.timings.collide_us = collide_us;
+  m.timings.solve_us = micros(t_proxies, t_solve) - collide_us;
+  m.timings.normals_us = micros(t_solve, t_end);
+  m.timings.total_us = micros(t0, t_end);
+  result.warnings = warnings;
+  return result;
+}
+
+void reset(Simulation& m, const Pose& pose) {
+  const StageInput in = m.input();
+  SimulationState& st = m.state;
+  const SpringNetwork& net = m.asset->network;
+  skin_matrices(in, pose, m.scratch);
+  skin_all_targets(in, m.scratch, st);
+  for (std::size_t p = 0; p < net.particle_count(); ++p) {
+    st.x[p] = st.skinned[net.particle_vertex[p]].cast<SReal>();
+    st.v[p].setZero();
+  }
+  std::copy(st.skinned.begin(), st.skinned.end(), st.skinned_prev.begin());
+  place_proxies(in, pose, st);
+  std::fill(st.contact_normals.begin(), st.contact_normals.end(), Vec3::Zero());  // contacts of a state left behind
+  m.scratch.held.clear();
+  st.world_prev = pose.world;
+  st.initialized = true;
+  st.just_reset = true;
+  st.velocity_is_physical = true;
+  write_output(in, all(m.asset->vertex_count()), 0, st);
+}
+
+void teleport(Simulation& m, const Pose& pose) {
+  const StageInput in = m.input();
+  SimulationState& st = m.state;
+  const SpringNetwork& net = m.asset->network;
+  const Transform delta = pose.world * st.world_prev.inverse();
+  const Eigen::Transform<SReal, 3, Eigen::Affine> carry = delta.cast<SReal>();
+  const Eigen::Matrix<SReal, 3, 3> r = interpolate_transform(Transform::Identity(), delta, 1).linear().cast<SReal>();
+  for (std::size_t p = 0; p < net.dynamic_count; ++p) {
+    st.x[p] = carry * st.x[p];
+    st.v[p] = r * st.v[p];
+  }
+  skin_matrices(in, pose, m.scratch);
+  skin_all_targets(in, m.scratch, st);
+  for (std::size_t q = net.dynamic_count; q < net.particle_count(); ++q) {
+    st.x[q] = st.skinned[net.particle_vertex[q]].cast<SReal>();
+    st.v[q] = r * st.v[q];
+  }
+  std::copy(st.skinned.begin(), st.skinned.end(), st.skinned_prev.begin());
+  place_proxies(in, pose, st);
+  std::fill(st.contact_normals.begin(), st.contact_normals.end(), Vec3::Zero());
+  m.scratch.held.clear();
+  st.world_prev = pose.world;
+  output(m, 0);
+}
+
+}  // namespace clothsim::detail

@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: MIT
+//
+// One simulated garment (internal; Garment's implementation): the shared asset and its cooked
+// part, this instance's settings, state and scratch, and the stage objects that keep scratch
+// of their own (the solver, the collision stage). pipeline.cpp runs its steps.
+#pragma once
+
+#include <memory>
+
+#include "clothsim/garment.h"
+#include "collision/collision_stage.h"
+#include "simulation_asset.h"
+#include "simulation_state.h"
+#include "solvers/solver.h"
+#include "stages/stages.h"
+#include "wind_field.h"
+
+namespace clothsim::detail {
+
+struct Simulation {
+  std::shared_ptr<const GarmentAsset> asset;
+  std::shared_ptr<const SimulationAsset> cooked;
+  GarmentSettings settings;
+  SimulationState state;
+  StepScratch scratch;
+  std::unique_ptr<Solver> solver;
+  CollisionStage collision;
+  WindField wind;
+  Real stable_step = 0;  ///< Explicit integrators' stable substep at the settings' stiffness (s).
+  StageTimings timings;
+  StepStats stats;
+
+  StageInput input() const { return StageInput{*asset, *cooked, settings}; }
+};
+
+/// Sizes everything for the asset (cooked already) and applies the settings (validated).
+Status create(Simulation& sim, const GarmentSettings& settings);
+/// New settings between steps; a new integrator gets a new solver, the state is kept whole.
+Status configure(Simulation& sim, const GarmentSettings& settings);
+
+/// The stages of one step, in order (the caller validated pose and dt).
+StepResult step(Simulation& sim, const Pose& pose, Real dt);
+/// Every particle on its skinned position at `pose`, at rest; contacts forgotten.
+void reset(Simulation& sim, const Pose& pose);
+/// The cloth carried rigidly with the character's world transform to `pose`.
+void teleport(Simulation& sim, const Pose& pose);
+
+/// The state as bytes (state_io.cpp), and back: an error leaves the simulation untouched.
+Status save_state(const Simulation& sim, std::vector<std::uint8_t>& out);
+Status restore_state(Simulation& sim, Span<const std::uint8_t> data);
+
+}  // namespace clothsim::detail

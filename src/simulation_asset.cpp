@@ -1,0 +1,90 @@
+// SPDX-License-Identifier: MIT
+#include "simulation_asset.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "detail/grouping.h"
+
+namespace clothsim::detail {
+
+namespace {
+
+// A spring belongs to the cluster of its first dynamic particle; both kinematic: to none.
+void group_edges_by_cluster(const SpringNetwork& net, SimulationAsset& out) {
+  const std::size_t nc = net.cluster_begin.empty() ? 0 : net.cluster_begin.size() - 1;
+  const std::size_t edge_springs = out.bend_begin;  // structural and shear
+  const auto cluster_of = [&](const Spring& sp) -> std::size_t {
+    if (net.inv_mass[sp.a] + net.inv_mass[sp.b] <= 0) return nc;
+    const std::uint32_t owner = net.inv_mass[sp.a] > 0 ? sp.a : sp.b;
+    return static_cast<std::size_t>(std::upper_bound(net.cluster_begin.begin(), net.cluster_begin.end(), owner) -
+                                    net.cluster_begin.begin() - 1);
+  };
+  Groups g = group_by_key(edge_springs, nc, [&](std::size_t s, auto emit) {
+    const std::size_t c = cluster_of(out.springs[s]);
+    if (c < nc) emit(c, static_cast<std::uint32_t>(s));
+  });
+  out.cluster_edge_begin = std::move(g.begin);
+  out.cluster_edges.reserve(g.values.size());
+  for (std::uint32_t s : g.values) out.cluster_edges.push_back(Edge{out.springs[s].a, out.springs[s].b});
+}
+
+void skin_subsets(const GarmentAsset& a, SimulationAsset& out) {
+  const SpringNetwork& net = a.network;
+  for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
+    const std::uint32_t vtx = net.particle_vertex[p];
+    if (std::isfinite(a.regions.max_distance[vtx]) || a.regions.backstop[vtx].radius > 0) out.limited.push_back(p);
+  }
+  // Limited particles (with the body normal where a backstop needs it), then the kinematic
+  // ones, then the tight vertices (no particle).
+  for (std::uint32_t p : out.limited) {
+    const std::uint32_t vtx = net.particle_vertex[p];
+    (a.regions.backstop[vtx].radius > 0 ? out.normal_every_step : out.skin_every_step).push_back(vtx);
+  }
+  for (std::size_t p = net.dynamic_count; p < net.particle_count(); ++p) out.skin_every_step.push_back(net.particle_vertex[p]);
+  for (std::uint32_t vtx = 0; vtx < a.vertex_count(); ++vtx)
+    if (net.vertex_particle[vtx] < 0) out.skin_every_step.push_back(vtx);
+}
+
+}  // namespace
+
+std::shared_ptr<const SimulationAsset> cook_simulation_asset(const GarmentAsset& a) {
+  auto out = std::make_shared<SimulationAsset>();
+  const SpringNetwork& net = a.network;
+  out->springs.reserve(net.spring_count());
+  out->springs.insert(out->springs.end(), net.structural.begin(), net.structural.end());
+  out->shear_begin = static_cast<std::uint32_t>(out->springs.size());
+  out->springs.insert(out->springs.end(), net.shear.begin(), net.shear.end());
+  out->bend_begin = static_cast<std::uint32_t>(out->springs.size());
+  out->springs.insert(out->springs.end(), net.bend.begin(), net.bend.end());
+  if (!a.proxies.empty() && net.dynamic_count > 0) group_edges_by_cluster(net, *out);
+  const std::vector<Triangle>& tris = a.mesh.triangles;
+  Groups faces = group_by_key(tris.size(), a.vertex_count(), [&](std::size_t t, auto emit) {
+    for (std::uint32_t v : tris[t].v) emit(v, static_cast<std::uint32_t>(t));
+  });
+  out->vertex_face_begin = std::move(faces.begin);
+  out->vertex_faces = std::move(faces.values);
+  skin_subsets(a, *out);
+  out->vertex_count = a.vertex_count();
+  out->triangle_count = tris.size();
+  out->particle_count = net.particle_count();
+  out->proxy_count = a.proxies.size();
+  return out;
+}
+
+bool matches(const SimulationAsset& c, const GarmentAsset& a) {
+  return c.vertex_count == a.vertex_count() && c.triangle_count == a.mesh.triangles.size() &&
+         c.particle_count == a.network.particle_count() && c.proxy_count == a.proxies.size() &&
+         c.springs.size() == a.network.spring_count();
+}
+
+const XpbdLayout& SimulationAsset::xpbd(const SpringNetwork& net) const {
+  return xpbd_part.get([&] { return cook_xpbd_layout(net, springs); });
+}
+
+const LdltPattern& SimulationAsset::fast_mass_spring(const SpringNetwork& net) const {
+  return fast_mass_spring_part.get([&] { return cook_ldlt_pattern(net, springs); });
+}
+
+}  // namespace clothsim::detail

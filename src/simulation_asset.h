@@ -1,0 +1,113 @@
+// SPDX-License-Identifier: MIT
+//
+// The cooked simulation asset (internal): everything the per-frame side derives from a
+// GarmentAsset alone, made once and shared, read-only, by every Garment of that asset (Jolt's
+// SoftBodySharedSettings after Optimize()). The parts only one integrator needs (XPBD's colour
+// order, fast mass-spring's symbolic factorisation) are cooked by the first Garment that uses
+// that integrator, so a scene pays only for what it runs.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include "clothsim/garment.h"
+#include "clothsim/spring_network.h"
+
+namespace clothsim::detail {
+
+/// A value made on first use, once, by whichever thread asks first.
+template <class T>
+class Lazy {
+ public:
+  template <class Make>
+  const T& get(Make&& make) const {
+    std::call_once(m_once, [&] {
+      if (!m_value) m_value = std::make_unique<const T>(make());
+    });
+    return *m_value;
+  }
+  /// Sets the value before the object is shared (a loaded asset's cooked parts).
+  void set(T value) { m_value = std::make_unique<const T>(std::move(value)); }
+  bool has() const { return m_value != nullptr; }
+
+ private:
+  mutable std::once_flag m_once;
+  mutable std::unique_ptr<const T> m_value;
+};
+
+/// A distance constraint as XPBD's kernel reads it: 16 bytes, every spring kind in one array.
+struct DistanceConstraint {
+  std::uint32_t a, b;
+  float rest;
+  float compliance;  ///< 1 / stiffness (m/N)
+};
+
+/// XPBD's distance constraints in Gauss–Seidel colour order (xpbd.cpp says why this order).
+struct XpbdLayout {
+  /// Position of each constraint in SimulationAsset::springs (how the order was made).
+  std::vector<std::uint32_t> order;
+  std::vector<DistanceConstraint> constraints;
+  /// Runs of one block and colour: run r is [run_begin[r], run_begin[r + 1]).
+  std::vector<std::uint32_t> run_begin;
+  /// 1 when no two constraints of the run share a particle (the wide kernel may batch them);
+  /// 0 for the greedy colouring's overflow colour, whose constraints go one by one.
+  std::vector<std::uint8_t> run_independent;
+};
+
+/// The symbolic half of fast mass-spring's sparse LDLᵀ of A = M + h²·Σ k·(spring Laplacian),
+/// over the dynamic particles (sparse_ldlt.h): everything but the values.
+struct LdltPattern {
+  int n = 0;
+  /// A's full symmetric pattern in compressed columns, rows ascending (Eigen's setFromTriplets).
+  std::vector<int> a_begin, a_rows;
+  /// The terms summed into each entry of A, in the order the assembly adds them: a diagonal
+  /// entry starts with its particle's mass (code −1 − p), then + h²·k of each spring s (code s);
+  /// an off-diagonal entry sums − h²·k of each spring joining the two (code s).
+  std::vector<int> term_begin, terms;
+  /// The fill-reducing permutation (AMD): row i of the system is row perm[i] of the permuted one.
+  std::vector<int> perm;
+  /// The permuted matrix's upper triangle in compressed columns; each value is A's entry ap_source.
+  std::vector<int> ap_begin, ap_rows, ap_source;
+  /// Elimination tree and the column starts of L (from its column counts).
+  std::vector<int> parent, l_begin;
+};
+
+struct SimulationAsset {
+  /// Every spring kind in one array, in the network's order: structural [0, shear_begin),
+  /// shear [shear_begin, bend_begin), distance bending [bend_begin, size).
+  std::vector<Spring> springs;
+  std::uint32_t shear_begin = 0, bend_begin = 0;
+  /// Structural and shear springs grouped by the cluster of their first dynamic particle, for
+  /// the collision stage's edge pass: cluster c has [cluster_edge_begin[c], cluster_edge_begin[c + 1]).
+  std::vector<Edge> cluster_edges;
+  std::vector<std::uint32_t> cluster_edge_begin;
+  /// Triangles around each garment vertex, for smooth normals without scattered writes.
+  std::vector<std::uint32_t> vertex_face_begin, vertex_faces;
+  /// Dynamic particles with a max distance or a backstop.
+  std::vector<std::uint32_t> limited;
+  /// Garment vertices whose skinned position a step needs (tight vertices, kinematic particles,
+  /// limited particles without a backstop), and those that also need the skinned body normal
+  /// (backstops); the rest are skinned on reset and teleport only.
+  std::vector<std::uint32_t> skin_every_step, normal_every_step;
+  /// Sizes of the GarmentAsset it was cooked from (Garment::create checks them).
+  std::size_t vertex_count = 0, triangle_count = 0, particle_count = 0, proxy_count = 0;
+
+  const XpbdLayout& xpbd(const SpringNetwork& net) const;
+  const LdltPattern& fast_mass_spring(const SpringNetwork& net) const;
+
+  Lazy<XpbdLayout> xpbd_part;
+  Lazy<LdltPattern> fast_mass_spring_part;
+};
+
+/// Cooks everything but the integrator parts (they cook on first use).
+std::shared_ptr<const SimulationAsset> cook_simulation_asset(const GarmentAsset& asset);
+/// True when `cooked` was made from an asset of these sizes.
+bool matches(const SimulationAsset& cooked, const GarmentAsset& asset);
+
+XpbdLayout cook_xpbd_layout(const SpringNetwork& net, const std::vector<Spring>& springs);
+/// With `perm` empty, computes the permutation (AMD); a loaded asset passes its saved one.
+LdltPattern cook_ldlt_pattern(const SpringNetwork& net, const std::vector<Spring>& springs, std::vector<int> perm = {});
+
+}  // namespace clothsim::detail

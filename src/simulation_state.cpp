@@ -1,0 +1,33 @@
+// SPDX-License-Identifier: MIT
+#include "simulation_state.h"
+
+namespace clothsim::detail {
+
+void allocate(const GarmentAsset& a, SimulationState& state, StepScratch& scratch) {
+  const SpringNetwork& net = a.network;
+  const std::size_t nv = a.vertex_count(), np = net.particle_count(), nd = net.dynamic_count;
+  state.x.resize(np);
+  for (std::size_t p = 0; p < np; ++p) state.x[p] = net.rest_positions[p].cast<SReal>();
+  state.v.assign(np, SVec3::Zero());
+  for (std::vector<Vec3>* buf : {&state.skinned, &state.skinned_prev, &state.positions, &state.normals, &state.velocities})
+    buf->assign(nv, Vec3::Zero());
+  state.skinned_normals.resize(nv);  // written (every vertex, or a step's subset) before it is read
+  state.contact_normals.assign(nd, Vec3::Zero());
+  state.proxy_world.assign(a.proxies.size(), Transform::Identity());
+  state.world_proxies.resize(a.proxies.size());
+  for (std::size_t i = 0; i < a.proxies.size(); ++i) state.world_proxies[i] = a.proxies[i].local;
+
+  // Scratch is written before it is read: sized, not filled (its pages are first touched by a step).
+  scratch.x_start.resize(np);
+  scratch.acceleration.resize(nd);
+  scratch.kinematic_end.resize(np - nd);
+  scratch.kinematic_velocity.resize(np - nd);
+  scratch.skin.assign(a.joint_count + 1, Transform::Identity());
+  scratch.dual_quats.assign(a.joint_count + 1, DualQuat{});
+  scratch.face_normals.resize(a.mesh.triangles.size());
+  scratch.held.depth.assign(nd, Real(0));
+  scratch.held.particles.clear();
+  scratch.held.particles.reserve(nd);
+}
+
+}  // namespace clothsim::detail

@@ -1,0 +1,77 @@
+// SPDX-License-Identifier: MIT
+//
+// Limits stage: tethers (long-range attachments), max distance and backstop from the skinned
+// position, then the speed clamp. Each projection Δx changes the velocity by Δx/h.
+#include "stages/stages.h"
+
+#include <cmath>
+
+namespace clothsim::detail {
+
+void apply_limits(const StageInput& in, IndexRange tethers, IndexRange limited, Real alpha, Real h, SimulationState& state) {
+  const SpringNetwork& n = in.asset.network;
+  const RegionMap& r = in.asset.regions;
+  const GarmentSettings& s = in.settings;
+  const SReal inv_h = 1 / SReal(h);
+  std::vector<SVec3>& x = state.x;
+  std::vector<SVec3>& v = state.v;
+  if (s.enable_tethers)
+    for (std::size_t k = tethers.begin; k < tethers.end; ++k) {
+      const Tether& t = n.tethers[k];
+      const SVec3 d = x[t.particle] - x[t.anchor];
+      const SReal l2 = d.squaredNorm(), max_l = t.max_length;
+      if (l2 <= max_l * max_l) continue;
+      const SVec3 target = x[t.anchor] + d * (max_l / std::sqrt(l2));
+      v[t.particle] += (target - x[t.particle]) * inv_h;
+      x[t.particle] = target;
+    }
+  if (!s.enable_max_distance && !s.enable_backstop) return;
+  for (std::size_t k = limited.begin; k < limited.end; ++k) {
+    const std::uint32_t p = in.cooked.limited[k];
+    const std::uint32_t vtx = n.particle_vertex[p];
+    const SVec3 anchor = (state.skinned_prev[vtx] + alpha * (state.skinned[vtx] - state.skinned_prev[vtx])).cast<SReal>();
+    SVec3 pos = x[p];
+    const SReal max_d = r.max_distance[vtx];
+    if (s.enable_max_distance && std::isfinite(max_d)) {
+      const SVec3 d = pos - anchor;
+      const SReal l2 = d.squaredNorm();
+      if (l2 > max_d * max_d) pos = anchor + d * (max_d / std::sqrt(l2));
+    }
+    const Backstop& b = r.backstop[vtx];
+    if (s.enable_backstop && b.radius > 0) {
+      const SVec3 normal = state.skinned_normals[vtx].cast<SReal>();
+      const SVec3 centre = anchor - SReal(b.offset + b.radius) * normal;
+      const SVec3 d = pos - centre;
+      const SReal l2 = d.squaredNorm(), radius = b.radius;
+      if (l2 < radius * radius) {
+        const SReal l = std::sqrt(l2);
+        pos = centre + (l > 1e-12 ? SVec3(d * (radius / l)) : SVec3(radius * normal));
+      }
+    }
+    v[p] += (pos - x[p]) * inv_h;
+    x[p] = pos;
+  }
+}
+
+std::uint32_t clamp_speeds(const StageInput& in, IndexRange particles, SimulationState& state) {
+  std::uint32_t clamped = 0;
+  const SReal vmax = in.settings.max_speed, vmax2 = vmax * vmax;
+  for (std::size_t p = particles.begin; p < particles.end; ++p) {
+    const SReal s2 = state.v[p].squaredNorm();
+    if (s2 > vmax2) {
+      state.v[p] *= vmax / std::sqrt(s2);
+      ++clamped;
+    }
+  }
+  return clamped;
+}
+
+// Finite in double is not enough: the output is float, and a state beyond ~1e38 would reach
+// the user as infinity.
+bool state_finite(const StageInput& in, const SimulationState& state) {
+  for (std::uint32_t p = 0; p < in.asset.network.dynamic_count; ++p)
+    if (!all_finite_below(state.x[p], kMaxMagnitude) || !all_finite_below(state.v[p], kMaxMagnitude)) return false;
+  return true;
+}
+
+}  // namespace clothsim::detail
