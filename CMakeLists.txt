@@ -57,6 +57,7 @@ add_library(clothsim
   src/pipeline.cpp
   src/regions.cpp
   src/serialize.cpp
+  src/settings.cpp
   src/simulation_asset.cpp
   src/simulation_state.cpp
   src/state_io.cpp

@@ -137,7 +137,7 @@ Row measure_clothsim(const scenes::Scene& scene, const Config& c, const Options&
   GarmentSettings s = scene.settings;
   s.integrator = c.integrator;
   s.substeps = c.substeps;
-  s.iterations = c.iterations;
+  set_iterations(s, c.iterations);
   std::vector<double> times;
   Row row;
   for (int r = 0; r < o.repeats; ++r) {
@@ -228,7 +228,7 @@ int run_scaling(const Options& o) {
   for (int n : {32, 45, 64, 90, 128, 181, 256}) {
     const TriangleMesh mesh = scenes::make_grid(n, n, Vec3(-0.5f, 1, 0), Vec3(1, 0, 0), Vec3(0, -1, 0));
     std::vector<Pin> pins;
-    for (int c = 0; c < n; ++c) pins.push_back(Pin{static_cast<std::uint32_t>(c), Pin::kWorld});
+    for (int c = 0; c < n; ++c) pins.push_back(Pin{static_cast<std::uint32_t>(c), kWorldJoint});
     BuildSettings b;
     b.springs.total_mass = 1;
     scenes::Scene scene;
@@ -236,7 +236,7 @@ int run_scaling(const Options& o) {
     scene.asset = build_cloth(mesh, pins, b).value();
     scene.settings.integrator = Integrator::kXpbd;
     scene.settings.substeps = 2;
-    scene.settings.iterations = 1;
+    scene.settings.xpbd.passes = 1;
     scene.pose_at = [](double, Pose& p) { p.joints.clear(); };
     std::vector<double> times;
     for (int r = 0; r < o.repeats; ++r) times.push_back(run_clothsim(scene, scene.settings, o, false).us_per_frame);
@@ -325,7 +325,7 @@ int main(int argc, char** argv) {
       GarmentSettings ref = scene.settings;
       ref.integrator = Integrator::kXpbd;
       ref.substeps = o.reference_substeps;
-      ref.iterations = 2;
+      ref.xpbd.passes = 2;
       const Snapshots reference = run_clothsim(scene, ref, o, true).snapshots;
       for (Integrator integrator : integrators)
         for (const Config& c : configs_for(integrator, *scene.asset, 1 / scene.fps)) {

@@ -62,7 +62,7 @@ void BM_XpbdPass(benchmark::State& state) {
   auto scene = scenes::make_scene("s1-flag-" + std::to_string(n));
   GarmentSettings s = scene->settings;
   s.substeps = 1;
-  s.iterations = static_cast<int>(state.range(1));
+  s.xpbd.passes = static_cast<int>(state.range(1));
   Garment g = Garment::create(scene->asset, s).value();
   const Pose pose;
   for (int f = 0; f < 60; ++f) (void)g.step(pose, 1 / 60.f);  // hanging
@@ -71,7 +71,7 @@ void BM_XpbdPass(benchmark::State& state) {
     (void)g.step(pose, 1 / 60.f);
     solve_us += g.timings().solve_us;
   }
-  const double passes = double(state.iterations()) * double(s.iterations);
+  const double passes = double(state.iterations()) * double(s.xpbd.passes);
   state.counters["solve_ns_per_particle_per_pass"] = 1000.0 * solve_us / (passes * double(scene->asset->network.dynamic_count));
   state.counters["springs"] = double(scene->asset->network.spring_count());
 }
@@ -128,7 +128,7 @@ void BM_FclCapsuleRebuiltPerQuery(benchmark::State& state) {
   const ColliderShape capsule = ColliderShape::capsule(0.08f, 0.2f);
   std::size_t i = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(signed_distance_fcl(capsule, Transform::Identity(), pts.p[i++ & 4095]));
+    benchmark::DoNotOptimize(signed_distance(capsule, Transform::Identity(), pts.p[i++ & 4095], DistancePath::kFcl));
   }
 }
 BENCHMARK(BM_FclCapsuleRebuiltPerQuery);
@@ -153,8 +153,8 @@ std::shared_ptr<const GarmentAsset> with_far_proxies(const scenes::Scene& scene,
 void BM_CollisionStage(benchmark::State& state, const char* scene_name, CollisionPath path, int far, bool edges) {
   auto scene = scenes::make_scene(scene_name);
   GarmentSettings s = scene->settings;
-  s.collision_path = path;
-  s.edge_collision = edges;
+  s.collision.path = path;
+  s.collision.edges = edges;
   Garment g = Garment::create(with_far_proxies(scene.value(), far), s).value();
   Pose pose;
   int frame = 0;
@@ -224,7 +224,7 @@ void BM_Bind(benchmark::State& state) {
   const Body body = cylinder_body(static_cast<std::size_t>(state.range(1)));
   const TriangleMesh garment = garment_tube(static_cast<std::size_t>(state.range(0)));
   BuildSettings b;
-  b.fitting.enabled = false;  // classification + transfer + springs
+  b.proxy_fit.enabled = false;  // classification + transfer + springs
   for (auto _ : state) {
     auto asset = build_garment(body, garment, b);
     benchmark::DoNotOptimize(asset);

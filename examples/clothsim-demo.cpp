@@ -61,17 +61,6 @@ double percentile(std::vector<double> v, double q) {
   return v[k];
 }
 
-std::vector<std::string> warning_names(std::uint32_t w) {
-  std::vector<std::string> out;
-  if (w & kWarnDtClamped) out.push_back("dt-clamped");
-  if (w & kWarnDtSplit) out.push_back("dt-split");
-  if (w & kWarnExplicitUnstable) out.push_back("explicit-step-above-stable-limit");
-  if (w & kWarnUnstableReset) out.push_back("unstable-reset");
-  if (w & kWarnSpeedClamped) out.push_back("speed-clamped");
-  if (w & kWarnCollisionBackend) out.push_back("collision-backend-error");
-  if (w & kWarnSolverNotConverged) out.push_back("solver-not-converged");
-  return out;
-}
 
 // --info FILE [--json]: what an import found.
 int print_info(const std::string& file, const io::ImportSettings& settings, bool json) {
@@ -190,7 +179,7 @@ int main(int argc, char** argv) {
   if (!integrator_name.empty() && !integrator_from_string(integrator_name, settings.integrator))
     return fail("unknown integrator '" + integrator_name + "'");
   if (substeps > 0) settings.substeps = substeps;
-  if (iterations > 0) settings.iterations = iterations;
+  if (iterations > 0) set_iterations(settings, iterations);
   if (!wind_text.empty()) {
     if (!parse_vec3(wind_text, settings.wind.velocity)) return fail("--wind needs X,Y,Z in m/s, got '" + wind_text + "'");
     settings.wind.seed = seed;
@@ -251,7 +240,7 @@ int main(int argc, char** argv) {
   const std::vector<std::string> warnings = [&] {
     std::vector<std::string> w = scene.warnings;
     w.insert(w.end(), asset.warnings.begin(), asset.warnings.end());
-    for (const std::string& s : warning_names(all_warnings)) w.push_back(s);
+    for (const std::string& s : clothsim::warning_names(all_warnings)) w.push_back(s);
     return w;
   }();
 
@@ -265,7 +254,7 @@ int main(int argc, char** argv) {
     std::printf("  %-28s %zu springs, %zu tethers, %zu proxies\n", "network", asset.network.spring_count(),
                 asset.network.tethers.size(), asset.proxies.size());
     std::printf("  %-28s %s, %d substeps, %d iterations, %d frames at %.0f fps\n", "solver", to_string(settings.integrator),
-                settings.substeps, settings.iterations, frames, fps);
+                settings.substeps, clothsim::iterations(settings), frames, fps);
     std::printf("  %-28s %.3f ms median, %.3f ms p95\n", "time per frame", median, p95);
     std::printf("  %-28s skin %.1f | proxies %.1f | solve %.1f | collide %.1f | normals %.1f us\n", "per-stage mean",
                 stage_sum.skin_us / n, stage_sum.proxies_us / n, stage_sum.solve_us / n, stage_sum.collide_us / n,
@@ -295,7 +284,7 @@ int main(int argc, char** argv) {
     const bool explicit_integrator = settings.integrator == Integrator::kExplicitEuler ||
                                      settings.integrator == Integrator::kSymplecticEuler ||
                                      settings.integrator == Integrator::kVerlet;
-    j["iterations"] = explicit_integrator ? 1 : settings.iterations;
+    j["iterations"] = clothsim::iterations(settings);
     j["ms_per_frame_median"] = median;
     j["ms_per_frame_p95"] = p95;
     const double n = frames;

@@ -42,7 +42,7 @@ Result<Scene> make_file_scene(const std::string& body_file, const io::ImportSett
     garment = std::move(imported.value().mesh);
   }
   BuildSettings build;
-  if (overrides.stiffness > 0) build.springs.stretch_stiffness = overrides.stiffness;
+  if (overrides.stiffness > 0) build.springs.structural_stiffness = overrides.stiffness;
   if (overrides.density > 0) build.springs.density = overrides.density;
   Result<Scene> scene = make_body_scene(body_file, body, garment, clip, build);
   if (!scene) return scene;

@@ -54,9 +54,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   BuildSettings b;
   b.springs.density = positive(in, Real(0.01), 2);
   b.springs.total_mass = in.ConsumeBool() ? positive(in, Real(1e-6), 10) : 0;
-  b.springs.stretch_stiffness = positive(in, 1, Real(1e9));
+  b.springs.structural_stiffness = positive(in, 1, Real(1e9));
   b.springs.shear_stiffness = positive(in, 1, Real(1e9));
   b.springs.bend_stiffness = positive(in, 0, Real(1e6));
+  b.springs.dihedral_stiffness = b.springs.bend_stiffness;
   b.springs.bend = in.ConsumeBool() ? BendModel::kDihedral : BendModel::kDistance;
   b.springs.tethers = in.ConsumeBool();
   const int nproxies = in.ConsumeIntegralInRange<int>(0, 3);
@@ -80,18 +81,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   GarmentSettings s;
   s.integrator = static_cast<Integrator>(in.ConsumeIntegralInRange<int>(0, 5));
   s.substeps = in.ConsumeIntegralInRange<int>(0, 6);
-  s.iterations = in.ConsumeIntegralInRange<int>(0, 8);
+  set_iterations(s, in.ConsumeIntegralInRange<int>(0, 8));
   s.linear_damping = positive(in, 0, 5);
   s.stiffness_scale = positive(in, Real(0.01), 100);
   s.inertia_scale = in.ConsumeFloatingPointInRange<Real>(-0.5f, 1.5f);
-  s.thickness = positive(in, 0, Real(0.05));
+  s.collision.thickness = positive(in, 0, Real(0.05));
   s.max_speed = positive(in, 1, 100);
   s.wind.velocity = in.ConsumeBool() ? Vec3(any_real(in), any_real(in), any_real(in)) : Vec3::Zero();
   s.wind.gust_amplitude = positive(in, 0, 1);
   s.wind.turbulence = positive(in, 0, 1);
-  s.continuous_collision = in.ConsumeBool();
-  s.collision_path = in.ConsumeBool() ? CollisionPath::kFclOnly : CollisionPath::kClosedForm;
-  s.edge_collision = in.ConsumeBool();
+  s.collision.continuous = in.ConsumeBool();
+  s.collision.path = in.ConsumeBool() ? CollisionPath::kFclOnly : CollisionPath::kClosedForm;
+  s.collision.edges = in.ConsumeBool();
   Result<Garment> garment = Garment::create(asset.value(), s);
   if (!garment) return 0;
 

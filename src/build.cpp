@@ -18,7 +18,7 @@ Status validate_proxies(const std::vector<ColliderProxy>& proxies, std::size_t j
     const ColliderProxy& p = proxies[i];
     if (Status s = validate_shape(p.shape); !s)
       return make_error(ErrorCode::kInvalidArgument, "proxy " + std::to_string(i) + " ('" + p.name + "'): " + s.message());
-    if (p.joint < -1 || (p.joint >= 0 && static_cast<std::size_t>(p.joint) >= joint_count))
+    if (p.joint < kWorldJoint || (p.joint >= 0 && static_cast<std::size_t>(p.joint) >= joint_count))
       return make_error(ErrorCode::kInvalidArgument, "proxy " + std::to_string(i) + " ('" + p.name + "') is bound to joint " +
                                                          std::to_string(p.joint) + " of " + std::to_string(joint_count));
     if (!p.local.matrix().allFinite())
@@ -28,11 +28,11 @@ Status validate_proxies(const std::vector<ColliderProxy>& proxies, std::size_t j
 }
 
 // Copies the mesh, drops degenerate triangles and reports them.
-Result<TriangleMesh> prepare_mesh(const TriangleMesh& mesh, Real min_area, std::vector<std::string>& warnings) {
+Result<TriangleMesh> prepare_mesh(const TriangleMesh& mesh, Real min_triangle_area, std::vector<std::string>& warnings) {
   if (Status s = validate_mesh(mesh); !s) return make_error(s.error().code, "garment: " + s.message());
-  if (!(min_area >= 0)) return make_error(ErrorCode::kInvalidArgument, "degenerate_area must be >= 0");
+  if (!(min_triangle_area >= 0)) return make_error(ErrorCode::kInvalidArgument, "min_triangle_area must be >= 0");
   TriangleMesh out = mesh;
-  const std::size_t dropped = drop_degenerate_triangles(out, min_area);
+  const std::size_t dropped = drop_degenerate_triangles(out, min_triangle_area);
   if (dropped > 0) warnings.push_back("dropped " + std::to_string(dropped) + " degenerate triangles (zero area or repeated indices)");
   if (out.triangles.empty()) return make_error(ErrorCode::kInvalidArgument, "garment has no non-degenerate triangle");
   return out;
@@ -41,9 +41,9 @@ Result<TriangleMesh> prepare_mesh(const TriangleMesh& mesh, Real min_area, std::
 // Fitted proxies are robust percentiles of the skin, so they bulge past it where cross-sections
 // are not round; a garment close to the body there would start inside them. Shrink each fitted
 // proxy until the loose particles clear it by `clearance` at bind time.
-void trim_fitted_proxies(const Skeleton& skeleton, const SpringNetwork& net, Real clearance, Real reach,
+void trim_fitted_proxies(const Skeleton& skeleton, const SpringNetwork& net, const ProxyTrimSettings& trim,
                          std::vector<ColliderProxy>& proxies, std::vector<std::string>& warnings) {
-  std::size_t dropped = 0, trimmed = 0, far = 0;
+  std::size_t dropped = 0, trimmed = 0;
   std::vector<ColliderProxy> kept;
   for (ColliderProxy& proxy : proxies) {
     if (!proxy.fitted || !proxy.shape.closed_form() || proxy.shape.type == ShapeType::kPlane) {
@@ -55,15 +55,12 @@ void trim_fitted_proxies(const Skeleton& skeleton, const SpringNetwork& net, Rea
     Real nearest = std::numeric_limits<Real>::infinity();
     for (std::uint32_t p = 0; p < net.dynamic_count; ++p)
       nearest = std::min(nearest, distance_to(placed, net.rest_positions[p]).distance);
-    if (nearest > reach) {
-      ++far;
-      continue;
-    }
-    if (nearest >= clearance) {
+    if (nearest > trim.reach) continue;  // out of the garment's reach: not a finding worth a warning
+    if (nearest >= trim.clearance) {
       kept.push_back(std::move(proxy));
       continue;
     }
-    const Real cut = clearance - nearest;
+    const Real cut = trim.clearance - nearest;
     ColliderShape& shape = proxy.shape;
     if (shape.radius - cut < Real(0.25) * shape.radius || shape.radius_top - cut < Real(0.25) * shape.radius_top) {
       ++dropped;
@@ -78,7 +75,6 @@ void trim_fitted_proxies(const Skeleton& skeleton, const SpringNetwork& net, Rea
   if (trimmed + dropped > 0)
     warnings.push_back("fitted proxies kept clear of the garment: " + std::to_string(trimmed) + " trimmed, " +
                        std::to_string(dropped) + " dropped");
-  (void)far;  // out of the garment's reach: not a finding worth a warning
 }
 
 // Union–find root of a vertex.
@@ -159,18 +155,18 @@ Result<std::shared_ptr<const GarmentAsset>> build_garment(const Body& body, cons
   if (Status s = validate_skinned_mesh(body.skin, body.skeleton.joint_count()); !s)
     return make_error(s.error().code, "body skin: " + s.message());
   auto asset = std::make_shared<GarmentAsset>();
-  Result<TriangleMesh> mesh = prepare_mesh(garment, settings.degenerate_area, asset->warnings);
+  Result<TriangleMesh> mesh = prepare_mesh(garment, settings.min_triangle_area, asset->warnings);
   if (!mesh) return mesh.error();
   asset->mesh = std::move(mesh.value());
   const TriangleMesh& g = asset->mesh;
   const std::size_t n = g.positions.size();
 
-  const TriangleBvh body_index(body.skin.mesh.positions, body.skin.mesh.triangles);
-  Result<RegionMap> regions = classify_regions(body, body_index, g, settings.regions);
+  const BodySurface surface(body);
+  Result<RegionMap> regions = classify_regions(surface, g, settings.regions);
   if (!regions) return make_error(regions.error().code, "regions: " + regions.message());
   asset->regions = std::move(regions.value());
 
-  Result<SkinTransfer> transfer = transfer_skin_weights(body, body_index, g, settings.transfer,
+  Result<SkinTransfer> transfer = transfer_skin_weights(surface, g, settings.transfer,
                                                         settings.transfer.mode == TransferMode::kClosestPoint
                                                             ? &asset->regions.body_point
                                                             : nullptr);
@@ -180,7 +176,7 @@ Result<std::shared_ptr<const GarmentAsset>> build_garment(const Body& body, cons
   // skinning of the control points they hang from, as one piece. Copying the body under each
   // vertex instead tears a skirt's targets apart between the thighs, and copying the nearest
   // control point makes neighbouring columns follow different legs.
-  if (settings.loose_weights_from_control_points) average_loose_weights(*asset, settings.loose_weight_blend);
+  if (settings.transfer.loose_from_control_points) average_loose_weights(*asset, settings.transfer.loose_blend_distance);
   asset->joint_count = body.skeleton.joint_count();
   asset->inverse_bind = body.skeleton.inverse_bind;
 
@@ -190,7 +186,7 @@ Result<std::shared_ptr<const GarmentAsset>> build_garment(const Body& body, cons
   asset->bind_body_normals.resize(n);
   for (std::size_t v = 0; v < n; ++v) {
     const ClosestPoint& cp = asset->regions.body_point[v];
-    const Triangle& tri = body_index.triangles()[cp.triangle];
+    const Triangle& tri = surface.index().triangles()[cp.triangle];
     const Vec3 nn = cp.barycentric[0] * body_normals[tri.v[0]] + cp.barycentric[1] * body_normals[tri.v[1]] +
                     cp.barycentric[2] * body_normals[tri.v[2]];
     asset->bind_body_normals[v] = nn.norm() > Real(1e-12) ? Vec3(nn.normalized()) : Vec3::UnitY();
@@ -204,9 +200,13 @@ Result<std::shared_ptr<const GarmentAsset>> build_garment(const Body& body, cons
   asset->network = std::move(network.value());
 
   if (Status s = validate_proxies(settings.proxies, asset->joint_count); !s) return s.error();
-  asset->proxies = fit_proxies(body, settings.fitting);
-  trim_fitted_proxies(body.skeleton, asset->network, settings.fitting.garment_clearance, settings.fitting.garment_reach,
-                      asset->proxies, asset->warnings);
+  Result<std::vector<ColliderProxy>> fitted = fit_proxies(body, settings.proxy_fit);
+  if (fitted) {
+    asset->proxies = std::move(fitted.value());
+    trim_fitted_proxies(body.skeleton, asset->network, settings.proxy_trim, asset->proxies, asset->warnings);
+  } else {
+    asset->warnings.push_back("proxy fitting: " + fitted.message());
+  }
   asset->proxies.insert(asset->proxies.end(), settings.proxies.begin(), settings.proxies.end());
   warn_unattached(*asset, asset->warnings);
   asset->joint_parents = body.skeleton.parents;
@@ -231,10 +231,10 @@ Result<std::shared_ptr<const GarmentAsset>> build_pinned(std::shared_ptr<Garment
     if (p.vertex >= n)
       return make_error(ErrorCode::kInvalidArgument, "pin " + std::to_string(i) + " names vertex " + std::to_string(p.vertex) +
                                                          " of " + std::to_string(n));
-    if (p.frame < Pin::kWorld || p.frame > 65534)
-      return make_error(ErrorCode::kInvalidArgument, "pin " + std::to_string(i) + " has an invalid frame " + std::to_string(p.frame));
-    pin_frame[p.vertex] = p.frame;
-    frames = std::max(frames, p.frame + 1);
+    if (p.joint < kWorldJoint || p.joint > 65534)
+      return make_error(ErrorCode::kInvalidArgument, "pin " + std::to_string(i) + " has an invalid joint " + std::to_string(p.joint));
+    pin_frame[p.vertex] = p.joint;
+    frames = std::max(frames, p.joint + 1);
   }
   for (const ColliderProxy& p : settings.proxies) frames = std::max(frames, p.joint + 1);
   asset->joint_count = static_cast<std::size_t>(frames);
@@ -249,7 +249,7 @@ Result<std::shared_ptr<const GarmentAsset>> build_pinned(std::shared_ptr<Garment
     std::int32_t frame = pin_frame[v];
     if (frame == -2) {
       Real best = std::numeric_limits<Real>::infinity();
-      frame = Pin::kWorld;
+      frame = kWorldJoint;
       for (std::uint32_t q : pinned) {
         const Real d = (g.positions[q] - g.positions[v]).squaredNorm();
         if (d < best) {
@@ -258,7 +258,7 @@ Result<std::shared_ptr<const GarmentAsset>> build_pinned(std::shared_ptr<Garment
         }
       }
     }
-    asset->skin[v] = SkinWeights::rigid(frame == Pin::kWorld ? world_joint : static_cast<std::uint16_t>(frame));
+    asset->skin[v] = SkinWeights::rigid(frame == kWorldJoint ? world_joint : static_cast<std::uint16_t>(frame));
   }
   asset->bind_body_normals.assign(n, Vec3::UnitY());
 
@@ -269,7 +269,6 @@ Result<std::shared_ptr<const GarmentAsset>> build_pinned(std::shared_ptr<Garment
     kinematic[v] = pin_frame[v] != -2 ? 1 : 0;
     r.vertex_class[v] = kinematic[v] ? VertexClass::kControl : VertexClass::kLoose;
   }
-  r.sleeve.assign(n, 0);
   r.sleeve_joint.assign(n, -1);
   r.triangle_tight.assign(g.triangles.size(), 0);
   r.body_distance.assign(n, 0);
@@ -296,7 +295,7 @@ Result<std::shared_ptr<const GarmentAsset>> build_pinned(std::shared_ptr<Garment
 Result<std::shared_ptr<const GarmentAsset>> build_cloth(const TriangleMesh& cloth, const std::vector<Pin>& pins,
                                                         const BuildSettings& settings) {
   auto asset = std::make_shared<GarmentAsset>();
-  Result<TriangleMesh> mesh = prepare_mesh(cloth, settings.degenerate_area, asset->warnings);
+  Result<TriangleMesh> mesh = prepare_mesh(cloth, settings.min_triangle_area, asset->warnings);
   if (!mesh) return mesh.error();
   asset->mesh = std::move(mesh.value());
   const GarmentAsset* a = asset.get();

@@ -11,31 +11,6 @@
 
 namespace clothsim {
 
-Status validate_settings(const GarmentSettings& s) {
-  const auto bad = [](const char* what) { return make_error(ErrorCode::kInvalidArgument, what); };
-  const auto finite_ge0 = [](Real x) { return std::isfinite(x) && x >= 0; };
-  if (s.substeps < 1 || s.substeps > 1000) return bad("substeps must be in [1, 1000]");
-  if (s.iterations < 1 || s.iterations > 100000) return bad("iterations must be in [1, 100000]");
-  if (!s.gravity.allFinite()) return bad("gravity must be finite");
-  if (!finite_ge0(s.linear_damping)) return bad("linear_damping must be finite and >= 0 (1/s)");
-  if (!s.wind.velocity.allFinite()) return bad("wind velocity must be finite");
-  if (!finite_ge0(s.wind.gust_amplitude) || !finite_ge0(s.wind.gust_frequency) || !finite_ge0(s.wind.turbulence) ||
-      !(std::isfinite(s.wind.turbulence_scale) && s.wind.turbulence_scale > 0))
-    return bad("wind gusts and turbulence must be finite and >= 0 (turbulence_scale > 0)");
-  if (!finite_ge0(s.wind.air_density) || !finite_ge0(s.wind.drag_coefficient) || !std::isfinite(s.wind.lift_coefficient))
-    return bad("wind air density and coefficients must be finite (density, drag >= 0)");
-  if (!(std::isfinite(s.stiffness_scale) && s.stiffness_scale > 0)) return bad("stiffness_scale must be finite and > 0");
-  if (!(s.inertia_scale >= 0 && s.inertia_scale <= 1)) return bad("inertia_scale must be in [0, 1]");
-  if (!(std::isfinite(s.max_dt) && s.max_dt > 0)) return bad("max_dt must be finite and > 0");
-  if (s.max_dt_splits < 1 || s.max_dt_splits > 64) return bad("max_dt_splits must be in [1, 64]");
-  if (!(s.max_speed > 0)) return bad("max_speed must be > 0 (infinity disables)");
-  if (!finite_ge0(s.thickness)) return bad("thickness must be finite and >= 0 (m)");
-  if (!finite_ge0(s.static_friction) || !finite_ge0(s.kinetic_friction)) return bad("friction must be finite and >= 0");
-  if (!(std::isfinite(s.cg_tolerance) && s.cg_tolerance > 0)) return bad("cg_tolerance must be finite and > 0");
-  if (s.kernels != KernelPath::kAuto && s.kernels != KernelPath::kScalar) return bad("kernels must be kAuto or kScalar");
-  return {};
-}
-
 Status cook_asset(GarmentAsset& asset) {
   if (asset.skin.size() != asset.vertex_count() || asset.bind_body_normals.size() != asset.vertex_count() ||
       asset.network.vertex_particle.size() != asset.vertex_count() || asset.inverse_bind.size() != asset.joint_count)
@@ -151,10 +126,11 @@ Status Garment::set_velocities(Span<const Vec3> velocities) {
   return {};
 }
 
-Status Garment::set_world_collider(std::size_t proxy, const Transform& shape_to_world) {
+Status Garment::set_world_proxy(std::size_t proxy, const Transform& shape_to_world) {
   const GarmentAsset& a = *m_impl->asset;
   if (proxy >= a.proxies.size()) return make_error(ErrorCode::kInvalidArgument, "no such proxy");
-  if (a.proxies[proxy].joint >= 0) return make_error(ErrorCode::kInvalidArgument, "proxy is bound to a joint; it follows the pose");
+  if (a.proxies[proxy].joint != kWorldJoint)
+    return make_error(ErrorCode::kInvalidArgument, "proxy is bound to a joint; it follows the pose");
   if (!shape_to_world.matrix().allFinite()) return make_error(ErrorCode::kInvalidArgument, "non-finite transform");
   m_impl->state.world_proxies[proxy] = shape_to_world;
   return {};

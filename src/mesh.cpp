@@ -35,7 +35,7 @@ Status validate_mesh(const TriangleMesh& mesh) {
   return {};
 }
 
-std::size_t drop_degenerate_triangles(TriangleMesh& mesh, Real min_area) {
+std::size_t drop_degenerate_triangles(TriangleMesh& mesh, Real min_triangle_area) {
   const std::size_t before = mesh.triangles.size();
   const auto degenerate = [&](const Triangle& t) {
     if (t.v[0] == t.v[1] || t.v[1] == t.v[2] || t.v[0] == t.v[2]) return true;
@@ -43,7 +43,7 @@ std::size_t drop_degenerate_triangles(TriangleMesh& mesh, Real min_area) {
     const Vec3& b = mesh.positions[t.v[1]];
     const Vec3& c = mesh.positions[t.v[2]];
     const Real area = Real(0.5) * (b - a).cross(c - a).norm();
-    return !(area > min_area);
+    return !(area > min_triangle_area);
   };
   mesh.triangles.erase(std::remove_if(mesh.triangles.begin(), mesh.triangles.end(), degenerate), mesh.triangles.end());
   return before - mesh.triangles.size();

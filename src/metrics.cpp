@@ -37,12 +37,11 @@ Real max_penetration(const Garment& garment) {
     const PlacedShape placed = place_shape(shape, placement[i]);
     for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
       const Vec3& q = x[net.particle_vertex[p]];
-      Real d;
+      Real d = 0;
       if (shape.closed_form()) {
         d = distance_to(placed, q).distance;
-      } else {
-        const Result<SurfaceDistance> r = signed_distance_fcl(shape, placement[i], q);
-        d = r ? r->distance : Real(0);
+      } else if (const Result<SurfaceDistance> r = signed_distance(shape, placement[i], q); r) {
+        d = r->distance;
       }
       deepest = std::max(deepest, -d);
     }

@@ -159,7 +159,7 @@ StepResult step(Simulation& m, const Pose& pose, Real dt) {
 
   // Proxies move from where they were to where the pose puts them; inertia scaling carries a
   // share (1 − scale) of the character's world motion at once (particles, targets, proxies' start).
-  const bool collide = s.enable_collision && !m.collision.idle();
+  const bool collide = s.collision.enabled && !m.collision.idle();
   m.collision.begin_frame(st.proxy_world);
   place_proxies(in, pose, st);
   m.collision.end_frame(st.proxy_world);

@@ -15,7 +15,7 @@ std::size_t RegionMap::count(VertexClass c) const {
 }
 
 std::size_t RegionMap::sleeve_count() const {
-  return static_cast<std::size_t>(std::count(sleeve.begin(), sleeve.end(), std::uint8_t{1}));
+  return static_cast<std::size_t>(std::count_if(sleeve_joint.begin(), sleeve_joint.end(), [](std::int32_t j) { return j >= 0; }));
 }
 
 namespace {
@@ -143,7 +143,6 @@ void detect_sleeves(const Body& body, const TriangleMesh& garment, const VertexA
     }
     if (best_joint < 0) continue;
     for (std::uint32_t v : comp) {
-      map.sleeve[v] = 1;
       map.sleeve_joint[v] = best_joint;
       // Anywhere inside the bounding cylinder's cross-section: swing around the limb, never leave it.
       map.max_distance[v] = 2 * best_radius;
@@ -191,8 +190,9 @@ void drop_small_tight_islands(const TriangleMesh& garment, const std::vector<Pai
 
 }  // namespace
 
-Result<RegionMap> classify_regions(const Body& body, const TriangleBvh& body_index, const TriangleMesh& garment,
-                                   const RegionSettings& settings) {
+Result<RegionMap> classify_regions(const BodySurface& surface, const TriangleMesh& garment, const RegionSettings& settings) {
+  const Body& body = surface.body();
+  const TriangleBvh& body_index = surface.index();
   const std::size_t n = garment.positions.size();
   const std::size_t nt = garment.triangles.size();
   if (n == 0 || nt == 0) return make_error(ErrorCode::kInvalidArgument, "garment has no vertices or triangles");
@@ -292,7 +292,6 @@ Result<RegionMap> classify_regions(const Body& body, const TriangleBvh& body_ind
                                 ? settings.max_distance_scale * geodesic[v]
                                 : kInf;
 
-  map.sleeve.assign(n, 0);
   map.sleeve_joint.assign(n, -1);
   if (settings.detect_sleeves) detect_sleeves(body, garment, loose_adj, settings, map);
 

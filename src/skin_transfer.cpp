@@ -42,14 +42,15 @@ std::vector<std::uint32_t> nearest_vertices_brute_force(Span<const Vec3> body, S
   return out;
 }
 
-Result<SkinTransfer> transfer_skin_weights(const Body& body, const TriangleBvh& body_index, const TriangleMesh& garment,
-                                           const SkinTransferSettings& settings,
-                                           const std::vector<ClosestPoint>* closest) {
+Result<SkinTransfer> transfer_skin_weights(const BodySurface& surface, const TriangleMesh& garment,
+                                           const SkinTransferSettings& settings, const std::vector<ClosestPoint>* closest) {
+  const Body& body = surface.body();
+  const TriangleBvh& body_index = surface.index();
   if (garment.positions.empty()) return make_error(ErrorCode::kInvalidArgument, "garment has no vertices");
   if (body.skin.weights.size() != body.skin.mesh.positions.size() || body.skin.weights.empty())
     return make_error(ErrorCode::kInvalidArgument, "body has no skin weights");
-  if (!(settings.max_distance > 0))
-    return make_error(ErrorCode::kInvalidArgument, "skin transfer max_distance must be > 0");
+  if (!(settings.search_radius > 0))
+    return make_error(ErrorCode::kInvalidArgument, "skin transfer search_radius must be > 0");
   if (settings.smoothing_passes < 0 || !(settings.smoothing_strength >= 0 && settings.smoothing_strength <= 1))
     return make_error(ErrorCode::kInvalidArgument, "skin transfer smoothing must be >= 0 passes with strength in [0, 1]");
   if (closest != nullptr && closest->size() != garment.positions.size())
@@ -77,7 +78,7 @@ Result<SkinTransfer> transfer_skin_weights(const Body& body, const TriangleBvh& 
   for (std::size_t v = 0; v < n; ++v) {
     const Vec3& p = garment.positions[v];
     if (settings.mode == TransferMode::kNearestVertex) {
-      const ClosestPoint cp = vertex_index.closest_point(p, settings.max_distance);
+      const ClosestPoint cp = vertex_index.closest_point(p, settings.search_radius);
       if (!cp.found()) {
         if (far_count++ == 0) first_far = v;
         continue;
@@ -86,8 +87,8 @@ Result<SkinTransfer> transfer_skin_weights(const Body& body, const TriangleBvh& 
       out.body_point[v] = cp;  // triangle = body vertex index here
       continue;
     }
-    const ClosestPoint cp = closest != nullptr ? (*closest)[v] : body_index.closest_point(p, settings.max_distance);
-    if (!cp.found() || cp.distance > settings.max_distance) {
+    const ClosestPoint cp = closest != nullptr ? (*closest)[v] : body_index.closest_point(p, settings.search_radius);
+    if (!cp.found() || cp.distance > settings.search_radius) {
       if (far_count++ == 0) first_far = v;
       continue;
     }
@@ -100,8 +101,8 @@ Result<SkinTransfer> transfer_skin_weights(const Body& body, const TriangleBvh& 
   if (far_count > 0)
     return make_error(ErrorCode::kInvalidArgument,
                       "garment vertex " + std::to_string(first_far) + " is farther than " +
-                          std::to_string(settings.max_distance) + " m from the body (" + std::to_string(far_count) +
-                          " such vertices); move the garment onto the body or raise transfer.max_distance");
+                          std::to_string(settings.search_radius) + " m from the body (" + std::to_string(far_count) +
+                          " such vertices); move the garment onto the body or raise transfer.search_radius");
 
   if (settings.smoothing_passes > 0) {
     const VertexAdjacency adj = vertex_adjacency(unique_edges(garment.triangles), n);

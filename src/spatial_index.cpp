@@ -68,36 +68,84 @@ Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, cons
   return a + ab * v + ac * w;
 }
 
-TriangleBvh::TriangleBvh(Span<const Vec3> positions, Span<const Triangle> triangles)
-    : m_positions(positions.begin(), positions.end()), m_triangles(triangles.begin(), triangles.end()) {
-  const std::size_t n = m_triangles.size();
+struct TriangleBvh::Data {
+  void build();
+  ClosestPoint closest_point(const Vec3& p, Real search_radius, std::uint32_t hint) const;
+  struct Node {
+    Aabb bounds;
+    std::uint32_t first = 0;  ///< Leaf: its first packet in `packets`; inner node: left child.
+    std::uint32_t count = 0;  ///< Leaf: triangle count; 0 for an inner node.
+    std::uint32_t right = 0;  ///< Inner node: right child.
+  };
+  /// Four triangles of one leaf by coordinate, so that one pass of plain loops (vectorised by the
+  /// compiler, no branches) bounds all four distances; only a triangle that may beat the best so
+  /// far gets the exact (branchy) test. Short leaves repeat their last triangle.
+  struct TrianglePacket {
+    static constexpr int kWidth = 4;
+    Real ax[kWidth], ay[kWidth], az[kWidth];  ///< Vertex a.
+    Real ux[kWidth], uy[kWidth], uz[kWidth];  ///< b - a.
+    Real vx[kWidth], vy[kWidth], vz[kWidth];  ///< c - a.
+    Real uu[kWidth], uv[kWidth], vv[kWidth];  ///< Dot products of the edges.
+    Real inv_det[kWidth];                     ///< 1 / (uu·vv - uv²).
+    Real regular[kWidth];                     ///< 0 for a nearly degenerate triangle: bound 0.
+    Real inv_uu[kWidth], inv_vv[kWidth], inv_ww[kWidth];  ///< 1 / squared lengths of ab, ac, bc.
+    std::uint32_t triangle[kWidth];
+  };
+  std::uint32_t build_node(std::uint32_t first, std::uint32_t count, std::vector<std::uint32_t>& order,
+                           const std::vector<Vec3>& centroids);
+  void add_packets(Node& leaf, const std::uint32_t* leaf_triangles);
+  /// Exact test of one triangle; it becomes `best` when closer (or the first within best_d2).
+  void test_triangle(std::uint32_t id, const Vec3& p, Real& best_d2, ClosestPoint& best) const;
+  void test_leaf(const Node& leaf, const Vec3& p, Real& best_d2, ClosestPoint& best) const;
+
+  std::vector<Vec3> positions;
+  std::vector<Triangle> triangles;
+  std::vector<Node> nodes;
+  std::vector<TrianglePacket> packets;
+};
+
+TriangleBvh::TriangleBvh() : m_data(std::make_shared<const Data>()) {}
+
+const std::vector<Vec3>& TriangleBvh::positions() const { return m_data->positions; }
+const std::vector<Triangle>& TriangleBvh::triangles() const { return m_data->triangles; }
+
+TriangleBvh::TriangleBvh(Span<const Vec3> positions, Span<const Triangle> triangles) {
+  auto data = std::make_shared<Data>();
+  data->positions.assign(positions.begin(), positions.end());
+  data->triangles.assign(triangles.begin(), triangles.end());
+  data->build();
+  m_data = std::move(data);
+}
+
+void TriangleBvh::Data::build() {
+  const std::size_t n = triangles.size();
   std::vector<std::uint32_t> order(n);
   std::vector<Vec3> centroids(n);
   for (std::size_t t = 0; t < n; ++t) {
     order[t] = static_cast<std::uint32_t>(t);
-    const Triangle& tri = m_triangles[t];
-    centroids[t] = (m_positions[tri.v[0]] + m_positions[tri.v[1]] + m_positions[tri.v[2]]) / Real(3);
+    const Triangle& tri = triangles[t];
+    centroids[t] = (positions[tri.v[0]] + positions[tri.v[1]] + positions[tri.v[2]]) / Real(3);
   }
   if (n == 0) return;
-  m_nodes.reserve(4 * n / kLeafSize + 1);  // leaves hold at least kLeafSize / 2
-  m_packets.reserve(n / TrianglePacket::kWidth + 4 * n / kLeafSize + 1);
+  nodes.reserve(4 * n / kLeafSize + 1);  // leaves hold at least kLeafSize / 2
+  packets.reserve(n / TrianglePacket::kWidth + 4 * n / kLeafSize + 1);
   build_node(0, static_cast<std::uint32_t>(n), order, centroids);
 }
 
-std::uint32_t TriangleBvh::build_node(std::uint32_t first, std::uint32_t count, std::vector<std::uint32_t>& order,
+std::uint32_t TriangleBvh::Data::build_node(std::uint32_t first, std::uint32_t count, std::vector<std::uint32_t>& order,
                                       const std::vector<Vec3>& centroids) {
-  const std::uint32_t index = static_cast<std::uint32_t>(m_nodes.size());
-  m_nodes.emplace_back();
+  const std::uint32_t index = static_cast<std::uint32_t>(nodes.size());
+  nodes.emplace_back();
   Aabb bounds, centre_bounds;
   for (std::uint32_t i = first; i < first + count; ++i) {
-    const Triangle& tri = m_triangles[order[i]];
-    for (std::uint32_t v : tri.v) bounds.grow(m_positions[v]);
+    const Triangle& tri = triangles[order[i]];
+    for (std::uint32_t v : tri.v) bounds.grow(positions[v]);
     centre_bounds.grow(centroids[order[i]]);
   }
-  m_nodes[index].bounds = bounds;
+  nodes[index].bounds = bounds;
   if (count <= kLeafSize) {
-    m_nodes[index].count = count;
-    add_packets(m_nodes[index], &order[first]);
+    nodes[index].count = count;
+    add_packets(nodes[index], &order[first]);
     return index;
   }
   int axis = 0;
@@ -109,21 +157,21 @@ std::uint32_t TriangleBvh::build_node(std::uint32_t first, std::uint32_t count, 
                    [&](std::uint32_t a, std::uint32_t b) { return centroids[a][axis] < centroids[b][axis]; });
   const std::uint32_t left = build_node(first, mid - first, order, centroids);
   const std::uint32_t right = build_node(mid, first + count - mid, order, centroids);
-  m_nodes[index].first = left;
-  m_nodes[index].right = right;
-  m_nodes[index].count = 0;
+  nodes[index].first = left;
+  nodes[index].right = right;
+  nodes[index].count = 0;
   return index;
 }
 
-void TriangleBvh::add_packets(Node& leaf, const std::uint32_t* triangles) {
-  leaf.first = static_cast<std::uint32_t>(m_packets.size());
+void TriangleBvh::Data::add_packets(Node& leaf, const std::uint32_t* leaf_triangles) {
+  leaf.first = static_cast<std::uint32_t>(packets.size());
   const std::uint32_t count = std::max<std::uint32_t>(leaf.count, 1);
   for (std::uint32_t start = 0; start < count; start += TrianglePacket::kWidth) {
-    TrianglePacket& k = m_packets.emplace_back();
+    TrianglePacket& k = packets.emplace_back();
     for (int lane = 0; lane < TrianglePacket::kWidth; ++lane) {
-      const std::uint32_t t = triangles[std::min<std::uint32_t>(start + static_cast<std::uint32_t>(lane), count - 1)];
-      const Triangle& tri = m_triangles[t];
-      const Vec3 a = m_positions[tri.v[0]], u = m_positions[tri.v[1]] - a, v = m_positions[tri.v[2]] - a;
+      const std::uint32_t t = leaf_triangles[std::min<std::uint32_t>(start + static_cast<std::uint32_t>(lane), count - 1)];
+      const Triangle& tri = triangles[t];
+      const Vec3 a = positions[tri.v[0]], u = positions[tri.v[1]] - a, v = positions[tri.v[2]] - a;
       const Real uu = u.dot(u), uv = u.dot(v), vv = v.dot(v), ww = (v - u).squaredNorm(), det = uu * vv - uv * uv;
       // Nearly collinear (or zero-area) triangles skip the bound: inv_det = 0 makes it 0 below.
       const bool regular = det > Real(1e-6) * uu * vv && uu > 0 && vv > 0 && ww > 0;
@@ -141,12 +189,12 @@ void TriangleBvh::add_packets(Node& leaf, const std::uint32_t* triangles) {
   }
 }
 
-void TriangleBvh::test_triangle(std::uint32_t id, const Vec3& p, Real& best_d2, ClosestPoint& best) const {
-  const Triangle& tri = m_triangles[id];
+void TriangleBvh::Data::test_triangle(std::uint32_t id, const Vec3& p, Real& best_d2, ClosestPoint& best) const {
+  const Triangle& tri = triangles[id];
   Vec3 bary;
-  const Vec3 q = closest_point_on_triangle(p, m_positions[tri.v[0]], m_positions[tri.v[1]], m_positions[tri.v[2]], bary);
+  const Vec3 q = closest_point_on_triangle(p, positions[tri.v[0]], positions[tri.v[1]], positions[tri.v[2]], bary);
   const Real d2 = (q - p).squaredNorm();
-  if (d2 < best_d2 || (!best.found() && d2 <= best_d2)) {  // the first one found may sit exactly at max_distance
+  if (d2 < best_d2 || (!best.found() && d2 <= best_d2)) {  // the first one found may sit exactly at search_radius
     best_d2 = d2;
     best.triangle = id;
     best.barycentric = bary;
@@ -154,7 +202,7 @@ void TriangleBvh::test_triangle(std::uint32_t id, const Vec3& p, Real& best_d2, 
   }
 }
 
-void TriangleBvh::test_leaf(const Node& leaf, const Vec3& p, Real& best_d2, ClosestPoint& best) const {
+void TriangleBvh::Data::test_leaf(const Node& leaf, const Vec3& p, Real& best_d2, ClosestPoint& best) const {
   constexpr int W = TrianglePacket::kWidth;
   // Four lanes as one value: GCC's and Clang's vector extension (SSE on x86-64, NEON on ARM).
   using Lanes = Real __attribute__((vector_size(W * sizeof(Real))));
@@ -169,9 +217,9 @@ void TriangleBvh::test_leaf(const Node& leaf, const Vec3& p, Real& best_d2, Clos
     return x < one ? x : one;
   };
   const auto min = [](Lanes a, Lanes b) { return a < b ? a : b; };
-  const std::uint32_t packets = (leaf.count + W - 1) / W;
-  for (std::uint32_t i = 0; i < packets; ++i) {
-    const TrianglePacket& k = m_packets[leaf.first + i];
+  const std::uint32_t leaf_packets = (leaf.count + W - 1) / W;
+  for (std::uint32_t i = 0; i < leaf_packets; ++i) {
+    const TrianglePacket& k = packets[leaf.first + i];
     // Squared distance to each triangle: to its plane when the projection falls inside, else to
     // the nearest of its three edges, for four triangles at once and without a branch.
     const Lanes ux = load(k.ux), uy = load(k.uy), uz = load(k.uz), vx = load(k.vx), vy = load(k.vy), vz = load(k.vz);
@@ -202,11 +250,15 @@ void TriangleBvh::test_leaf(const Node& leaf, const Vec3& p, Real& best_d2, Clos
   }
 }
 
-ClosestPoint TriangleBvh::closest_point(const Vec3& p, Real max_distance, std::uint32_t hint) const {
+ClosestPoint TriangleBvh::closest_point(const Vec3& p, Real search_radius, std::uint32_t hint) const {
+  return m_data->closest_point(p, search_radius, hint);
+}
+
+ClosestPoint TriangleBvh::Data::closest_point(const Vec3& p, Real search_radius, std::uint32_t hint) const {
   ClosestPoint best;
-  if (m_nodes.empty() || !p.allFinite()) return best;
-  Real best_d2 = std::isfinite(max_distance) ? max_distance * max_distance : std::numeric_limits<Real>::infinity();
-  if (hint < m_triangles.size()) test_triangle(hint, p, best_d2, best);
+  if (nodes.empty() || !p.allFinite()) return best;
+  Real best_d2 = std::isfinite(search_radius) ? search_radius * search_radius : std::numeric_limits<Real>::infinity();
+  if (hint < triangles.size()) test_triangle(hint, p, best_d2, best);
   const auto box_d2 = [&](const Aabb& b) {
     const Vec3 d = (b.min - p).cwiseMax(p - b.max).cwiseMax(Vec3::Zero());
     return d.squaredNorm();
@@ -219,18 +271,18 @@ ClosestPoint TriangleBvh::closest_point(const Vec3& p, Real max_distance, std::u
   };
   Entry stack[64];
   int top = 0;
-  stack[top++] = {0, box_d2(m_nodes[0].bounds)};
+  stack[top++] = {0, box_d2(nodes[0].bounds)};
   while (top > 0) {
     const Entry e = stack[--top];
     if (e.d2 > best_d2) continue;
-    const Node& node = m_nodes[e.node];
+    const Node& node = nodes[e.node];
     if (node.count > 0) {
       test_leaf(node, p, best_d2, best);
       continue;
     }
     // Visit the nearer child first: push it last.
-    const Real dl = box_d2(m_nodes[node.first].bounds);
-    const Real dr = box_d2(m_nodes[node.right].bounds);
+    const Real dl = box_d2(nodes[node.first].bounds);
+    const Real dr = box_d2(nodes[node.right].bounds);
     if (dl <= dr) {
       if (dr <= best_d2) stack[top++] = {node.right, dr};
       if (dl <= best_d2) stack[top++] = {node.first, dl};

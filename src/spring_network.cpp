@@ -58,7 +58,8 @@ Status validate_network_settings(const SpringNetworkSettings& s, std::size_t nv)
   if (!positive(s.density)) return make_error(ErrorCode::kInvalidArgument, "density must be finite and > 0 (kg/m²)");
   if (!(std::isfinite(s.total_mass) && s.total_mass >= 0))
     return make_error(ErrorCode::kInvalidArgument, "total_mass must be finite and >= 0 (0 = from density)");
-  if (!positive(s.stretch_stiffness) || !positive(s.shear_stiffness) || !(std::isfinite(s.bend_stiffness) && s.bend_stiffness >= 0))
+  if (!positive(s.structural_stiffness) || !positive(s.shear_stiffness) || !(std::isfinite(s.bend_stiffness) && s.bend_stiffness >= 0) ||
+      !(std::isfinite(s.dihedral_stiffness) && s.dihedral_stiffness >= 0))
     return make_error(ErrorCode::kInvalidArgument, "stiffness must be finite and > 0 (bend >= 0), in N/m");
   if (!(std::isfinite(s.tether_slack) && s.tether_slack >= 0))
     return make_error(ErrorCode::kInvalidArgument, "tether_slack must be finite and >= 0");
@@ -264,12 +265,12 @@ Result<SpringNetwork> build_spring_network(const TriangleMesh& garment, Span<con
       add(net.shear, e.a, e.b, s.shear_stiffness);
       add(net.shear, e.opposite[0], e.opposite[1], s.shear_stiffness);
     } else {
-      add(net.structural, e.a, e.b, s.stretch_stiffness);
+      add(net.structural, e.a, e.b, s.structural_stiffness);
     }
-    if (e.opposite[1] == kNone || s.bend_stiffness <= 0) continue;
-    if (s.bend == BendModel::kDistance && !diagonal) {
+    if (e.opposite[1] == kNone) continue;
+    if (s.bend == BendModel::kDistance && !diagonal && s.bend_stiffness > 0) {
       add(net.bend, e.opposite[0], e.opposite[1], s.bend_stiffness);
-    } else if (s.bend == BendModel::kDihedral) {
+    } else if (s.bend == BendModel::kDihedral && s.dihedral_stiffness > 0) {
       // Orient the hinge as (x0, x1, wing of the face that runs x0 → x1).
       std::uint32_t a = e.a, b = e.b, c = e.opposite[0], d = e.opposite[1];
       const Triangle& f0 = net.triangles[e.face[0]];
@@ -282,7 +283,7 @@ Result<SpringNetwork> build_spring_network(const TriangleMesh& garment, Span<con
       if (!g.valid) continue;
       const bool all_kinematic = a >= net.dynamic_count && b >= net.dynamic_count && c >= net.dynamic_count &&
                                  d >= net.dynamic_count;
-      if (!all_kinematic) net.dihedral.push_back(DihedralBend{a, b, c, d, static_cast<Real>(g.angle), s.bend_stiffness});
+      if (!all_kinematic) net.dihedral.push_back(DihedralBend{a, b, c, d, static_cast<Real>(g.angle), s.dihedral_stiffness});
     }
   }
   const auto by_first = [](const Spring& p, const Spring& q) { return p.a != q.a ? p.a < q.a : p.b < q.b; };
@@ -324,8 +325,8 @@ Result<SpringNetwork> build_spring_network_from_edges(Span<const Vec3> positions
     if (a == b || (a >= net.dynamic_count && b >= net.dynamic_count)) continue;
     net.structural.push_back(Spring{std::min(a, b), std::max(a, b), (positions[e.a] - positions[e.b]).norm(),
                                     s.vertex_stiffness_scale.empty()
-                                        ? s.stretch_stiffness
-                                        : s.stretch_stiffness * Real(0.5) * (s.vertex_stiffness_scale[e.a] + s.vertex_stiffness_scale[e.b])});
+                                        ? s.structural_stiffness
+                                        : s.structural_stiffness * Real(0.5) * (s.vertex_stiffness_scale[e.a] + s.vertex_stiffness_scale[e.b])});
     particle_edges.push_back({a, b});
   }
   add_tethers(particle_edges, s, net);

@@ -80,7 +80,7 @@ long allocations_in_steps(const std::string& scene_name, Integrator integrator, 
   EXPECT_TRUE(scene.ok()) << scene.message();
   GarmentSettings s = scene->settings;
   s.integrator = integrator;
-  s.iterations = integrator == Integrator::kImplicitEuler ? 10 : 2;
+  set_iterations(s, integrator == Integrator::kImplicitEuler ? 10 : 2);
   auto g = Garment::create(scene->asset, s);
   EXPECT_TRUE(g.ok()) << g.message();
   Pose pose;

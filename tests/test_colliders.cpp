@@ -109,7 +109,7 @@ TEST(ClosedForm, MatchesFclSignedDistanceOverRandomPointsAndPoses) {
           ++compared;
           continue;
         }
-        const Result<SurfaceDistance> oracle = signed_distance_fcl(shape, t, p);
+        const Result<SurfaceDistance> oracle = signed_distance(shape, t, p, DistancePath::kFcl);
         ASSERT_TRUE(oracle.ok()) << oracle.message();
         EXPECT_NEAR(analytic->distance, oracle->distance, c.tolerance)
             << to_string(c.type) << " pose " << pose << " point " << i;
@@ -133,12 +133,15 @@ TEST(ClosedForm, BoxesGoThroughFcl) {
   for (int pose = 0; pose < 10; ++pose) {
     const ColliderShape box = random_shape(ShapeType::kBox, rng);
     const Transform t = random_pose(rng);
-    EXPECT_FALSE(signed_distance(box, t, Vec3::Zero()).ok());  // no closed form
     for (int i = 0; i < 50; ++i) {
       const Vec3 p = t * Vec3(u(rng), u(rng), u(rng));
-      const Result<SurfaceDistance> d = signed_distance_fcl(box, t, p);
+      const Result<SurfaceDistance> d = signed_distance(box, t, p, DistancePath::kFcl);
       ASSERT_TRUE(d.ok()) << d.message();
       EXPECT_NEAR(d->distance, box_distance(box.half_extents, t, p), 2e-3f);
+      // A box has no closed form: the default path is FCL's.
+      const Result<SurfaceDistance> by_default = signed_distance(box, t, p);
+      ASSERT_TRUE(by_default.ok());
+      EXPECT_EQ(by_default->distance, d->distance);
     }
   }
 }
@@ -214,8 +217,8 @@ TEST(EdgeCollision, KeepsTheDrapesSpringsOutOfTheSphereAtOneSubstep) {
   ASSERT_TRUE(scene.ok());
   GarmentSettings s = scene->settings;
   s.substeps = 1;
-  s.iterations = 1;
-  s.edge_collision = true;
+  s.xpbd.passes = 1;
+  s.collision.edges = true;
   const Worst worst = run_scene(scene.value(), s, 240, 120);
   EXPECT_LT(worst.penetration, 1e-3f);
   EXPECT_LT(worst.strain, 2.0f);
@@ -234,7 +237,7 @@ TEST(ImplicitContacts, ConvergedImplicitStepsDoNotRatchetTheSkirtOnTheLegs) {
     GarmentSettings s = scene->settings;
     s.integrator = integrator;
     s.substeps = 1;
-    s.iterations = iterations;
+    set_iterations(s, iterations);
     const Worst worst = run_scene(scene.value(), s, 360, 240);
     EXPECT_LT(worst.penetration, 1e-3f);
     EXPECT_LT(worst.strain, 1.5f);
@@ -255,7 +258,7 @@ TEST(Penetration, FclOnlyPathAgreesWithTheClosedForm) {
   auto scene = scenes::make_scene("s3-legs");
   ASSERT_TRUE(scene.ok());
   GarmentSettings s = scene->settings;
-  s.collision_path = CollisionPath::kFclOnly;
+  s.collision.path = CollisionPath::kFclOnly;
   EXPECT_LT(run_scene(scene.value(), s, 120).penetration, 1e-3f);
 }
 
@@ -271,13 +274,13 @@ TEST(ContinuousCollision, AThinCapsuleSweptThroughACalmClothInOneFrameDoesNotTun
   rod.joint = 0;
   rod.local = Transform(Eigen::AngleAxis<Real>(kPi / 2, Vec3::UnitZ()));  // along x
   b.proxies.push_back(rod);
-  auto asset = build_cloth(m, {Pin{0, Pin::kWorld}, Pin{14, Pin::kWorld}, Pin{210, Pin::kWorld}, Pin{224, Pin::kWorld}}, b);
+  auto asset = build_cloth(m, {Pin{0, kWorldJoint}, Pin{14, kWorldJoint}, Pin{210, kWorldJoint}, Pin{224, kWorldJoint}}, b);
   ASSERT_TRUE(asset.ok()) << asset.message();
   for (bool ccd : {true, false}) {
     GarmentSettings s;
     s.substeps = 1;
     s.gravity.setZero();
-    s.continuous_collision = ccd;
+    s.collision.continuous = ccd;
     auto garment = Garment::create(asset.value(), s);
     Pose pose;
     pose.joints.assign(1, Transform(Eigen::Translation<Real, 3>(0, 0.1f, 0)));
@@ -318,8 +321,8 @@ TEST(Friction, HoldsADrapedClothThatSlidesOffWithoutIt) {
     for (int with_friction = 0; with_friction < 2; ++with_friction) {
       GarmentSettings s;
       s.integrator = integrator;
-      s.static_friction = with_friction ? 1.0f : 0.0f;
-      s.kinetic_friction = with_friction ? 0.8f : 0.0f;
+      s.collision.static_friction = with_friction ? 1.0f : 0.0f;
+      s.collision.kinetic_friction = with_friction ? 0.8f : 0.0f;
       auto garment = Garment::create(asset, s);
       const Pose pose;
       for (int f = 0; f < 240; ++f) ASSERT_TRUE(garment->step(pose, 1 / 60.f).ok());
@@ -424,10 +427,19 @@ void check_fit(const Body& body, const std::vector<ColliderProxy>& proxies, cons
 
 TEST(Fitting, ProxiesCoverTheMannequinWithoutBeingFat) {
   const Body body = scenes::make_mannequin();
-  check_fit(body, fit_proxies(body, ProxyFitSettings{}), "mannequin");
+  const Result<std::vector<ColliderProxy>> fitted = fit_proxies(body, ProxyFitSettings{});
+  ASSERT_TRUE(fitted.ok()) << fitted.message();
+  check_fit(body, fitted.value(), "mannequin");
   ProxyFitSettings off;
   off.enabled = false;
-  EXPECT_TRUE(fit_proxies(body, off).empty());
+  ASSERT_TRUE(fit_proxies(body, off).ok());
+  EXPECT_TRUE(fit_proxies(body, off)->empty());
+  // Nothing to fit is said, not returned as an empty list.
+  ProxyFitSettings demanding;
+  demanding.min_vertices = 1000000;
+  const Result<std::vector<ColliderProxy>> none = fit_proxies(body, demanding);
+  EXPECT_FALSE(none.ok());
+  EXPECT_NE(none.message().find("nothing to fit"), std::string::npos) << none.message();
 }
 
 TEST(Fitting, BuildGarmentTrimsFittedProxiesClearOfTheGarment) {

@@ -84,9 +84,9 @@ TEST(BuildGarment, DropsDegenerateTrianglesWithAWarning) {
 
 TEST(BuildCloth, RejectsBadPins) {
   const TriangleMesh m = test::make_square(4, 1, 0);
-  EXPECT_FALSE(build_cloth(m, {Pin{99, Pin::kWorld}}).ok());
+  EXPECT_FALSE(build_cloth(m, {Pin{99, kWorldJoint}}).ok());
   EXPECT_FALSE(build_cloth(m, {Pin{0, -7}}).ok());
-  auto ok = build_cloth(m, {Pin{0, Pin::kWorld}, Pin{3, 2}});
+  auto ok = build_cloth(m, {Pin{0, kWorldJoint}, Pin{3, 2}});
   ASSERT_TRUE(ok.ok()) << ok.message();
   EXPECT_EQ(ok.value()->joint_count, 3u);
 }
@@ -99,15 +99,20 @@ TEST(GarmentSettings, ValidationRejectsEachBadField) {
     return !validate_settings(s).ok();
   };
   EXPECT_TRUE(bad([](GarmentSettings& s) { s.substeps = 0; }));
-  EXPECT_TRUE(bad([](GarmentSettings& s) { s.iterations = 0; }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.xpbd.passes = 0; }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.implicit_euler.max_cg_iterations = 0; }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.implicit_euler.cg_tolerance = 0; }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.fast_mass_spring.iterations = 0; }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.integrator = static_cast<Integrator>(99); }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.kernels = static_cast<KernelPath>(7); }));
   EXPECT_TRUE(bad([](GarmentSettings& s) { s.linear_damping = -1; }));
   EXPECT_TRUE(bad([](GarmentSettings& s) { s.gravity.x() = std::numeric_limits<Real>::quiet_NaN(); }));
   EXPECT_TRUE(bad([](GarmentSettings& s) { s.wind.velocity.y() = std::numeric_limits<Real>::infinity(); }));
   EXPECT_TRUE(bad([](GarmentSettings& s) { s.stiffness_scale = 0; }));
   EXPECT_TRUE(bad([](GarmentSettings& s) { s.inertia_scale = 1.5f; }));
   EXPECT_TRUE(bad([](GarmentSettings& s) { s.max_dt = 0; }));
-  EXPECT_TRUE(bad([](GarmentSettings& s) { s.thickness = -0.1f; }));
-  EXPECT_TRUE(bad([](GarmentSettings& s) { s.static_friction = std::numeric_limits<Real>::quiet_NaN(); }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.collision.thickness = -0.1f; }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.collision.static_friction = std::numeric_limits<Real>::quiet_NaN(); }));
   Fixture f;
   auto g = Garment::create(f.asset);
   ASSERT_TRUE(g.ok());

@@ -51,11 +51,11 @@ std::vector<Config> configs_for(const scenes::Scene& scene) {
     GarmentSettings s = scene.settings;
     s.integrator = i;
     s.substeps = substeps;
-    s.iterations = iterations;
+    set_iterations(s, iterations);
     return s;
   };
   const int stable = stable_substeps(*scene.asset, 1 / scene.fps);
-  out.push_back({"xpbd", with(Integrator::kXpbd, scene.settings.substeps, scene.settings.iterations)});
+  out.push_back({"xpbd", with(Integrator::kXpbd, scene.settings.substeps, scene.settings.xpbd.passes)});
   out.push_back({"xpbd-2x4", with(Integrator::kXpbd, 2, 4)});
   out.push_back({"implicit-euler", with(Integrator::kImplicitEuler, 1, 10)});
   out.push_back({"fast-mass-spring", with(Integrator::kFastMassSpring, 1, 5)});
@@ -75,7 +75,7 @@ std::vector<Config> configs_for(const scenes::Scene& scene) {
   }
   if (scene.name == "s2-drape" || scene.name == "s3-legs") {
     GarmentSettings edges = with(Integrator::kXpbd, 1, 1);
-    edges.edge_collision = true;
+    edges.collision.edges = true;
     out.push_back({"xpbd-1x1-edges", edges});
   }
   return out;

@@ -46,8 +46,8 @@ void expect_valid_weights(const std::vector<SkinWeights>& weights, std::size_t j
 TEST(Regions, AGarmentOneMillimetreOffTheBodyIsAllTight) {
   for (const Body& body : {test::make_cylinder_body(3, 0.1f), scenes::make_mannequin()}) {
     const TriangleMesh garment = offset_surface(body, 0.001f);
-    const TriangleBvh index(body.skin.mesh.positions, body.skin.mesh.triangles);
-    auto regions = classify_regions(body, index, garment, RegionSettings{});
+    const BodySurface index(body);
+    auto regions = classify_regions(index, garment, RegionSettings{});
     ASSERT_TRUE(regions.ok()) << regions.message();
     EXPECT_EQ(regions->count(VertexClass::kTight), garment.vertex_count());
     EXPECT_LE(regions->threshold, 0.006f);
@@ -57,12 +57,12 @@ TEST(Regions, AGarmentOneMillimetreOffTheBodyIsAllTight) {
 TEST(SkinTransfer, SeedModeCopiesTheNearestVertexAndTheDefaultInterpolates) {
   const Body body = test::make_cylinder_body(3, 0.1f);
   const TriangleMesh garment = offset_surface(body, 0.001f);
-  const TriangleBvh index(body.skin.mesh.positions, body.skin.mesh.triangles);
+  const BodySurface index(body);
   SkinTransferSettings seed;
   seed.mode = TransferMode::kNearestVertex;
-  auto exact = transfer_skin_weights(body, index, garment, seed);
+  auto exact = transfer_skin_weights(index, garment, seed);
   ASSERT_TRUE(exact.ok()) << exact.message();
-  auto blended = transfer_skin_weights(body, index, garment, SkinTransferSettings{});
+  auto blended = transfer_skin_weights(index, garment, SkinTransferSettings{});
   ASSERT_TRUE(blended.ok()) << blended.message();
   for (std::size_t v = 0; v < garment.vertex_count(); ++v)
     for (std::uint16_t j = 0; j < 3; ++j) {
@@ -76,8 +76,8 @@ TEST(SkinTransfer, SeedModeCopiesTheNearestVertexAndTheDefaultInterpolates) {
 TEST(SkinTransfer, TheMannequinsOwnSurfaceGetsItsOwnWeights) {
   const Body body = scenes::make_mannequin();
   const TriangleMesh garment = offset_surface(body, 0.001f);
-  const TriangleBvh index(body.skin.mesh.positions, body.skin.mesh.triangles);
-  auto blended = transfer_skin_weights(body, index, garment, SkinTransferSettings{});
+  const BodySurface index(body);
+  auto blended = transfer_skin_weights(index, garment, SkinTransferSettings{});
   ASSERT_TRUE(blended.ok());
   expect_valid_weights(blended->weights, body.skeleton.joint_count());
   // Closest points at concave spots fall between vertices: most match closely, all roughly.
@@ -95,8 +95,8 @@ TEST(SkinTransfer, AFarVertexIsReportedNotBound) {
   const Body body = test::make_cylinder_body(2, 0.1f);
   TriangleMesh garment = offset_surface(body, 0.01f);
   garment.positions[17] += Vec3(3, 0, 0);
-  const TriangleBvh index(body.skin.mesh.positions, body.skin.mesh.triangles);
-  auto r = transfer_skin_weights(body, index, garment, SkinTransferSettings{});
+  const BodySurface index(body);
+  auto r = transfer_skin_weights(index, garment, SkinTransferSettings{});
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.message().find("vertex 17"), std::string::npos) << r.message();
   auto built = build_garment(body, garment);
@@ -108,11 +108,11 @@ TEST(SkinTransfer, SmoothingKeepsWeightsValidAndReducesCreases) {
   const Body body = scenes::make_mannequin();
   auto skirt = scenes::make_skirt(body);
   ASSERT_TRUE(skirt.ok());
-  const TriangleBvh index(body.skin.mesh.positions, body.skin.mesh.triangles);
+  const BodySurface index(body);
   SkinTransferSettings smooth;
   smooth.smoothing_passes = 4;
-  auto raw = transfer_skin_weights(body, index, skirt.value(), SkinTransferSettings{});
-  auto soft = transfer_skin_weights(body, index, skirt.value(), smooth);
+  auto raw = transfer_skin_weights(index, skirt.value(), SkinTransferSettings{});
+  auto soft = transfer_skin_weights(index, skirt.value(), smooth);
   ASSERT_TRUE(raw.ok() && soft.ok());
   expect_valid_weights(soft->weights, body.skeleton.joint_count());
   // Largest weight jump across an edge, summed over joints.
@@ -231,17 +231,17 @@ TEST(Regions, ALooseTubeAroundTheShinIsASleeveWhenEnabled) {
       tube.triangles.push_back({{id(r, k), id(r, k + 1), id(r + 1, k + 1)}});
       tube.triangles.push_back({{id(r, k), id(r + 1, k + 1), id(r + 1, k)}});
     }
-  const TriangleBvh index(body.skin.mesh.positions, body.skin.mesh.triangles);
+  const BodySurface index(body);
   RegionSettings s;
-  auto off = classify_regions(body, index, tube, s);
+  auto off = classify_regions(index, tube, s);
   ASSERT_TRUE(off.ok());
   EXPECT_EQ(off->sleeve_count(), 0u);
   s.detect_sleeves = true;
-  auto on = classify_regions(body, index, tube, s);
+  auto on = classify_regions(index, tube, s);
   ASSERT_TRUE(on.ok());
   EXPECT_GT(on->sleeve_count(), on->count(VertexClass::kLoose) / 2);
   for (std::size_t v = 0; v < tube.vertex_count(); ++v) {
-    if (!on->sleeve[v]) continue;
+    if (on->sleeve_joint[v] < 0) continue;
     EXPECT_EQ(on->vertex_class[v], VertexClass::kLoose);  // a subset of loose
     EXPECT_EQ(on->sleeve_joint[v], shin);
     EXPECT_GT(on->max_distance[v], 0.1f);   // anywhere within the bounding cylinder's section

@@ -39,7 +39,7 @@ TEST(Determinism, SameSceneSteppedTwiceGivesBitIdenticalPositions) {
     for (Integrator i : {Integrator::kXpbd, Integrator::kImplicitEuler, Integrator::kFastMassSpring}) {
       GarmentSettings s = scene->settings;
       s.integrator = i;
-      s.iterations = i == Integrator::kImplicitEuler ? 10 : 2;
+      set_iterations(s, i == Integrator::kImplicitEuler ? 10 : 2);
       EXPECT_EQ(run_hash(scene.value(), s, 60), run_hash(scene.value(), s, 60)) << name << " " << to_string(i);
     }
   }
@@ -81,7 +81,7 @@ TEST(Extremes, WithCollisionsNoNaNEverReachesTheOutput) {
     for (Real mass : {1e-6f, 1e-2f, 10.0f}) {
       BuildSettings b;
       b.springs.total_mass = mass * 64;
-      b.springs.stretch_stiffness = stiffness;
+      b.springs.structural_stiffness = stiffness;
       b.springs.shear_stiffness = stiffness;
       b.springs.bend_stiffness = stiffness / 10;
       ColliderProxy sphere;
@@ -96,7 +96,7 @@ TEST(Extremes, WithCollisionsNoNaNEverReachesTheOutput) {
       cone.shape = ColliderShape::tapered_capsule(0.08f, 0.03f, 0.1f);
       cone.local = Transform(Eigen::Translation<Real, 3>(0.1f, 0.35f, 0));
       b.proxies.push_back(cone);
-      auto asset = build_cloth(m, {Pin{0, Pin::kWorld}}, b);
+      auto asset = build_cloth(m, {Pin{0, kWorldJoint}}, b);
       ASSERT_TRUE(asset.ok()) << asset.message();
       for (Real dt : {1e-4f, 1.0f / 60, 0.1f})
         for (Integrator i : kAll)
@@ -105,8 +105,8 @@ TEST(Extremes, WithCollisionsNoNaNEverReachesTheOutput) {
             if (path == CollisionPath::kFclOnly && !corner) continue;  // FCL is slow: the corners suffice
             GarmentSettings s;
             s.integrator = i;
-            s.iterations = i == Integrator::kImplicitEuler ? 20 : 4;
-            s.collision_path = path;
+            set_iterations(s, i == Integrator::kImplicitEuler ? 20 : 4);
+            s.collision.path = path;
             auto g = Garment::create(asset.value(), s);
             const Pose pose;
             for (int f = 0; f < 30; ++f) {
@@ -127,25 +127,26 @@ TEST(Extremes, WithoutASpeedLimitADivergedStateIsResetBeforeItOverflowsTheFloatO
   // Found by fuzz_step; every value here passes validation on its own.
   const TriangleMesh m = scenes::make_grid(6, 6, Vec3(-0.2f, 0.5f, -0.2f), Vec3(0.4f, 0, 0), Vec3(0, 0, 0.4f));
   BuildSettings b;
-  b.springs.stretch_stiffness = b.springs.shear_stiffness = b.springs.bend_stiffness = 2e38f;
+  b.springs.structural_stiffness = b.springs.shear_stiffness = b.springs.bend_stiffness = b.springs.dihedral_stiffness = 2e38f;
   b.springs.total_mass = b.springs.density = 2e38f;
   b.springs.bend = BendModel::kDihedral;
   b.springs.tethers = true;
   ColliderProxy box;  // FCL's sphere–box test aborts on a non-finite point: it must never get one
   box.shape = ColliderShape::box(Vec3(0.7f, 0.7f, 0.7f));
   b.proxies.push_back(box);
-  auto asset = build_cloth(m, {Pin{0, Pin::kWorld}}, b);
+  auto asset = build_cloth(m, {Pin{0, kWorldJoint}}, b);
   ASSERT_TRUE(asset.ok());
   for (Integrator i : kAll) {
     GarmentSettings s;
     s.integrator = i;
-    s.collision_path = CollisionPath::kFclOnly;
+    s.collision.path = CollisionPath::kFclOnly;
     s.max_speed = std::numeric_limits<Real>::infinity();
     s.stiffness_scale = 2e38f;
     s.wind.velocity = Vec3(2e38f, 2e38f, -1e38f);
-    s.wind.gust_amplitude = s.wind.turbulence = s.thickness = 2e38f;
+    s.wind.gust_amplitude = s.wind.turbulence = s.collision.thickness = 2e38f;
     s.linear_damping = 2.5f;
-    s.substeps = s.iterations = 2;
+    s.substeps = 2;
+    set_iterations(s, 2);
     auto g = Garment::create(asset.value(), s);
     ASSERT_TRUE(g.ok()) << g.message();
     bool reset = false;
@@ -166,7 +167,7 @@ TEST(Extremes, WithoutASpeedLimitADivergedStateIsResetBeforeItOverflowsTheFloatO
 TEST(Extremes, AHugeFrameTimeIsSplitThenClampedNotOverflowed) {
   // dt / max_dt overflowed float and then int before it was clamped. Found by fuzz_step.
   const TriangleMesh m = scenes::make_grid(4, 4, Vec3(0, 1, 0), Vec3(0.3f, 0, 0), Vec3(0, -0.3f, 0));
-  auto asset = build_cloth(m, {Pin{0, Pin::kWorld}}, BuildSettings{});
+  auto asset = build_cloth(m, {Pin{0, kWorldJoint}}, BuildSettings{});
   ASSERT_TRUE(asset.ok());
   GarmentSettings s;
   s.max_dt = 1e-4f;
@@ -192,7 +193,7 @@ TEST(Extremes, DegenerateGeometryStaysFinite) {
     BuildSettings b;
     b.springs.total_mass = 0.01f;
     b.springs.bend = bend;
-    auto asset = build_cloth(m, {Pin{0, Pin::kWorld}}, b);
+    auto asset = build_cloth(m, {Pin{0, kWorldJoint}}, b);
     ASSERT_TRUE(asset.ok()) << asset.message();
     EXPECT_FALSE(asset.value()->warnings.empty());  // the zero-area triangle was dropped
     for (Integrator i : kAll) {
@@ -259,7 +260,7 @@ TEST(BadInput, EveryEntryPointReturnsAnError) {
   b.springs.density = -1;
   EXPECT_FALSE(build_cloth(cloth, {}, b).ok());
   b = {};
-  b.springs.stretch_stiffness = kNaN;
+  b.springs.structural_stiffness = kNaN;
   EXPECT_FALSE(build_cloth(cloth, {}, b).ok());
   b = {};
   ColliderProxy nan_proxy;
@@ -270,7 +271,7 @@ TEST(BadInput, EveryEntryPointReturnsAnError) {
   b.regions.tight_factor = -1;
   EXPECT_FALSE(build_garment(body, cloth, b).ok());
   b = {};
-  b.transfer.max_distance = 0;
+  b.transfer.search_radius = 0;
   EXPECT_FALSE(build_garment(body, cloth, b).ok());
   // build_strands
   BuildSettings strands;
@@ -280,21 +281,22 @@ TEST(BadInput, EveryEntryPointReturnsAnError) {
   EXPECT_FALSE(build_strands({Vec3::Zero(), Vec3(kNaN, 0, 0)}, {{0, 1}}, {}, strands).ok());
   EXPECT_FALSE(build_strands({Vec3::Zero(), Vec3::UnitX()}, {{0, 1}}, {}, BuildSettings{}).ok());  // no total mass
   // Lower-level builders
-  const TriangleBvh index(body.skin.mesh.positions, body.skin.mesh.triangles);
-  EXPECT_FALSE(classify_regions(body, TriangleBvh{}, cloth, RegionSettings{}).ok());
+  const BodySurface surface(body);
+  const Body no_triangles;
+  EXPECT_FALSE(classify_regions(BodySurface(no_triangles), cloth, RegionSettings{}).ok());
   const std::vector<ClosestPoint> wrong(2);
-  EXPECT_FALSE(transfer_skin_weights(body, index, cloth, SkinTransferSettings{}, &wrong).ok());
+  EXPECT_FALSE(transfer_skin_weights(surface, cloth, SkinTransferSettings{}, &wrong).ok());
   const std::vector<std::uint8_t> two(2, 1);
   EXPECT_FALSE(build_spring_network(cloth, two, std::vector<std::uint8_t>(cloth.vertex_count(), 0), SpringNetworkSettings{}).ok());
   EXPECT_FALSE(build_spring_network(cloth, {}, two, SpringNetworkSettings{}).ok());
   // Queries
   EXPECT_FALSE(signed_distance(ColliderShape::sphere(0.1f), Transform::Identity(), Vec3(kNaN, 0, 0)).ok());
   EXPECT_FALSE(validate_shape(ColliderShape::sphere(2e38f)).ok());  // finite, but r² overflows float
-  EXPECT_FALSE(signed_distance_fcl(ColliderShape::box(Vec3::Ones()), Transform::Identity(), Vec3(1e30f, 0, 0)).ok());
-  EXPECT_FALSE(signed_distance_fcl(ColliderShape::sphere(-1), Transform::Identity(), Vec3::Zero()).ok());
+  EXPECT_FALSE(signed_distance(ColliderShape::box(Vec3::Ones()), Transform::Identity(), Vec3(1e30f, 0, 0), DistancePath::kFcl).ok());
+  EXPECT_FALSE(signed_distance(ColliderShape::sphere(-1), Transform::Identity(), Vec3::Zero(), DistancePath::kFcl).ok());
   Transform nan_transform = Transform::Identity();
   nan_transform(1, 1) = kNaN;
-  EXPECT_FALSE(signed_distance_fcl(ColliderShape::box(Vec3::Ones()), nan_transform, Vec3::Zero()).ok());
+  EXPECT_FALSE(signed_distance(ColliderShape::box(Vec3::Ones()), nan_transform, Vec3::Zero(), DistancePath::kFcl).ok());
   // Garment
   auto asset = build_garment(body, test::make_square(4, 0.3f, 0.5f));
   ASSERT_TRUE(asset.ok()) << asset.message();
@@ -316,7 +318,7 @@ TEST(BadInput, EveryEntryPointReturnsAnError) {
   EXPECT_FALSE(g->teleport(far).ok());
   EXPECT_FALSE(g->set_velocities(std::vector<Vec3>(3)).ok());
   EXPECT_FALSE(g->set_velocities(std::vector<Vec3>(asset.value()->vertex_count(), Vec3(kNaN, 0, 0))).ok());
-  EXPECT_FALSE(g->set_world_collider(99, Transform::Identity()).ok());
+  EXPECT_FALSE(g->set_world_proxy(99, Transform::Identity()).ok());
   float small[3];
   EXPECT_FALSE(g->copy_positions(small, 12, sizeof small).ok());
   for (const Vec3& p : g->positions()) EXPECT_TRUE(p.allFinite());

@@ -31,9 +31,9 @@ std::shared_ptr<const GarmentAsset> make_chain(int n, Real mass_each, Real k, Re
   for (int i = 0; i < n; ++i) edges.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(i + 1)});
   BuildSettings b;
   b.springs.total_mass = mass_each * Real(n);
-  b.springs.stretch_stiffness = k;
+  b.springs.structural_stiffness = k;
   b.springs.tethers = tethers;
-  auto asset = build_strands(x, edges, {Pin{0, Pin::kWorld}}, b);
+  auto asset = build_strands(x, edges, {Pin{0, kWorldJoint}}, b);
   EXPECT_TRUE(asset.ok()) << asset.message();
   return asset.value();
 }
@@ -42,10 +42,10 @@ GarmentSettings quiet_settings(Integrator integrator, int substeps, int iteratio
   GarmentSettings s;
   s.integrator = integrator;
   s.substeps = substeps;
-  s.iterations = iterations;
+  set_iterations(s, iterations);
   s.linear_damping = damping;
   s.max_speed = std::numeric_limits<Real>::infinity();
-  s.cg_tolerance = 1e-7f;
+  s.implicit_euler.cg_tolerance = 1e-7f;
   return s;
 }
 
@@ -90,10 +90,10 @@ TEST(Pendulum, PeriodMatchesTheAnalyticPeriod) {
                                 Integrator::kImplicitEuler, Integrator::kFastMassSpring}) {
     BuildSettings b;
     b.springs.total_mass = 1;
-    b.springs.stretch_stiffness = 1e5f;
+    b.springs.structural_stiffness = 1e5f;
     b.springs.tethers = false;
     const std::vector<Vec3> x = {Vec3::Zero(), Vec3(length * std::sin(theta0), -length * std::cos(theta0), 0)};
-    auto asset = build_strands(x, {{0, 1}}, {Pin{0, Pin::kWorld}}, b);
+    auto asset = build_strands(x, {{0, 1}}, {Pin{0, kWorldJoint}}, b);
     ASSERT_TRUE(asset.ok());
     auto garment = Garment::create(asset.value(), quiet_settings(integrator, 1, 20, 0));
     const Pose pose;
@@ -160,9 +160,9 @@ TEST(Energy, SymplecticIntegratorsDoNotDriftOverTenThousandSteps) {
     for (std::uint32_t i = 0; i < 4; ++i) edges.push_back({i, i + 1});
     BuildSettings b;
     b.springs.total_mass = 0.4f;
-    b.springs.stretch_stiffness = 1000;
+    b.springs.structural_stiffness = 1000;
     b.springs.tethers = false;
-    auto asset = build_strands(x, edges, {Pin{0, Pin::kWorld}}, b);
+    auto asset = build_strands(x, edges, {Pin{0, kWorldJoint}}, b);
     ASSERT_TRUE(asset.ok());
     auto garment = Garment::create(asset.value(), quiet_settings(integrator, 1, 1, 0));
     const Pose pose;
@@ -186,10 +186,10 @@ namespace {
 std::shared_ptr<const GarmentAsset> make_swinging_cloth(int n, Real stiffness, bool tethers) {
   const TriangleMesh m = scenes::make_grid(n, n, Vec3(-0.25f, 1, 0), Vec3(0.5f, 0, 0), Vec3(0, 0, 0.5f));
   std::vector<Pin> pins;
-  for (int c = 0; c < n; ++c) pins.push_back(Pin{static_cast<std::uint32_t>(c), Pin::kWorld});
+  for (int c = 0; c < n; ++c) pins.push_back(Pin{static_cast<std::uint32_t>(c), kWorldJoint});
   BuildSettings b;
   b.springs.total_mass = 0.2f;
-  b.springs.stretch_stiffness = stiffness;
+  b.springs.structural_stiffness = stiffness;
   b.springs.tethers = tethers;
   auto asset = build_cloth(m, pins, b);
   EXPECT_TRUE(asset.ok());
@@ -231,10 +231,10 @@ TEST(Xpbd, RestShapeDoesNotDependOnTheFrameRate) {
   const int n = 8;
   const TriangleMesh m = scenes::make_grid(n, n, Vec3(-0.25f, 1, 0), Vec3(0.5f, 0, 0), Vec3(0, -0.5f, 0));
   std::vector<Pin> pins;
-  for (int c = 0; c < n; ++c) pins.push_back(Pin{static_cast<std::uint32_t>(c), Pin::kWorld});
+  for (int c = 0; c < n; ++c) pins.push_back(Pin{static_cast<std::uint32_t>(c), kWorldJoint});
   BuildSettings b;
   b.springs.total_mass = 0.2f;
-  b.springs.stretch_stiffness = 50;
+  b.springs.structural_stiffness = 50;
   b.springs.shear_stiffness = 50;
   b.springs.tethers = false;
   const auto asset = build_cloth(m, pins, b).value();
@@ -262,7 +262,7 @@ TEST(Xpbd, WidePassGivesTheScalarPassesBits) {
     GarmentSettings s = scene->settings;
     s.integrator = Integrator::kXpbd;
     s.substeps = 2;
-    s.iterations = iterations;
+    s.xpbd.passes = iterations;
     std::vector<Vec3> out[2];
     for (int scalar = 0; scalar < 2; ++scalar) {
       if (scalar) setenv("CLOTHSIM_NO_AVX2", "1", 1);
@@ -292,7 +292,7 @@ TEST(Tethers, LargeFlagsStayFiniteAndBelowTwoPercentStrain) {
       ASSERT_TRUE(scene.ok());
       GarmentSettings s = scene->settings;
       s.integrator = integrator;
-      if (integrator == Integrator::kImplicitEuler) s.iterations = 20;
+      set_iterations(s, integrator == Integrator::kImplicitEuler ? 20 : 1);
       auto garment = Garment::create(scene->asset, s);
       const Pose pose;
       Real peak = 0;
@@ -312,7 +312,7 @@ TEST(Wind, AFlagFacingTheWindIsPushedFurtherThanOneEdgeOn) {
   const int n = 12;
   const TriangleMesh m = scenes::make_grid(n, n, Vec3(-0.5f, 1, 0), Vec3(1, 0, 0), Vec3(0, -1, 0));
   std::vector<Pin> pins;
-  for (int c = 0; c < n; ++c) pins.push_back(Pin{static_cast<std::uint32_t>(c), Pin::kWorld});
+  for (int c = 0; c < n; ++c) pins.push_back(Pin{static_cast<std::uint32_t>(c), kWorldJoint});
   BuildSettings b;
   b.springs.total_mass = 0.2f;
   auto asset = build_cloth(m, pins, b).value();
@@ -365,12 +365,12 @@ TEST(Wind, GustsAreDeterministicForASeed) {
 TEST(Extremes, StableIntegratorsNeverProduceNaNAndExplicitOnesFlagInstability) {
   const TriangleMesh m = scenes::make_grid(8, 8, Vec3(-0.2f, 1, 0), Vec3(0.4f, 0, 0), Vec3(0, -0.4f, 0));
   std::vector<Pin> pins;
-  for (std::uint32_t c = 0; c < 8; ++c) pins.push_back(Pin{c, Pin::kWorld});
+  for (std::uint32_t c = 0; c < 8; ++c) pins.push_back(Pin{c, kWorldJoint});
   for (Real stiffness : {1.0f, 1e3f, 1e6f, 1e9f})
     for (Real mass_ratio : {1.0f, 1e6f}) {
       BuildSettings b;
       b.springs.total_mass = 0.1f;
-      b.springs.stretch_stiffness = stiffness;
+      b.springs.structural_stiffness = stiffness;
       b.springs.shear_stiffness = stiffness / 10;
       b.springs.bend_stiffness = stiffness / 100;
       b.springs.vertex_mass_scale.resize(64);
@@ -381,7 +381,7 @@ TEST(Extremes, StableIntegratorsNeverProduceNaNAndExplicitOnesFlagInstability) {
         for (Integrator integrator : kAll) {
           GarmentSettings s;
           s.integrator = integrator;
-          s.iterations = integrator == Integrator::kImplicitEuler ? 20 : 4;
+          set_iterations(s, integrator == Integrator::kImplicitEuler ? 20 : 4);
           auto garment = Garment::create(asset.value(), s);
           const Pose pose;
           std::uint32_t warnings = 0;

@@ -28,7 +28,7 @@ GarmentSettings settings_for(const scenes::Scene& scene, Integrator i) {
   GarmentSettings s = scene.settings;
   s.integrator = i;
   s.substeps = is_explicit(i) ? 70 : 2;
-  s.iterations = i == Integrator::kImplicitEuler ? 10 : (i == Integrator::kFastMassSpring ? 3 : 2);
+  set_iterations(s, i == Integrator::kImplicitEuler ? 10 : (i == Integrator::kFastMassSpring ? 3 : 2));
   return s;
 }
 

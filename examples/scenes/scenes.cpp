@@ -18,7 +18,7 @@ namespace {
 BuildSettings benchmark_build(const SceneOverrides& o) {
   BuildSettings b;
   b.springs.total_mass = 1;
-  if (o.stiffness > 0) b.springs.stretch_stiffness = o.stiffness;
+  if (o.stiffness > 0) b.springs.structural_stiffness = o.stiffness;
   return b;
 }
 
@@ -28,7 +28,7 @@ GarmentSettings benchmark_settings(int substeps = 2) {
   GarmentSettings s;
   s.integrator = Integrator::kXpbd;
   s.substeps = substeps;
-  s.iterations = 1;
+  s.xpbd.passes = 1;
   return s;
 }
 
@@ -39,7 +39,7 @@ Result<Scene> make_flag(int n, const SceneOverrides& o) {
   scene.description = "S1: " + std::to_string(n) + "x" + std::to_string(n) + " hanging flag, top row pinned";
   const TriangleMesh mesh = make_grid(n, n, Vec3(-0.5f, 1, 0), Vec3(1, 0, 0), Vec3(0, -1, 0));
   std::vector<Pin> pins;
-  for (int c = 0; c < n; ++c) pins.push_back(Pin{static_cast<std::uint32_t>(c), Pin::kWorld});
+  for (int c = 0; c < n; ++c) pins.push_back(Pin{static_cast<std::uint32_t>(c), kWorldJoint});
   Result<std::shared_ptr<const GarmentAsset>> asset = build_cloth(mesh, pins, benchmark_build(o));
   if (!asset) return asset.error();
   scene.asset = asset.value();
@@ -118,7 +118,7 @@ Result<Scene> make_character(const SceneOverrides& o) {
   Result<TriangleMesh> skirt = make_skirt(*body);
   if (!skirt) return skirt.error();
   BuildSettings b;
-  if (o.stiffness > 0) b.springs.stretch_stiffness = o.stiffness;
+  if (o.stiffness > 0) b.springs.structural_stiffness = o.stiffness;
   if (o.density > 0) b.springs.density = o.density;
   Result<Scene> scene = make_body_scene("character", body, skirt.value(), 0, b);
   if (!scene) return scene;
@@ -166,8 +166,8 @@ Result<Scene> make_body_scene(std::string name, std::shared_ptr<const Body> body
   // A garment made for this body may hang farther from it on a big body than 0.5 m.
   BuildSettings b = build;
   const Real height = compute_bounds(body->skin.mesh.positions).extent().maxCoeff();
-  b.transfer.max_distance = std::max(b.transfer.max_distance, Real(0.5) * height);
-  b.fitting.garment_reach = std::max(b.fitting.garment_reach, Real(0.06) * height);
+  b.transfer.search_radius = std::max(b.transfer.search_radius, Real(0.5) * height);
+  b.proxy_trim.reach = std::max(b.proxy_trim.reach, Real(0.06) * height);
   Result<std::shared_ptr<const GarmentAsset>> asset = build_garment(*body, garment, b);
   if (!asset) return asset.error();
   Scene scene;
@@ -176,7 +176,7 @@ Result<Scene> make_body_scene(std::string name, std::shared_ptr<const Body> body
   scene.asset = asset.value();
   scene.settings.integrator = Integrator::kXpbd;
   scene.settings.substeps = 4;
-  scene.settings.iterations = 2;
+  scene.settings.xpbd.passes = 2;
   scene.frames = 180;
   if (clip >= 0) {
     // The garment was made in the bind pose; the clip's first frame may be mid-stride. Ease from

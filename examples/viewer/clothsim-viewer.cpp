@@ -251,7 +251,14 @@ int main(int argc, char** argv) {
   if (scene.body)
     for (const Triangle& t : scene.body->skin.mesh.triangles) body_idx.insert(body_idx.end(), {t.v[0], t.v[1], t.v[2]});
   bool show_regions = false, show_proxies = false, show_springs = false, paused = false;
-  int integrator = static_cast<int>(settings.integrator);
+  // The integrators as the library lists them (its registry).
+  std::vector<const char*> integrator_names;
+  int integrator = 0;
+  for (const IntegratorInfo& info : integrators()) {
+    if (info.integrator == settings.integrator) integrator = static_cast<int>(integrator_names.size());
+    integrator_names.push_back(info.name);
+  }
+  int iterations = clothsim::iterations(settings);
   float yaw = 0.6f, pitch = 0.25f, distance = scene.body ? 3.0f : 2.2f;
   double last_x = 0, last_y = 0;
   Pose pose;
@@ -260,7 +267,6 @@ int main(int argc, char** argv) {
   double sim_time = 0;
   int frame = 0;
   const Real dt = 1 / scene.fps;
-  const char* integrators[] = {"explicit-euler", "symplectic-euler", "verlet", "xpbd", "implicit-euler", "fast-mass-spring"};
   while (!glfwWindowShouldClose(window)) {
     glfwPollEvents();
     if (!paused) {
@@ -346,13 +352,14 @@ int main(int argc, char** argv) {
     ImGui::Begin("clothsim");
     ImGui::Text("%s: %zu vertices, %zu loose", scene.name.c_str(), asset.vertex_count(), asset.regions.count(VertexClass::kLoose));
     bool changed = false;
-    changed |= ImGui::Combo("integrator", &integrator, integrators, 6);
+    changed |= ImGui::Combo("integrator", &integrator, integrator_names.data(), static_cast<int>(integrator_names.size()));
     changed |= ImGui::SliderInt("substeps", &settings.substeps, 1, 32);
-    changed |= ImGui::SliderInt("iterations", &settings.iterations, 1, 64);
+    changed |= ImGui::SliderInt("iterations", &iterations, 1, 64);
     changed |= ImGui::SliderFloat("stiffness scale", &settings.stiffness_scale, 0.01f, 10.0f, "%.2f", ImGuiSliderFlags_Logarithmic);
     changed |= ImGui::SliderFloat3("wind (m/s)", settings.wind.velocity.data(), -15.0f, 15.0f);
     if (changed) {
-      settings.integrator = static_cast<Integrator>(integrator);
+      settings.integrator = integrators()[static_cast<std::size_t>(integrator)].integrator;
+      set_iterations(settings, iterations);
       (void)garment.set_settings(settings);
     }
     ImGui::Checkbox("regions", &show_regions);

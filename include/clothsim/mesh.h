@@ -30,8 +30,8 @@ struct TriangleMesh {
 Status validate_mesh(const TriangleMesh& mesh);
 
 /// Removes triangles with repeated indices or (near) zero area, returning how many were removed.
-/// `min_area` is in m² and is compared against the triangle's area.
-std::size_t drop_degenerate_triangles(TriangleMesh& mesh, Real min_area = Real(1e-12));
+/// `min_triangle_area` is in m² and is compared against the triangle's area.
+std::size_t drop_degenerate_triangles(TriangleMesh& mesh, Real min_triangle_area = Real(1e-12));
 
 /// Area-weighted vertex normals (unit length; zero for vertices with no non-degenerate triangle).
 /// `normals` is resized to #V.

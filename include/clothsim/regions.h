@@ -12,7 +12,7 @@
 #include "clothsim/body.h"
 #include "clothsim/mesh.h"
 #include "clothsim/result.h"
-#include "clothsim/spatial_index.h"
+#include "clothsim/body_surface.h"
 
 namespace clothsim {
 
@@ -60,8 +60,8 @@ struct Backstop {
 
 struct RegionMap {
   std::vector<VertexClass> vertex_class;     ///< Per garment vertex.
-  std::vector<std::uint8_t> sleeve;          ///< Per vertex: 1 for sleeve vertices (a subset of loose).
-  std::vector<std::int32_t> sleeve_joint;    ///< Per vertex: the limb joint of a sleeve vertex, or -1.
+  /// Per vertex: the limb joint of a sleeve vertex (a subset of loose), or -1 for any other vertex.
+  std::vector<std::int32_t> sleeve_joint;
   std::vector<std::uint8_t> triangle_tight;  ///< Per triangle: 1 when tight.
   std::vector<Real> body_distance;           ///< Per vertex, metres.
   std::vector<ClosestPoint> body_point;      ///< Per vertex: nearest body triangle and barycentric point.
@@ -76,9 +76,9 @@ struct RegionMap {
   std::size_t sleeve_count() const;
 };
 
-/// Classifies every garment vertex against the body's bind-pose surface (indexed by `body_index`).
+/// Classifies every garment vertex against the body's bind-pose surface.
 /// Errors: mismatched painted mask size, empty inputs.
-Result<RegionMap> classify_regions(const Body& body, const TriangleBvh& body_index, const TriangleMesh& garment,
+Result<RegionMap> classify_regions(const BodySurface& body, const TriangleMesh& garment,
                                    const RegionSettings& settings);
 
 }  // namespace clothsim

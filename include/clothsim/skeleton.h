@@ -13,6 +13,9 @@
 
 namespace clothsim {
 
+/// The joint index that means "the world": pins and proxies fixed in the world, not to a joint.
+constexpr std::int32_t kWorldJoint = -1;
+
 /// Local joint transform as translation, rotation, scale (the form animation keys take).
 struct JointTransform {
   Vec3 translation = Vec3::Zero();

@@ -10,7 +10,7 @@
 #include "clothsim/mesh.h"
 #include "clothsim/result.h"
 #include "clothsim/skinned_mesh.h"
-#include "clothsim/spatial_index.h"
+#include "clothsim/body_surface.h"
 
 namespace clothsim {
 
@@ -24,8 +24,15 @@ struct SkinTransferSettings {
   /// Laplacian passes of weight smoothing along the garment (0 = off), so skinned folds do not crease.
   int smoothing_passes = 0;
   Real smoothing_strength = Real(0.5);  ///< Per pass, in [0, 1].
-  /// A garment vertex farther than this (m) from the body is reported as an error.
-  Real max_distance = Real(0.5);
+  /// How far (m) from a garment vertex the body surface is searched; a vertex with no body within
+  /// it is reported as an error.
+  Real search_radius = Real(0.5);
+  /// Loose vertices take their skinning from the control points they hang from: the nearest one's
+  /// weights at the boundary, blending over `loose_blend_distance` metres of geodesic distance into
+  /// the mean of the region's control points, so a skirt's targets do not tear between the thighs.
+  /// false keeps the body-surface weights.
+  bool loose_from_control_points = true;
+  Real loose_blend_distance = Real(0.1);
 };
 
 struct SkinTransfer {
@@ -34,9 +41,9 @@ struct SkinTransfer {
 };
 
 /// Transfers weights from `body` to every garment vertex. Fails naming the first vertex farther than
-/// `max_distance` (and how many there are). `closest` may pass each vertex's closest body point
+/// `search_radius` (and how many there are). `closest` may pass each vertex's closest body point
 /// when the caller already has them (classify_regions computes the same ones).
-Result<SkinTransfer> transfer_skin_weights(const Body& body, const TriangleBvh& body_index, const TriangleMesh& garment,
+Result<SkinTransfer> transfer_skin_weights(const BodySurface& body, const TriangleMesh& garment,
                                            const SkinTransferSettings& settings,
                                            const std::vector<ClosestPoint>* closest = nullptr);
 

@@ -47,9 +47,10 @@ struct SpringNetworkSettings {
   /// kg; when > 0 the mass is spread evenly over the dynamic particles instead (benchmark scenes).
   Real total_mass = 0;
   std::vector<Real> vertex_mass_scale;  ///< Optional per garment vertex multiplier (empty = 1).
-  Real stretch_stiffness = Real(1e4);   ///< N/m, structural springs.
-  Real shear_stiffness = Real(1e3);     ///< N/m, quad diagonals.
-  Real bend_stiffness = Real(10);       ///< N/m (distance) or N·m/rad (dihedral).
+  Real structural_stiffness = Real(1e4);  ///< N/m, structural springs (the mesh's edges).
+  Real shear_stiffness = Real(1e3);       ///< N/m, quad diagonals.
+  Real bend_stiffness = Real(10);         ///< N/m, distance bending springs (BendModel::kDistance).
+  Real dihedral_stiffness = Real(10);     ///< N·m/rad, dihedral bending (BendModel::kDihedral).
   std::vector<Real> vertex_stiffness_scale;  ///< Optional per garment vertex multiplier (mean of the endpoints).
   BendModel bend = BendModel::kDistance;
   bool tethers = true;

@@ -28,9 +28,9 @@ Aabb bounds_of(const ColliderShape& shape, const PlacedShape& p, const Transform
     case ShapeType::kCapsule:
     case ShapeType::kTaperedCapsule:
     case ShapeType::kCylinder: {
-      const Real r = std::max(p.ra, p.rb);
-      box.grow(p.a);
-      box.grow(p.b);
+      const Real r = std::max(p.radius, p.radius_top);
+      box.grow(p.bottom);
+      box.grow(p.top);
       box.min.array() -= r;
       box.max.array() += r;
       break;
@@ -108,7 +108,7 @@ Status CollisionStage::init(const GarmentAsset& asset, const SimulationAsset& co
 
 Status CollisionStage::configure(const GarmentSettings& settings) {
   if (m_idle || m_fcl.narrowphase_enabled()) return {};
-  bool needed = settings.collision_path == CollisionPath::kFclOnly;
+  bool needed = settings.collision.path == CollisionPath::kFclOnly;
   for (const ColliderProxy& p : *m_proxies) needed |= !p.shape.closed_form();
   return needed ? m_fcl.enable_narrowphase() : Status{};
 }
@@ -125,7 +125,7 @@ void CollisionStage::broadphase(const SpringNetwork& net, const SVec3* x, const 
                                 const GarmentSettings& settings, std::uint32_t& warnings) {
   const std::vector<ColliderProxy>& proxies = *m_proxies;
   const std::size_t nc = m_cluster_boxes.size();
-  const Real thickness = settings.thickness;
+  const Real thickness = settings.collision.thickness;
   // Swept proxy bounds over the frame (start ∪ end, plus a share of the travel for rotations).
   for (std::size_t i = 0; i < proxies.size(); ++i) {
     if (proxies[i].shape.type == ShapeType::kPlane) continue;
@@ -215,8 +215,8 @@ void CollisionStage::place_substep(Real alpha0, Real alpha1) {
     }
     s.radius = s.scale * local_radius;
     s.round = sh.type == ShapeType::kSphere || sh.type == ShapeType::kCapsule || sh.type == ShapeType::kTaperedCapsule;
-    s.round_radius = std::max(s.end.ra, s.end.rb);
-    s.axis = s.end.b - s.end.a;
+    s.round_radius = std::max(s.end.radius, s.end.radius_top);
+    s.axis = s.end.top - s.end.bottom;
     s.inv_axis2 = s.axis.squaredNorm() > 0 ? 1 / s.axis.squaredNorm() : Real(0);
     s.centre = s.t_end.translation();
     const Real angle = rotation_of(s.t_start).angularDistance(rotation_of(s.t_end));
@@ -351,14 +351,14 @@ void CollisionStage::collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v,
         const PlacedShape& shape = sub.end;
         // The edge's bounding sphere against the shape's axis inflated by its larger radius.
         const Vec3& axis = sub.axis;
-        const Real along = std::clamp((mid - shape.a).dot(axis) * sub.inv_axis2, Real(0), Real(1));
+        const Real along = std::clamp((mid - shape.bottom).dot(axis) * sub.inv_axis2, Real(0), Real(1));
         const Real reach = sub.round_radius + thickness + half;
-        if ((mid - shape.a - along * axis).squaredNorm() > reach * reach) continue;
+        if ((mid - shape.bottom - along * axis).squaredNorm() > reach * reach) continue;
         Real s = 0, t = 0;
-        closest_segment_points(xa, xb, shape.a, shape.b, s, t);
+        closest_segment_points(xa, xb, shape.bottom, shape.top, s, t);
         if (s <= 0 || s >= 1) continue;  // an end point: the particle test's case
-        const Vec3 p = xa + s * (xb - xa), q = shape.a + t * axis;
-        const Real radius = (shape.type == ShapeType::kTaperedCapsule ? shape.ra + t * (shape.rb - shape.ra) : shape.ra) + thickness;
+        const Vec3 p = xa + s * (xb - xa), q = shape.bottom + t * axis;
+        const Real radius = (shape.type == ShapeType::kTaperedCapsule ? shape.radius + t * (shape.radius_top - shape.radius) : shape.radius) + thickness;
         const Vec3 d = p - q;
         const Real dist2 = d.squaredNorm();
         ++stats.proxy_tests;
@@ -385,10 +385,11 @@ void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const
                              const GarmentSettings& settings, const HeldContacts& held, Span<Vec3> contact_normals,
                              StepStats& stats, std::uint32_t& warnings) {
   const std::vector<ColliderProxy>& proxies = *m_proxies;
-  const bool fcl_only = settings.collision_path == CollisionPath::kFclOnly;
-  const bool ccd = settings.continuous_collision;
-  const Real thickness = settings.thickness;
-  const Real mu_s = settings.static_friction, mu_k = settings.kinetic_friction;
+  const CollisionSettings& cs = settings.collision;
+  const bool fcl_only = cs.path == CollisionPath::kFclOnly;
+  const bool ccd = cs.continuous;
+  const Real thickness = cs.thickness;
+  const Real mu_s = cs.static_friction, mu_k = cs.kinetic_friction;
   const Real inv_h = static_cast<Real>(1 / h);
   bool failed = false;
   std::fill(contact_normals.begin(), contact_normals.end(), Vec3::Zero());
@@ -442,7 +443,7 @@ void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const
       }
     }
   }
-  if (settings.edge_collision && !fcl_only) collide_edges(net, x, v, inv_h, thickness, stats);
+  if (cs.edges && !fcl_only) collide_edges(net, x, v, inv_h, thickness, stats);
   if (failed) warnings |= kWarnCollisionBackend;
   std::uint32_t active = 0;
   for (std::uint8_t a : m_active) active += a;

@@ -67,7 +67,7 @@ class CollisionStage {
     // per substep (deriving them per test, or calling distance_to_capsule, measured 5–25 % slower).
     bool round = false;      // sphere or (tapered) capsule: the edge pass pushes springs out of it
     Real round_radius = 0;   // the larger end radius of a round shape
-    Vec3 axis = Vec3::Zero();  // end.b - end.a, and 1 / its squared length (0 for a sphere)
+    Vec3 axis = Vec3::Zero();  // end.top - end.bottom, and 1 / its squared length (0 for a sphere)
     Real inv_axis2 = 0;
   };
   bool contact_closed_form(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd, Vec3& target,

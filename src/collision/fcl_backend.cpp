@@ -332,14 +332,3 @@ Result<SurfaceDistance> fcl_signed_distance_once(const ColliderShape& shape, con
 }
 
 }  // namespace clothsim::detail
-
-namespace clothsim {
-
-Result<SurfaceDistance> signed_distance_fcl(const ColliderShape& shape, const Transform& shape_to_world, const Vec3& p) {
-  if (Status s = validate_shape(shape); !s) return s.error();
-  if (!detail::queryable(shape_to_world) || !detail::queryable(p))
-    return make_error(ErrorCode::kInvalidArgument, "transform or point not finite or beyond 1e15");
-  return detail::fcl_signed_distance_once(shape, shape_to_world, p);
-}
-
-}  // namespace clothsim

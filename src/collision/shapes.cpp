@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include <cmath>
+#include <iterator>
 #include <string>
 
 #include "clothsim/colliders.h"
+#include "collision/fcl_backend.h"
 
 namespace clothsim {
 
@@ -32,10 +34,10 @@ ColliderShape ColliderShape::capsule(Real radius, Real half_height) {
   s.half_height = half_height;
   return s;
 }
-ColliderShape ColliderShape::tapered_capsule(Real radius_bottom, Real radius_top, Real half_height) {
+ColliderShape ColliderShape::tapered_capsule(Real radius, Real radius_top, Real half_height) {
   ColliderShape s;
   s.type = ShapeType::kTaperedCapsule;
-  s.radius = radius_bottom;
+  s.radius = radius;
   s.radius_top = radius_top;
   s.half_height = half_height;
   return s;
@@ -108,25 +110,32 @@ PlacedShape place_shape(const ColliderShape& shape, const Transform& t) {
   p.type = shape.type;
   // Radii follow the transform's (assumed uniform) scale.
   const Real scale = t.linear().col(0).norm();
-  p.a = t * Vec3(0, -shape.half_height, 0);
-  p.b = t * Vec3(0, shape.half_height, 0);
-  p.ra = shape.radius * scale;
-  p.rb = shape.radius_top * scale;
-  if (shape.type == ShapeType::kSphere) p.a = p.b = t.translation();
+  p.bottom = t * Vec3(0, -shape.half_height, 0);
+  p.top = t * Vec3(0, shape.half_height, 0);
+  p.radius = shape.radius * scale;
+  p.radius_top = shape.radius_top * scale;
+  if (shape.type == ShapeType::kSphere) p.bottom = p.top = t.translation();
   if (shape.type == ShapeType::kPlane) {
-    p.a = t.translation();
-    p.n = (t.linear() * Vec3::UnitY()).normalized();
+    p.bottom = t.translation();
+    p.normal = (t.linear() * Vec3::UnitY()).normalized();
   }
   return p;
 }
 
-Result<SurfaceDistance> signed_distance(const ColliderShape& shape, const Transform& shape_to_world, const Vec3& p) {
+Result<SurfaceDistance> signed_distance(const ColliderShape& shape, const Transform& shape_to_world, const Vec3& p,
+                                        DistancePath path) {
   if (Status s = validate_shape(shape); !s) return s.error();
-  if (!shape.closed_form())
-    return make_error(ErrorCode::kUnsupported, std::string(to_string(shape.type)) + " has no closed form; use signed_distance_fcl");
-  if (!shape_to_world.matrix().allFinite() || !p.allFinite())
-    return make_error(ErrorCode::kInvalidArgument, "non-finite transform or point");
-  return distance_to(place_shape(shape, shape_to_world), p);
+  if (!all_finite_below(shape_to_world.matrix(), kMaxMagnitude) || !all_finite_below(p, kMaxMagnitude))
+    return make_error(ErrorCode::kInvalidArgument, "transform or point not finite or beyond 1e15");
+  if (path == DistancePath::kClosedFormWhereAvailable && shape.closed_form())
+    return distance_to(place_shape(shape, shape_to_world), p);
+  return detail::fcl_signed_distance_once(shape, shape_to_world, p);
+}
+
+Span<const ShapeType> shape_types() {
+  static const ShapeType kAll[] = {ShapeType::kSphere, ShapeType::kCapsule, ShapeType::kTaperedCapsule, ShapeType::kCylinder,
+                                   ShapeType::kPlane,  ShapeType::kBox,     ShapeType::kConvex};
+  return Span<const ShapeType>(kAll, std::size(kAll));
 }
 
 }  // namespace clothsim

@@ -69,7 +69,7 @@ class FastMassSpringSolver : public Solver {
     for (std::uint32_t p = 0; p < nd; ++p) c.x[p] = m_y[p];
 
     iterations_run = 0;
-    for (int it = 0; it < c.settings->iterations; ++it) {
+    for (int it = 0; it < c.settings->fast_mass_spring.iterations; ++it) {
       // Local step: each spring's ideal vector at its rest length.
       for (std::size_t s = 0; s < m_springs.size(); ++s) {
         const Spring& sp = m_springs[s];
@@ -89,7 +89,7 @@ class FastMassSpringSolver : public Solver {
         if (sp.b < nd) m_rhs.row(sp.b) += (k * (-m_d[s] + (sp.a < nd ? SVec3::Zero() : SVec3(c.x[sp.a])))).transpose();
       }
       m_factor.solve(m_pattern, m_rhs, m_solution);
-      if (c.contact_normals != nullptr && it + 1 == c.settings->iterations) hold_contacts(c);
+      if (c.contact_normals != nullptr && it + 1 == c.settings->fast_mass_spring.iterations) hold_contacts(c);
       for (std::uint32_t p = 0; p < nd; ++p) c.x[p] = m_solution.row(p).transpose();
       ++iterations_run;
     }

@@ -117,10 +117,10 @@ class ImplicitSolver : public Solver {
       b_norm2 += m_b[p].squaredNorm();
       rz += m_r[p].dot(m_z[p]);
     }
-    const double tol2 = double(c.settings->cg_tolerance) * double(c.settings->cg_tolerance) * std::max(b_norm2, 1e-30);
+    const double tol2 = double(c.settings->implicit_euler.cg_tolerance) * double(c.settings->implicit_euler.cg_tolerance) * std::max(b_norm2, 1e-30);
     iterations_run = 0;
     converged = false;
-    for (int it = 0; it < c.settings->iterations; ++it) {
+    for (int it = 0; it < c.settings->implicit_euler.max_cg_iterations; ++it) {
       double r2 = 0;
       for (std::uint32_t p = 0; p < nd; ++p) r2 += m_r[p].squaredNorm();
       if (r2 <= tol2) {

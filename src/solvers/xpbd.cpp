@@ -116,7 +116,7 @@ class XpbdSolver : public Solver {
 
     prepare(h, c.settings->stiffness_scale);
     m_kernels = c.settings->kernels;
-    const int iterations = c.settings->iterations;
+    const int iterations = c.settings->xpbd.passes;
     if (iterations == 1 && net.dihedral.empty()) {
       project_distances<false>(c.x);  // small steps: λ is 0 at the start of the only pass
     } else {

@@ -11,12 +11,10 @@ namespace clothsim::detail {
 void apply_limits(const StageInput& in, IndexRange tethers, IndexRange limited, Real alpha, Real h, SimulationState& state) {
   const SpringNetwork& n = in.asset.network;
   const RegionMap& r = in.asset.regions;
-  const GarmentSettings& s = in.settings;
   const SReal inv_h = 1 / SReal(h);
   std::vector<SVec3>& x = state.x;
   std::vector<SVec3>& v = state.v;
-  if (s.enable_tethers)
-    for (std::size_t k = tethers.begin; k < tethers.end; ++k) {
+  for (std::size_t k = tethers.begin; k < tethers.end; ++k) {
       const Tether& t = n.tethers[k];
       const SVec3 d = x[t.particle] - x[t.anchor];
       const SReal l2 = d.squaredNorm(), max_l = t.max_length;
@@ -25,20 +23,19 @@ void apply_limits(const StageInput& in, IndexRange tethers, IndexRange limited, 
       v[t.particle] += (target - x[t.particle]) * inv_h;
       x[t.particle] = target;
     }
-  if (!s.enable_max_distance && !s.enable_backstop) return;
   for (std::size_t k = limited.begin; k < limited.end; ++k) {
     const std::uint32_t p = in.cooked.limited[k];
     const std::uint32_t vtx = n.particle_vertex[p];
     const SVec3 anchor = (state.skinned_prev[vtx] + alpha * (state.skinned[vtx] - state.skinned_prev[vtx])).cast<SReal>();
     SVec3 pos = x[p];
     const SReal max_d = r.max_distance[vtx];
-    if (s.enable_max_distance && std::isfinite(max_d)) {
+    if (std::isfinite(max_d)) {
       const SVec3 d = pos - anchor;
       const SReal l2 = d.squaredNorm();
       if (l2 > max_d * max_d) pos = anchor + d * (max_d / std::sqrt(l2));
     }
     const Backstop& b = r.backstop[vtx];
-    if (s.enable_backstop && b.radius > 0) {
+    if (b.radius > 0) {
       const SVec3 normal = state.skinned_normals[vtx].cast<SReal>();
       const SVec3 centre = anchor - SReal(b.offset + b.radius) * normal;
       const SVec3 d = pos - centre;

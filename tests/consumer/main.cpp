@@ -16,7 +16,7 @@ int main() {
       mesh.triangles.push_back({{id(r, c), id(r + 1, c + 1), id(r + 1, c)}});
     }
   std::vector<Pin> pins;
-  for (int c = 0; c < n; ++c) pins.push_back(Pin{static_cast<std::uint32_t>(c), Pin::kWorld});
+  for (int c = 0; c < n; ++c) pins.push_back(Pin{static_cast<std::uint32_t>(c), kWorldJoint});
   auto asset = build_cloth(mesh, pins);
   if (!asset) return std::fprintf(stderr, "%s\n", asset.message().c_str()), 1;
   auto garment = Garment::create(asset.value());

@@ -27,7 +27,8 @@ inline SurfaceDistance distance_to_sphere(const Vec3& p, const Vec3& centre, Rea
   return {l - radius, l > detail::kDirectionEpsilon ? Vec3(d / l) : Vec3::UnitY()};
 }
 
-inline SurfaceDistance distance_to_capsule(const Vec3& p, const Vec3& a, const Vec3& b, Real radius) {
+inline SurfaceDistance distance_to_capsule(const Vec3& p, const Vec3& bottom, const Vec3& top, Real radius) {
+  const Vec3 &a = bottom, &b = top;
   const Vec3 ab = b - a;
   const Real len2 = ab.squaredNorm();
   const Real t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, Real(0), Real(1)) : Real(0);
@@ -37,7 +38,10 @@ inline SurfaceDistance distance_to_capsule(const Vec3& p, const Vec3& a, const V
   return {-radius, len2 > 0 ? any_perpendicular(ab) : Vec3::UnitY()};
 }
 
-inline SurfaceDistance distance_to_tapered_capsule(const Vec3& p, const Vec3& a, const Vec3& b, Real ra, Real rb) {
+inline SurfaceDistance distance_to_tapered_capsule(const Vec3& p, const Vec3& bottom, const Vec3& top, Real radius,
+                                                   Real radius_top) {
+  const Vec3 &a = bottom, &b = top;  // the math's names: spheres (a, ra) and (b, rb)
+  const Real ra = radius, rb = radius_top;
   const Vec3 ab = b - a;
   const Real d = ab.norm();
   // One sphere inside the other: the hull is the larger sphere.
@@ -65,7 +69,8 @@ inline SurfaceDistance distance_to_tapered_capsule(const Vec3& p, const Vec3& a,
   return {t * sin_phi + q * cos_phi - ra, sin_phi * u + cos_phi * er};
 }
 
-inline SurfaceDistance distance_to_cylinder(const Vec3& p, const Vec3& a, const Vec3& b, Real radius) {
+inline SurfaceDistance distance_to_cylinder(const Vec3& p, const Vec3& bottom, const Vec3& top, Real radius) {
+  const Vec3 &a = bottom, &b = top;
   const Vec3 ab = b - a;
   const Real len = ab.norm();
   const Vec3 u = len > detail::kDirectionEpsilon ? Vec3(ab / len) : Vec3::UnitY();
@@ -92,19 +97,20 @@ inline SurfaceDistance distance_to_plane(const Vec3& p, const Vec3& point, const
 inline SurfaceDistance distance_to(const PlacedShape& s, const Vec3& p) {
   switch (s.type) {
     case ShapeType::kSphere:
-      return distance_to_sphere(p, s.a, s.ra);
+      return distance_to_sphere(p, s.bottom, s.radius);
     case ShapeType::kCapsule:
-      return distance_to_capsule(p, s.a, s.b, s.ra);
+      return distance_to_capsule(p, s.bottom, s.top, s.radius);
     case ShapeType::kTaperedCapsule:
-      return distance_to_tapered_capsule(p, s.a, s.b, s.ra, s.rb);
+      return distance_to_tapered_capsule(p, s.bottom, s.top, s.radius, s.radius_top);
     case ShapeType::kCylinder:
-      return distance_to_cylinder(p, s.a, s.b, s.ra);
+      return distance_to_cylinder(p, s.bottom, s.top, s.radius);
     case ShapeType::kPlane:
-      return distance_to_plane(p, s.a, s.n);
+      return distance_to_plane(p, s.bottom, s.normal);
     case ShapeType::kBox:
     case ShapeType::kConvex:
       break;
   }
+  CLOTHSIM_ASSERT(false, "distance_to: boxes and hulls have no closed form (use signed_distance)");
   return {std::numeric_limits<Real>::infinity(), Vec3::UnitY()};
 }
 

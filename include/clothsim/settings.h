@@ -1,0 +1,124 @@
+// SPDX-License-Identifier: MIT
+//
+// Per-instance settings of a Garment: the integrator (from the registry of integrators), its
+// substeps and iterations, forces, limits and collision. Plain structs with defaults and units;
+// validate_settings checks every field.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+
+#include "clothsim/forces.h"
+#include "clothsim/result.h"
+#include "clothsim/skinning.h"
+#include "clothsim/types.h"
+
+namespace clothsim {
+
+/// Integrator names, identical in flags, JSON and CSV (see to_string / integrator_from_string).
+enum class Integrator {
+  kExplicitEuler,    ///< The seed's. Conditionally stable: h < ≈ 2·sqrt(m/k).
+  kSymplecticEuler,  ///< Semi-implicit Euler; same stability limit, no energy drift.
+  kVerlet,           ///< Störmer–Verlet with Jakobsen-style projection of limits and contacts.
+  kXpbd,             ///< Extended position-based dynamics, compliance from stiffness (Macklin 2016/2019).
+  kImplicitEuler,    ///< Backward Euler, one Newton step solved by conjugate gradients (Baraff & Witkin 1998).
+  kFastMassSpring,   ///< Local/global iterations on a prefactored sparse Cholesky (Liu et al. 2013).
+};
+const char* to_string(Integrator integrator);
+/// Parses an integrator name; false if unknown.
+bool integrator_from_string(const std::string& name, Integrator& out);
+
+/// What "iterations" (the --iterations flag, the bench's column) means for an integrator.
+enum class IterationsMeaning {
+  kNone,                  ///< Not used (reported as 1).
+  kConstraintPasses,      ///< XpbdSettings::passes.
+  kConjugateGradientCap,  ///< ImplicitEulerSettings::max_cg_iterations.
+  kLocalGlobal,           ///< FastMassSpringSettings::iterations.
+};
+
+struct IntegratorInfo {
+  Integrator integrator;
+  const char* name;               ///< As in flags, JSON and CSV.
+  IterationsMeaning iterations;
+  bool conditionally_stable;      ///< Explicit: stable only below explicit_stable_step.
+};
+/// Every integrator, in the order the programs list them (the registry, src/solvers/registry.cpp).
+Span<const IntegratorInfo> integrators();
+/// The registry's row for an integrator, or null for a value outside the enum.
+const IntegratorInfo* integrator_info(Integrator integrator);
+
+/// Which kernels a Garment runs. Every SIMD kernel gives the scalar one's bits (tests/test_golden.cpp);
+/// kScalar exists to record and compare, and for CPUs where a wide kernel is not wanted.
+enum class KernelPath {
+  kAuto,    ///< The widest kernels this CPU runs (AVX2 on x86-64), unless CLOTHSIM_NO_AVX2 is set.
+  kScalar,  ///< The scalar reference kernels.
+};
+
+enum class DtPolicy {
+  kSplit,  ///< A frame longer than max_dt is split into up to max_dt_splits steps, then clamped.
+  kClamp,  ///< A frame longer than max_dt is simulated as max_dt.
+};
+
+enum class CollisionPath {
+  kClosedForm,  ///< Closed-form queries for round shapes, FCL for boxes and convex hulls.
+  kFclOnly,     ///< FCL narrowphase for every shape (for measurement).
+};
+
+struct XpbdSettings {
+  int passes = 2;  ///< Constraint passes per substep. >= 1.
+};
+
+struct ImplicitEulerSettings {
+  int max_cg_iterations = 10;     ///< Conjugate-gradient iterations per substep at most. >= 1.
+  Real cg_tolerance = Real(1e-5); ///< CG stops below this relative residual. > 0.
+};
+
+struct FastMassSpringSettings {
+  int iterations = 2;  ///< Local/global iterations per substep. >= 1.
+};
+
+/// Collisions of the loose particles with the asset's proxies.
+struct CollisionSettings {
+  bool enabled = true;
+  CollisionPath path = CollisionPath::kClosedForm;
+  bool continuous = true;  ///< Swept tests against moving proxies (no tunnelling).
+  /// Also push structural and shear edges out of spheres and (tapered) capsules, so that an edge
+  /// cannot pass through a proxy and leave its two particles held on either side of it. It stops
+  /// the s2-drape overstretch at one substep; off by default because it costs 3–4.5× the
+  /// collision stage on bodies (benchmarks/results/README.md).
+  bool edges = false;
+  Real thickness = Real(0.005);  ///< m kept between particles and proxy surfaces. >= 0.
+  Real static_friction = Real(0.5);
+  Real kinetic_friction = Real(0.3);
+};
+
+struct GarmentSettings {
+  Integrator integrator = Integrator::kXpbd;
+  int substeps = 4;  ///< Sub-steps per step(), every integrator. >= 1.
+  XpbdSettings xpbd;
+  ImplicitEulerSettings implicit_euler;
+  FastMassSpringSettings fast_mass_spring;
+  Vec3 gravity = Vec3(0, Real(-9.81), 0);  ///< m/s²
+  Real linear_damping = Real(0.2);  ///< 1/s: dv/dt = −linear_damping·v. >= 0.
+  WindSettings wind;                ///< Off when its velocity is zero.
+  Real stiffness_scale = 1;         ///< Multiplies every spring's stiffness. > 0.
+  Real inertia_scale = 1;           ///< Share of the character's world motion the cloth feels, in [0, 1].
+  SkinningMethod skinning = SkinningMethod::kLinearBlend;
+  KernelPath kernels = KernelPath::kAuto;
+  Real max_dt = Real(1.0 / 15.0);   ///< s; longer frames are split or clamped (flagged).
+  DtPolicy dt_policy = DtPolicy::kSplit;
+  int max_dt_splits = 4;
+  Real max_speed = Real(50);        ///< m/s clamp per particle; infinity disables.
+  CollisionSettings collision;
+};
+
+/// Checks every field (ranges, finiteness) and returns a readable reason.
+Status validate_settings(const GarmentSettings& settings);
+
+/// The iteration count of the settings' integrator (its IterationsMeaning); 1 for explicit ones.
+int iterations(const GarmentSettings& settings);
+/// Sets the iteration count of the settings' integrator (ignored by explicit ones).
+void set_iterations(GarmentSettings& settings, int iterations);
+
+}  // namespace clothsim
