@@ -281,9 +281,6 @@ int main(int argc, char** argv) {
     j["proxies"] = asset.proxies.size();
     j["integrator"] = to_string(settings.integrator);
     j["substeps"] = settings.substeps;
-    const bool explicit_integrator = settings.integrator == Integrator::kExplicitEuler ||
-                                     settings.integrator == Integrator::kSymplecticEuler ||
-                                     settings.integrator == Integrator::kVerlet;
     j["iterations"] = clothsim::iterations(settings);
     j["ms_per_frame_median"] = median;
     j["ms_per_frame_p95"] = p95;

@@ -2,12 +2,13 @@
 //
 // Bind time: build_garment (regions, skin transfer, spring network, proxies) and build_cloth.
 #include <algorithm>
-#include <map>
-#include <unordered_map>
 #include <cmath>
+#include <map>
 #include <string>
+#include <unordered_map>
 
 #include "clothsim/garment.h"
+#include "detail/union_find.h"
 
 namespace clothsim {
 
@@ -77,12 +78,6 @@ void trim_fitted_proxies(const Skeleton& skeleton, const SpringNetwork& net, con
                        std::to_string(dropped) + " dropped");
 }
 
-// Union–find root of a vertex.
-std::uint32_t root_of(std::vector<std::uint32_t>& parent, std::uint32_t v) {
-  while (parent[v] != v) v = parent[v] = parent[parent[v]];
-  return v;
-}
-
 // Each connected loose region (through its triangles) blends from its nearest control point's
 // weights at the boundary (targets stay continuous there) to the mean weights of all its control
 // points over `blend` metres of geodesic distance (the far cloth moves as one piece). A backstop
@@ -90,18 +85,14 @@ std::uint32_t root_of(std::vector<std::uint32_t>& parent, std::uint32_t v) {
 void average_loose_weights(GarmentAsset& asset, Real blend) {
   const std::size_t n = asset.vertex_count();
   const RegionMap& r = asset.regions;
-  std::vector<std::uint32_t> parent(n);
-  for (std::uint32_t v = 0; v < n; ++v) parent[v] = v;
-  for (std::size_t t = 0; t < asset.mesh.triangles.size(); ++t) {
-    if (r.triangle_tight[t]) continue;
-    const Triangle& tri = asset.mesh.triangles[t];
-    for (int k = 1; k < 3; ++k) parent[root_of(parent, tri.v[k])] = root_of(parent, tri.v[0]);
-  }
+  detail::UnionFind pieces(n);  // the loose regions, through their triangles
+  for (std::size_t t = 0; t < asset.mesh.triangles.size(); ++t)
+    if (!r.triangle_tight[t]) pieces.join(asset.mesh.triangles[t]);
   std::unordered_map<std::uint32_t, std::map<std::uint16_t, double>> sums;
   std::unordered_map<std::uint32_t, double> counts;
   for (std::uint32_t v = 0; v < n; ++v) {
     if (r.vertex_class[v] != VertexClass::kControl) continue;
-    const std::uint32_t c = root_of(parent, v);
+    const std::uint32_t c = pieces.root(v);
     for (std::size_t k = 0; k < kMaxInfluences; ++k)
       if (asset.skin[v].weights[k] > 0) sums[c][asset.skin[v].joints[k]] += asset.skin[v].weights[k];
     counts[c] += 1;
@@ -119,7 +110,7 @@ void average_loose_weights(GarmentAsset& asset, Real blend) {
   const std::vector<SkinWeights> surface = asset.skin;
   for (std::uint32_t v = 0; v < n; ++v) {
     if (r.vertex_class[v] != VertexClass::kLoose) continue;
-    const auto it = mean.find(root_of(parent, v));
+    const auto it = mean.find(pieces.root(v));
     if (it == mean.end() || r.nearest_control[v] < 0) continue;
     const Real s = blend > 0 ? std::min(Real(1), r.control_distance[v] / blend) : Real(1);
     const Real f = s * s * (3 - 2 * s);  // smoothstep

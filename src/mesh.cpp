@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
+#include <queue>
 #include <string>
 
 #include "detail/grouping.h"
@@ -97,6 +100,36 @@ std::vector<Edge> unique_edges(Span<const Triangle> triangles) {
   edges.erase(std::unique(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) { return x.a == y.a && x.b == y.b; }),
               edges.end());
   return edges;
+}
+
+Geodesics geodesic_distances(const VertexAdjacency& adj, Span<const Vec3> positions, Span<const std::uint8_t> is_source) {
+  const std::size_t n = is_source.size();
+  Geodesics out;
+  out.distance.assign(n, std::numeric_limits<Real>::infinity());
+  out.nearest_source.assign(n, -1);
+  using Item = std::pair<Real, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for (std::size_t v = 0; v < n; ++v)
+    if (is_source[v]) {
+      out.distance[v] = 0;
+      out.nearest_source[v] = static_cast<std::int32_t>(v);
+      queue.push({Real(0), static_cast<std::uint32_t>(v)});
+    }
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > out.distance[v]) continue;
+    for (std::uint32_t k = adj.begin[v]; k < adj.begin[v + 1]; ++k) {
+      const std::uint32_t w = adj.neighbours[k];
+      const Real nd = d + (positions[v] - positions[w]).norm();
+      if (nd < out.distance[w]) {
+        out.distance[w] = nd;
+        out.nearest_source[w] = out.nearest_source[v];
+        queue.push({nd, w});
+      }
+    }
+  }
+  return out;
 }
 
 VertexAdjacency vertex_adjacency(Span<const Edge> edges, std::size_t vertex_count) {

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: MIT
 #include "clothsim/regions.h"
 
-#include "clothsim/colliders.h"
-
 #include <algorithm>
 #include <cmath>
-#include <queue>
 #include <string>
+
+#include "clothsim/colliders.h"
+#include "detail/union_find.h"
 
 namespace clothsim {
 
@@ -28,37 +28,6 @@ VertexAdjacency adjacency(const TriangleMesh& mesh, const std::vector<std::uint8
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
     if (triangle_selected[t]) tris.push_back(mesh.triangles[t]);
   return vertex_adjacency(unique_edges(tris), mesh.positions.size());
-}
-
-// Multi-source Dijkstra: geodesic (edge-path) distance from the nearest source vertex, and which.
-std::vector<Real> geodesic_from(const VertexAdjacency& adj, const std::vector<Vec3>& positions,
-                                const std::vector<std::uint8_t>& source, std::vector<std::int32_t>& nearest) {
-  const std::size_t n = source.size();
-  std::vector<Real> dist(n, kInf);
-  nearest.assign(n, -1);
-  using Item = std::pair<Real, std::uint32_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-  for (std::size_t v = 0; v < n; ++v)
-    if (source[v]) {
-      dist[v] = 0;
-      nearest[v] = static_cast<std::int32_t>(v);
-      queue.push({Real(0), static_cast<std::uint32_t>(v)});
-    }
-  while (!queue.empty()) {
-    const auto [d, v] = queue.top();
-    queue.pop();
-    if (d > dist[v]) continue;
-    for (std::uint32_t k = adj.begin[v]; k < adj.begin[v + 1]; ++k) {
-      const std::uint32_t w = adj.neighbours[k];
-      const Real nd = d + (positions[v] - positions[w]).norm();
-      if (nd < dist[w]) {
-        dist[w] = nd;
-        nearest[w] = nearest[v];
-        queue.push({nd, w});
-      }
-    }
-  }
-  return dist;
 }
 
 // Sleeves: connected loose components that wrap a bone segment, centred on it.
@@ -156,20 +125,7 @@ void detect_sleeves(const Body& body, const TriangleMesh& garment, const VertexA
 void drop_small_tight_islands(const TriangleMesh& garment, const std::vector<PaintedClass>& painted, Real fraction,
                               std::vector<std::uint8_t>& tight) {
   const std::size_t nt = garment.triangles.size(), nv = garment.positions.size();
-  struct Sets {
-    std::vector<std::uint32_t> parent;
-    explicit Sets(std::size_t n) : parent(n) {
-      for (std::uint32_t v = 0; v < n; ++v) parent[v] = v;
-    }
-    std::uint32_t root(std::uint32_t v) {
-      while (parent[v] != v) v = parent[v] = parent[parent[v]];
-      return v;
-    }
-    void join(const Triangle& t) {
-      for (int k = 1; k < 3; ++k) parent[root(t.v[k])] = root(t.v[0]);
-    }
-  };
-  Sets islands(nv), pieces(nv);
+  detail::UnionFind islands(nv), pieces(nv);
   for (std::size_t t = 0; t < nt; ++t) {
     pieces.join(garment.triangles[t]);
     if (tight[t]) islands.join(garment.triangles[t]);
@@ -283,7 +239,9 @@ Result<RegionMap> classify_regions(const BodySurface& surface, const TriangleMes
   const VertexAdjacency loose_adj = adjacency(garment, loose_tri);
   std::vector<std::uint8_t> is_control(n);
   for (std::size_t v = 0; v < n; ++v) is_control[v] = map.vertex_class[v] == VertexClass::kControl ? 1 : 0;
-  const std::vector<Real> geodesic = geodesic_from(loose_adj, garment.positions, is_control, map.nearest_control);
+  Geodesics geodesics = geodesic_distances(loose_adj, garment.positions, is_control);
+  const std::vector<Real>& geodesic = geodesics.distance;
+  map.nearest_control = std::move(geodesics.nearest_source);
   map.control_distance = geodesic;
   map.max_distance.assign(n, 0);
   for (std::size_t v = 0; v < n; ++v)

@@ -4,10 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <queue>
 #include <string>
 
 #include "detail/dihedral.h"
+#include "detail/grouping.h"
 
 namespace clothsim {
 
@@ -122,33 +122,128 @@ void make_particles(Span<const Vec3> positions, const std::vector<std::uint8_t>&
 void add_tethers(const std::vector<Edge>& particle_edges, const SpringNetworkSettings& s, SpringNetwork& net) {
   const std::size_t np = net.particle_count();
   if (!s.tethers || net.dynamic_count == 0 || net.dynamic_count == np) return;
-  const std::vector<Vec3>& x = net.rest_positions;
-  const VertexAdjacency adj = vertex_adjacency(particle_edges, np);
-  std::vector<Real> dist(np, std::numeric_limits<Real>::infinity());
-  std::vector<std::uint32_t> anchor(np, kNone);
-  using Item = std::pair<Real, std::uint32_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-  for (std::uint32_t p = net.dynamic_count; p < np; ++p) {
-    dist[p] = 0;
-    anchor[p] = p;
-    queue.push({Real(0), p});
+  std::vector<std::uint8_t> is_anchor(np, 0);
+  for (std::size_t p = net.dynamic_count; p < np; ++p) is_anchor[p] = 1;
+  const Geodesics g = geodesic_distances(vertex_adjacency(particle_edges, np), net.rest_positions, is_anchor);
+  for (std::uint32_t p = 0; p < net.dynamic_count; ++p)
+    if (g.nearest_source[p] >= 0)
+      net.tethers.push_back(Tether{p, static_cast<std::uint32_t>(g.nearest_source[p]), (1 + s.tether_slack) * g.distance[p]});
+}
+
+}  // namespace
+
+namespace {
+
+// Each edge of the triangles once, with its one or two faces (particle indices): half-edges
+// grouped by their smaller particle in face order, each short group then sorted by the other
+// end (stable, so equal edges stay in face order), and equal neighbours merged. A third face of
+// a non-manifold edge is ignored for shear and bending.
+std::vector<EdgeFaces> edges_with_faces(const std::vector<Triangle>& tris, std::size_t particles) {
+  const auto lo = [&](std::size_t h) { const Triangle& t = tris[h / 3]; return std::min(t.v[h % 3], t.v[(h + 1) % 3]); };
+  const detail::Groups by_first = detail::group_by_key(3 * tris.size(), particles, [&](std::size_t h, auto emit) {
+    emit(lo(h), static_cast<std::uint32_t>(h));
+  });
+  std::vector<EdgeFaces> edges;
+  edges.reserve(by_first.values.size());
+  for (std::uint32_t h : by_first.values) {
+    const Triangle& tri = tris[h / 3];
+    const std::uint32_t k = h % 3;
+    EdgeFaces& e = edges.emplace_back();
+    e.a = std::min(tri.v[k], tri.v[(k + 1) % 3]);
+    e.b = std::max(tri.v[k], tri.v[(k + 1) % 3]);
+    e.opposite[0] = tri.v[(k + 2) % 3];
+    e.face[0] = h / 3;
   }
-  while (!queue.empty()) {
-    const auto [d, p] = queue.top();
-    queue.pop();
-    if (d > dist[p]) continue;
-    for (std::uint32_t k = adj.begin[p]; k < adj.begin[p + 1]; ++k) {
-      const std::uint32_t q = adj.neighbours[k];
-      const Real nd = d + (x[p] - x[q]).norm();
-      if (nd < dist[q]) {
-        dist[q] = nd;
-        anchor[q] = anchor[p];
-        queue.push({nd, q});
-      }
+  for (std::size_t p = 0; p < particles; ++p) {
+    const auto first = edges.begin() + by_first.begin[p], last = edges.begin() + by_first.begin[p + 1];
+    if (last - first <= 16) {  // the usual handful: insertion sort (stable)
+      for (auto i = first + 1; i < last; ++i)
+        for (auto j = i; j > first && j->b < (j - 1)->b; --j) std::iter_swap(j, j - 1);
+    } else {  // a fan's centre
+      std::sort(first, last, [](const EdgeFaces& x, const EdgeFaces& y) { return x.b != y.b ? x.b < y.b : x.face[0] < y.face[0]; });
     }
   }
-  for (std::uint32_t p = 0; p < net.dynamic_count; ++p)
-    if (anchor[p] != kNone) net.tethers.push_back(Tether{p, anchor[p], (1 + s.tether_slack) * dist[p]});
+  std::vector<EdgeFaces> merged;
+  merged.reserve(edges.size() / 2 + 1);
+  for (const EdgeFaces& e : edges) {
+    if (!merged.empty() && merged.back().a == e.a && merged.back().b == e.b) {
+      if (merged.back().opposite[1] == kNone && e.opposite[0] != merged.back().opposite[0]) {
+        merged.back().opposite[1] = e.opposite[0];
+        merged.back().face[1] = e.face[0];
+      }
+      continue;
+    }
+    merged.push_back(e);
+  }
+  return merged;
+}
+
+// A dihedral hinge across edge e, oriented as (x0, x1, the wing of the face that runs x0 → x1).
+void add_dihedral(const EdgeFaces& e, const SpringNetworkSettings& s, SpringNetwork& net) {
+  const std::vector<Vec3>& x = net.rest_positions;
+  std::uint32_t a = e.a, b = e.b;
+  const std::uint32_t c = e.opposite[0], d = e.opposite[1];
+  const Triangle& f0 = net.triangles[e.face[0]];
+  bool forward = false;
+  for (int k = 0; k < 3; ++k)
+    if (f0.v[k] == a && f0.v[(k + 1) % 3] == b) forward = true;
+  if (!forward) std::swap(a, b);
+  const detail::DihedralGradient g = detail::dihedral_gradient(x[a].cast<detail::SReal>(), x[b].cast<detail::SReal>(),
+                                                              x[c].cast<detail::SReal>(), x[d].cast<detail::SReal>());
+  if (!g.valid) return;
+  const bool all_kinematic = a >= net.dynamic_count && b >= net.dynamic_count && c >= net.dynamic_count && d >= net.dynamic_count;
+  if (!all_kinematic) net.dihedral.push_back(DihedralBend{a, b, c, d, static_cast<Real>(g.angle), s.dihedral_stiffness});
+}
+
+// Structural springs on the edges, shear springs on both diagonals of quads, and bending
+// (distance springs across the edges that are not diagonals, or dihedral hinges).
+void add_edge_springs(const std::vector<EdgeFaces>& edges, const SpringNetworkSettings& s, SpringNetwork& net) {
+  net.structural.reserve(edges.size());
+  net.shear.reserve(edges.size() / 2);
+  net.bend.reserve(edges.size());
+  const std::vector<Vec3>& x = net.rest_positions;
+  const auto stiffness_of = [&](std::uint32_t a, std::uint32_t b, Real base) {
+    if (s.vertex_stiffness_scale.empty()) return base;
+    return base * Real(0.5) *
+           (s.vertex_stiffness_scale[net.particle_vertex[a]] + s.vertex_stiffness_scale[net.particle_vertex[b]]);
+  };
+  const auto add = [&](std::vector<Spring>& out, std::uint32_t a, std::uint32_t b, Real base) {
+    if (a == b || (a >= net.dynamic_count && b >= net.dynamic_count)) return;
+    out.push_back(Spring{std::min(a, b), std::max(a, b), (x[a] - x[b]).norm(), stiffness_of(a, b, base)});
+  };
+  // A shared edge is a quad diagonal when it is the longest edge of both faces and the corners
+  // opposite it are near right angles: then it and the other diagonal are shear springs.
+  const auto is_diagonal = [&](const EdgeFaces& e) {
+    if (e.opposite[1] == kNone) return false;
+    const Real l2 = (x[e.a] - x[e.b]).squaredNorm();
+    for (int f = 0; f < 2; ++f) {
+      const std::uint32_t c = e.opposite[f];
+      if ((x[c] - x[e.a]).squaredNorm() >= l2 || (x[c] - x[e.b]).squaredNorm() >= l2) return false;
+      if (std::abs(cos_angle_at(x[c], x[e.a], x[e.b])) > Real(0.26)) return false;
+    }
+    return true;
+  };
+  for (const EdgeFaces& e : edges) {
+    const bool diagonal = is_diagonal(e);
+    if (diagonal) {
+      add(net.shear, e.a, e.b, s.shear_stiffness);
+      add(net.shear, e.opposite[0], e.opposite[1], s.shear_stiffness);
+    } else {
+      add(net.structural, e.a, e.b, s.structural_stiffness);
+    }
+    if (e.opposite[1] == kNone) continue;
+    if (s.bend == BendModel::kDistance && !diagonal && s.bend_stiffness > 0)
+      add(net.bend, e.opposite[0], e.opposite[1], s.bend_stiffness);
+    else if (s.bend == BendModel::kDihedral && s.dihedral_stiffness > 0)
+      add_dihedral(e, s, net);
+  }
+  const auto by_first = [](const Spring& p, const Spring& q) { return p.a != q.a ? p.a < q.a : p.b < q.b; };
+  std::sort(net.structural.begin(), net.structural.end(), by_first);
+  std::sort(net.shear.begin(), net.shear.end(), by_first);
+  std::sort(net.bend.begin(), net.bend.end(), by_first);
+  net.bend.erase(std::unique(net.bend.begin(), net.bend.end(),
+                             [](const Spring& p, const Spring& q) { return p.a == q.a && p.b == q.b; }),
+                 net.bend.end());
 }
 
 }  // namespace
@@ -179,124 +274,16 @@ Result<SpringNetwork> build_spring_network(const TriangleMesh& garment, Span<con
 
   SpringNetwork net;
   make_particles(garment.positions, used, area, kinematic, s, net);
-
-  // Triangles in particle indices.
-  net.triangles.reserve(tris.size());
+  net.triangles.reserve(tris.size());  // in particle indices
   for (const Triangle& tri : tris)
     net.triangles.push_back(Triangle{{static_cast<std::uint32_t>(net.vertex_particle[tri.v[0]]),
                                       static_cast<std::uint32_t>(net.vertex_particle[tri.v[1]]),
                                       static_cast<std::uint32_t>(net.vertex_particle[tri.v[2]])}});
-
-  // Edge → adjacent faces (particle indices). Half-edges are bucketed by their smaller particle
-  // in face order (a counting sort, so equal edges stay in face order), then each short bucket
-  // is sorted by the other end.
-  const std::size_t np = net.particle_count();
-  std::vector<std::uint32_t> bucket(np + 1, 0);
-  for (const Triangle& tri : net.triangles)
-    for (int k = 0; k < 3; ++k) ++bucket[std::min(tri.v[k], tri.v[(k + 1) % 3]) + 1];
-  for (std::size_t p = 0; p < np; ++p) bucket[p + 1] += bucket[p];
-  std::vector<EdgeFaces> edges(net.triangles.size() * 3);
-  {
-    std::vector<std::uint32_t> fill(bucket.begin(), bucket.end() - 1);
-    for (std::size_t t = 0; t < net.triangles.size(); ++t) {
-      const Triangle& tri = net.triangles[t];
-      for (int k = 0; k < 3; ++k) {
-        EdgeFaces& e = edges[fill[std::min(tri.v[k], tri.v[(k + 1) % 3])]++];
-        e.a = std::min(tri.v[k], tri.v[(k + 1) % 3]);
-        e.b = std::max(tri.v[k], tri.v[(k + 1) % 3]);
-        e.opposite[0] = tri.v[(k + 2) % 3];
-        e.face[0] = static_cast<std::uint32_t>(t);
-      }
-    }
-  }
-  for (std::size_t p = 0; p < np; ++p) {
-    const auto first = edges.begin() + bucket[p], last = edges.begin() + bucket[p + 1];
-    if (last - first <= 16) {  // the usual handful: insertion sort (stable)
-      for (auto i = first + 1; i < last; ++i)
-        for (auto j = i; j > first && j->b < (j - 1)->b; --j) std::iter_swap(j, j - 1);
-    } else {  // a fan's centre
-      std::sort(first, last, [](const EdgeFaces& x, const EdgeFaces& y) { return x.b != y.b ? x.b < y.b : x.face[0] < y.face[0]; });
-    }
-  }
-  std::vector<EdgeFaces> merged;
-  merged.reserve(edges.size() / 2 + 1);
-  for (const EdgeFaces& e : edges) {
-    if (!merged.empty() && merged.back().a == e.a && merged.back().b == e.b) {
-      if (merged.back().opposite[1] == kNone && e.opposite[0] != merged.back().opposite[0]) {
-        merged.back().opposite[1] = e.opposite[0];
-        merged.back().face[1] = e.face[0];
-      }
-      continue;  // non-manifold third face: ignored for shear and bending
-    }
-    merged.push_back(e);
-  }
-  net.structural.reserve(merged.size());
-  net.shear.reserve(merged.size() / 2);
-  net.bend.reserve(merged.size());
-
-  const std::vector<Vec3>& x = net.rest_positions;
-  const auto stiffness_of = [&](std::uint32_t a, std::uint32_t b, Real base) {
-    if (s.vertex_stiffness_scale.empty()) return base;
-    return base * Real(0.5) *
-           (s.vertex_stiffness_scale[net.particle_vertex[a]] + s.vertex_stiffness_scale[net.particle_vertex[b]]);
-  };
-  const auto both_kinematic = [&](std::uint32_t a, std::uint32_t b) {
-    return a >= net.dynamic_count && b >= net.dynamic_count;
-  };
-  const auto add = [&](std::vector<Spring>& out, std::uint32_t a, std::uint32_t b, Real base) {
-    if (a == b || both_kinematic(a, b)) return;
-    out.push_back(Spring{std::min(a, b), std::max(a, b), (x[a] - x[b]).norm(), stiffness_of(a, b, base)});
-  };
-  // A shared edge is a quad diagonal when it is the longest edge of both faces and the corners
-  // opposite it are near right angles: then it and the other diagonal are shear springs.
-  const auto is_diagonal = [&](const EdgeFaces& e) {
-    if (e.opposite[1] == kNone) return false;
-    const Real l2 = (x[e.a] - x[e.b]).squaredNorm();
-    for (int f = 0; f < 2; ++f) {
-      const std::uint32_t c = e.opposite[f];
-      if ((x[c] - x[e.a]).squaredNorm() >= l2 || (x[c] - x[e.b]).squaredNorm() >= l2) return false;
-      if (std::abs(cos_angle_at(x[c], x[e.a], x[e.b])) > Real(0.26)) return false;
-    }
-    return true;
-  };
-  for (const EdgeFaces& e : merged) {
-    const bool diagonal = is_diagonal(e);
-    if (diagonal) {
-      add(net.shear, e.a, e.b, s.shear_stiffness);
-      add(net.shear, e.opposite[0], e.opposite[1], s.shear_stiffness);
-    } else {
-      add(net.structural, e.a, e.b, s.structural_stiffness);
-    }
-    if (e.opposite[1] == kNone) continue;
-    if (s.bend == BendModel::kDistance && !diagonal && s.bend_stiffness > 0) {
-      add(net.bend, e.opposite[0], e.opposite[1], s.bend_stiffness);
-    } else if (s.bend == BendModel::kDihedral && s.dihedral_stiffness > 0) {
-      // Orient the hinge as (x0, x1, wing of the face that runs x0 → x1).
-      std::uint32_t a = e.a, b = e.b, c = e.opposite[0], d = e.opposite[1];
-      const Triangle& f0 = net.triangles[e.face[0]];
-      bool forward = false;
-      for (int k = 0; k < 3; ++k)
-        if (f0.v[k] == a && f0.v[(k + 1) % 3] == b) forward = true;
-      if (!forward) std::swap(a, b);
-      const detail::DihedralGradient g = detail::dihedral_gradient(x[a].cast<detail::SReal>(), x[b].cast<detail::SReal>(),
-                                                                  x[c].cast<detail::SReal>(), x[d].cast<detail::SReal>());
-      if (!g.valid) continue;
-      const bool all_kinematic = a >= net.dynamic_count && b >= net.dynamic_count && c >= net.dynamic_count &&
-                                 d >= net.dynamic_count;
-      if (!all_kinematic) net.dihedral.push_back(DihedralBend{a, b, c, d, static_cast<Real>(g.angle), s.dihedral_stiffness});
-    }
-  }
-  const auto by_first = [](const Spring& p, const Spring& q) { return p.a != q.a ? p.a < q.a : p.b < q.b; };
-  std::sort(net.structural.begin(), net.structural.end(), by_first);
-  std::sort(net.shear.begin(), net.shear.end(), by_first);
-  std::sort(net.bend.begin(), net.bend.end(), by_first);
-  net.bend.erase(std::unique(net.bend.begin(), net.bend.end(),
-                             [](const Spring& p, const Spring& q) { return p.a == q.a && p.b == q.b; }),
-                 net.bend.end());
-
+  const std::vector<EdgeFaces> edges = edges_with_faces(net.triangles, net.particle_count());
+  add_edge_springs(edges, s, net);
   std::vector<Edge> particle_edges;
-  particle_edges.reserve(merged.size());
-  for (const EdgeFaces& e : merged) particle_edges.push_back({e.a, e.b});
+  particle_edges.reserve(edges.size());
+  for (const EdgeFaces& e : edges) particle_edges.push_back({e.a, e.b});
   add_tethers(particle_edges, s, net);
   return net;
 }

@@ -55,6 +55,15 @@ struct VertexAdjacency {
 /// Every edge index must be < vertex_count.
 VertexAdjacency vertex_adjacency(Span<const Edge> edges, std::size_t vertex_count);
 
+/// Edge-path (geodesic) distance of every vertex from the nearest source vertex, and which source
+/// that is (Dijkstra from all sources at once; edge lengths from `positions`). Unreached vertices
+/// get infinity and -1.
+struct Geodesics {
+  std::vector<Real> distance;
+  std::vector<std::int32_t> nearest_source;
+};
+Geodesics geodesic_distances(const VertexAdjacency& adjacency, Span<const Vec3> positions, Span<const std::uint8_t> is_source);
+
 /// Axis-aligned bounds of a point set.
 struct Aabb {
   Vec3 min = Vec3::Constant(std::numeric_limits<Real>::max());

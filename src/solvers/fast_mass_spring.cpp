@@ -18,6 +18,7 @@
 #include <cmath>
 #include <vector>
 
+#include "detail/conjugate_gradient.h"
 #include "solvers/solver.h"
 #include "solvers/sparse_ldlt.h"
 
@@ -125,30 +126,23 @@ class FastMassSpringSolver : public Solver {
     }
     if (m_constrained.empty()) return;
     // Preconditioned CG on the held system, from the projected solution.
-    m_factor.multiply(m_pattern, m_solution, m_a_direction);
-    m_residual = m_rhs - m_a_direction;
-    filter(m_residual);
-    m_factor.solve(m_pattern, m_residual, m_z);
-    filter(m_z);
-    m_direction = m_z;
-    SReal rz = (m_residual.array() * m_z.array()).sum();
-    const SReal rz0 = rz;
-    for (int it = 0; it < kContactIterations && rz > kContactTolerance * rz0; ++it) {
-      m_factor.multiply(m_pattern, m_direction, m_a_direction);
-      const SReal curvature = (m_direction.array() * m_a_direction.array()).sum();
-      if (!(curvature > 0)) break;
-      const SReal alpha = rz / curvature;
-      m_solution += alpha * m_direction;
-      if (it + 1 == kContactIterations) break;
-      m_residual -= alpha * m_a_direction;
-      filter(m_residual);
-      m_factor.solve(m_pattern, m_residual, m_z);
-      filter(m_z);
-      const SReal rz_next = (m_residual.array() * m_z.array()).sum();
-      m_direction = m_z + (rz_next / rz) * m_direction;
-      rz = rz_next;
-    }
+    const CgOps ops{*this};
+    conjugate_gradient(ops, m_rhs, m_solution, m_residual, m_z, m_direction, m_a_direction, kContactIterations,
+                       [](const Dense3&, double rz, double rz0) { return rz <= kContactTolerance * rz0; });
   }
+
+  // The held system's vectors: A, its LDLᵀ as the preconditioner, and the contact filter.
+  struct CgOps {
+    FastMassSpringSolver& s;
+    void apply(const Dense3& in, Dense3& out) const { s.m_factor.multiply(s.m_pattern, in, out); }
+    void precondition(const Dense3& in, Dense3& out) const { s.m_factor.solve(s.m_pattern, in, out); }
+    void filter(Dense3& m) const { s.filter(m); }
+    double dot(const Dense3& a, const Dense3& b) const { return (a.array() * b.array()).sum(); }
+    void copy(const Dense3& from, Dense3& to) const { to = from; }
+    void add_scaled(Dense3& y, double a, const Dense3& v) const { y += a * v; }
+    void sub_scaled(Dense3& y, double a, const Dense3& v) const { y -= a * v; }
+    void z_plus_scaled(const Dense3& z, double a, Dense3& p) const { p = z + a * p; }
+  };
 
   // Measured on s2-drape, s3-legs and character: 1–2 iterations let the drape slide off its
   // sphere, 3 and more hold it; runs to a tolerance went to 6 and more for no better strain.

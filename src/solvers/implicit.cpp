@@ -8,6 +8,7 @@
 #include <cmath>
 #include <vector>
 
+#include "detail/conjugate_gradient.h"
 #include "solvers/solver.h"
 
 namespace clothsim::detail {
@@ -94,63 +95,19 @@ class ImplicitSolver : public Solver {
         const SVec3 n = c.contact_normals[p].cast<SReal>();
         if (n.squaredNorm() > 0 && m_b[p].dot(n) < 0) m_constrained.push_back({p, n});
       }
-    const auto filter = [&](SVec3* a) {
-      for (const Constraint& k : m_constrained) a[k.particle] -= a[k.particle].dot(k.normal) * k.normal;
-    };
-
     // Preconditioned CG on A·Δv = b from Δv = 0: truncated early, CG leaves the slow modes
     // under-corrected, which damps; warm-starting from the last Δv instead re-injects their
     // stale error and went unstable on 64×64 flags at 40 iterations.
     std::fill(m_dv.begin(), m_dv.end(), SVec3::Zero());
-    const auto apply_a = [&](const SVec3* in, SVec3* out) {
-      apply_k(in, out, nd, /*include_kinematic=*/false);
-      for (std::uint32_t p = 0; p < nd; ++p) out[p] = net.mass[p] * damp * in[p] + h2 * out[p];
-    };
-    apply_a(m_dv.data(), m_q.data());
-    double b_norm2 = 0, rz = 0;
-    for (std::uint32_t p = 0; p < nd; ++p) m_r[p] = m_b[p] - m_q[p];
-    filter(m_r.data());
-    for (std::uint32_t p = 0; p < nd; ++p) m_z[p] = m_r[p].cwiseQuotient(m_diag[p]);
-    filter(m_z.data());
-    for (std::uint32_t p = 0; p < nd; ++p) {
-      m_p[p] = m_z[p];
-      b_norm2 += m_b[p].squaredNorm();
-      rz += m_r[p].dot(m_z[p]);
-    }
-    const double tol2 = double(c.settings->implicit_euler.cg_tolerance) * double(c.settings->implicit_euler.cg_tolerance) * std::max(b_norm2, 1e-30);
-    iterations_run = 0;
-    converged = false;
-    for (int it = 0; it < c.settings->implicit_euler.max_cg_iterations; ++it) {
-      double r2 = 0;
-      for (std::uint32_t p = 0; p < nd; ++p) r2 += m_r[p].squaredNorm();
-      if (r2 <= tol2) {
-        converged = true;
-        break;
-      }
-      apply_a(m_p.data(), m_q.data());
-      filter(m_q.data());
-      double pq = 0;
-      for (std::uint32_t p = 0; p < nd; ++p) pq += m_p[p].dot(m_q[p]);
-      if (!(pq > 0)) break;  // breakdown (A not SPD in floating point): keep what we have
-      const SReal alpha = static_cast<SReal>(rz / pq);
-      double rz_new = 0;
-      for (std::uint32_t p = 0; p < nd; ++p) {
-        m_dv[p] += alpha * m_p[p];
-        m_r[p] -= alpha * m_q[p];
-        m_z[p] = m_r[p].cwiseQuotient(m_diag[p]);
-      }
-      filter(m_z.data());
-      for (std::uint32_t p = 0; p < nd; ++p) rz_new += m_r[p].dot(m_z[p]);
-      const SReal beta = static_cast<SReal>(rz_new / rz);
-      rz = rz_new;
-      for (std::uint32_t p = 0; p < nd; ++p) m_p[p] = m_z[p] + beta * m_p[p];
-      ++iterations_run;
-    }
-    if (!converged) {
-      double r2 = 0;
-      for (std::uint32_t p = 0; p < nd; ++p) r2 += m_r[p].squaredNorm();
-      converged = r2 <= tol2;
-    }
+    double b_norm2 = 0;
+    for (std::uint32_t p = 0; p < nd; ++p) b_norm2 += m_b[p].squaredNorm();
+    const double tol = c.settings->implicit_euler.cg_tolerance;
+    const double tol2 = tol * tol * std::max(b_norm2, 1e-30);
+    const CgOps ops{*this, net, nd, damp, h2};
+    const CgResult cg = conjugate_gradient(ops, m_b, m_dv, m_r, m_z, m_p, m_q, c.settings->implicit_euler.max_cg_iterations,
+                                           [&](const std::vector<SVec3>& r, double, double) { return ops.dot(r, r) <= tol2; });
+    iterations_run = static_cast<std::uint32_t>(cg.iterations);
+    converged = cg.converged;
     for (std::uint32_t p = 0; p < nd; ++p) {
       c.v[p] += m_dv[p];
       c.x[p] += h * c.v[p];
@@ -159,6 +116,41 @@ class ImplicitSolver : public Solver {
   }
 
  private:
+  // The CG's vectors over the dynamic particles: A = M·(1 + c·h) + h²·K, the Jacobi
+  // preconditioner, and the contact filter.
+  struct CgOps {
+    const ImplicitSolver& s;
+    const SpringNetwork& net;
+    std::uint32_t nd;
+    SReal damp, h2;
+    using V = std::vector<SVec3>;
+    void apply(const V& in, V& out) const {
+      s.apply_k(in.data(), out.data(), nd, /*include_kinematic=*/false);
+      for (std::uint32_t p = 0; p < nd; ++p) out[p] = net.mass[p] * damp * in[p] + h2 * out[p];
+    }
+    void precondition(const V& in, V& out) const {
+      for (std::uint32_t p = 0; p < nd; ++p) out[p] = in[p].cwiseQuotient(s.m_diag[p]);
+    }
+    void filter(V& v) const {
+      for (const Constraint& k : s.m_constrained) v[k.particle] -= v[k.particle].dot(k.normal) * k.normal;
+    }
+    double dot(const V& a, const V& b) const {
+      double sum = 0;
+      for (std::uint32_t p = 0; p < nd; ++p) sum += a[p].dot(b[p]);
+      return sum;
+    }
+    void copy(const V& from, V& to) const { std::copy(from.begin(), from.begin() + nd, to.begin()); }
+    void add_scaled(V& y, double a, const V& v) const {
+      for (std::uint32_t p = 0; p < nd; ++p) y[p] += a * v[p];
+    }
+    void sub_scaled(V& y, double a, const V& v) const {
+      for (std::uint32_t p = 0; p < nd; ++p) y[p] -= a * v[p];
+    }
+    void z_plus_scaled(const V& z, double a, V& p_out) const {
+      for (std::uint32_t p = 0; p < nd; ++p) p_out[p] = z[p] + a * p_out[p];
+    }
+  };
+
   // out = K·in over springs, on dynamic rows; kinematic columns are read only when asked.
   void apply_k(const SVec3* in, SVec3* out, std::uint32_t nd, bool include_kinematic) const {
     for (std::uint32_t p = 0; p < nd; ++p) out[p].setZero();
