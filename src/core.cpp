@@ -42,6 +42,35 @@ const char* version_string() {
       CLOTHSIM_VERSION_PATCH);
 }
 
+// --- transforms ------------------------------------------------------------------------------
+
+namespace {
+// The linear part with each column divided by its length (a zero column is left as it is).
+Mat3 unscaled(const Transform& t, Vec3* scale) {
+  Mat3 r = t.linear();
+  for (int c = 0; c < 3; ++c) {
+    const Real n = r.col(c).norm();
+    if (scale != nullptr) (*scale)[c] = n;
+    if (n > Real(1e-20)) r.col(c) /= n;
+  }
+  return r;
+}
+}  // namespace
+
+Quat rotation_of(const Transform& t) { return Quat(unscaled(t, nullptr)).normalized(); }
+
+JointTransform decompose(const Transform& t) {
+  JointTransform out;
+  out.translation = t.translation();
+  Mat3 r = unscaled(t, &out.scale);
+  if (r.determinant() < 0) {  // a mirror: fold it into one negative scale
+    out.scale.x() = -out.scale.x();
+    r.col(0) = -r.col(0);
+  }
+  out.rotation = Quat(r).normalized();
+  return out;
+}
+
 // --- skeleton --------------------------------------------------------------------------------
 
 std::int32_t Skeleton::find(std::string_view name) const {

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "detail/grouping.h"
+#include "detail/normals.h"
 
 namespace clothsim {
 
@@ -52,39 +53,19 @@ std::size_t drop_degenerate_triangles(TriangleMesh& mesh, Real min_triangle_area
   return before - mesh.triangles.size();
 }
 
-void compute_vertex_normals_into(Span<const Vec3> positions, Span<const Triangle> triangles, Span<Vec3> normals) {
-  // Plain float arithmetic: this runs every frame over every garment triangle.
-  const float* x = positions.data()->data();
-  float* n = normals.data()->data();
-  std::fill(n, n + 3 * normals.size(), 0.0f);
-  for (const Triangle& t : triangles) {
-    const float* a = x + 3 * t.v[0];
-    const float* b = x + 3 * t.v[1];
-    const float* c = x + 3 * t.v[2];
-    const float e1x = b[0] - a[0], e1y = b[1] - a[1], e1z = b[2] - a[2];
-    const float e2x = c[0] - a[0], e2y = c[1] - a[1], e2z = c[2] - a[2];
-    // (b − a) × (c − a): its length is twice the area, which weights the average for free.
-    const float nx = e1y * e2z - e1z * e2y, ny = e1z * e2x - e1x * e2z, nz = e1x * e2y - e1y * e2x;
-    for (std::uint32_t v : t.v) {
-      float* o = n + 3 * v;
-      o[0] += nx;
-      o[1] += ny;
-      o[2] += nz;
-    }
-  }
-  for (std::size_t v = 0; v < normals.size(); ++v) {
-    float* o = n + 3 * v;
-    const float len2 = o[0] * o[0] + o[1] * o[1] + o[2] * o[2];
-    const float inv = len2 > 1e-30f ? 1.0f / std::sqrt(len2) : 0.0f;
-    o[0] *= inv;
-    o[1] *= inv;
-    o[2] *= inv;
-  }
-}
-
 void compute_vertex_normals(Span<const Vec3> positions, Span<const Triangle> triangles, std::vector<Vec3>& normals) {
+  std::vector<Vec3> faces(triangles.size());
+  for (std::size_t t = 0; t < triangles.size(); ++t)
+    faces[t] = detail::face_normal(positions[triangles[t].v[0]], positions[triangles[t].v[1]], positions[triangles[t].v[2]]);
+  const detail::Groups around = detail::group_by_key(triangles.size(), positions.size(), [&](std::size_t t, auto emit) {
+    for (std::uint32_t v : triangles[t].v) emit(v, static_cast<std::uint32_t>(t));
+  });
   normals.resize(positions.size());
-  compute_vertex_normals_into(positions, triangles, normals);
+  for (std::size_t v = 0; v < positions.size(); ++v) {
+    Vec3 sum = Vec3::Zero();
+    for (std::uint32_t k = around.begin[v]; k < around.begin[v + 1]; ++k) sum += faces[around.values[k]];
+    normals[v] = detail::unit_normal(sum);
+  }
 }
 
 std::vector<Edge> unique_edges(Span<const Triangle> triangles) {

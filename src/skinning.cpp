@@ -6,14 +6,8 @@
 namespace clothsim {
 
 DualQuat DualQuat::from_transform(const Transform& t) {
-  // Rotation from the linear part with column scale removed (joint scale is not representable).
-  Mat3 r = t.linear();
-  for (int c = 0; c < 3; ++c) {
-    const Real n = r.col(c).norm();
-    if (n > Real(1e-20)) r.col(c) /= n;
-  }
   DualQuat dq;
-  dq.real = Quat(r).normalized();
+  dq.real = rotation_of(t);  // joint scale is not representable
   const Vec3 tr = t.translation();
   const Quat tq(0, tr.x(), tr.y(), tr.z());
   const Quat d = tq * dq.real;

@@ -40,7 +40,8 @@ TEST(Scenes, FlagsHaveNSquaredVerticesAndAPinnedTopRow) {
     EXPECT_NEAR(box.extent().x(), 1.0f, 1e-6f);
     EXPECT_NEAR(box.extent().y(), 1.0f, 1e-6f);
     EXPECT_EQ(box.extent().z(), 0.0f);
-    // Structural springs are the horizontal and vertical neighbours: 2·N·(N−1).
+    // Structural springs join the horizontal and vertical neighbours, 2·N·(N−1) of them, but for
+    // the N−1 along the pinned top row (no spring joins two kinematic particles).
     EXPECT_EQ(a.network.structural.size() + 0u, static_cast<std::size_t>(2 * n * (n - 1) - (n - 1)));
   }
 }

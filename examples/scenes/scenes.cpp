@@ -143,14 +143,7 @@ std::vector<JointTransform> local_of(const Skeleton& skel, const Pose& pose) {
   for (std::size_t j = 0; j < local.size(); ++j) {
     const std::int32_t p = skel.parents[j];
     const Transform l = p < 0 ? pose.joints[j] : Transform(pose.joints[static_cast<std::size_t>(p)].inverse() * pose.joints[j]);
-    JointTransform& out = local[j];
-    out.translation = l.translation();
-    Mat3 r = l.linear();
-    for (int c = 0; c < 3; ++c) {
-      out.scale[c] = r.col(c).norm();
-      if (out.scale[c] > Real(1e-20)) r.col(c) /= out.scale[c];
-    }
-    out.rotation = Quat(r).normalized();
+    local[j] = decompose(l);
   }
   return local;
 }

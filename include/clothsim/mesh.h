@@ -37,8 +37,6 @@ std::size_t drop_degenerate_triangles(TriangleMesh& mesh, Real min_triangle_area
 /// `normals` is resized to #V.
 void compute_vertex_normals(Span<const Vec3> positions, Span<const Triangle> triangles, std::vector<Vec3>& normals);
 
-/// Same, into a caller-sized buffer (no allocation). `normals.size()` must equal `positions.size()`.
-void compute_vertex_normals_into(Span<const Vec3> positions, Span<const Triangle> triangles, Span<Vec3> normals);
 
 /// Each undirected edge once, as (smaller, larger) vertex index pairs, sorted.
 struct Edge {

@@ -31,6 +31,12 @@ struct JointTransform {
   }
 };
 
+/// The rotation of a rigid or scaled transform: each column's length divided out.
+Quat rotation_of(const Transform& t);
+/// A transform as translation, rotation and per-axis scale (the column lengths); a mirror
+/// becomes a negative x scale. Exact for rigid and axis-scaled transforms.
+JointTransform decompose(const Transform& t);
+
 /// A joint hierarchy. Joints are stored parents-first: parents[j] < j, or -1 for a root.
 struct Skeleton {
   std::vector<std::string> names;

@@ -14,7 +14,8 @@
 
 namespace clothsim {
 
-/// One scalar type for the whole solver core (float, as in game engines).
+/// The scalar of assets, poses and the API (float, as in game engines). The solver's particle
+/// state is double (src/detail/scalar.h says why).
 using Real = float;
 using Vec2 = Eigen::Matrix<Real, 2, 1>;
 using Vec3 = Eigen::Matrix<Real, 3, 1>;

@@ -8,18 +8,7 @@ namespace clothsim::detail {
 
 namespace {
 
-constexpr std::uint32_t kNoCluster = std::numeric_limits<std::uint32_t>::max();
-
 Real uniform_scale(const Transform& t) { return t.linear().col(0).norm(); }
-
-Quat rotation_of(const Transform& t) {
-  Mat3 r = t.linear();
-  for (int c = 0; c < 3; ++c) {
-    const Real n = r.col(c).norm();
-    if (n > Real(1e-20)) r.col(c) /= n;
-  }
-  return Quat(r).normalized();
-}
 
 Aabb bounds_of(const ColliderShape& shape, const PlacedShape& p, const Transform& t) {
   Aabb box;

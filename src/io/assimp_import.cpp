@@ -365,23 +365,6 @@ Transform to_transform(const aiMatrix4x4& m) {
   return t;
 }
 
-// Local TRS of a (rigid or uniformly scaled) matrix.
-JointTransform decompose(const Transform& t) {
-  JointTransform out;
-  out.translation = t.translation();
-  Mat3 r = t.linear();
-  for (int c = 0; c < 3; ++c) {
-    out.scale[c] = r.col(c).norm();
-    if (out.scale[c] > Real(1e-20)) r.col(c) /= out.scale[c];
-  }
-  if (r.determinant() < 0) {  // a mirror: fold it into one negative scale
-    out.scale.x() = -out.scale.x();
-    r.col(0) = -r.col(0);
-  }
-  out.rotation = Quat(r).normalized();
-  return out;
-}
-
 bool near_equal(const Transform& a, const Transform& b) {
   const Real scale = std::max(Real(1), a.matrix().cwiseAbs().maxCoeff());
   return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff() <= Real(1e-3) * scale;

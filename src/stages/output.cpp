@@ -3,8 +3,7 @@
 // Output stage: positions, velocities and smooth normals in the garment's own vertex order.
 #include "stages/stages.h"
 
-#include <cmath>
-#include <limits>
+#include "detail/normals.h"
 
 namespace clothsim::detail {
 
@@ -28,7 +27,7 @@ void face_normals(const StageInput& in, IndexRange triangles, const SimulationSt
   const std::vector<Vec3>& x = state.positions;
   for (std::size_t t = triangles.begin; t < triangles.end; ++t) {
     const Vec3& a = x[tris[t].v[0]];
-    scratch.face_normals[t] = (x[tris[t].v[1]] - a).cross(x[tris[t].v[2]] - a);  // |n| = 2·area
+    scratch.face_normals[t] = detail::face_normal(a, x[tris[t].v[1]], x[tris[t].v[2]]);
   }
 }
 
@@ -36,15 +35,9 @@ void vertex_normals(const StageInput& in, IndexRange vertices, const StepScratch
   const std::vector<std::uint32_t>& begin = in.cooked.vertex_face_begin;
   const std::vector<std::uint32_t>& faces = in.cooked.vertex_faces;
   for (std::size_t v = vertices.begin; v < vertices.end; ++v) {
-    Vec3 n = Vec3::Zero();
-    for (std::uint32_t k = begin[v]; k < begin[v + 1]; ++k) n += scratch.face_normals[faces[k]];
-    const Real len2 = n.squaredNorm();
-    if (len2 > Real(1e-30) && len2 <= std::numeric_limits<Real>::max())
-      state.normals[v] = n / std::sqrt(len2);
-    else if (n.allFinite() && len2 > 0)  // huge geometry: the square overflowed, rescale first
-      state.normals[v] = (n / n.cwiseAbs().maxCoeff()).normalized();
-    else  // degenerate, or a cross product that overflowed itself: no direction to give
-      state.normals[v].setZero();
+    Vec3 sum = Vec3::Zero();
+    for (std::uint32_t k = begin[v]; k < begin[v + 1]; ++k) sum += scratch.face_normals[faces[k]];
+    state.normals[v] = detail::unit_normal(sum);
   }
 }
 
