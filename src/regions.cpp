@@ -30,17 +30,9 @@ VertexAdjacency adjacency(const TriangleMesh& mesh, const std::vector<std::uint8
   return vertex_adjacency(unique_edges(tris), mesh.positions.size());
 }
 
-// Sleeves: connected loose components that wrap a bone segment, centred on it.
-void detect_sleeves(const Body& body, const TriangleMesh& garment, const VertexAdjacency& loose_adj,
-                    const RegionSettings& settings, RegionMap& map) {
-  const Skeleton& skel = body.skeleton;
-  const std::size_t joints = skel.joint_count();
-  if (joints < 2) return;
-  // Bind-pose joint origins (model space).
-  std::vector<Vec3> origin(joints);
-  for (std::size_t j = 0; j < joints; ++j) origin[j] = skel.inverse_bind[j].inverse().translation();
-
-  const std::size_t n = garment.positions.size();
+// Connected components of the loose vertices (through loose edges).
+std::vector<std::vector<std::uint32_t>> loose_components(const VertexAdjacency& loose_adj, const RegionMap& map) {
+  const std::size_t n = map.vertex_class.size();
   std::vector<std::int32_t> component(n, -1);
   std::vector<std::vector<std::uint32_t>> members;
   for (std::size_t v = 0; v < n; ++v) {
@@ -62,59 +54,76 @@ void detect_sleeves(const Body& body, const TriangleMesh& garment, const VertexA
       }
     }
   }
+  return members;
+}
 
+// How a loose component wraps the bone segment a → b: its mean and largest distance from the
+// axis, or false when it does not wrap it (mostly outside the segment, covering too little of
+// the turn around it, or off its centre).
+bool wraps_segment(const TriangleMesh& garment, const std::vector<std::uint32_t>& comp, const Vec3& a, const Vec3& b,
+                   Real min_coverage, Real& radial_mean, Real& radial_max) {
   constexpr int kBins = 16;
-  for (const std::vector<std::uint32_t>& comp : members) {
+  const Vec3 axis = b - a;
+  const Real len = axis.norm();
+  if (len < Real(1e-4)) return false;
+  const Vec3 u = axis / len;
+  const Vec3 e1 = any_perpendicular(u), e2 = u.cross(e1);
+  int inside = 0;
+  bool bins[kBins] = {};
+  Vec3 radial_sum = Vec3::Zero();
+  radial_max = 0;
+  radial_mean = 0;
+  for (std::uint32_t v : comp) {
+    const Vec3 d = garment.positions[v] - a;
+    const Real t = d.dot(u) / len;
+    if (t >= 0 && t <= 1) ++inside;
+    const Vec3 r = d - d.dot(u) * u;
+    radial_sum += r;
+    const Real rn = r.norm();
+    radial_max = std::max(radial_max, rn);
+    radial_mean += rn;
+    const Real angle = std::atan2(r.dot(e2), r.dot(e1));
+    const int bin = static_cast<int>((angle + kPi) / (2 * kPi) * kBins);
+    bins[std::clamp(bin, 0, kBins - 1)] = true;
+  }
+  radial_mean /= Real(comp.size());
+  const Real inside_fraction = Real(inside) / Real(comp.size());
+  int covered = 0;
+  for (bool b2 : bins) covered += b2 ? 1 : 0;
+  const Real coverage = Real(covered) / kBins;
+  const Real off_centre = (radial_sum / Real(comp.size())).norm();
+  return inside_fraction >= Real(0.9) && coverage >= min_coverage && off_centre <= Real(0.3) * radial_mean;
+}
+
+// Sleeves: connected loose components that wrap a bone segment, centred on it (the
+// tightest-wrapping bone wins); their max distance becomes the bounding cylinder's cross-section.
+void detect_sleeves(const Body& body, const TriangleMesh& garment, const VertexAdjacency& loose_adj,
+                    const RegionSettings& settings, RegionMap& map) {
+  const Skeleton& skel = body.skeleton;
+  const std::size_t joints = skel.joint_count();
+  if (joints < 2) return;
+  std::vector<Vec3> origin(joints);  // bind-pose joint origins (model space)
+  for (std::size_t j = 0; j < joints; ++j) origin[j] = skel.inverse_bind[j].inverse().translation();
+  for (const std::vector<std::uint32_t>& comp : loose_components(loose_adj, map)) {
     if (comp.size() < 8) continue;
-    Real best_score = kInf;
+    Real best_score = kInf, best_radius = 0;
     std::int32_t best_joint = -1;
-    Real best_radius = 0;
     for (std::size_t child = 1; child < joints; ++child) {
       const std::int32_t parent = skel.parents[child];
-      if (parent < 0) continue;
-      const Vec3 a = origin[static_cast<std::size_t>(parent)], b = origin[child];
-      const Vec3 axis = b - a;
-      const Real len = axis.norm();
-      if (len < Real(1e-4)) continue;
-      const Vec3 u = axis / len;
-      const Vec3 e1 = any_perpendicular(u), e2 = u.cross(e1);
-      int inside = 0;
-      bool bins[kBins] = {};
-      Vec3 radial_sum = Vec3::Zero();
-      Real radial_max = 0, radial_mean = 0;
-      for (std::uint32_t v : comp) {
-        const Vec3 d = garment.positions[v] - a;
-        const Real t = d.dot(u) / len;
-        if (t >= 0 && t <= 1) ++inside;
-        const Vec3 r = d - d.dot(u) * u;
-        radial_sum += r;
-        const Real rn = r.norm();
-        radial_max = std::max(radial_max, rn);
-        radial_mean += rn;
-        const Real angle = std::atan2(r.dot(e2), r.dot(e1));
-        int bin = static_cast<int>((angle + kPi) / (2 * kPi) * kBins);
-        bins[std::clamp(bin, 0, kBins - 1)] = true;
-      }
-      radial_mean /= Real(comp.size());
-      const Real inside_fraction = Real(inside) / Real(comp.size());
-      int covered = 0;
-      for (bool b2 : bins) covered += b2 ? 1 : 0;
-      const Real coverage = Real(covered) / kBins;
-      const Real off_centre = (radial_sum / Real(comp.size())).norm();
-      if (inside_fraction < Real(0.9) || coverage < settings.sleeve_min_coverage || off_centre > Real(0.3) * radial_mean)
+      Real mean = 0, max = 0;
+      if (parent < 0 || !wraps_segment(garment, comp, origin[static_cast<std::size_t>(parent)], origin[child],
+                                       settings.sleeve_min_coverage, mean, max))
         continue;
-      // Prefer the tightest-wrapping bone.
-      if (radial_mean < best_score) {
-        best_score = radial_mean;
+      if (mean < best_score) {
+        best_score = mean;
         best_joint = parent;
-        best_radius = radial_max;
+        best_radius = max;
       }
     }
     if (best_joint < 0) continue;
     for (std::uint32_t v : comp) {
       map.sleeve_joint[v] = best_joint;
-      // Anywhere inside the bounding cylinder's cross-section: swing around the limb, never leave it.
-      map.max_distance[v] = 2 * best_radius;
+      map.max_distance[v] = 2 * best_radius;  // anywhere inside the cross-section: swing around the limb
     }
   }
 }
@@ -146,37 +155,26 @@ void drop_small_tight_islands(const TriangleMesh& garment, const std::vector<Pai
 
 }  // namespace
 
-Result<RegionMap> classify_regions(const BodySurface& surface, const TriangleMesh& garment, const RegionSettings& settings) {
-  const Body& body = surface.body();
-  const TriangleBvh& body_index = surface.index();
-  const std::size_t n = garment.positions.size();
-  const std::size_t nt = garment.triangles.size();
-  if (n == 0 || nt == 0) return make_error(ErrorCode::kInvalidArgument, "garment has no vertices or triangles");
-  if (body_index.triangle_count() == 0) return make_error(ErrorCode::kInvalidArgument, "body has no triangles");
+namespace {
+
+Status validate_region_settings(const RegionSettings& settings, std::size_t vertices) {
   if (!(settings.tight_factor >= 0) || !(settings.tight_floor >= 0) || !std::isfinite(settings.tight_factor) ||
       !std::isfinite(settings.tight_floor))
     return make_error(ErrorCode::kInvalidArgument, "tight_factor and tight_floor must be finite and >= 0");
   if (!(settings.max_distance_scale >= 0))
     return make_error(ErrorCode::kInvalidArgument, "max_distance_scale must be >= 0 (infinity disables)");
-  if (!(settings.backstop_radius >= 0) || !std::isfinite(settings.backstop_radius) ||
-      !std::isfinite(settings.backstop_margin))
+  if (!(settings.backstop_radius >= 0) || !std::isfinite(settings.backstop_radius) || !std::isfinite(settings.backstop_margin))
     return make_error(ErrorCode::kInvalidArgument, "backstop radius must be finite and >= 0");
-  if (!settings.painted.empty() && settings.painted.size() != n)
+  if (!settings.painted.empty() && settings.painted.size() != vertices)
     return make_error(ErrorCode::kInvalidArgument, "painted mask has " + std::to_string(settings.painted.size()) +
-                                                       " entries for " + std::to_string(n) + " garment vertices");
+                                                       " entries for " + std::to_string(vertices) + " garment vertices");
+  return {};
+}
 
-  RegionMap map;
-  map.body_point.resize(n);
-  map.body_distance.resize(n);
-  std::uint32_t hint = std::numeric_limits<std::uint32_t>::max();  // neighbouring vertices: neighbouring answers
-  for (std::size_t v = 0; v < n; ++v) {
-    map.body_point[v] = body_index.closest_point(garment.positions[v], std::numeric_limits<Real>::infinity(), hint);
-    map.body_distance[v] = map.body_point[v].distance;
-    hint = map.body_point[v].triangle;
-  }
-
-  // Painted mask: explicit array, or the vertex colours' red channel.
+// Painted mask: the explicit array, or the vertex colours' red channel.
+std::vector<PaintedClass> painted_mask(const TriangleMesh& garment, const RegionSettings& settings) {
   std::vector<PaintedClass> painted = settings.painted;
+  const std::size_t n = garment.positions.size();
   if (painted.empty() && settings.use_vertex_colors && garment.colors.size() == n) {
     painted.resize(n);
     for (std::size_t v = 0; v < n; ++v) {
@@ -184,8 +182,14 @@ Result<RegionMap> classify_regions(const BodySurface& surface, const TriangleMes
       painted[v] = r < Real(0.25) ? PaintedClass::kTight : (r > Real(0.75) ? PaintedClass::kLoose : PaintedClass::kAuto);
     }
   }
+  return painted;
+}
 
-  // The seed's rule on polygons.
+// The seed's rule on polygons (a painted loose vertex makes its polygon loose, three painted tight
+// ones make it tight), then small tight islands turn loose.
+void classify_triangles(const TriangleMesh& garment, const std::vector<PaintedClass>& painted, const RegionSettings& settings,
+                        RegionMap& map) {
+  const std::size_t nt = garment.triangles.size();
   std::vector<Real> tri_distance(nt);
   double sum = 0;
   for (std::size_t t = 0; t < nt; ++t) {
@@ -199,9 +203,8 @@ Result<RegionMap> classify_regions(const BodySurface& surface, const TriangleMes
   for (std::size_t t = 0; t < nt; ++t) {
     bool tight = tri_distance[t] < map.threshold;
     if (!painted.empty()) {
-      const Triangle& tri = garment.triangles[t];
       bool any_loose = false, all_tight = true;
-      for (std::uint32_t v : tri.v) {
+      for (std::uint32_t v : garment.triangles[t].v) {
         any_loose |= painted[v] == PaintedClass::kLoose;
         all_tight &= painted[v] == PaintedClass::kTight;
       }
@@ -212,13 +215,15 @@ Result<RegionMap> classify_regions(const BodySurface& surface, const TriangleMes
     }
     map.triangle_tight[t] = tight ? 1 : 0;
   }
-
-  // Small tight islands become loose (painted ones stay as painted).
   if (settings.min_tight_island > 0) drop_small_tight_islands(garment, painted, settings.min_tight_island, map.triangle_tight);
+}
 
-  // Vertex classes from their polygons: tight + loose neighbours make a control point.
+// Vertex classes from their polygons: tight and loose neighbours make a control point; a vertex
+// painted tight is never simulated freely (on a loose polygon it is pinned).
+void classify_vertices(const TriangleMesh& garment, const std::vector<PaintedClass>& painted, RegionMap& map) {
+  const std::size_t n = garment.positions.size();
   std::vector<std::uint8_t> in_tight(n, 0), in_loose(n, 0);
-  for (std::size_t t = 0; t < nt; ++t)
+  for (std::size_t t = 0; t < garment.triangles.size(); ++t)
     for (std::uint32_t v : garment.triangles[t].v) (map.triangle_tight[t] ? in_tight : in_loose)[v] = 1;
   map.vertex_class.resize(n);
   for (std::size_t v = 0; v < n; ++v) {
@@ -228,45 +233,67 @@ Result<RegionMap> classify_regions(const BodySurface& surface, const TriangleMes
       map.vertex_class[v] = VertexClass::kLoose;
     else
       map.vertex_class[v] = VertexClass::kTight;  // tight, or in no triangle at all (skinned)
-    // A vertex painted tight is never simulated freely: on a loose polygon it is pinned.
     if (!painted.empty() && painted[v] == PaintedClass::kTight && map.vertex_class[v] == VertexClass::kLoose)
       map.vertex_class[v] = VertexClass::kControl;
   }
+}
+
+// Backstops: a sphere whose surface sits `margin` above the body, behind each loose vertex.
+void place_backstops(const BodySurface& surface, const TriangleMesh& garment, const RegionSettings& settings, RegionMap& map) {
+  const std::size_t n = garment.positions.size();
+  map.backstop.assign(n, Backstop{});
+  if (!(settings.backstop_radius > 0)) return;
+  const std::vector<Vec3>& bp = surface.body().skin.mesh.positions;
+  for (std::size_t v = 0; v < n; ++v) {
+    if (map.vertex_class[v] != VertexClass::kLoose || !map.body_point[v].found()) continue;
+    const Triangle& tri = surface.index().triangles()[map.body_point[v].triangle];
+    const Vec3 face_n = (bp[tri.v[1]] - bp[tri.v[0]]).cross(bp[tri.v[2]] - bp[tri.v[0]]);
+    const Real side = (garment.positions[v] - map.body_point[v].point).dot(face_n);
+    const Real signed_distance = side >= 0 ? map.body_distance[v] : -map.body_distance[v];
+    map.backstop[v].offset = std::max(Real(0), signed_distance - settings.backstop_margin);
+    map.backstop[v].radius = settings.backstop_radius;
+  }
+}
+
+}  // namespace
+
+Result<RegionMap> classify_regions(const BodySurface& surface, const TriangleMesh& garment, const RegionSettings& settings) {
+  const std::size_t n = garment.positions.size();
+  const std::size_t nt = garment.triangles.size();
+  if (n == 0 || nt == 0) return make_error(ErrorCode::kInvalidArgument, "garment has no vertices or triangles");
+  if (surface.index().triangle_count() == 0) return make_error(ErrorCode::kInvalidArgument, "body has no triangles");
+  if (Status s = validate_region_settings(settings, n); !s) return s.error();
+
+  RegionMap map;
+  map.body_point.resize(n);
+  map.body_distance.resize(n);
+  std::uint32_t hint = std::numeric_limits<std::uint32_t>::max();  // neighbouring vertices: neighbouring answers
+  for (std::size_t v = 0; v < n; ++v) {
+    map.body_point[v] = surface.index().closest_point(garment.positions[v], std::numeric_limits<Real>::infinity(), hint);
+    map.body_distance[v] = map.body_point[v].distance;
+    hint = map.body_point[v].triangle;
+  }
+  const std::vector<PaintedClass> painted = painted_mask(garment, settings);
+  classify_triangles(garment, painted, settings, map);
+  classify_vertices(garment, painted, map);
 
   // Max distance: grows with the geodesic distance from the nearest control point.
-  std::vector<std::uint8_t> loose_tri(nt);
+  std::vector<std::uint8_t> loose_tri(nt), is_control(n);
   for (std::size_t t = 0; t < nt; ++t) loose_tri[t] = map.triangle_tight[t] ? 0 : 1;
   const VertexAdjacency loose_adj = adjacency(garment, loose_tri);
-  std::vector<std::uint8_t> is_control(n);
   for (std::size_t v = 0; v < n; ++v) is_control[v] = map.vertex_class[v] == VertexClass::kControl ? 1 : 0;
   Geodesics geodesics = geodesic_distances(loose_adj, garment.positions, is_control);
-  const std::vector<Real>& geodesic = geodesics.distance;
+  map.control_distance = std::move(geodesics.distance);
   map.nearest_control = std::move(geodesics.nearest_source);
-  map.control_distance = geodesic;
   map.max_distance.assign(n, 0);
   for (std::size_t v = 0; v < n; ++v)
     if (map.vertex_class[v] == VertexClass::kLoose)
-      map.max_distance[v] = std::isfinite(settings.max_distance_scale) && std::isfinite(geodesic[v])
-                                ? settings.max_distance_scale * geodesic[v]
+      map.max_distance[v] = std::isfinite(settings.max_distance_scale) && std::isfinite(map.control_distance[v])
+                                ? settings.max_distance_scale * map.control_distance[v]
                                 : kInf;
-
   map.sleeve_joint.assign(n, -1);
-  if (settings.detect_sleeves) detect_sleeves(body, garment, loose_adj, settings, map);
-
-  // Backstops: a sphere whose surface sits `margin` above the body, behind each loose vertex.
-  map.backstop.assign(n, Backstop{});
-  if (settings.backstop_radius > 0) {
-    const std::vector<Vec3>& bp = body.skin.mesh.positions;
-    for (std::size_t v = 0; v < n; ++v) {
-      if (map.vertex_class[v] != VertexClass::kLoose || !map.body_point[v].found()) continue;
-      const Triangle& tri = body_index.triangles()[map.body_point[v].triangle];
-      const Vec3 face_n = (bp[tri.v[1]] - bp[tri.v[0]]).cross(bp[tri.v[2]] - bp[tri.v[0]]);
-      const Real side = (garment.positions[v] - map.body_point[v].point).dot(face_n);
-      const Real signed_distance = side >= 0 ? map.body_distance[v] : -map.body_distance[v];
-      map.backstop[v].offset = std::max(Real(0), signed_distance - settings.backstop_margin);
-      map.backstop[v].radius = settings.backstop_radius;
-    }
-  }
+  if (settings.detect_sleeves) detect_sleeves(surface.body(), garment, loose_adj, settings, map);
+  place_backstops(surface, garment, settings, map);
   return map;
 }
 

@@ -25,6 +25,34 @@ SkinWeights blend(const SkinWeights* const* sets, const Real* factors, std::size
   return make_skin_weights(joints, weights, n, sets[0]->joints[0]);
 }
 
+// Laplacian smoothing along the garment's edges: each pass blends a vertex's weights with up to
+// 15 neighbours' (the blend's limit), so skinned folds do not crease.
+void smooth_weights(const TriangleMesh& garment, const SkinTransferSettings& settings, std::vector<SkinWeights>& weights) {
+  const std::size_t n = garment.positions.size();
+  const VertexAdjacency adj = vertex_adjacency(unique_edges(garment.triangles), n);
+  std::vector<SkinWeights> next(n);
+  std::vector<const SkinWeights*> sets;
+  std::vector<Real> factors;
+  for (int pass = 0; pass < settings.smoothing_passes; ++pass) {
+    for (std::size_t v = 0; v < n; ++v) {
+      const std::uint32_t deg = adj.begin[v + 1] - adj.begin[v];
+      if (deg == 0) {
+        next[v] = weights[v];
+        continue;
+      }
+      sets.assign(1, &weights[v]);
+      factors.assign(1, 1 - settings.smoothing_strength);
+      const std::uint32_t take = std::min<std::uint32_t>(deg, 15);
+      for (std::uint32_t k = 0; k < take; ++k) {
+        sets.push_back(&weights[adj.neighbours[adj.begin[v] + k]]);
+        factors.push_back(settings.smoothing_strength / Real(take));
+      }
+      next[v] = blend(sets.data(), factors.data(), sets.size());
+    }
+    weights.swap(next);
+  }
+}
+
 }  // namespace
 
 std::vector<std::uint32_t> nearest_vertices_brute_force(Span<const Vec3> body, Span<const Vec3> garment) {
@@ -104,30 +132,7 @@ Result<SkinTransfer> transfer_skin_weights(const BodySurface& surface, const Tri
                           std::to_string(settings.search_radius) + " m from the body (" + std::to_string(far_count) +
                           " such vertices); move the garment onto the body or raise transfer.search_radius");
 
-  if (settings.smoothing_passes > 0) {
-    const VertexAdjacency adj = vertex_adjacency(unique_edges(garment.triangles), n);
-    std::vector<SkinWeights> next(n);
-    std::vector<const SkinWeights*> sets;
-    std::vector<Real> factors;
-    for (int pass = 0; pass < settings.smoothing_passes; ++pass) {
-      for (std::size_t v = 0; v < n; ++v) {
-        const std::uint32_t deg = adj.begin[v + 1] - adj.begin[v];
-        if (deg == 0) {
-          next[v] = out.weights[v];
-          continue;
-        }
-        sets.assign(1, &out.weights[v]);
-        factors.assign(1, 1 - settings.smoothing_strength);
-        const std::uint32_t take = std::min<std::uint32_t>(deg, 15);
-        for (std::uint32_t k = 0; k < take; ++k) {
-          sets.push_back(&out.weights[adj.neighbours[adj.begin[v] + k]]);
-          factors.push_back(settings.smoothing_strength / Real(take));
-        }
-        next[v] = blend(sets.data(), factors.data(), sets.size());
-      }
-      out.weights.swap(next);
-    }
-  }
+  if (settings.smoothing_passes > 0) smooth_weights(garment, settings, out.weights);
   return out;
 }
 

@@ -24,6 +24,7 @@ clothsim_test(test_reliability)
 clothsim_test(test_scenes)
 clothsim_test(test_skinning)
 clothsim_test(test_solvers)
+clothsim_test(test_spring_network)
 clothsim_test(test_state)
 
 # The examples run as tests.

@@ -224,25 +224,47 @@ TEST(Step, ResetPutsTheClothOnItsSkinnedPose) {
   Fixture f;
   auto g = Garment::create(f.asset);
   Pose pose = bind_pose(f.body.skeleton);
+  pose.joints[2] = pose.joints[2] * Transform(Eigen::AngleAxis<Real>(0.4f, Vec3::UnitX()));  // bend the top joint
   for (int i = 0; i < 30; ++i) ASSERT_TRUE(g->step(pose, 1 / 60.f).ok());
   pose.world = Transform(Eigen::Translation<Real, 3>(0, 0, 3));
   ASSERT_TRUE(g->reset(pose).ok());
-  for (std::size_t v = 0; v < g->positions().size(); ++v)
-    EXPECT_LT((g->positions()[v] - g->skinned_positions()[v]).norm(), 1e-6f);
+  // The skinned pose computed here, independently of the garment: LBS of the rest garment with
+  // the asset's weights (the extra slot is the world's identity).
+  const GarmentAsset& a = *f.asset;
+  std::vector<Transform> skin(a.joint_count + 1, Transform::Identity());
+  compute_skin_matrices(a.inverse_bind, pose, Span<Transform>(skin.data(), a.joint_count));
+  std::vector<Vec3> expected(a.vertex_count()), unused;
+  skin_linear_blend(skin, a.skin, a.mesh.positions, {}, expected, {});
+  Real moved = 0;
+  for (std::size_t v = 0; v < expected.size(); ++v) {
+    EXPECT_LT((g->positions()[v] - expected[v]).norm(), 1e-5f) << v;
+    moved = std::max(moved, (expected[v] - a.mesh.positions[v]).norm());
+  }
+  EXPECT_GT(moved, 2.9f);  // the pose really moved it (3 m, plus the bend)
   for (const Vec3& vel : g->velocities()) EXPECT_EQ(vel.norm(), 0.0f);
 }
 
-TEST(Step, DifferentGarmentsShareOneAsset) {
+TEST(Step, DifferentGarmentsShareOneAssetAndStayIndependent) {
   Fixture f;
-  auto a = Garment::create(f.asset);
   GarmentSettings windy;
   windy.wind.velocity = Vec3(5, 0, 0);
-  auto b = Garment::create(f.asset, windy);
   const Pose pose = bind_pose(f.body.skeleton);
+  const auto alone = [&](const GarmentSettings& s) {
+    auto g = Garment::create(f.asset, s);
+    for (int i = 0; i < 20; ++i) EXPECT_TRUE(g->step(pose, 1 / 60.f).ok());
+    return hash_positions(g->positions());
+  };
+  // Stepped interleaved, each ends where it ends when stepped alone: nothing of one garment's
+  // state lives in the shared asset or leaks into the other.
+  auto a = Garment::create(f.asset);
+  auto b = Garment::create(f.asset, windy);
   for (int i = 0; i < 20; ++i) {
     ASSERT_TRUE(a->step(pose, 1 / 60.f).ok());
     ASSERT_TRUE(b->step(pose, 1 / 60.f).ok());
   }
   EXPECT_EQ(&a->asset(), &b->asset());
+  EXPECT_EQ(a->shared_asset()->cooked, b->shared_asset()->cooked);
+  EXPECT_EQ(hash_positions(a->positions()), alone(GarmentSettings{}));
+  EXPECT_EQ(hash_positions(b->positions()), alone(windy));
   EXPECT_NE(hash_positions(a->positions()), hash_positions(b->positions()));
 }

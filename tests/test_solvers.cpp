@@ -352,9 +352,23 @@ TEST(Wind, GustsAreDeterministicForASeed) {
   w.gust_amplitude = 0.5f;
   w.turbulence = 0.3f;
   w.seed = 5;
+  // Two flags in this gusty wind, stepped apart, end bit-identical; another seed differs.
+  auto scene = scenes::make_scene("s1-flag-32");
+  ASSERT_TRUE(scene.ok());
+  const auto run = [&](std::uint32_t seed) {
+    GarmentSettings s = scene->settings;
+    s.wind = w;
+    s.wind.seed = seed;
+    auto g = Garment::create(scene->asset, s);
+    for (int f = 0; f < 30; ++f) EXPECT_TRUE(g->step(Pose{}, 1 / 60.f).ok());
+    return hash_positions(g->positions());
+  };
+  const std::uint64_t first = run(5);
+  EXPECT_EQ(run(5), first);
+  EXPECT_NE(run(6), first);
+  // Gusts vary in time.
+  EXPECT_NE(wind_velocity_at(w, Vec3(0.3f, 1, 0.2f), 0.4f), wind_velocity_at(w, Vec3(0.3f, 1, 0.2f), 1.7f));
   const Vec3 a = wind_velocity_at(w, Vec3(0.3f, 1, 0.2f), 1.7f);
-  const Vec3 b = wind_velocity_at(w, Vec3(0.3f, 1, 0.2f), 1.7f);
-  EXPECT_EQ(a, b);
   w.seed = 6;
   EXPECT_NE(a, wind_velocity_at(w, Vec3(0.3f, 1, 0.2f), 1.7f));
   // Edge-on triangles feel nothing; facing ones are pushed downwind.

@@ -102,6 +102,23 @@ Status check_number_lengths(const std::vector<std::uint8_t>& b, std::size_t from
   return {};
 }
 
+// The PLY data after the header (from `at`) holds at least what its elements declare.
+Status check_ply_data(const std::vector<std::uint8_t>& b, std::size_t at, bool ascii, long double min_values, long double min_bytes) {
+  const auto bad = [](const std::string& why) { return make_error(ErrorCode::kParseError, why); };
+  const std::size_t data = b.size() - at;
+  if (!ascii && min_bytes > static_cast<long double>(data))
+    return bad("truncated: the elements need at least " + std::to_string(static_cast<std::uint64_t>(std::min(min_bytes, 1e18L))) +
+               " data bytes, the file has " + std::to_string(data));
+  if (!ascii) return {};
+  if (Status s = check_number_lengths(b, at); !s) return s;
+  std::uint64_t values = 0;
+  for (std::size_t i = at; i < b.size(); ++i) values += !std::isspace(b[i]) && (i == at || std::isspace(b[i - 1])) ? 1 : 0;
+  if (min_values > static_cast<long double>(values))
+    return bad("truncated: the elements need at least " + std::to_string(static_cast<std::uint64_t>(std::min(min_values, 1e18L))) +
+               " values, the file has " + std::to_string(values));
+  return {};
+}
+
 // assimp 5.2 loops forever on some malformed PLY headers (no end_header line, or one with bytes
 // glued to it; found by fuzz_import), and makes half-filled meshes of data shorter than the
 // header declares (one made its triangulation abort). The header is small: check its grammar,
@@ -146,21 +163,7 @@ Status check_ply_header(const std::vector<std::uint8_t>& b) {
     if (keyword == "end_header") {
       if (line != "end_header") return bad("bytes after end_header on its line");
       close_element();
-      const std::size_t data = b.size() - at;
-      if (!ascii && min_bytes > static_cast<long double>(data))
-        return bad("truncated: the elements need at least " + std::to_string(static_cast<std::uint64_t>(std::min(min_bytes, 1e18L))) +
-                   " data bytes, the file has " + std::to_string(data));
-      if (ascii) {
-        if (Status s = check_number_lengths(b, at); !s) return s;
-        std::uint64_t values = 0;
-        for (std::size_t i = at; i < b.size(); ++i)
-          values += !std::isspace(b[i]) && (i == at || std::isspace(b[i - 1])) ? 1 : 0;
-        if (min_values > static_cast<long double>(values))
-          return bad("truncated: the elements need at least " +
-                     std::to_string(static_cast<std::uint64_t>(std::min(min_values, 1e18L))) + " values, the file has " +
-                     std::to_string(values));
-      }
-      return {};
+      return check_ply_data(b, at, ascii, min_values, min_bytes);
     }
     if (keyword == "comment" || keyword == "obj_info" || keyword.empty()) continue;
     if (keyword == "format") {
@@ -424,30 +427,20 @@ struct BodyImport {
   ImportInfo info;
 };
 
-Result<BodyImport> import_body(const aiScene* scene, const ImportSettings& settings, const std::string& file) {
-  BodyImport out;
-  Body& body = out.body;
-  const NodeTable table(scene);
-  const Transform canon = canonical_transform(settings);
-  out.info.nodes = table.nodes.size();
+// Bones of the selected meshes, by name: where the first mesh naming a bone put it.
+struct BoneSet {
+  std::map<std::string, std::pair<unsigned, unsigned>> where;  // name → (mesh, bone index)
+  std::size_t weighted = 0;                                     // bones with some weight > 0
+};
 
-  std::vector<std::string> missing_meshes;
-  const std::vector<unsigned> meshes = select_meshes(scene, settings, missing_meshes);
-  if (!missing_meshes.empty()) {
-    std::string known;
-    for (unsigned i = 0; i < scene->mNumMeshes; ++i) known += std::string(known.empty() ? "" : ", ") + scene->mMeshes[i]->mName.C_Str();
-    return fail(file, ErrorCode::kInvalidArgument, "no mesh named '" + missing_meshes[0] + "' (meshes: " + known + ")");
-  }
-  if (meshes.empty()) return fail(file, ErrorCode::kParseError, "the file has no triangle mesh");
-
-  // Bones of the selected meshes, by name; where the first mesh naming a bone put it.
-  std::map<std::string, std::pair<unsigned, unsigned>> bones;  // name → (mesh, bone index)
+BoneSet collect_bones(const aiScene* scene, const std::vector<unsigned>& meshes) {
+  BoneSet out;
   std::set<std::string> weighted;
   for (unsigned mi : meshes) {
     const aiMesh* m = scene->mMeshes[mi];
     for (unsigned b = 0; b < m->mNumBones; ++b) {
       const aiBone* bone = m->mBones[b];
-      bones.emplace(bone->mName.C_Str(), std::make_pair(mi, b));
+      out.where.emplace(bone->mName.C_Str(), std::make_pair(mi, b));
       for (unsigned w = 0; w < bone->mNumWeights; ++w)
         if (bone->mWeights[w].mWeight > 0) {
           weighted.insert(bone->mName.C_Str());
@@ -455,14 +448,17 @@ Result<BodyImport> import_body(const aiScene* scene, const ImportSettings& setti
         }
     }
   }
-  out.info.weighted_bones = weighted.size();
-  out.info.bones = bones.size();
+  out.weighted = weighted.size();
+  return out;
+}
 
-  // Joints: every bone node and its ancestors (the scene root included, so that the root
-  // transform and the canonical frame sit in one joint), in depth-first order.
+// Joints: every bone node and its ancestors (the scene root included, so that the root
+// transform and the canonical frame sit in one joint), in depth-first order. Without bones, one
+// root joint. Returns whether the body is skinned; `joint_of_node` maps nodes to joints.
+bool build_skeleton(const aiScene* scene, const NodeTable& table, const BoneSet& bones, const Transform& canon, Body& body,
+                    std::vector<int>& joint_of_node, std::vector<std::string>& missing_bones) {
   std::vector<char> is_joint(table.nodes.size(), 0);
-  std::vector<std::string> missing_bones;
-  for (const auto& [name, where] : bones) {
+  for (const auto& [name, where] : bones.where) {
     int n = table.find(scene->mMeshes[where.first]->mBones[where.second]);
     if (n < 0) {
       missing_bones.push_back(name);
@@ -470,129 +466,158 @@ Result<BodyImport> import_body(const aiScene* scene, const ImportSettings& setti
     }
     for (; n >= 0 && !is_joint[static_cast<std::size_t>(n)]; n = table.parent[static_cast<std::size_t>(n)]) is_joint[static_cast<std::size_t>(n)] = 1;
   }
-  const bool skinned = !bones.empty() && std::count(is_joint.begin(), is_joint.end(), char(1)) > 0;
-  std::vector<int> joint_of_node(table.nodes.size(), -1);
-  if (skinned) {
-    for (std::size_t n = 0; n < table.nodes.size(); ++n) {
-      if (!is_joint[n]) continue;
-      const int p = table.parent[n];
-      Transform local = to_transform(table.nodes[n]->mTransformation);
-      if (p < 0) local = canon * local;
-      const Transform rest_global = canon * table.global[n];
-      joint_of_node[n] = body.skeleton.add_joint(table.nodes[n]->mName.C_Str(), p < 0 ? -1 : joint_of_node[static_cast<std::size_t>(p)],
-                                                 decompose(local), rest_global.inverse());
-    }
-  } else {
+  const bool skinned = !bones.where.empty() && std::count(is_joint.begin(), is_joint.end(), char(1)) > 0;
+  joint_of_node.assign(table.nodes.size(), -1);
+  if (!skinned) {
     body.skeleton.add_joint("root", -1, JointTransform{}, Transform::Identity());
     body.warnings.push_back("no skeleton in the file: loaded as a static body with one root joint");
+    return false;
   }
+  for (std::size_t n = 0; n < table.nodes.size(); ++n) {
+    if (!is_joint[n]) continue;
+    const int p = table.parent[n];
+    Transform local = to_transform(table.nodes[n]->mTransformation);
+    if (p < 0) local = canon * local;
+    const Transform rest_global = canon * table.global[n];
+    joint_of_node[n] = body.skeleton.add_joint(table.nodes[n]->mName.C_Str(), p < 0 ? -1 : joint_of_node[static_cast<std::size_t>(p)],
+                                               decompose(local), rest_global.inverse());
+  }
+  return true;
+}
 
-  // Per mesh: the transform from its vertices to the model frame. Skinned: what the bones say at
-  // rest (G·offset, the same for every bone when the rest pose is the bind pose); else the node's.
+// The transform from a mesh's vertices to the model frame. Skinned: what its bones say at rest
+// (G·offset, the same for every bone when the rest pose is the bind pose, taken when 90 % of
+// the bones agree); else, or when they disagree (counted in rest_differs), its node's.
+Transform mesh_to_model(const NodeTable& table, const aiMesh* m, int node, bool skinned, std::size_t& rest_differs) {
+  const Transform node_global = node >= 0 ? table.global[static_cast<std::size_t>(node)] : Transform::Identity();
+  if (!skinned || m->mNumBones == 0) return node_global;
+  std::vector<Transform> k;
+  for (unsigned b = 0; b < m->mNumBones; ++b) {
+    const int bn = table.find(m->mBones[b]);
+    if (bn >= 0 && m->mBones[b]->mNumWeights > 0) k.push_back(table.global[static_cast<std::size_t>(bn)] * to_transform(m->mBones[b]->mOffsetMatrix));
+  }
+  std::size_t best = 0, best_votes = 0;
+  for (std::size_t i = 0; i < k.size(); ++i) {
+    std::size_t votes = 0;
+    for (const Transform& other : k) votes += near_equal(k[i], other) ? 1 : 0;
+    if (votes > best_votes) {
+      best = i;
+      best_votes = votes;
+    }
+  }
+  if (!k.empty() && best_votes * 10 >= k.size() * 9) return k[best];
+  if (!k.empty()) ++rest_differs;
+  return node_global;
+}
+
+// A bone named by a mesh but missing from the hierarchy: attached to the joint nearest to where
+// its offset puts it, at that bind placement.
+std::int32_t attach_missing_bone(Skeleton& skeleton, const std::string& name, const Transform& inverse_bind) {
+  const Transform bind_global = inverse_bind.inverse();
+  std::int32_t parent = 0;
+  Real best = std::numeric_limits<Real>::infinity();
+  for (std::size_t j = 0; j < skeleton.joint_count(); ++j) {
+    const Real d = (skeleton.inverse_bind[j].inverse().translation() - bind_global.translation()).norm();
+    if (d < best) {
+      best = d;
+      parent = static_cast<std::int32_t>(j);
+    }
+  }
+  const Transform parent_rest = skeleton.inverse_bind[static_cast<std::size_t>(parent)].inverse();
+  return skeleton.add_joint(name, parent, decompose(parent_rest.inverse() * bind_global), inverse_bind);
+}
+
+// Per-vertex influences of one mesh (joint, weight), and the bones' bind transforms in the
+// canonical frame (inverse bind = offset · to_canonical⁻¹), the first mesh naming a bone winning.
+std::vector<std::vector<std::pair<std::uint16_t, Real>>> mesh_influences(const aiMesh* m, const Transform& to_canonical,
+                                                                         bool skinned, Body& body,
+                                                                         std::set<std::string>& bound_bones) {
+  std::vector<std::vector<std::pair<std::uint16_t, Real>>> influences(m->mNumVertices);
+  const Transform to_canonical_inverse = to_canonical.inverse();
+  for (unsigned b = 0; b < m->mNumBones; ++b) {
+    const aiBone* bone = m->mBones[b];
+    const std::string name = bone->mName.C_Str();
+    const Transform inverse_bind = to_transform(bone->mOffsetMatrix) * to_canonical_inverse;
+    std::int32_t joint = body.skeleton.find(name);
+    if (joint < 0 && skinned) joint = attach_missing_bone(body.skeleton, name, inverse_bind);
+    if (joint < 0) continue;
+    if (bound_bones.insert(name).second) body.skeleton.inverse_bind[static_cast<std::size_t>(joint)] = inverse_bind;
+    for (unsigned w = 0; w < bone->mNumWeights; ++w) {
+      const aiVertexWeight& vwt = bone->mWeights[w];
+      if (vwt.mVertexId < m->mNumVertices && vwt.mWeight > 0)
+        influences[vwt.mVertexId].push_back({static_cast<std::uint16_t>(joint), static_cast<Real>(vwt.mWeight)});
+    }
+  }
+  return influences;
+}
+
+// Appends one mesh's vertices (in the canonical frame), triangles and weights to the body;
+// vertices without a weight are bound to the joint of the mesh's node (counted in `unweighted`).
+void append_mesh(const aiMesh* m, std::uint32_t mesh_index, const Transform& to_canonical, bool skinned, std::int32_t mesh_joint,
+                 Body& body, std::set<std::string>& bound_bones, std::size_t& unweighted) {
+  const auto base = static_cast<std::uint32_t>(body.skin.mesh.positions.size());
+  for (unsigned v = 0; v < m->mNumVertices; ++v) {
+    const aiVector3D& p = m->mVertices[v];
+    body.skin.mesh.positions.push_back(to_canonical * Vec3(p.x, p.y, p.z));
+    body.source_mesh.push_back(mesh_index);
+  }
+  for (unsigned f = 0; f < m->mNumFaces; ++f) {
+    const aiFace& face = m->mFaces[f];
+    if (face.mNumIndices != 3) continue;
+    body.skin.mesh.triangles.push_back({{base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2]}});
+  }
+  body.mesh_names.emplace_back(m->mName.C_Str());
+  const auto influences = mesh_influences(m, to_canonical, skinned, body, bound_bones);
   std::vector<std::uint16_t> vj;
   std::vector<Real> vw;
-  std::size_t unweighted = 0;
-  std::size_t rest_differs = 0;
-  std::map<std::string, Transform> bone_bind_global;  // canonical bind transform of each bone joint
-  for (std::size_t mesh_index = 0; mesh_index < meshes.size(); ++mesh_index) {
-    const aiMesh* m = scene->mMeshes[meshes[mesh_index]];
-    const int node = table.node_of_mesh[meshes[mesh_index]];
-    const Transform node_global = node >= 0 ? table.global[static_cast<std::size_t>(node)] : Transform::Identity();
-    Transform to_model = node_global;
-    if (skinned && m->mNumBones > 0) {
-      std::vector<Transform> k;
-      for (unsigned b = 0; b < m->mNumBones; ++b) {
-        const int bn = table.find(m->mBones[b]);
-        if (bn >= 0 && m->mBones[b]->mNumWeights > 0)
-          k.push_back(table.global[static_cast<std::size_t>(bn)] * to_transform(m->mBones[b]->mOffsetMatrix));
-      }
-      std::size_t best = 0, best_votes = 0;
-      for (std::size_t i = 0; i < k.size(); ++i) {
-        std::size_t votes = 0;
-        for (const Transform& other : k) votes += near_equal(k[i], other) ? 1 : 0;
-        if (votes > best_votes) {
-          best = i;
-          best_votes = votes;
-        }
-      }
-      if (!k.empty() && best_votes * 10 >= k.size() * 9)
-        to_model = k[best];
-      else if (!k.empty())
-        ++rest_differs;
+  for (unsigned v = 0; v < m->mNumVertices; ++v) {
+    vj.clear();
+    vw.clear();
+    for (const auto& [j, w] : influences[v]) {
+      vj.push_back(j);
+      vw.push_back(w);
     }
-    const Transform to_canonical = canon * to_model;
-    const Transform to_canonical_inverse = to_canonical.inverse();
-    const auto base = static_cast<std::uint32_t>(body.skin.mesh.positions.size());
-    for (unsigned v = 0; v < m->mNumVertices; ++v) {
-      const aiVector3D& p = m->mVertices[v];
-      body.skin.mesh.positions.push_back(to_canonical * Vec3(p.x, p.y, p.z));
-      body.source_mesh.push_back(static_cast<std::uint32_t>(mesh_index));
-    }
-    for (unsigned f = 0; f < m->mNumFaces; ++f) {
-      const aiFace& face = m->mFaces[f];
-      if (face.mNumIndices != 3) continue;
-      body.skin.mesh.triangles.push_back({{base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2]}});
-    }
-    body.mesh_names.emplace_back(m->mName.C_Str());
-    out.info.meshes.push_back({m->mName.C_Str(), m->mNumVertices, m->mNumFaces, m->mNumBones});
-
-    // Weights, and the bones' bind transforms in the canonical frame: inverse bind = offset · to_canonical⁻¹.
-    std::vector<std::vector<std::pair<std::uint16_t, Real>>> influences(m->mNumVertices);
-    for (unsigned b = 0; b < m->mNumBones; ++b) {
-      const aiBone* bone = m->mBones[b];
-      const std::string name = bone->mName.C_Str();
-      const Transform inverse_bind = to_transform(bone->mOffsetMatrix) * to_canonical_inverse;
-      std::int32_t joint = body.skeleton.find(name);
-      if (joint < 0 && skinned) {
-        // A bone named by the mesh but missing from the hierarchy: attach it to the joint nearest
-        // to where its offset puts it, at that bind placement.
-        const Transform bind_global = inverse_bind.inverse();
-        std::int32_t parent = 0;
-        Real best = std::numeric_limits<Real>::infinity();
-        for (std::size_t j = 0; j < body.skeleton.joint_count(); ++j) {
-          const Real d = (body.skeleton.inverse_bind[j].inverse().translation() - bind_global.translation()).norm();
-          if (d < best) {
-            best = d;
-            parent = static_cast<std::int32_t>(j);
-          }
-        }
-        const Transform parent_rest = body.skeleton.inverse_bind[static_cast<std::size_t>(parent)].inverse();
-        joint = body.skeleton.add_joint(name, parent, decompose(parent_rest.inverse() * bind_global), inverse_bind);
-      }
-      if (joint < 0) continue;
-      if (bone_bind_global.emplace(name, inverse_bind).second) body.skeleton.inverse_bind[static_cast<std::size_t>(joint)] = inverse_bind;
-      for (unsigned w = 0; w < bone->mNumWeights; ++w) {
-        const aiVertexWeight& vwt = bone->mWeights[w];
-        if (vwt.mVertexId < m->mNumVertices && vwt.mWeight > 0)
-          influences[vwt.mVertexId].push_back({static_cast<std::uint16_t>(joint), static_cast<Real>(vwt.mWeight)});
-      }
-    }
-    const std::int32_t mesh_joint = node >= 0 && joint_of_node[static_cast<std::size_t>(node)] >= 0 ? joint_of_node[static_cast<std::size_t>(node)] : 0;
-    for (unsigned v = 0; v < m->mNumVertices; ++v) {
-      vj.clear();
-      vw.clear();
-      for (const auto& [j, w] : influences[v]) {
-        vj.push_back(j);
-        vw.push_back(w);
-      }
-      if (skinned && m->mNumBones > 0 && vj.empty()) ++unweighted;
-      body.skin.weights.push_back(make_skin_weights(vj.data(), vw.data(), vj.size(), static_cast<std::uint16_t>(mesh_joint)));
-    }
+    if (skinned && m->mNumBones > 0 && vj.empty()) ++unweighted;
+    body.skin.weights.push_back(make_skin_weights(vj.data(), vw.data(), vj.size(), static_cast<std::uint16_t>(mesh_joint)));
   }
-  if (!missing_bones.empty()) {
-    std::string names;
-    for (const std::string& n : missing_bones) names += (names.empty() ? "" : ", ") + n;
-    body.warnings.push_back(std::to_string(missing_bones.size()) + " bones named by the mesh are missing from the node hierarchy (" +
-                            names + "): attached to their nearest joint at the placement their offsets give");
-  }
-  if (unweighted > 0)
-    body.warnings.push_back(std::to_string(unweighted) + " vertices of skinned meshes carry no weight: bound rigidly to their mesh's node");
-  if (rest_differs > 0)
-    body.warnings.push_back(std::to_string(rest_differs) + " meshes have a rest pose that differs from their bind pose: placed by their node transform");
+}
 
-  // Clips: ticks → seconds; keys of the root joint get the canonical frame too.
+// One assimp channel as a joint channel: ticks → seconds (repeated times dropped), and the
+// canonical frame on the keys of a root joint.
+JointChannel import_channel(const aiNodeAnim* ch, std::int32_t joint, bool root, double tps, const Transform& canon) {
   const Real canon_scale = canon.linear().col(0).norm();
   const Quat canon_rotation(canon.linear() / canon_scale);
+  JointChannel jc;
+  jc.joint = joint;
+  const auto push_time = [&](std::vector<Real>& times, double ticks) {
+    const Real t = static_cast<Real>(ticks / tps);
+    if (!times.empty() && !(t > times.back())) return false;
+    times.push_back(t);
+    return true;
+  };
+  for (unsigned k = 0; k < ch->mNumPositionKeys; ++k) {
+    const aiVector3D& p = ch->mPositionKeys[k].mValue;
+    if (push_time(jc.translation.times, ch->mPositionKeys[k].mTime))
+      jc.translation.values.push_back(root ? Vec3(canon.linear() * Vec3(p.x, p.y, p.z)) : Vec3(p.x, p.y, p.z));
+  }
+  for (unsigned k = 0; k < ch->mNumRotationKeys; ++k) {
+    const aiQuaternion& q = ch->mRotationKeys[k].mValue;
+    if (push_time(jc.rotation.times, ch->mRotationKeys[k].mTime)) {
+      const Quat r = Quat(q.w, q.x, q.y, q.z).normalized();
+      jc.rotation.values.push_back(root ? Quat(canon_rotation * r) : r);
+    }
+  }
+  for (unsigned k = 0; k < ch->mNumScalingKeys; ++k) {
+    const aiVector3D& sc = ch->mScalingKeys[k].mValue;
+    if (push_time(jc.scale.times, ch->mScalingKeys[k].mTime))
+      jc.scale.values.push_back(root ? Vec3(canon_scale * Vec3(sc.x, sc.y, sc.z)) : Vec3(sc.x, sc.y, sc.z));
+  }
+  return jc;
+}
+
+// Every clip of the scene on the body's skeleton (channels of other nodes are skipped and counted).
+void import_clips(const aiScene* scene, const ImportSettings& settings, const Transform& canon, BodyImport& out) {
+  Body& body = out.body;
   for (unsigned a = 0; a < scene->mNumAnimations; ++a) {
     const aiAnimation* anim = scene->mAnimations[a];
     AnimationClip clip;
@@ -611,39 +636,62 @@ Result<BodyImport> import_body(const aiScene* scene, const ImportSettings& setti
         ++skipped;
         continue;
       }
-      const bool root = body.skeleton.parents[static_cast<std::size_t>(joint)] < 0;
-      JointChannel jc;
-      jc.joint = joint;
-      const auto push_time = [&](std::vector<Real>& times, double ticks) {
-        const Real t = static_cast<Real>(ticks / tps);
-        if (!times.empty() && !(t > times.back())) return false;  // drop repeated times
-        times.push_back(t);
-        return true;
-      };
-      for (unsigned k = 0; k < ch->mNumPositionKeys; ++k) {
-        const aiVector3D& p = ch->mPositionKeys[k].mValue;
-        if (push_time(jc.translation.times, ch->mPositionKeys[k].mTime))
-          jc.translation.values.push_back(root ? Vec3(canon.linear() * Vec3(p.x, p.y, p.z)) : Vec3(p.x, p.y, p.z));
-      }
-      for (unsigned k = 0; k < ch->mNumRotationKeys; ++k) {
-        const aiQuaternion& q = ch->mRotationKeys[k].mValue;
-        if (push_time(jc.rotation.times, ch->mRotationKeys[k].mTime)) {
-          const Quat r = Quat(q.w, q.x, q.y, q.z).normalized();
-          jc.rotation.values.push_back(root ? Quat(canon_rotation * r) : r);
-        }
-      }
-      for (unsigned k = 0; k < ch->mNumScalingKeys; ++k) {
-        const aiVector3D& s = ch->mScalingKeys[k].mValue;
-        if (push_time(jc.scale.times, ch->mScalingKeys[k].mTime))
-          jc.scale.values.push_back(root ? Vec3(canon_scale * Vec3(s.x, s.y, s.z)) : Vec3(s.x, s.y, s.z));
-      }
-      clip.channels.push_back(std::move(jc));
+      clip.channels.push_back(import_channel(ch, joint, body.skeleton.parents[static_cast<std::size_t>(joint)] < 0, tps, canon));
     }
     if (skipped > 0)
       body.warnings.push_back("clip '" + clip.name + "': " + std::to_string(skipped) + " channels animate nodes outside the skeleton (ignored)");
     out.info.clips.push_back({clip.name, anim->mDuration / tps, tps, anim->mNumChannels});
     body.clips.push_back(std::move(clip));
   }
+}
+
+std::string join_names(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+Result<BodyImport> import_body(const aiScene* scene, const ImportSettings& settings, const std::string& file) {
+  BodyImport out;
+  Body& body = out.body;
+  const NodeTable table(scene);
+  const Transform canon = canonical_transform(settings);
+  out.info.nodes = table.nodes.size();
+
+  std::vector<std::string> missing_meshes;
+  const std::vector<unsigned> meshes = select_meshes(scene, settings, missing_meshes);
+  if (!missing_meshes.empty()) {
+    std::vector<std::string> known;
+    for (unsigned i = 0; i < scene->mNumMeshes; ++i) known.emplace_back(scene->mMeshes[i]->mName.C_Str());
+    return fail(file, ErrorCode::kInvalidArgument, "no mesh named '" + missing_meshes[0] + "' (meshes: " + join_names(known) + ")");
+  }
+  if (meshes.empty()) return fail(file, ErrorCode::kParseError, "the file has no triangle mesh");
+
+  const BoneSet bones = collect_bones(scene, meshes);
+  out.info.weighted_bones = bones.weighted;
+  out.info.bones = bones.where.size();
+  std::vector<int> joint_of_node;
+  std::vector<std::string> missing_bones;
+  const bool skinned = build_skeleton(scene, table, bones, canon, body, joint_of_node, missing_bones);
+
+  std::size_t unweighted = 0, rest_differs = 0;
+  std::set<std::string> bound_bones;
+  for (std::size_t mesh_index = 0; mesh_index < meshes.size(); ++mesh_index) {
+    const aiMesh* m = scene->mMeshes[meshes[mesh_index]];
+    const int node = table.node_of_mesh[meshes[mesh_index]];
+    const Transform to_canonical = canon * mesh_to_model(table, m, node, skinned, rest_differs);
+    const std::int32_t mesh_joint = node >= 0 && joint_of_node[static_cast<std::size_t>(node)] >= 0 ? joint_of_node[static_cast<std::size_t>(node)] : 0;
+    append_mesh(m, static_cast<std::uint32_t>(mesh_index), to_canonical, skinned, mesh_joint, body, bound_bones, unweighted);
+    out.info.meshes.push_back({m->mName.C_Str(), m->mNumVertices, m->mNumFaces, m->mNumBones});
+  }
+  if (!missing_bones.empty())
+    body.warnings.push_back(std::to_string(missing_bones.size()) + " bones named by the mesh are missing from the node hierarchy (" +
+                            join_names(missing_bones) + "): attached to their nearest joint at the placement their offsets give");
+  if (unweighted > 0)
+    body.warnings.push_back(std::to_string(unweighted) + " vertices of skinned meshes carry no weight: bound rigidly to their mesh's node");
+  if (rest_differs > 0)
+    body.warnings.push_back(std::to_string(rest_differs) + " meshes have a rest pose that differs from their bind pose: placed by their node transform");
+  import_clips(scene, settings, canon, out);
 
   if (Status s = validate_body(body); !s) return fail(file, ErrorCode::kParseError, "imported body is invalid: " + s.message());
   out.info.vertices = body.skin.mesh.positions.size();
