@@ -1,7 +1,7 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
-add_executable(clothsim-demo clothsim-demo.cpp export.cpp file_scene.cpp)
+add_executable(clothsim-demo clothsim-demo.cpp export.cpp scene_options.cpp)
 target_link_libraries(clothsim-demo PRIVATE clothsim_scenes CLI11::CLI11 nlohmann_json::nlohmann_json)
 clothsim_warnings(clothsim-demo)
 
@@ -15,7 +15,7 @@ if(PkgConfig_FOUND)
   pkg_check_modules(VIEWER QUIET IMPORTED_TARGET imgui glfw3 gl)
 endif()
 if(VIEWER_FOUND)
-  add_executable(clothsim-viewer viewer/clothsim-viewer.cpp file_scene.cpp)
+  add_executable(clothsim-viewer viewer/clothsim-viewer.cpp scene_options.cpp)
   target_link_libraries(clothsim-viewer PRIVATE clothsim_scenes CLI11::CLI11 PkgConfig::VIEWER)
   target_include_directories(clothsim-viewer PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   clothsim_warnings(clothsim-viewer)

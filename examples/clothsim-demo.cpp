@@ -20,7 +20,7 @@
 
 #include "clothsim/clothsim.h"
 #include "export.h"
-#include "file_scene.h"
+#include "scene_options.h"
 #include "scenes.h"
 
 namespace {
@@ -109,42 +109,27 @@ void progress(int done, int total) {
 
 int main(int argc, char** argv) {
   CLI::App app{"clothsim-demo: garments on a walking character, and the standard benchmark scenes"};
-  std::string scene_name = "character";
+  scenes::SceneOptions scene_options;
+  scenes::add_scene_options(app, scene_options);
   int frames = -1;
   double fps = 60;
   std::string stats_json, integrator_name, wind_text;
   int substeps = 0, iterations = 0;
-  double stiffness = 0, density = 0;
   std::uint32_t seed = 1;
   bool quiet = false;
-  std::string body_file, garment_arg = "", clip_arg, info_file;
+  std::string info_file;
   bool info_json = false;
-  std::string body_units = "m", body_up = "y", garment_units = "m", garment_up = "y";
-  std::vector<std::string> body_meshes, garment_meshes;
-  std::string known_scenes;
-  for (const std::string& n : scenes::scene_names()) known_scenes += (known_scenes.empty() ? "" : ", ") + n;
-  app.add_option("--scene", scene_name, "scene: " + known_scenes)->capture_default_str();
+  std::string integrator_names;
+  for (const IntegratorInfo& info : integrators()) integrator_names += (integrator_names.empty() ? "" : ", ") + std::string(info.name);
   app.add_option("--frames", frames, "frames to simulate (default: the scene's)")->check(CLI::Range(1, 100000000));
   app.add_option("--fps", fps, "frames per second")->check(CLI::Range(0.1, 100000.0))->capture_default_str();
-  app.add_option("--integrator", integrator_name,
-                 "explicit-euler, symplectic-euler, verlet, xpbd, implicit-euler or fast-mass-spring");
+  app.add_option("--integrator", integrator_name, integrator_names);
   app.add_option("--substeps", substeps, "sub-steps per frame")->check(CLI::Range(1, 1000));
   app.add_option("--iterations", iterations, "constraint passes / CG cap / local-global iterations")->check(CLI::Range(1, 100000));
   app.add_option("--wind", wind_text, "wind velocity X,Y,Z in m/s");
-  app.add_option("--stiffness", stiffness, "structural stiffness in N/m")->check(CLI::PositiveNumber);
-  app.add_option("--density", density, "surface density in kg/m² (scenes with a body)")->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "seed of the wind's gusts and turbulence");
   app.add_option("--stats-json", stats_json, "write statistics to this JSON file");
   app.add_flag("--quiet", quiet, "no progress bar or summary table");
-  app.add_option("--body", body_file, "skinned body to dress (.glb, .gltf, .x, .fbx, .dae, .obj, ...)");
-  app.add_option("--clip", clip_arg, "clip of --body to play, by name or index (default 0; none: rest pose)");
-  app.add_option("--body-units", body_units, "units of --body: m, dm, cm, mm")->capture_default_str();
-  app.add_option("--body-up", body_up, "up axis of --body: x, y, z")->capture_default_str();
-  app.add_option("--body-mesh", body_meshes, "only these meshes of --body (repeatable)");
-  app.add_option("--garment", garment_arg, "garment file in the body's bind pose, or a built-in fitted to --body: skirt, cape, tube")->capture_default_str();
-  app.add_option("--garment-units", garment_units, "units of --garment: m, dm, cm, mm")->capture_default_str();
-  app.add_option("--garment-up", garment_up, "up axis of --garment: x, y, z")->capture_default_str();
-  app.add_option("--garment-mesh", garment_meshes, "only these meshes of --garment (repeatable)");
   app.add_option("--info", info_file, "print what importing this file finds, and exit");
   std::string export_target;
   app.add_option("--export", export_target, "write the garment's animation: FILE.glb, or DIR/frame_%04d.obj");
@@ -158,20 +143,14 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
 
-  io::ImportSettings body_import, garment_import;
-  if (!io::units_from_string(body_units, body_import.units)) return fail("--body-units must be m, dm, cm or mm");
-  if (!io::up_axis_from_string(body_up, body_import.up)) return fail("--body-up must be x, y or z");
-  if (!io::units_from_string(garment_units, garment_import.units)) return fail("--garment-units must be m, dm, cm or mm");
-  if (!io::up_axis_from_string(garment_up, garment_import.up)) return fail("--garment-up must be x, y or z");
-  body_import.meshes = body_meshes;
-  garment_import.meshes = garment_meshes;
-  if (!info_file.empty()) return print_info(info_file, body_import, info_json);
-
-  scenes::SceneOverrides overrides;
-  overrides.stiffness = static_cast<Real>(stiffness);
-  overrides.density = static_cast<Real>(density);
-  Result<scenes::Scene> made = body_file.empty() ? scenes::make_scene(scene_name, overrides)
-                                                 : scenes::make_file_scene(body_file, body_import, clip_arg, garment_arg, garment_import, overrides);
+  if (!info_file.empty()) {
+    io::ImportSettings import;
+    if (!io::units_from_string(scene_options.body_units, import.units)) return fail("--body-units must be m, dm, cm or mm");
+    if (!io::up_axis_from_string(scene_options.body_up, import.up)) return fail("--body-up must be x, y or z");
+    import.meshes = scene_options.body_meshes;
+    return print_info(info_file, import, info_json);
+  }
+  Result<scenes::Scene> made = scenes::make_scene(app, scene_options);
   if (!made) return fail(made.message());
   scenes::Scene& scene = made.value();
 

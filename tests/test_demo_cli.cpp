@@ -73,6 +73,24 @@ TEST(DemoCli, BadFlagsExitTwoWithAReason) {
   expect_bad_input(demo("--no-such-flag"), "--no-such-flag");
 }
 
+// The shared scene options: the character wears what --garment says, and a flag the scene
+// cannot use is refused, never ignored.
+TEST(DemoCli, TheCharacterWearsTheGarmentAskedForAndOtherScenesRefuseOne) {
+  const std::filesystem::path skirt = scratch() / "skirt.json", cape = scratch() / "cape.json";
+  ASSERT_EQ(demo("--frames 5 --quiet --stats-json '" + skirt.string() + "'").code, 0);
+  const ProgramRun r = demo("--scene character --garment cape --frames 5 --stats-json '" + cape.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("walking in a cape"), std::string::npos) << r.out;
+  const auto vertices = [](const std::string& json) { return json.substr(json.find("\"vertices\""), 20); };
+  EXPECT_NE(vertices(slurp(cape)), vertices(slurp(skirt)));
+  expect_bad_input(demo("--scene s1-flag-32 --garment cape"), "a flag scene has no body to dress");
+  EXPECT_NE(demo("--scene s1-flag-32 --garment cape").err.find("--garment"), std::string::npos);
+  expect_bad_input(demo("--scene s3-legs --density 2"), "--density without a body");
+  expect_bad_input(demo("--garment tube --garment-units cm"), "--garment-units of a built-in");
+  expect_bad_input(demo("--scene s2-drape --body x.glb"), "--scene and --body");
+  expect_bad_input(demo("--garment skirt --garment cape"), "an outfit");
+}
+
 TEST(DemoCli, StatsJsonHasTheContractedFields) {
   const std::filesystem::path json = scratch() / "stats.json";
   const ProgramRun r = demo("--scene s3-legs --frames 30 --quiet --stats-json '" + json.string() + "'");

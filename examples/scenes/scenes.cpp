@@ -3,9 +3,27 @@
 // The scene table: `character` and the standard scenes of ../shared/docs/benchmark-scenes.md.
 #include "scenes.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace clothsim::scenes {
+
+const std::vector<std::string>& builtin_garment_names() {
+  static const std::vector<std::string> names = {"skirt", "cape", "tube"};
+  return names;
+}
+
+bool is_builtin_garment(const std::string& name) {
+  const std::vector<std::string>& names = builtin_garment_names();
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+Result<TriangleMesh> make_builtin_garment(const Body& body, const std::string& name) {
+  if (name == "skirt") return make_skirt(body);
+  if (name == "cape") return make_cape(body);
+  if (name == "tube") return make_torso_tube(body);
+  return make_error(ErrorCode::kInvalidArgument, "no built-in garment '" + name + "' (built-ins: skirt, cape, tube)");
+}
 
 const std::vector<std::string>& scene_names() {
   static const std::vector<std::string> names = {"character", "s1-flag-32", "s1-flag-64", "s1-flag-128", "s2-drape", "s3-legs"};
@@ -113,24 +131,38 @@ Result<Scene> make_legs(const SceneOverrides& o) {
   return scene;
 }
 
-Result<Scene> make_character(const SceneOverrides& o) {
-  auto body = std::make_shared<Body>(make_mannequin());
-  Result<TriangleMesh> skirt = make_skirt(*body);
-  if (!skirt) return skirt.error();
+BuildSettings body_build(const SceneOverrides& o) {
   BuildSettings b;
   if (o.stiffness > 0) b.springs.structural_stiffness = o.stiffness;
   if (o.density > 0) b.springs.density = o.density;
-  Result<Scene> scene = make_body_scene("character", body, skirt.value(), 0, b);
+  return b;
+}
+
+}  // namespace
+
+std::shared_ptr<const Body> mannequin() { return std::make_shared<const Body>(make_mannequin()); }
+
+Result<Scene> make_character_scene(const TriangleMesh& garment, const std::string& garment_name, const SceneOverrides& o) {
+  const std::shared_ptr<const Body> body = mannequin();
+  Result<Scene> scene = make_body_scene("character", body, garment, 0, body_build(o));
   if (!scene) return scene;
-  scene->description = "procedural mannequin walking in a skirt (the seed's scene)";
+  scene->description = "procedural mannequin walking in a " + garment_name + (garment_name == "skirt" ? " (the seed's scene)" : "");
   scene->frames = 180;
   // Root motion: walking forward along +Z.
-  const std::shared_ptr<const Body> shared = scene->body;
-  scene->pose_at = [shared](double t, Pose& pose) {
-    sample_pose(shared->clips[0], shared->skeleton, static_cast<Real>(t), WrapMode::kLoop, pose);
+  scene->pose_at = [body](double t, Pose& pose) {
+    sample_pose(body->clips[0], body->skeleton, static_cast<Real>(t), WrapMode::kLoop, pose);
     pose.world = Transform(Eigen::Translation<Real, 3>(0, 0, static_cast<Real>(kWalkSpeed * t)));
   };
   return scene;
+}
+
+namespace {
+
+Result<Scene> make_character(const SceneOverrides& o) {
+  const std::shared_ptr<const Body> body = mannequin();
+  Result<TriangleMesh> skirt = make_skirt(*body);
+  if (!skirt) return skirt.error();
+  return make_character_scene(skirt.value(), "skirt", o);
 }
 
 }  // namespace

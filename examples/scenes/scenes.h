@@ -54,6 +54,11 @@ Result<TriangleMesh> make_torso_tube(const Body& body, const SkirtOptions& optio
 /// A cape across the back (the body's −Z side) from the shoulder blades to the knees.
 Result<TriangleMesh> make_cape(const Body& body, const SkirtOptions& options = {});
 
+/// The built-in garments by name ("skirt", "cape", "tube"), fitted to a body in its bind pose.
+const std::vector<std::string>& builtin_garment_names();
+bool is_builtin_garment(const std::string& name);
+Result<TriangleMesh> make_builtin_garment(const Body& body, const std::string& name);
+
 // --- scenes ----------------------------------------------------------------------------------
 
 /// Physics a user (or a demo flag) may override when building a scene; 0 keeps the default.
@@ -78,6 +83,13 @@ struct Scene {
 
 const std::vector<std::string>& scene_names();
 Result<Scene> make_scene(const std::string& name, const SceneOverrides& overrides = {});
+
+/// The procedural mannequin, walking forward at kWalkSpeed, with one clip (its walk).
+std::shared_ptr<const Body> mannequin();
+/// The `character` scene dressed in another garment, made in the mannequin's bind pose
+/// (`garment_name` describes it).
+Result<Scene> make_character_scene(const TriangleMesh& garment, const std::string& garment_name,
+                                   const SceneOverrides& overrides = {});
 
 /// Wraps any body + garment into a scene that plays `clip` (index into body.clips; -1 = rest pose).
 Result<Scene> make_body_scene(std::string name, std::shared_ptr<const Body> body, const TriangleMesh& garment,

@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "clothsim/clothsim.h"
-#include "file_scene.h"
+#include "scene_options.h"
 #include "scenes.h"
 
 namespace {
@@ -181,12 +181,10 @@ bool save_png(const std::string& path, int width, int height) {
 
 int main(int argc, char** argv) {
   CLI::App app{"clothsim-viewer: watch a scene in real time"};
-  std::string scene_name = "character", screenshot, body_file, garment_arg, clip_arg, wind_text;
+  scenes::SceneOptions scene_options;
+  scenes::add_scene_options(app, scene_options);
+  std::string screenshot, wind_text;
   int frames = 120, width = 1280, height = 720;
-  app.add_option("--scene", scene_name, "scene name")->capture_default_str();
-  app.add_option("--body", body_file, "a body file instead of a scene");
-  app.add_option("--garment", garment_arg, "with --body: garment file or skirt|cape|tube");
-  app.add_option("--clip", clip_arg, "with --body: clip name or index");
   app.add_option("--wind", wind_text, "initial wind X,Y,Z (m/s)");
   app.add_option("--screenshot", screenshot, "render offscreen after --frames frames into this PNG and exit");
   app.add_option("--frames", frames, "frames before the screenshot")->check(CLI::Range(1, 1000000))->capture_default_str();
@@ -200,9 +198,7 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
   height = width * 9 / 16;
-  Result<scenes::Scene> made = body_file.empty()
-                                   ? scenes::make_scene(scene_name)
-                                   : scenes::make_file_scene(body_file, io::ImportSettings{}, clip_arg, garment_arg, io::ImportSettings{}, {});
+  Result<scenes::Scene> made = scenes::make_scene(app, scene_options);
   if (!made) return std::fprintf(stderr, "clothsim-viewer: %s\n", made.message().c_str()), kExitBadInput;
   scenes::Scene& scene = made.value();
   GarmentSettings settings = scene.settings;

@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: MIT
+//
+// The body, garment and scene flags of clothsim-demo and clothsim-viewer, defined once
+// (../shared/docs/interfaces.md): a named scene, or a body file with a clip, dressed in a garment
+// file or a built-in garment. A flag the chosen scene cannot use is refused with a reason.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+#include <vector>
+
+#include "clothsim/clothsim.h"
+#include "scenes.h"
+
+namespace clothsim::scenes {
+
+struct SceneOptions {
+  std::string scene = "character";
+  std::string body_file, clip;
+  std::string body_units = "m", body_up = "y";
+  std::vector<std::string> body_meshes;
+  std::vector<std::string> garments;  ///< Files or built-in names; more than one is an outfit.
+  std::string garment_units = "m", garment_up = "y";
+  std::vector<std::string> garment_meshes;
+  double stiffness = 0, density = 0;
+};
+
+/// Adds the flags to `app`; they fill `options` when it parses.
+void add_scene_options(CLI::App& app, SceneOptions& options);
+
+/// The scene the parsed flags describe. Errors (exit 2 in the programs): a bad value, a file that
+/// does not load, a flag the scene cannot use.
+Result<Scene> make_scene(const CLI::App& app, const SceneOptions& options);
+
+}  // namespace clothsim::scenes
