@@ -48,6 +48,8 @@ endif()
 
 add_library(clothsim
   src/animation.cpp
+  src/asset_io.cpp
+  src/asset_validation.cpp
   src/build.cpp
   src/core.cpp
   src/forces.cpp

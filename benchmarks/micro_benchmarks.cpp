@@ -260,6 +260,58 @@ void BM_SeedNearestVertexBruteForce(benchmark::State& state) {
 }
 BENCHMARK(BM_SeedNearestVertexBruteForce)->Args({1000, 5000})->Args({10000, 20000})->Args({100000, 100000})->Unit(benchmark::kMillisecond)->Iterations(1);
 
+// --- instances of one asset and saved assets --------------------------------------------------
+
+// The scene's asset without its cooked part, cooked again: as build_garment leaves it, before any
+// garment has cooked an integrator's part.
+std::shared_ptr<GarmentAsset> freshly_cooked(const scenes::Scene& scene) {
+  auto copy = std::make_shared<GarmentAsset>(*scene.asset);
+  if (Status s = cook_asset(*copy); !s) std::abort();
+  return copy;
+}
+
+// Garment::create of the n-th garment of one asset (1: the first, which cooks the integrator's
+// shared part; later ones share it), the earlier n − 1 alive.
+void BM_CreateGarment(benchmark::State& state, const char* scene_name, int nth) {
+  Result<scenes::Scene> scene = scenes::make_scene(scene_name);
+  std::vector<Garment> garments;
+  garments.reserve(static_cast<std::size_t>(nth));
+  for (auto _ : state) {
+    state.PauseTiming();
+    const std::shared_ptr<GarmentAsset> asset = freshly_cooked(scene.value());
+    garments.clear();
+    for (int k = 0; k + 1 < nth; ++k) garments.push_back(std::move(Garment::create(asset, scene->settings).value()));
+    state.ResumeTiming();
+    Result<Garment> g = Garment::create(asset, scene->settings);
+    benchmark::DoNotOptimize(g);
+    state.PauseTiming();
+    garments.clear();
+    state.ResumeTiming();
+  }
+}
+BENCHMARK_CAPTURE(BM_CreateGarment, character_1st, "character", 1)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CreateGarment, character_16th, "character", 16)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CreateGarment, flag128_1st, "s1-flag-128", 1)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CreateGarment, flag128_16th, "s1-flag-128", 16)->Unit(benchmark::kMicrosecond);
+
+// build_garment of the character's skirt against load_asset of its saved asset.
+void BM_BuildCharacterAsset(benchmark::State& state) {
+  const Body body = scenes::make_mannequin();
+  const TriangleMesh skirt = scenes::make_skirt(body).value();
+  for (auto _ : state) benchmark::DoNotOptimize(build_garment(body, skirt));
+}
+BENCHMARK(BM_BuildCharacterAsset)->Unit(benchmark::kMicrosecond);
+
+void BM_LoadCharacterAsset(benchmark::State& state) {
+  const Body body = scenes::make_mannequin();
+  const std::shared_ptr<const GarmentAsset> asset = build_garment(body, scenes::make_skirt(body).value()).value();
+  std::vector<std::uint8_t> bytes;
+  if (!save_asset(*asset, bytes)) std::abort();
+  for (auto _ : state) benchmark::DoNotOptimize(load_asset(bytes));
+  state.counters["bytes"] = double(bytes.size());
+}
+BENCHMARK(BM_LoadCharacterAsset)->Unit(benchmark::kMicrosecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();

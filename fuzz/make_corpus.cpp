@@ -1,13 +1,16 @@
 // SPDX-License-Identifier: MIT
 //
-// Writes the seed corpora of the fuzz targets: make_corpus IMPORT_DIR STEP_DIR. Import seeds are
-// small procedural files of each format the importer's hints name; step seeds are pseudo-random
-// byte strings (every byte string is a valid input of the step target).
+// Writes the seed corpora of the fuzz targets: make_corpus IMPORT_DIR STEP_DIR ASSET_DIR. Import
+// seeds are small procedural files of each format the importer's hints name; step seeds are
+// pseudo-random byte strings (every byte string is a valid input of the step target); asset
+// seeds are saved assets of small cloths (a first byte, then the file: see fuzz_asset.cpp).
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <string>
+
+#include "clothsim/clothsim.h"
 
 namespace {
 
@@ -26,16 +29,56 @@ std::string grid_obj(int n) {
   return s;
 }
 
+// A 4 × 4 cloth pinned at a corner over a sphere, a strand, and a cloth on two joints with a
+// capsule and a box: small files that reach every section.
+void write_asset_seeds(const std::filesystem::path& dir) {
+  using namespace clothsim;
+  TriangleMesh grid;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) grid.positions.push_back(Vec3(Real(c) * 0.1f, 1 - Real(r) * 0.1f, 0));
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      const auto id = [](int rr, int cc) { return static_cast<std::uint32_t>(rr * 4 + cc); };
+      grid.triangles.push_back({{id(r, c), id(r + 1, c + 1), id(r, c + 1)}});
+      grid.triangles.push_back({{id(r, c), id(r + 1, c), id(r + 1, c + 1)}});
+    }
+  BuildSettings b;
+  ColliderProxy sphere;
+  sphere.shape = ColliderShape::sphere(0.1f);
+  b.proxies.push_back(sphere);
+  const auto save = [&](const char* name, const Result<std::shared_ptr<const GarmentAsset>>& asset) {
+    std::vector<std::uint8_t> bytes;
+    if (!asset || !save_asset(*asset.value(), bytes)) return;
+    for (char first : {'\0', '\1', '\2', '\3'}) write(dir / (std::string(name) + "-" + std::to_string(int(first))),
+                                                   std::string(1, first) + std::string(bytes.begin(), bytes.end()));
+  };
+  save("cloth", build_cloth(grid, {Pin{0, kWorldJoint}}, b));
+  BuildSettings strand;
+  strand.springs.total_mass = 1;
+  save("strand", build_strands({Vec3(0, 0, 0), Vec3(0, -0.1f, 0), Vec3(0, -0.2f, 0)}, {{0, 1}, {1, 2}}, {Pin{0, kWorldJoint}}, strand));
+  BuildSettings jointed;
+  ColliderProxy capsule;
+  capsule.shape = ColliderShape::capsule(0.05f, 0.1f);
+  capsule.joint = 1;
+  ColliderProxy box;
+  box.shape = ColliderShape::box(Vec3(0.1f, 0.1f, 0.1f));
+  jointed.proxies = {capsule, box};
+  jointed.springs.bend = BendModel::kDihedral;
+  save("jointed", build_cloth(grid, {Pin{0, 0}, Pin{3, 1}}, jointed));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: make_corpus IMPORT_DIR STEP_DIR\n");
+  if (argc != 4) {
+    std::fprintf(stderr, "usage: make_corpus IMPORT_DIR STEP_DIR ASSET_DIR\n");
     return 2;
   }
-  const std::filesystem::path import_dir = argv[1], step_dir = argv[2];
+  const std::filesystem::path import_dir = argv[1], step_dir = argv[2], asset_dir = argv[3];
   std::filesystem::create_directories(import_dir);
   std::filesystem::create_directories(step_dir);
+  std::filesystem::create_directories(asset_dir);
+  write_asset_seeds(asset_dir);
   // First byte: the hint index of fuzz_import (0 obj, 1 gltf, 2 glb, 3 x, 4 fbx, 5 dae, 6 ply, 7 stl),
   // plus 8 to load a garment instead of a body.
   write(import_dir / "grid.obj", std::string(1, '\0') + grid_obj(4));

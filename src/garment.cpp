@@ -12,9 +12,7 @@
 namespace clothsim {
 
 Status cook_asset(GarmentAsset& asset) {
-  if (asset.skin.size() != asset.vertex_count() || asset.bind_body_normals.size() != asset.vertex_count() ||
-      asset.network.vertex_particle.size() != asset.vertex_count() || asset.inverse_bind.size() != asset.joint_count)
-    return make_error(ErrorCode::kInvalidArgument, "cook_asset: the asset is inconsistent (not made by build_*)");
+  if (Status s = validate_asset(asset); !s) return s;
   asset.cooked = detail::cook_simulation_asset(asset);
   return {};
 }
@@ -30,15 +28,15 @@ Result<Garment> Garment::create(std::shared_ptr<const GarmentAsset> asset, const
   if (!asset) return make_error(ErrorCode::kInvalidArgument, "Garment::create: asset is null");
   if (Status s = validate_settings(settings); !s) return s.error();
   const GarmentAsset& a = *asset;
-  const std::size_t nv = a.vertex_count();
-  if (a.skin.size() != nv || a.bind_body_normals.size() != nv || a.network.vertex_particle.size() != nv ||
-      a.inverse_bind.size() != a.joint_count)
-    return make_error(ErrorCode::kInvalidArgument, "Garment::create: the asset is inconsistent (not made by build_*)");
   auto impl = std::make_unique<Impl>();
-  if (a.cooked && !detail::matches(*a.cooked, a))
-    return make_error(ErrorCode::kInvalidArgument, "Garment::create: the asset changed after it was cooked (call cook_asset)");
-  // An asset made by hand without cooking: this garment cooks a private copy.
-  impl->cooked = a.cooked ? a.cooked : detail::cook_simulation_asset(a);
+  if (a.cooked) {  // validated when it was cooked
+    if (!detail::matches(*a.cooked, a))
+      return make_error(ErrorCode::kInvalidArgument, "Garment::create: the asset changed after it was cooked (call cook_asset)");
+    impl->cooked = a.cooked;
+  } else {  // made by hand without cooking: this garment cooks a private copy
+    if (Status s = validate_asset(a); !s) return make_error(s.error().code, "Garment::create: " + s.message());
+    impl->cooked = detail::cook_simulation_asset(a);
+  }
   impl->asset = std::move(asset);
   if (Status s = detail::create(*impl, settings); !s) return s.error();
   return Garment(std::move(impl));

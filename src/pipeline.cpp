@@ -113,10 +113,9 @@ Status create(Simulation& m, const GarmentSettings& settings) {
   if (Status s = configure(m, settings); !s) return s;
   // At rest in the bind pose until the first step resets to its pose.
   m.state.positions = m.asset->mesh.positions;
+  m.state.normals = m.cooked->rest_normals;
   m.state.skinned = m.asset->mesh.positions;
   m.state.skinned_prev = m.asset->mesh.positions;
-  face_normals(m.input(), all(m.asset->mesh.triangles.size()), m.state, m.scratch);
-  vertex_normals(m.input(), all(m.asset->vertex_count()), m.scratch, m.state);
   return {};
 }
 
@@ -125,6 +124,7 @@ Status configure(Simulation& m, const GarmentSettings& s) {
   const bool new_solver = !m.solver || s.integrator != m.settings.integrator;
   m.settings = s;
   if (new_solver) m.solver = make_solver(s.integrator, m.asset->network, *m.cooked);
+  m.solver->configure(s);
   m.wind = WindField(s.wind);
   m.stable_step = explicit_stable_step(m.asset->network, s.stiffness_scale);
   return {};

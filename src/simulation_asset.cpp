@@ -49,7 +49,7 @@ void skin_subsets(const GarmentAsset& a, SimulationAsset& out) {
 
 }  // namespace
 
-std::shared_ptr<const SimulationAsset> cook_simulation_asset(const GarmentAsset& a) {
+std::shared_ptr<SimulationAsset> cook_simulation_asset(const GarmentAsset& a) {
   auto out = std::make_shared<SimulationAsset>();
   const SpringNetwork& net = a.network;
   out->springs.reserve(net.spring_count());
@@ -65,6 +65,7 @@ std::shared_ptr<const SimulationAsset> cook_simulation_asset(const GarmentAsset&
   });
   out->vertex_face_begin = std::move(faces.begin);
   out->vertex_faces = std::move(faces.values);
+  compute_vertex_normals(a.mesh.positions, tris, out->rest_normals);
   skin_subsets(a, *out);
   out->vertex_count = a.vertex_count();
   out->triangle_count = tris.size();
@@ -84,7 +85,7 @@ const XpbdLayout& SimulationAsset::xpbd(const SpringNetwork& net) const {
 }
 
 const LdltPattern& SimulationAsset::fast_mass_spring(const SpringNetwork& net) const {
-  return fast_mass_spring_part.get([&] { return cook_ldlt_pattern(net, springs); });
+  return fast_mass_spring_part.get([&] { return cook_ldlt_pattern(net, springs, saved_fast_mass_spring_permutation); });
 }
 
 }  // namespace clothsim::detail

@@ -54,6 +54,8 @@ struct XpbdLayout {
   /// 1 when no two constraints of the run share a particle (the wide kernel may batch them);
   /// 0 for the greedy colouring's overflow colour, whose constraints go one by one.
   std::vector<std::uint8_t> run_independent;
+  /// Per particle, the inverse mass in the kernel's precision.
+  std::vector<double> inv_mass;
 };
 
 /// The symbolic half of fast mass-spring's sparse LDLᵀ of A = M + h²·Σ k·(spring Laplacian),
@@ -85,6 +87,8 @@ struct SimulationAsset {
   std::vector<std::uint32_t> cluster_edge_begin;
   /// Triangles around each garment vertex, for smooth normals without scattered writes.
   std::vector<std::uint32_t> vertex_face_begin, vertex_faces;
+  /// The rest mesh's smooth normals: a new Garment's output before its first step.
+  std::vector<Vec3> rest_normals;
   /// Dynamic particles with a max distance or a backstop.
   std::vector<std::uint32_t> limited;
   /// Garment vertices whose skinned position a step needs (tight vertices, kinematic particles,
@@ -99,10 +103,13 @@ struct SimulationAsset {
 
   Lazy<XpbdLayout> xpbd_part;
   Lazy<LdltPattern> fast_mass_spring_part;
+  /// A loaded asset's saved fill-reducing permutation (checked): the pattern is made from it on
+  /// first use, without the ordering's cost.
+  std::vector<int> saved_fast_mass_spring_permutation;
 };
 
-/// Cooks everything but the integrator parts (they cook on first use).
-std::shared_ptr<const SimulationAsset> cook_simulation_asset(const GarmentAsset& asset);
+/// Cooks everything but the integrator parts (they cook on first use, or a loaded asset sets them).
+std::shared_ptr<SimulationAsset> cook_simulation_asset(const GarmentAsset& asset);
 /// True when `cooked` was made from an asset of these sizes.
 bool matches(const SimulationAsset& cooked, const GarmentAsset& asset);
 

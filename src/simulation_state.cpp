@@ -9,10 +9,13 @@ void allocate(const GarmentAsset& a, SimulationState& state, StepScratch& scratc
   state.x.resize(np);
   for (std::size_t p = 0; p < np; ++p) state.x[p] = net.rest_positions[p].cast<SReal>();
   state.v.assign(np, SVec3::Zero());
-  for (std::vector<Vec3>* buf : {&state.skinned, &state.skinned_prev, &state.positions, &state.normals, &state.velocities})
-    buf->assign(nv, Vec3::Zero());
-  state.skinned_normals.resize(nv);  // written (every vertex, or a step's subset) before it is read
-  state.contact_normals.assign(nd, Vec3::Zero());
+  // positions, normals, skinned and skinned_prev are set by create(); skinned_normals are
+  // written (every vertex, or a step's subset) before they are read.
+  state.velocities.assign(nv, Vec3::Zero());
+  for (std::vector<Vec3>* buf : {&state.skinned, &state.skinned_prev, &state.positions, &state.normals, &state.skinned_normals})
+    buf->resize(nv);
+  const std::size_t contacts = a.proxies.empty() ? 0 : nd;  // nothing collides without proxies
+  state.contact_normals.assign(contacts, Vec3::Zero());
   state.proxy_world.assign(a.proxies.size(), Transform::Identity());
   state.world_proxies.resize(a.proxies.size());
   for (std::size_t i = 0; i < a.proxies.size(); ++i) state.world_proxies[i] = a.proxies[i].local;
@@ -25,9 +28,9 @@ void allocate(const GarmentAsset& a, SimulationState& state, StepScratch& scratc
   scratch.skin.assign(a.joint_count + 1, Transform::Identity());
   scratch.dual_quats.assign(a.joint_count + 1, DualQuat{});
   scratch.face_normals.resize(a.mesh.triangles.size());
-  scratch.held.depth.assign(nd, Real(0));
+  scratch.held.depth.assign(contacts, Real(0));
   scratch.held.particles.clear();
-  scratch.held.particles.reserve(nd);
+  scratch.held.particles.reserve(contacts);
 }
 
 }  // namespace clothsim::detail

@@ -133,7 +133,7 @@ Status restore_state(Simulation& m, Span<const std::uint8_t> data) {
         ok = read_vectors(r, nv, in.skinned) && read_vectors(r, nv, in.skinned_prev) && read_vectors(r, nv, in.velocities);
         break;
       case 3: ok = read_transforms(r, nproxy, in.proxy_world) && read_transforms(r, nproxy, in.world_proxies); break;
-      case 4: ok = read_vectors(r, a.network.dynamic_count, in.contact_normals); break;
+      case 4: ok = read_vectors(r, m.state.contact_normals.size(), in.contact_normals); break;
       default:
         in.time = r.f64();
         ok = read_transforms(r, 1, world_prev);

@@ -13,6 +13,7 @@ endfunction()
 
 clothsim_test(test_allocation)
 clothsim_test(test_animation)
+clothsim_test(test_asset)
 clothsim_test(test_colliders)
 clothsim_test(test_garment_api)
 clothsim_test(test_golden)

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <iosfwd>
 #include <memory>
 #include <string>
 #include <vector>
@@ -74,9 +75,25 @@ struct GarmentAsset {
   std::size_t vertex_count() const { return mesh.positions.size(); }
 };
 
-/// (Re)cooks `asset.cooked` from the rest of the asset: call it after editing an asset that
-/// build_* or load_asset made (Garment::create refuses an asset whose sizes no longer match).
+/// Checks every array and index of an asset (sizes, ranges, finiteness): what cook_asset and
+/// load_asset run before they trust one.
+Status validate_asset(const GarmentAsset& asset);
+
+/// (Re)cooks `asset.cooked` from the rest of the asset, after validate_asset: call it after
+/// editing an asset that build_* or load_asset made (Garment::create refuses an asset whose
+/// sizes no longer match its cooked part).
 Status cook_asset(GarmentAsset& asset);
+
+/// Writes an asset with its cooked parts (every integrator's, cooked now if need be) as a
+/// versioned binary of tagged sections with a checksum, every number little-endian. Loading it
+/// needs neither the body nor assimp.
+Status save_asset(const GarmentAsset& asset, std::vector<std::uint8_t>& out);
+Status save_asset(const GarmentAsset& asset, std::ostream& out);
+/// Reads a saved asset back, cooked. Errors tell a file written by another format version ("re-
+/// cook it from its sources": old versions are not migrated) from a corrupt or truncated one. A
+/// hostile file gives an error, never a crash, and allocates at most about 4× its own size.
+Result<std::shared_ptr<const GarmentAsset>> load_asset(Span<const std::uint8_t> data);
+Result<std::shared_ptr<const GarmentAsset>> load_asset(std::istream& in);
 
 /// Dresses a garment on a body. The garment must be in the body's bind pose and frame.
 Result<std::shared_ptr<const GarmentAsset>> build_garment(const Body& body, const TriangleMesh& garment,

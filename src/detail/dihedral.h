@@ -41,9 +41,11 @@ inline DihedralGradient dihedral_gradient(const SVec3& x0, const SVec3& x1, cons
   return out;
 }
 
-/// Wraps an angle difference into (−π, π].
+/// Wraps an angle difference into (−π, π]. Far outside a few turns (only a corrupt rest angle
+/// gets there) a subtraction no longer changes the value: the remainder there, not a loop.
 inline SReal wrap_angle(SReal a) {
   constexpr SReal pi = 3.14159265358979323846;
+  if (!(std::abs(a) < 64 * pi)) return std::isfinite(a) ? std::remainder(a, 2 * pi) : a;
   while (a > pi) a -= 2 * pi;
   while (a <= -pi) a += 2 * pi;
   return a;

@@ -44,6 +44,8 @@ class Solver {
  public:
   virtual ~Solver() = default;
   virtual void substep(const SubstepContext& ctx) = 0;
+  /// New settings (also right after creation): size what they need, outside the step.
+  virtual void configure(const GarmentSettings&) {}
   std::uint32_t iterations_run = 0;  ///< Of the last substep (CG / local-global), else 0.
   std::uint32_t refactors = 0;       ///< Numeric refactorisations in the last substep (fast mass-spring).
   bool converged = true;             ///< False when CG hit its cap above tolerance.

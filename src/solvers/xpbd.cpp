@@ -80,6 +80,7 @@ XpbdLayout cook_xpbd_layout(const SpringNetwork& net, const std::vector<Spring>&
   }
   XpbdLayout out;
   order_by_colour(constraints, net.particle_count(), band, out);
+  out.inv_mass.assign(net.inv_mass.begin(), net.inv_mass.end());
   return out;
 }
 
@@ -96,12 +97,17 @@ bool use_avx2() {
 
 class XpbdSolver : public Solver {
  public:
-  XpbdSolver(const SpringNetwork& net, const XpbdLayout& layout) : m_layout(layout) {
-    m_inv_mass.assign(net.inv_mass.begin(), net.inv_mass.end());
-    m_wide = use_avx2();
-    m_alpha.resize(layout.constraints.size());
-    m_inv_denominator.resize(layout.constraints.size());
-    m_lambda.resize(layout.constraints.size() + net.dihedral.size());
+  // The per-constraint caches are written by prepare() before they are read: allocated, not filled.
+  XpbdSolver(const SpringNetwork& net, const XpbdLayout& layout)
+      : m_layout(layout),
+        m_wide(use_avx2()),
+        m_alpha(new SReal[layout.constraints.size()]),
+        m_inv_denominator(new SReal[layout.constraints.size()]),
+        m_multipliers(layout.constraints.size() + net.dihedral.size()) {}
+
+  // XPBD's multipliers are needed from a second pass on, or by dihedral bending.
+  void configure(const GarmentSettings& settings) override {
+    if (settings.xpbd.passes > 1 || m_multipliers > m_layout.constraints.size()) m_lambda.resize(m_multipliers);
   }
 
   void substep(const SubstepContext& c) override {
@@ -223,8 +229,8 @@ class XpbdSolver : public Solver {
         const __m256d l = _mm256_sqrt_pd(l2);
         const __m256d rest = _mm256_set_pd(k[i + 3].rest, k[i + 2].rest, k[i + 1].rest, k[i].rest);
         __m256d dl = _mm256_sub_pd(rest, l);
-        if (kLambda) dl = _mm256_sub_pd(dl, _mm256_mul_pd(_mm256_loadu_pd(m_alpha.data() + i), _mm256_loadu_pd(m_lambda.data() + i)));
-        dl = _mm256_mul_pd(dl, _mm256_loadu_pd(m_inv_denominator.data() + i));
+        if (kLambda) dl = _mm256_sub_pd(dl, _mm256_mul_pd(_mm256_loadu_pd(m_alpha.get() + i), _mm256_loadu_pd(m_lambda.data() + i)));
+        dl = _mm256_mul_pd(dl, _mm256_loadu_pd(m_inv_denominator.get() + i));
         if (kLambda) _mm256_storeu_pd(m_lambda.data() + i, _mm256_add_pd(_mm256_loadu_pd(m_lambda.data() + i), dl));
         const __m256d s = _mm256_div_pd(dl, l);
         const __m256d cx = _mm256_mul_pd(dx, s), cy = _mm256_mul_pd(dy, s), cz = _mm256_mul_pd(dz, s);
@@ -263,9 +269,12 @@ class XpbdSolver : public Solver {
   }
 
   const XpbdLayout& m_layout;  // the asset's, shared
+  const std::vector<double>& m_inv_mass = m_layout.inv_mass;
   bool m_wide = false;                // the AVX2 pass runs on this CPU
   KernelPath m_kernels = KernelPath::kAuto;
-  std::vector<SReal> m_inv_mass, m_alpha, m_inv_denominator, m_lambda;
+  std::unique_ptr<SReal[]> m_alpha, m_inv_denominator;
+  std::size_t m_multipliers = 0;  // constraints + hinges
+  std::vector<SReal> m_lambda;    // empty until configure() needs it
   SReal m_prepared_h = -1;
   Real m_prepared_scale = -1;
 };
