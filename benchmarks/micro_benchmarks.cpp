@@ -289,10 +289,10 @@ void BM_CreateGarment(benchmark::State& state, const char* scene_name, int nth) 
     state.ResumeTiming();
   }
 }
-BENCHMARK_CAPTURE(BM_CreateGarment, character_1st, "character", 1)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_CreateGarment, character_16th, "character", 16)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_CreateGarment, flag128_1st, "s1-flag-128", 1)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_CreateGarment, flag128_16th, "s1-flag-128", 16)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CreateGarment, character_1st, "character", 1)->Unit(benchmark::kMicrosecond)->Iterations(30);
+BENCHMARK_CAPTURE(BM_CreateGarment, character_16th, "character", 16)->Unit(benchmark::kMicrosecond)->Iterations(30);
+BENCHMARK_CAPTURE(BM_CreateGarment, flag128_1st, "s1-flag-128", 1)->Unit(benchmark::kMicrosecond)->Iterations(30);
+BENCHMARK_CAPTURE(BM_CreateGarment, flag128_16th, "s1-flag-128", 16)->Unit(benchmark::kMicrosecond)->Iterations(30);
 
 // build_garment of the character's skirt against load_asset of its saved asset.
 void BM_BuildCharacterAsset(benchmark::State& state) {

@@ -15,7 +15,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size < 1) return 0;
   std::vector<std::uint8_t> bytes(data + 1, data + size);
   if ((data[0] & 1) != 0 && bytes.size() >= 20) {
-    const std::uint64_t h = detail::fnv1a(bytes.data(), bytes.size() - 8);
+    const std::uint64_t h = detail::checksum(bytes.data(), bytes.size() - 8);
     for (int i = 0; i < 8; ++i) bytes[bytes.size() - 8 + std::size_t(i)] = static_cast<std::uint8_t>(h >> (8 * i));
   }
   Result<std::shared_ptr<const GarmentAsset>> asset = load_asset(bytes);

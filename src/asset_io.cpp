@@ -6,6 +6,7 @@
 // colour order, fast mass-spring's fill-reducing permutation) are saved too and checked on
 // load; the cheap ones are derived again. A loaded asset passes validate_asset before anything
 // uses it, so a hostile file gives an error, never a crash.
+#include <cstddef>
 #include <istream>
 #include <iterator>
 #include <ostream>
@@ -30,11 +31,9 @@ constexpr std::uint32_t kAssetVersion = 1;
 // --- element codecs: put / get and the fewest bytes an element takes in a file ----------------
 
 void put(ByteWriter& w, float v) { w.f32(v); }
-void put(ByteWriter& w, std::uint8_t v) { w.u8(v); }
 void put(ByteWriter& w, std::int32_t v) { w.i32(v); }
 void put(ByteWriter& w, std::uint32_t v) { w.u32(v); }
 void put(ByteWriter& w, bool v) { w.u8(v ? 1 : 0); }
-void put(ByteWriter& w, VertexClass v) { w.u8(static_cast<std::uint8_t>(v)); }
 void put(ByteWriter& w, ShapeType v) { w.u8(static_cast<std::uint8_t>(v)); }
 void put(ByteWriter& w, const std::string& v) { w.string(v); }
 template <int N>
@@ -44,20 +43,23 @@ void put(ByteWriter& w, const Eigen::Matrix<Real, N, 1>& v) {
 void put(ByteWriter& w, const Transform& t) {
   for (int i = 0; i < 12; ++i) w.f32(t.matrix()(i % 3, i / 3));
 }
-void put(ByteWriter& w, const Triangle& t) {
+// The element-wise path of packed records serves big-endian hosts only.
+[[maybe_unused]] void put(ByteWriter& w, const Triangle& t) {
   for (std::uint32_t v : t.v) w.u32(v);
 }
-void put(ByteWriter& w, const SkinWeights& s) {
+[[maybe_unused]] void put(ByteWriter& w, const SkinWeights& s) {
   for (std::uint16_t j : s.joints) w.u16(j);
   for (Real x : s.weights) w.f32(x);
 }
 
 void get(ByteReader& r, float& v) { v = r.f32(); }
-void get(ByteReader& r, std::uint8_t& v) { v = r.u8(); }
+[[maybe_unused]] void get(ByteReader& r, std::uint8_t& v) { v = r.u8(); }
 void get(ByteReader& r, std::int32_t& v) { v = r.i32(); }
 void get(ByteReader& r, std::uint32_t& v) { v = r.u32(); }
 void get(ByteReader& r, bool& v) { v = r.u8() != 0; }
-void get(ByteReader& r, VertexClass& v) { v = static_cast<VertexClass>(r.u8()); }
+[[maybe_unused]] void get(ByteReader& r, VertexClass& v) { v = static_cast<VertexClass>(r.u8()); }
+[[maybe_unused]] void put(ByteWriter& w, std::uint8_t v) { w.u8(v); }
+[[maybe_unused]] void put(ByteWriter& w, VertexClass v) { w.u8(static_cast<std::uint8_t>(v)); }
 void get(ByteReader& r, ShapeType& v) {
   const std::uint8_t t = r.u8();
   if (t > static_cast<std::uint8_t>(ShapeType::kConvex)) r.fail();
@@ -74,10 +76,10 @@ void get(ByteReader& r, Transform& t) {
   t = Transform::Identity();
   for (int i = 0; i < 12; ++i) t.matrix()(i % 3, i / 3) = r.f32();
 }
-void get(ByteReader& r, Triangle& t) {
+[[maybe_unused]] void get(ByteReader& r, Triangle& t) {
   for (std::uint32_t& v : t.v) v = r.u32();
 }
-void get(ByteReader& r, SkinWeights& s) {
+[[maybe_unused]] void get(ByteReader& r, SkinWeights& s) {
   for (std::uint16_t& j : s.joints) j = r.u16();
   for (Real& x : s.weights) x = r.f32();
 }
@@ -89,6 +91,26 @@ template <> constexpr std::size_t kMinBytes<bool> = 1;
 template <> constexpr std::size_t kMinBytes<Transform> = 48;
 template <> constexpr std::size_t kMinBytes<SkinWeights> = 24;
 template <> constexpr std::size_t kMinBytes<ColliderProxy> = 86;  // fixed fields, an empty name and no points
+
+// Records whose memory is their file layout (the fields of their list, in order, packed, each
+// little-endian): arrays of them copy in bulk on a little-endian host.
+template <class T> constexpr bool kPacked = std::is_arithmetic_v<T> && !std::is_same_v<T, bool>;
+template <> constexpr bool kPacked<VertexClass> = true;
+template <> constexpr bool kPacked<Vec3> = true;
+template <> constexpr bool kPacked<Vec4> = true;
+template <> constexpr bool kPacked<Triangle> = true;
+template <> constexpr bool kPacked<SkinWeights> = true;
+template <> constexpr bool kPacked<ClosestPoint> = true;
+template <> constexpr bool kPacked<Backstop> = true;
+template <> constexpr bool kPacked<Spring> = true;
+template <> constexpr bool kPacked<Tether> = true;
+template <> constexpr bool kPacked<DihedralBend> = true;
+static_assert(sizeof(Vec3) == 12 && sizeof(Vec4) == 16 && sizeof(Triangle) == 12 && sizeof(SkinWeights) == 24 &&
+                  sizeof(ClosestPoint) == 32 && sizeof(Backstop) == 8 && sizeof(Spring) == 16 && sizeof(Tether) == 12 &&
+                  sizeof(DihedralBend) == 24,
+              "packed records: memory layout = file layout");
+static_assert(offsetof(SkinWeights, weights) == 8 && offsetof(ClosestPoint, point) == 16 && offsetof(DihedralBend, rest_angle) == 16,
+              "packed records: fields in their list's order");
 
 // --- the two sides of a field list -------------------------------------------------------------
 
@@ -109,7 +131,10 @@ struct Writer {
   template <class T>
   void operator()(const std::vector<T>& values) {
     w.u32(static_cast<std::uint32_t>(values.size()));
-    for (const T& v : values) (*this)(v);
+    if constexpr (kPacked<T> && detail::kLittleEndianHost)
+      w.bytes(values.data(), values.size() * sizeof(T));
+    else
+      for (const T& v : values) (*this)(v);
   }
   void operator()(const std::size_t& v) { w.u64(v); }
 };
@@ -129,6 +154,10 @@ struct Reader {
     const std::size_t n = r.count(kMinBytes<T>);
     if (!r.ok()) return;
     values.resize(n);
+    if constexpr (kPacked<T> && detail::kLittleEndianHost) {
+      r.bytes(values.data(), n * sizeof(T));
+      return;
+    }
     for (T& v : values) {
       (*this)(v);
       if (!r.ok()) return;

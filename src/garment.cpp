@@ -82,13 +82,22 @@ Status Garment::teleport(const Pose& pose) {
   return {};
 }
 
-Span<const Vec3> Garment::positions() const { return m_impl->state.positions; }
-Span<const Vec3> Garment::normals() const { return m_impl->state.normals; }
-Span<const Vec3> Garment::velocities() const { return m_impl->state.velocities; }
-Span<const Vec3> Garment::skinned_positions() const { return m_impl->state.skinned; }
+// Before the first step or reset, the rest pose (the asset's own arrays: nothing to copy).
+Span<const Vec3> Garment::positions() const {
+  return m_impl->state.initialized ? Span<const Vec3>(m_impl->state.positions) : Span<const Vec3>(m_impl->asset->mesh.positions);
+}
+Span<const Vec3> Garment::normals() const {
+  return m_impl->state.initialized ? Span<const Vec3>(m_impl->state.normals) : Span<const Vec3>(m_impl->cooked->rest_normals);
+}
+Span<const Vec3> Garment::velocities() const {
+  return m_impl->state.initialized ? Span<const Vec3>(m_impl->state.velocities) : Span<const Vec3>(m_impl->cooked->rest_velocities);
+}
+Span<const Vec3> Garment::skinned_positions() const {
+  return m_impl->state.initialized ? Span<const Vec3>(m_impl->state.skinned) : Span<const Vec3>(m_impl->asset->mesh.positions);
+}
 
 namespace {
-Status copy_strided(const std::vector<Vec3>& src, void* dst, std::size_t stride, std::size_t capacity) {
+Status copy_strided(Span<const Vec3> src, void* dst, std::size_t stride, std::size_t capacity) {
   if (dst == nullptr) return make_error(ErrorCode::kInvalidArgument, "destination is null");
   if (stride < 3 * sizeof(float)) return make_error(ErrorCode::kInvalidArgument, "stride must be >= 12 bytes");
   if (src.empty()) return {};
@@ -104,14 +113,17 @@ Status copy_strided(const std::vector<Vec3>& src, void* dst, std::size_t stride,
 }  // namespace
 
 Status Garment::copy_positions(void* dst, std::size_t stride_bytes, std::size_t capacity_bytes) const {
-  return copy_strided(m_impl->state.positions, dst, stride_bytes, capacity_bytes);
+  return copy_strided(positions(), dst, stride_bytes, capacity_bytes);
 }
 Status Garment::copy_normals(void* dst, std::size_t stride_bytes, std::size_t capacity_bytes) const {
-  return copy_strided(m_impl->state.normals, dst, stride_bytes, capacity_bytes);
+  return copy_strided(normals(), dst, stride_bytes, capacity_bytes);
 }
 
 Status Garment::set_velocities(Span<const Vec3> velocities) {
   detail::SimulationState& st = m_impl->state;
+  if (!st.initialized)
+    return make_error(ErrorCode::kInvalidArgument, "set_velocities: the garment has not stepped or been reset yet (the first step "
+                                                   "starts from rest, which would overwrite them)");
   if (velocities.size() != st.positions.size())
     return make_error(ErrorCode::kInvalidArgument, "set_velocities needs one velocity per garment vertex");
   for (const Vec3& vel : velocities)

@@ -111,11 +111,6 @@ Status create(Simulation& m, const GarmentSettings& settings) {
   allocate(*m.asset, m.state, m.scratch);
   if (Status s = m.collision.init(*m.asset, *m.cooked); !s) return s;
   if (Status s = configure(m, settings); !s) return s;
-  // At rest in the bind pose until the first step resets to its pose.
-  m.state.positions = m.asset->mesh.positions;
-  m.state.normals = m.cooked->rest_normals;
-  m.state.skinned = m.asset->mesh.positions;
-  m.state.skinned_prev = m.asset->mesh.positions;
   return {};
 }
 
@@ -126,7 +121,7 @@ Status configure(Simulation& m, const GarmentSettings& s) {
   if (new_solver) m.solver = make_solver(s.integrator, m.asset->network, *m.cooked);
   m.solver->configure(s);
   m.wind = WindField(s.wind);
-  m.stable_step = explicit_stable_step(m.asset->network, s.stiffness_scale);
+  m.stable_step = m.cooked->stable_step / std::sqrt(s.stiffness_scale);
   return {};
 }
 

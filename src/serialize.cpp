@@ -17,6 +17,34 @@ std::uint64_t fnv1a(const std::uint8_t* data, std::size_t size) {
   return h;
 }
 
+namespace {
+constexpr std::uint64_t kPrime1 = 0x9E3779B185EBCA87ull, kPrime2 = 0xC2B2AE3D27D4EB4Full, kPrime3 = 0x165667B19E3779F9ull;
+std::uint64_t rotl(std::uint64_t x, int r) { return (x << r) | (x >> (64 - r)); }
+std::uint64_t load64(const std::uint8_t* p) {
+  std::uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v |= std::uint64_t(p[i]) << (8 * i);  // little-endian on every host
+  return v;
+}
+std::uint64_t mix(std::uint64_t lane, std::uint64_t word) { return rotl(lane + word * kPrime2, 31) * kPrime1; }
+}  // namespace
+
+std::uint64_t checksum(const std::uint8_t* data, std::size_t size) {
+  std::uint64_t lane[4] = {kPrime1 + kPrime2, kPrime2, 0, kPrime3};
+  std::size_t i = 0;
+  for (; i + 32 <= size; i += 32)
+    for (int k = 0; k < 4; ++k) lane[k] = mix(lane[k], load64(data + i + 8 * std::size_t(k)));
+  std::uint64_t h = rotl(lane[0], 1) + rotl(lane[1], 7) + rotl(lane[2], 12) + rotl(lane[3], 18);
+  for (int k = 0; k < 4; ++k) h = (h ^ mix(0, lane[k])) * kPrime1 + kPrime3;
+  h += size;
+  for (; i + 8 <= size; i += 8) h = rotl(h ^ mix(0, load64(data + i)), 27) * kPrime1 + kPrime3;
+  for (; i < size; ++i) h = rotl(h ^ (std::uint64_t(data[i]) * kPrime3), 11) * kPrime1;
+  h ^= h >> 33;
+  h *= kPrime2;
+  h ^= h >> 29;
+  h *= kPrime3;
+  return h ^ (h >> 32);
+}
+
 ByteWriter::ByteWriter(std::vector<std::uint8_t>& out, std::uint32_t magic, std::uint32_t version)
     : m_out(out), m_begin(out.size()) {
   u32(magic);
@@ -41,7 +69,7 @@ void ByteWriter::end_section() {
 
 void ByteWriter::finish() {
   u32(kTrailerTag);
-  u64(fnv1a(m_out.data() + m_begin, m_out.size() - m_begin));
+  u64(checksum(m_out.data() + m_begin, m_out.size() - m_begin));
 }
 
 Status ByteReader::open(std::uint32_t magic, std::uint32_t version, const char* what) {
@@ -57,8 +85,8 @@ Status ByteReader::open(std::uint32_t magic, std::uint32_t version, const char* 
                                                    " only: re-cook it from its sources (old versions are not migrated)");
   m_pos = size - kTrailerBytes;
   const std::uint32_t trailer = u32();
-  const std::uint64_t checksum = u64();
-  if (trailer != kTrailerTag || checksum != fnv1a(m_data, size - 8))
+  const std::uint64_t stored = u64();
+  if (trailer != kTrailerTag || stored != checksum(m_data, size - 8))
     return make_error(ErrorCode::kParseError, kind + ": corrupt or truncated (checksum mismatch)");
   m_pos = kHeaderBytes;
   m_end = m_section_end = size - kTrailerBytes;

@@ -66,7 +66,9 @@ std::shared_ptr<SimulationAsset> cook_simulation_asset(const GarmentAsset& a) {
   out->vertex_face_begin = std::move(faces.begin);
   out->vertex_faces = std::move(faces.values);
   compute_vertex_normals(a.mesh.positions, tris, out->rest_normals);
+  out->rest_velocities.assign(a.vertex_count(), Vec3::Zero());
   skin_subsets(a, *out);
+  out->stable_step = explicit_stable_step(net);
   out->vertex_count = a.vertex_count();
   out->triangle_count = tris.size();
   out->particle_count = net.particle_count();

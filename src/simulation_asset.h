@@ -87,14 +87,18 @@ struct SimulationAsset {
   std::vector<std::uint32_t> cluster_edge_begin;
   /// Triangles around each garment vertex, for smooth normals without scattered writes.
   std::vector<std::uint32_t> vertex_face_begin, vertex_faces;
-  /// The rest mesh's smooth normals: a new Garment's output before its first step.
-  std::vector<Vec3> rest_normals;
+  /// The rest mesh's smooth normals and velocities (zero): a new Garment's output before its
+  /// first step, which it then need not fill itself.
+  std::vector<Vec3> rest_normals, rest_velocities;
   /// Dynamic particles with a max distance or a backstop.
   std::vector<std::uint32_t> limited;
   /// Garment vertices whose skinned position a step needs (tight vertices, kinematic particles,
   /// limited particles without a backstop), and those that also need the skinned body normal
   /// (backstops); the rest are skinned on reset and teleport only.
   std::vector<std::uint32_t> skin_every_step, normal_every_step;
+  /// Explicit integrators' stable substep at stiffness scale 1 (s; infinity without springs):
+  /// the stable step at scale k is this / sqrt(k) (explicit_stable_step).
+  Real stable_step = 0;
   /// Sizes of the GarmentAsset it was cooked from (Garment::create checks them).
   std::size_t vertex_count = 0, triangle_count = 0, particle_count = 0, proxy_count = 0;
 

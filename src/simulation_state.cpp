@@ -6,13 +6,11 @@ namespace clothsim::detail {
 void allocate(const GarmentAsset& a, SimulationState& state, StepScratch& scratch) {
   const SpringNetwork& net = a.network;
   const std::size_t nv = a.vertex_count(), np = net.particle_count(), nd = net.dynamic_count;
+  // Particles, targets and output are placed by the first step's (or the caller's) reset: sized
+  // here, not filled twice. Until then the Garment shows the asset's rest pose.
   state.x.resize(np);
-  for (std::size_t p = 0; p < np; ++p) state.x[p] = net.rest_positions[p].cast<SReal>();
-  state.v.assign(np, SVec3::Zero());
-  // positions, normals, skinned and skinned_prev are set by create(); skinned_normals are
-  // written (every vertex, or a step's subset) before they are read.
-  state.velocities.assign(nv, Vec3::Zero());
-  for (std::vector<Vec3>* buf : {&state.skinned, &state.skinned_prev, &state.positions, &state.normals, &state.skinned_normals})
+  state.v.resize(np);
+  for (std::vector<Vec3>* buf : {&state.skinned, &state.skinned_prev, &state.positions, &state.normals, &state.velocities, &state.skinned_normals})
     buf->resize(nv);
   const std::size_t contacts = a.proxies.empty() ? 0 : nd;  // nothing collides without proxies
   state.contact_normals.assign(contacts, Vec3::Zero());

@@ -77,6 +77,8 @@ bool read_transforms(ByteReader& r, std::size_t expected, std::vector<Transform>
 
 Status save_state(const Simulation& m, std::vector<std::uint8_t>& out) {
   const SimulationState& st = m.state;
+  if (!st.initialized)
+    return make_error(ErrorCode::kInvalidArgument, "save_state: the garment has not stepped or been reset yet: it has no state of its own");
   out.clear();
   ByteWriter w(out, kStateMagic, kStateVersion);
   w.begin_section(kSections[0]);

@@ -73,7 +73,7 @@ std::vector<std::uint8_t> saved(const GarmentAsset& asset) {
 // The container's trailer is a checksum of everything before it: recomputed after an edit, the
 // edit reaches the parser and the validation.
 void fix_checksum(std::vector<std::uint8_t>& bytes) {
-  const std::uint64_t h = detail::fnv1a(bytes.data(), bytes.size() - 8);
+  const std::uint64_t h = detail::checksum(bytes.data(), bytes.size() - 8);
   for (int i = 0; i < 8; ++i) bytes[bytes.size() - 8 + std::size_t(i)] = static_cast<std::uint8_t>(h >> (8 * i));
 }
 
@@ -129,6 +129,8 @@ TEST(Asset, OtherVersionsCorruptAndTruncatedFilesAreToldApart) {
   std::vector<std::uint8_t> state;
   Result<Garment> g = Garment::create(scene->asset);
   ASSERT_TRUE(g.ok());
+  EXPECT_FALSE(g->save_state(state).ok());  // nothing of its own before a step or reset
+  ASSERT_TRUE(g->reset(Pose{}).ok());
   ASSERT_TRUE(g->save_state(state).ok());
   EXPECT_NE(message(state).find("not a clothsim garment asset"), std::string::npos) << message(state);
 }

@@ -105,17 +105,20 @@ class Garment {
   Span<const Vec3> velocities() const;
   /// Skinned (target) positions, garment vertex order: at the last pose for the vertices a step
   /// skins (tight, control points, particles with a max distance or backstop), at the last
-  /// reset or teleport for the others (free particles of a cloth need no target).
+  /// reset or teleport for the others (free particles of a cloth need no target); the rest pose
+  /// before the first step or reset.
   Span<const Vec3> skinned_positions() const;
   /// Copies xyz floats into `dst`, one vertex every `stride_bytes` (>= 12); `capacity_bytes` bounds dst.
   Status copy_positions(void* dst, std::size_t stride_bytes, std::size_t capacity_bytes) const;
   Status copy_normals(void* dst, std::size_t stride_bytes, std::size_t capacity_bytes) const;
-  /// Overrides simulated particle velocities (garment order; tight entries ignored).
+  /// Overrides simulated particle velocities (garment order; tight entries ignored). An error
+  /// before the first step or reset, which would put every particle at rest anyway.
   Status set_velocities(Span<const Vec3> velocities);
 
   /// Saves everything later steps depend on (particles, targets, proxy placement, contacts,
   /// world colliders, clock; not the settings) into `out` (replaced). restore_state on any Garment
   /// of the same asset then continues bit for bit as this one would: replay, rollback, streaming.
+  /// An error before the first step or reset: a new garment has no state of its own yet.
   Status save_state(std::vector<std::uint8_t>& out) const;
   /// Restores a saved state. Errors (the state is then untouched): another asset, another format
   /// version, corrupt or truncated data.

@@ -105,9 +105,11 @@ class XpbdSolver : public Solver {
         m_inv_denominator(new SReal[layout.constraints.size()]),
         m_multipliers(layout.constraints.size() + net.dihedral.size()) {}
 
-  // XPBD's multipliers are needed from a second pass on, or by dihedral bending.
+  // XPBD's multipliers are needed from a second pass on, or by dihedral bending (each substep
+  // that uses them zeroes them first).
   void configure(const GarmentSettings& settings) override {
-    if (settings.xpbd.passes > 1 || m_multipliers > m_layout.constraints.size()) m_lambda.resize(m_multipliers);
+    if (!m_lambda && (settings.xpbd.passes > 1 || m_multipliers > m_layout.constraints.size()))
+      m_lambda.reset(new SReal[m_multipliers]);
   }
 
   void substep(const SubstepContext& c) override {
@@ -126,7 +128,7 @@ class XpbdSolver : public Solver {
     if (iterations == 1 && net.dihedral.empty()) {
       project_distances<false>(c.x);  // small steps: λ is 0 at the start of the only pass
     } else {
-      std::fill(m_lambda.begin(), m_lambda.end(), SReal(0));
+      std::fill(m_lambda.get(), m_lambda.get() + m_multipliers, SReal(0));
       for (int it = 0; it < iterations; ++it) {
         project_distances<true>(c.x);
         if (!net.dihedral.empty()) project_bending(net, c.x, h, c.settings->stiffness_scale);
@@ -229,9 +231,9 @@ class XpbdSolver : public Solver {
         const __m256d l = _mm256_sqrt_pd(l2);
         const __m256d rest = _mm256_set_pd(k[i + 3].rest, k[i + 2].rest, k[i + 1].rest, k[i].rest);
         __m256d dl = _mm256_sub_pd(rest, l);
-        if (kLambda) dl = _mm256_sub_pd(dl, _mm256_mul_pd(_mm256_loadu_pd(m_alpha.get() + i), _mm256_loadu_pd(m_lambda.data() + i)));
+        if (kLambda) dl = _mm256_sub_pd(dl, _mm256_mul_pd(_mm256_loadu_pd(m_alpha.get() + i), _mm256_loadu_pd(m_lambda.get() + i)));
         dl = _mm256_mul_pd(dl, _mm256_loadu_pd(m_inv_denominator.get() + i));
-        if (kLambda) _mm256_storeu_pd(m_lambda.data() + i, _mm256_add_pd(_mm256_loadu_pd(m_lambda.data() + i), dl));
+        if (kLambda) _mm256_storeu_pd(m_lambda.get() + i, _mm256_add_pd(_mm256_loadu_pd(m_lambda.get() + i), dl));
         const __m256d s = _mm256_div_pd(dl, l);
         const __m256d cx = _mm256_mul_pd(dx, s), cy = _mm256_mul_pd(dy, s), cz = _mm256_mul_pd(dz, s);
         const __m256d wa = _mm256_set_pd(w[k[i + 3].a], w[k[i + 2].a], w[k[i + 1].a], w[k[i].a]);
@@ -248,7 +250,7 @@ class XpbdSolver : public Solver {
 
   void project_bending(const SpringNetwork& net, SVec3* x, SReal h, Real scale) {
     const SReal inv_h2 = 1 / (h * h);
-    SReal* lambda = m_lambda.data() + m_layout.constraints.size();
+    SReal* lambda = m_lambda.get() + m_layout.constraints.size();
     const SReal* w = m_inv_mass.data();
     for (const DihedralBend& b : net.dihedral) {
       SReal& lam = *lambda++;
@@ -274,7 +276,7 @@ class XpbdSolver : public Solver {
   KernelPath m_kernels = KernelPath::kAuto;
   std::unique_ptr<SReal[]> m_alpha, m_inv_denominator;
   std::size_t m_multipliers = 0;  // constraints + hinges
-  std::vector<SReal> m_lambda;    // empty until configure() needs it
+  std::unique_ptr<SReal[]> m_lambda;  // null until configure() needs it
   SReal m_prepared_h = -1;
   Real m_prepared_scale = -1;
 };
