@@ -10,6 +10,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <memory>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -43,6 +46,11 @@ struct Row {
   bool blew_up = false;
 };
 
+// A row "blew up" when the cloth was reset, any position went non-finite, or any structural edge
+// is more than doubled at the last frame (max_strain > 1): a cloth torn that far is not a result,
+// whatever its other columns say. Such rows print nan in their metric columns.
+constexpr double kBlownUpStrain = 1.0;
+
 struct Options {
   int frames = 600, warmup = 60, repeats = 3, reference_substeps = 64, snapshot_every = 10;
 };
@@ -75,6 +83,62 @@ std::vector<Config> configs_for(Integrator integrator, const GarmentAsset& asset
       return {{integrator, stable_substeps, 1}, {integrator, std::max(1, stable_substeps / 4), 1}};
     }
   }
+}
+
+// --substeps / --iterations: the given counts (their product) instead of the integrator's own list.
+// Without --iterations, the scene's own count for that integrator.
+std::vector<Config> chosen_configs(Integrator integrator, const scenes::Scene& scene, const std::vector<int>& substeps,
+                                   const std::vector<int>& iterations) {
+  const GarmentAsset& asset = *scene.asset;
+  const Real dt = 1 / scene.fps;
+  if (substeps.empty() && iterations.empty()) return configs_for(integrator, asset, dt);
+  std::vector<int> subs = substeps, its = iterations;
+  if (subs.empty())
+    for (const Config& c : configs_for(integrator, asset, dt)) subs.push_back(c.substeps);
+  if (its.empty()) {
+    GarmentSettings own = scene.settings;
+    own.integrator = integrator;
+    its = {clothsim::iterations(own)};
+  }
+  std::sort(subs.begin(), subs.end());
+  subs.erase(std::unique(subs.begin(), subs.end()), subs.end());
+  std::vector<Config> out;
+  for (int s : subs)
+    for (int i : its) out.push_back({integrator, s, i});
+  return out;
+}
+
+// --set KEY=VALUE: one setting of the scene changed for every row (and the reference), to
+// measure what it does. Returns an error message, or "" when applied.
+std::string apply_setting(const std::string& kv, scenes::Scene& scene) {
+  const std::size_t eq = kv.find('=');
+  if (eq == std::string::npos) return "--set expects KEY=VALUE, got '" + kv + "'";
+  const std::string key = kv.substr(0, eq), text = kv.substr(eq + 1);
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !std::isfinite(v)) return "--set " + key + ": '" + text + "' is not a number";
+  GarmentSettings& s = scene.settings;
+  CollisionSettings& c = s.collision;
+  if (key == "static_friction") c.static_friction = Real(v);
+  else if (key == "kinetic_friction") c.kinetic_friction = Real(v);
+  else if (key == "friction") c.static_friction = c.kinetic_friction = Real(v);
+  else if (key == "thickness") c.thickness = Real(v);
+  else if (key == "continuous") c.continuous = v != 0;
+  else if (key == "edges") c.edges = v != 0;
+  else if (key == "collision") c.enabled = v != 0;
+  else if (key == "linear_damping") s.linear_damping = Real(v);
+  else if (key == "max_speed") s.max_speed = v > 0 ? Real(v) : std::numeric_limits<Real>::infinity();
+  else if (key == "tethers") {
+    if (v != 0) return "--set tethers: only 0 (remove the asset's tethers) is supported";
+    auto edited = std::make_shared<GarmentAsset>(*scene.asset);
+    edited->network.tethers.clear();
+    if (Status st = cook_asset(*edited); !st) return "--set tethers=0: " + st.message();
+    scene.asset = edited;
+  } else {
+    return "--set: unknown key '" + key + "' (static_friction, kinetic_friction, friction, thickness, continuous, edges, collision, "
+           "linear_damping, max_speed, tethers)";
+  }
+  return "";
 }
 
 double rms_error(const Snapshots& run, const Snapshots& reference) {
@@ -125,6 +189,7 @@ RunOutput run_clothsim(const scenes::Scene& scene, const GarmentSettings& settin
     const StrainStats last = structural_strain(*scene.asset, g.positions());
     out.metrics.max_strain = last.max;
     out.metrics.mean_strain = last.mean;
+    if (!(last.max <= kBlownUpStrain)) out.metrics.blew_up = true;
     out.metrics.rms_velocity = rms_velocity(g);
     out.metrics.hash = hash_positions(g.positions());
     for (const Vec3& p : g.positions())
@@ -189,6 +254,7 @@ Row measure_bullet(const scenes::Scene& scene, int passes, const Options& o) {
         const StrainStats last = structural_strain(*scene.asset, x);
         row.max_strain = last.max;
         row.mean_strain = last.mean;
+        if (!(last.max <= kBlownUpStrain)) row.blew_up = true;
         row.hash = hash_positions(x);
       }
     }
@@ -268,6 +334,8 @@ int main(int argc, char** argv) {
   std::string scene_arg = "all", engine_arg = "all", integrator_arg = "all", validate;
   Options o;
   bool scaling = false;
+  std::vector<int> substeps, iterations;
+  std::vector<std::string> overrides;
   app.add_option("--scene", scene_arg, "scene name or all")->capture_default_str();
   app.add_option("--engine", engine_arg, "clothsim, bullet or all")->capture_default_str();
   app.add_option("--frames", o.frames, "frames per run")->check(CLI::Range(2, 1000000))->capture_default_str();
@@ -276,6 +344,13 @@ int main(int argc, char** argv) {
   app.add_option("--integrator", integrator_arg, "integrator name or all")->capture_default_str();
   app.add_option("--reference-substeps", o.reference_substeps, "XPBD substeps of the converged reference")->check(CLI::Range(1, 4096));
   app.add_option("--validate-hash", validate, "expected hash (16 hex digits) of the clothsim rows; exit 4 on mismatch");
+  app.add_option("--substeps", substeps, "substep counts to run instead of each integrator's own list (comma-separated)")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 4096));
+  app.add_option("--iterations", iterations, "iteration counts to run with --substeps (comma-separated)")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 10000));
+  app.add_option("--set", overrides, "KEY=VALUE: change one scene setting for every row (repeatable; see --help of README)");
   app.add_flag("--scaling", scaling, "time S1 flags from 1k to 64k particles and fit the exponent (own CSV)");
   try {
     app.parse(argc, argv);
@@ -306,20 +381,29 @@ int main(int argc, char** argv) {
     }
     integrators = {i};
   }
-  std::vector<std::string> names = scene_arg == "all" ? scenes::scene_names() : std::vector<std::string>{scene_arg};
-  std::printf(
-      "engine,scene,integrator,substeps,iterations,particles,springs,threads,us_per_frame_min,us_per_frame_median,max_strain,"
-      "peak_strain,mean_strain,max_penetration_mm,rms_velocity,rms_error_m,hash\n");
-  std::uint64_t combined = 1469598103934665603ull;
-  int clothsim_rows = 0;
-  std::uint64_t single = 0;
+  const std::vector<std::string> names = scene_arg == "all" ? scenes::scene_names() : std::vector<std::string>{scene_arg};
+  std::vector<scenes::Scene> all_scenes;
   for (const std::string& name : names) {
     Result<scenes::Scene> made = scenes::make_scene(name);
     if (!made) {
       std::cerr << "clothsim-bench: " << made.message() << "\n";
       return kExitBadInput;
     }
-    const scenes::Scene& scene = made.value();
+    for (const std::string& kv : overrides)
+      if (const std::string error = apply_setting(kv, made.value()); !error.empty()) {
+        std::cerr << "clothsim-bench: " << error << "\n";
+        return kExitBadInput;
+      }
+    all_scenes.push_back(std::move(made.value()));
+  }
+  std::printf(
+      "engine,scene,integrator,substeps,iterations,particles,springs,threads,us_per_frame_min,us_per_frame_median,max_strain,"
+      "peak_strain,mean_strain,max_penetration_mm,rms_velocity,rms_error_m,hash\n");
+  std::uint64_t combined = 1469598103934665603ull;
+  int clothsim_rows = 0;
+  std::uint64_t single = 0;
+  for (const scenes::Scene& scene : all_scenes) {
+    const std::string& name = scene.name;
     if (engine_arg != "bullet") {
       std::fprintf(stderr, "clothsim-bench: %s: reference run (xpbd, %d substeps)\n", name.c_str(), o.reference_substeps);
       GarmentSettings ref = scene.settings;
@@ -328,7 +412,7 @@ int main(int argc, char** argv) {
       ref.xpbd.passes = 2;
       const Snapshots reference = run_clothsim(scene, ref, o, true).snapshots;
       for (Integrator integrator : integrators)
-        for (const Config& c : configs_for(integrator, *scene.asset, 1 / scene.fps)) {
+        for (const Config& c : chosen_configs(integrator, scene, substeps, iterations)) {
           const Row row = measure_clothsim(scene, c, o, &reference);
           print_row(row);
           for (int b = 0; b < 8; ++b) {

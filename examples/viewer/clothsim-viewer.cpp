@@ -186,6 +186,11 @@ int main(int argc, char** argv) {
   std::string screenshot, wind_text;
   int frames = 120, width = 1280, height = 720;
   app.add_option("--wind", wind_text, "initial wind X,Y,Z (m/s)");
+  std::string integrator_name;
+  int substeps = 0, iterations = 0;
+  app.add_option("--integrator", integrator_name, "integrator (the demo's names)");
+  app.add_option("--substeps", substeps, "sub-steps per frame")->check(CLI::Range(1, 1000));
+  app.add_option("--iterations", iterations, "constraint passes / CG cap / local-global iterations")->check(CLI::Range(1, 100000));
   app.add_option("--screenshot", screenshot, "render offscreen after --frames frames into this PNG and exit");
   app.add_option("--frames", frames, "frames before the screenshot")->check(CLI::Range(1, 1000000))->capture_default_str();
   app.add_option("--size", width, "window width (height is 9/16 of it)")->check(CLI::Range(64, 8192));
@@ -202,6 +207,10 @@ int main(int argc, char** argv) {
   if (!made) return std::fprintf(stderr, "clothsim-viewer: %s\n", made.message().c_str()), kExitBadInput;
   scenes::Scene& scene = made.value();
   GarmentSettings settings = scene.settings;
+  if (!integrator_name.empty() && !integrator_from_string(integrator_name, settings.integrator))
+    return std::fprintf(stderr, "clothsim-viewer: unknown integrator '%s'\n", integrator_name.c_str()), kExitBadInput;
+  if (substeps > 0) settings.substeps = substeps;
+  if (iterations > 0) set_iterations(settings, iterations);
   if (!wind_text.empty()) {
     Vec3 w;
     if (std::sscanf(wind_text.c_str(), "%f,%f,%f", &w.x(), &w.y(), &w.z()) != 3 || !w.allFinite())
@@ -254,7 +263,7 @@ int main(int argc, char** argv) {
     if (info.integrator == settings.integrator) integrator = static_cast<int>(integrator_names.size());
     integrator_names.push_back(info.name);
   }
-  int iterations = clothsim::iterations(settings);
+  int iterations_slider = clothsim::iterations(settings);
   float yaw = 0.6f, pitch = 0.25f, distance = scene.body ? 3.0f : 2.2f;
   double last_x = 0, last_y = 0;
   Pose pose;
@@ -350,12 +359,12 @@ int main(int argc, char** argv) {
     bool changed = false;
     changed |= ImGui::Combo("integrator", &integrator, integrator_names.data(), static_cast<int>(integrator_names.size()));
     changed |= ImGui::SliderInt("substeps", &settings.substeps, 1, 32);
-    changed |= ImGui::SliderInt("iterations", &iterations, 1, 64);
+    changed |= ImGui::SliderInt("iterations", &iterations_slider, 1, 64);
     changed |= ImGui::SliderFloat("stiffness scale", &settings.stiffness_scale, 0.01f, 10.0f, "%.2f", ImGuiSliderFlags_Logarithmic);
     changed |= ImGui::SliderFloat3("wind (m/s)", settings.wind.velocity.data(), -15.0f, 15.0f);
     if (changed) {
       settings.integrator = integrators()[static_cast<std::size_t>(integrator)].integrator;
-      set_iterations(settings, iterations);
+      set_iterations(settings, iterations_slider);
       (void)garment.set_settings(settings);
     }
     ImGui::Checkbox("regions", &show_regions);
