@@ -51,22 +51,25 @@ add_library(clothsim
   src/asset_io.cpp
   src/asset_validation.cpp
   src/build.cpp
+  src/builtin_garments.cpp
   src/core.cpp
   src/forces.cpp
   src/garment.cpp
+  src/landmarks.cpp
   src/mesh.cpp
   src/metrics.cpp
+  src/offset_surface.cpp
   src/pipeline.cpp
   src/regions.cpp
   src/serialize.cpp
   src/settings.cpp
   src/simulation_asset.cpp
   src/simulation_state.cpp
-  src/state_io.cpp
   src/skin_transfer.cpp
   src/skinning.cpp
   src/spatial_index.cpp
   src/spring_network.cpp
+  src/state_io.cpp
   src/collision/collision_stage.cpp
   src/collision/fcl_backend.cpp
   src/collision/fitting.cpp

@@ -297,14 +297,14 @@ BENCHMARK_CAPTURE(BM_CreateGarment, flag128_16th, "s1-flag-128", 16)->Unit(bench
 // build_garment of the character's skirt against load_asset of its saved asset.
 void BM_BuildCharacterAsset(benchmark::State& state) {
   const Body body = scenes::make_mannequin();
-  const TriangleMesh skirt = scenes::make_skirt(body).value();
+  const TriangleMesh skirt = make_skirt(body).value();
   for (auto _ : state) benchmark::DoNotOptimize(build_garment(body, skirt));
 }
 BENCHMARK(BM_BuildCharacterAsset)->Unit(benchmark::kMicrosecond);
 
 void BM_LoadCharacterAsset(benchmark::State& state) {
   const Body body = scenes::make_mannequin();
-  const std::shared_ptr<const GarmentAsset> asset = build_garment(body, scenes::make_skirt(body).value()).value();
+  const std::shared_ptr<const GarmentAsset> asset = build_garment(body, make_skirt(body).value()).value();
   std::vector<std::uint8_t> bytes;
   if (!save_asset(*asset, bytes)) std::abort();
   for (auto _ : state) benchmark::DoNotOptimize(load_asset(bytes));

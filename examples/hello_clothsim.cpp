@@ -15,7 +15,7 @@ int main() {
   const Body body = scenes::make_mannequin();
 
   // 2. A garment in the body's bind pose. Any triangle mesh will do; this skirt is fitted to the body.
-  Result<TriangleMesh> skirt = scenes::make_skirt(body);
+  Result<TriangleMesh> skirt = make_skirt(body);
   if (!skirt) return std::fprintf(stderr, "skirt: %s\n", skirt.message().c_str()), 1;
 
   // 3. Bind once: regions (tight / control / loose), skin transfer, springs, collider proxies.

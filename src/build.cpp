@@ -42,8 +42,10 @@ Result<TriangleMesh> prepare_mesh(const TriangleMesh& mesh, Real min_triangle_ar
 // Fitted proxies are robust percentiles of the skin, so they bulge past it where cross-sections
 // are not round; a garment close to the body there would start inside them. Shrink each fitted
 // proxy until the loose particles clear it by `clearance` at bind time.
-void trim_fitted_proxies(const Skeleton& skeleton, const SpringNetwork& net, const ProxyTrimSettings& trim,
+void trim_fitted_proxies(const Body& body, const SpringNetwork& net, const ProxyTrimSettings& trim,
                          std::vector<ColliderProxy>& proxies, std::vector<std::string>& warnings) {
+  const Skeleton& skeleton = body.skeleton;
+  const Real reach = trim.reach > 0 ? trim.reach : Real(0.06) * compute_bounds(body.skin.mesh.positions).extent().maxCoeff();
   std::size_t dropped = 0, trimmed = 0;
   std::vector<ColliderProxy> kept;
   for (ColliderProxy& proxy : proxies) {
@@ -56,7 +58,7 @@ void trim_fitted_proxies(const Skeleton& skeleton, const SpringNetwork& net, con
     Real nearest = std::numeric_limits<Real>::infinity();
     for (std::uint32_t p = 0; p < net.dynamic_count; ++p)
       nearest = std::min(nearest, distance_to(placed, net.rest_positions[p]).distance);
-    if (nearest > trim.reach) continue;  // out of the garment's reach: not a finding worth a warning
+    if (nearest > reach) continue;  // out of the garment's reach: not a finding worth a warning
     if (nearest >= trim.clearance) {
       kept.push_back(std::move(proxy));
       continue;
@@ -145,6 +147,8 @@ Result<std::shared_ptr<const GarmentAsset>> build_garment(const Body& body, cons
   if (Status s = validate_skeleton(body.skeleton); !s) return make_error(s.error().code, "body skeleton: " + s.message());
   if (Status s = validate_skinned_mesh(body.skin, body.skeleton.joint_count()); !s)
     return make_error(s.error().code, "body skin: " + s.message());
+  if (!(settings.proxy_trim.reach >= 0) || !(settings.proxy_trim.clearance >= 0))
+    return make_error(ErrorCode::kInvalidArgument, "proxy_trim reach and clearance must be >= 0 (reach 0: 6 % of the body's size)");
   auto asset = std::make_shared<GarmentAsset>();
   Result<TriangleMesh> mesh = prepare_mesh(garment, settings.min_triangle_area, asset->warnings);
   if (!mesh) return mesh.error();
@@ -194,7 +198,7 @@ Result<std::shared_ptr<const GarmentAsset>> build_garment(const Body& body, cons
   Result<std::vector<ColliderProxy>> fitted = fit_proxies(body, settings.proxy_fit);
   if (fitted) {
     asset->proxies = std::move(fitted.value());
-    trim_fitted_proxies(body.skeleton, asset->network, settings.proxy_trim, asset->proxies, asset->warnings);
+    trim_fitted_proxies(body, asset->network, settings.proxy_trim, asset->proxies, asset->warnings);
   } else {
     asset->warnings.push_back("proxy fitting: " + fitted.message());
   }

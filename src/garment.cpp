@@ -66,8 +66,12 @@ StepResult Garment::step(const Pose& pose, Real dt) {
   return detail::step(*m_impl, pose, dt);
 }
 
-Status Garment::reset(const Pose& pose) {
+Status Garment::reset(const Pose& pose, ResetMode mode) {
   if (Status s = validate_pose(pose, m_impl->asset->joint_count); !s) return s;
+  if (mode == ResetMode::kEaseIn && detail::needs_ease_in(*m_impl, pose)) {
+    detail::ease_in(*m_impl);
+    return {};
+  }
   detail::reset(*m_impl, pose);
   const detail::StageInput in = m_impl->input();
   detail::face_normals(in, {0, in.asset.mesh.triangles.size()}, m_impl->state, m_impl->scratch);

@@ -98,6 +98,46 @@ double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, st
   return collide_us;
 }
 
+// Model-space joints from local ones, parents first (the asset's hierarchy).
+void local_to_model(Span<const std::int32_t> parents, Span<const JointTransform> local, Span<Transform> model) {
+  for (std::size_t j = 0; j < local.size(); ++j) {
+    const Transform l = local[j].to_transform();
+    model[j] = parents[j] < 0 ? l : Transform(model[static_cast<std::size_t>(parents[j])] * l);
+  }
+}
+
+void model_to_local(Span<const std::int32_t> parents, Span<const Transform> model, Span<JointTransform> local) {
+  for (std::size_t j = 0; j < local.size(); ++j)
+    local[j] = decompose(parents[j] < 0 ? model[j] : Transform(model[static_cast<std::size_t>(parents[j])].inverse() * model[j]));
+}
+
+// The pose a fraction w of the way from the bind pose to the target, by local transforms (a
+// model-space blend would stretch the bones), in the target's world frame.
+const Pose& blend_from_bind(Simulation& m, Real w) {
+  StepScratch& s = m.scratch;
+  const std::vector<JointTransform>& bind = m.cooked->bind_local;
+  for (std::size_t j = 0; j < bind.size(); ++j) {
+    s.ease_local[j].translation = bind[j].translation + w * (s.ease_target[j].translation - bind[j].translation);
+    s.ease_local[j].rotation = bind[j].rotation.slerp(w, s.ease_target[j].rotation);
+    s.ease_local[j].scale = bind[j].scale + w * (s.ease_target[j].scale - bind[j].scale);
+  }
+  local_to_model(m.asset->joint_parents, s.ease_local, s.ease_pose.joints);
+  return s.ease_pose;
+}
+
+// The target of the ease-in (scratch.ease_target) is the bind pose itself, to float precision.
+bool at_bind_pose(const Simulation& m) {
+  const std::vector<JointTransform>& bind = m.cooked->bind_local;
+  for (std::size_t j = 0; j < bind.size(); ++j) {
+    const JointTransform& t = m.scratch.ease_target[j];
+    const Real size = std::max(Real(1), bind[j].translation.norm());
+    if ((t.translation - bind[j].translation).norm() > Real(1e-5) * size || t.rotation.angularDistance(bind[j].rotation) > Real(1e-5) ||
+        (t.scale - bind[j].scale).norm() > Real(1e-5))
+      return false;
+  }
+  return true;
+}
+
 void output(Simulation& m, Real dt) {
   const StageInput in = m.input();
   write_output(in, all(m.asset->vertex_count()), dt, m.state);
@@ -108,7 +148,7 @@ void output(Simulation& m, Real dt) {
 }  // namespace
 
 Status create(Simulation& m, const GarmentSettings& settings) {
-  allocate(*m.asset, m.state, m.scratch);
+  allocate(*m.asset, *m.cooked, m.state, m.scratch);
   if (Status s = m.collision.init(*m.asset, *m.cooked); !s) return s;
   if (Status s = configure(m, settings); !s) return s;
   return {};
@@ -125,7 +165,8 @@ Status configure(Simulation& m, const GarmentSettings& s) {
   return {};
 }
 
-StepResult step(Simulation& m, const Pose& pose, Real dt) {
+// One step to `pose`: what step() runs after the ease-in, if any.
+StepResult advance(Simulation& m, const Pose& pose, Real dt) {
   const auto t0 = Clock::now();
   const GarmentSettings& s = m.settings;
   SimulationState& st = m.state;
@@ -189,6 +230,35 @@ StepResult step(Simulation& m, const Pose& pose, Real dt) {
   m.timings.total_us = micros(t0, t_end);
   result.warnings = warnings;
   return result;
+}
+
+StepResult step(Simulation& m, const Pose& pose, Real dt) {
+  std::uint32_t eased = kWarnNone;
+  if (!m.state.initialized && needs_ease_in(m, pose)) eased = ease_in(m);
+  StepResult result = advance(m, pose, dt);
+  result.warnings |= eased;
+  return result;
+}
+
+bool needs_ease_in(Simulation& m, const Pose& pose) {
+  if (!(m.settings.ease_in > 0) || m.cooked->bind_local.empty()) return false;
+  model_to_local(m.asset->joint_parents, pose.joints, m.scratch.ease_target);
+  m.scratch.ease_pose.world = pose.world;
+  return !at_bind_pose(m);
+}
+
+std::uint32_t ease_in(Simulation& m) {
+  constexpr Real kFrame = Real(1.0 / 60.0);
+  const int frames = std::max(1, static_cast<int>(std::ceil(m.settings.ease_in / kFrame - Real(1e-3))));
+  reset(m, blend_from_bind(m, 0));
+  const double time = m.state.time;  // the pre-roll happens before the caller's clock starts
+  std::uint32_t warnings = kWarnNone;
+  for (int f = 1; f <= frames; ++f) {
+    const Real s = Real(f) / Real(frames);
+    warnings |= advance(m, blend_from_bind(m, s * s * (3 - 2 * s)), kFrame).warnings;
+  }
+  m.state.time = time;
+  return warnings & kWarnUnstableReset;  // the rest are about frames the caller never asked for
 }
 
 void reset(Simulation& m, const Pose& pose) {

@@ -31,6 +31,7 @@ Status validate_settings(const GarmentSettings& s) {
   if (!(std::isfinite(s.stiffness_scale) && s.stiffness_scale > 0)) return bad("stiffness_scale must be finite and > 0");
   if (!(s.inertia_scale >= 0 && s.inertia_scale <= 1)) return bad("inertia_scale must be in [0, 1]");
   if (!(std::isfinite(s.max_dt) && s.max_dt > 0)) return bad("max_dt must be finite and > 0");
+  if (!(s.ease_in >= 0 && s.ease_in <= 10)) return bad("ease_in must be in [0, 10] s");
   if (s.max_dt_splits < 1 || s.max_dt_splits > 64) return bad("max_dt_splits must be in [1, 64]");
   if (!(s.max_speed > 0)) return bad("max_speed must be > 0 (infinity disables)");
   if (!finite_ge0(s.collision.thickness)) return bad("collision.thickness must be finite and >= 0 (m)");

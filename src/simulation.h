@@ -38,10 +38,16 @@ Status create(Simulation& sim, const GarmentSettings& settings);
 /// New settings between steps; a new integrator gets a new solver, the state is kept whole.
 Status configure(Simulation& sim, const GarmentSettings& settings);
 
-/// The stages of one step, in order (the caller validated pose and dt).
+/// The stages of one step, in order (the caller validated pose and dt); the first step after
+/// create() eases in first (settings.ease_in).
 StepResult step(Simulation& sim, const Pose& pose, Real dt);
 /// Every particle on its skinned position at `pose`, at rest; contacts forgotten.
 void reset(Simulation& sim, const Pose& pose);
+/// True when `pose` is worth easing into (ease_in > 0, a skeleton, not the bind pose); then
+/// ease_in() settles into it: from a reset at the bind pose, steps of 1/60 s over
+/// settings.ease_in. Returns kWarnUnstableReset if a pre-roll step reset.
+bool needs_ease_in(Simulation& sim, const Pose& pose);
+std::uint32_t ease_in(Simulation& sim);
 /// The cloth carried rigidly with the character's world transform to `pose`.
 void teleport(Simulation& sim, const Pose& pose);
 

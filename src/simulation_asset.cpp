@@ -47,6 +47,21 @@ void skin_subsets(const GarmentAsset& a, SimulationAsset& out) {
     if (net.vertex_particle[vtx] < 0) out.skin_every_step.push_back(vtx);
 }
 
+// The bind pose's local transforms, unless no joint has a parent or a bind transform (a cloth's
+// pin frames), where there is no pose to ease in from.
+void cook_bind_local(const GarmentAsset& a, SimulationAsset& out) {
+  bool skeleton = false;
+  for (std::size_t j = 0; j < a.joint_count; ++j)
+    skeleton = skeleton || a.joint_parents[j] >= 0 || !a.inverse_bind[j].matrix().isIdentity(Real(1e-6));
+  if (!skeleton) return;
+  out.bind_local.resize(a.joint_count);
+  for (std::size_t j = 0; j < a.joint_count; ++j) {
+    const std::int32_t p = a.joint_parents[j];
+    const Transform model = a.inverse_bind[j].inverse();
+    out.bind_local[j] = decompose(p < 0 ? model : Transform(a.inverse_bind[static_cast<std::size_t>(p)] * model));
+  }
+}
+
 }  // namespace
 
 std::shared_ptr<SimulationAsset> cook_simulation_asset(const GarmentAsset& a) {
@@ -69,6 +84,7 @@ std::shared_ptr<SimulationAsset> cook_simulation_asset(const GarmentAsset& a) {
   out->rest_velocities.assign(a.vertex_count(), Vec3::Zero());
   skin_subsets(a, *out);
   out->stable_step = explicit_stable_step(net);
+  cook_bind_local(a, *out);
   out->vertex_count = a.vertex_count();
   out->triangle_count = tris.size();
   out->particle_count = net.particle_count();

@@ -99,6 +99,9 @@ struct SimulationAsset {
   /// Explicit integrators' stable substep at stiffness scale 1 (s; infinity without springs):
   /// the stable step at scale k is this / sqrt(k) (explicit_stable_step).
   Real stable_step = 0;
+  /// The bind pose as local (parent-relative) joint transforms, for the ease-in from it; empty
+  /// for an asset without a skeleton (every joint a root at the identity: build_cloth's).
+  std::vector<JointTransform> bind_local;
   /// Sizes of the GarmentAsset it was cooked from (Garment::create checks them).
   std::size_t vertex_count = 0, triangle_count = 0, particle_count = 0, proxy_count = 0;
 

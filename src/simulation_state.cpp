@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: MIT
 #include "simulation_state.h"
 
+#include "simulation_asset.h"
+
 namespace clothsim::detail {
 
-void allocate(const GarmentAsset& a, SimulationState& state, StepScratch& scratch) {
+void allocate(const GarmentAsset& a, const SimulationAsset& cooked, SimulationState& state, StepScratch& scratch) {
   const SpringNetwork& net = a.network;
   const std::size_t nv = a.vertex_count(), np = net.particle_count(), nd = net.dynamic_count;
   // Particles, targets and output are placed by the first step's (or the caller's) reset: sized
@@ -29,6 +31,11 @@ void allocate(const GarmentAsset& a, SimulationState& state, StepScratch& scratc
   scratch.held.depth.assign(contacts, Real(0));
   scratch.held.particles.clear();
   scratch.held.particles.reserve(contacts);
+  if (const std::size_t nj = cooked.bind_local.size(); nj > 0) {
+    scratch.ease_target.resize(nj);
+    scratch.ease_local.resize(nj);
+    scratch.ease_pose.joints.resize(nj);
+  }
 }
 
 }  // namespace clothsim::detail

@@ -65,9 +65,15 @@ struct StepScratch {
   std::vector<DualQuat> dual_quats;
   std::vector<Vec3> face_normals;         ///< Per triangle, |n| = 2·area.
   HeldContacts held;
+  /// The ease-in's blend (sized only for assets with a skeleton): the target pose's local
+  /// transforms, the blend's, and the blended pose.
+  std::vector<JointTransform> ease_target, ease_local;
+  Pose ease_pose;
 };
 
-/// Sizes the state and scratch for an asset and puts the particles at their rest positions.
-void allocate(const GarmentAsset& asset, SimulationState& state, StepScratch& scratch);
+struct SimulationAsset;
+
+/// Sizes the state and scratch for an asset (not filled: the first step or reset places them).
+void allocate(const GarmentAsset& asset, const SimulationAsset& cooked, SimulationState& state, StepScratch& scratch);
 
 }  // namespace clothsim::detail

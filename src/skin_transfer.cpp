@@ -9,6 +9,29 @@ namespace clothsim {
 
 namespace {
 
+// "Is the garment in centimetres?" when a unit change explains its size: a garment spans
+// 0.08-1.5 of its body's extent (a collar to a gown); one outside that range which a factor of
+// 10, 100 or 1000 would bring inside it gets the factor nearest a typical 0.4.
+std::string units_hint(Real garment_size, Real body_size) {
+  if (!(garment_size > 0 && body_size > 0)) return "";
+  constexpr double kMin = 0.08, kMax = 1.5, kTypical = 0.4;
+  const double ratio = double(garment_size) / double(body_size);
+  if (ratio >= kMin && ratio <= kMax) return "";
+  static const char* const names[] = {"decimetres", "centimetres", "millimetres"};
+  int best = -1;
+  double best_miss = 0, factor = 1;
+  for (int u = 0; u < 3; ++u) {
+    factor *= 10;
+    const double fixed = ratio > kMax ? ratio / factor : ratio * factor;
+    const double miss = std::abs(std::log(fixed / kTypical));
+    if (fixed >= kMin && fixed <= kMax && (best < 0 || miss < best_miss)) best = u, best_miss = miss;
+  }
+  if (best < 0) return "";
+  const std::string times = std::to_string(best == 0 ? 10 : best == 1 ? 100 : 1000);
+  return ratio > kMax ? "the garment is ~" + times + "x too big for the body: is it in " + names[best] + " (import it with that unit)? "
+                      : "the garment is ~" + times + "x too small for the body: is the body in " + names[best] + "? ";
+}
+
 // Weighted sum of several weight sets, reduced to the 4 largest.
 SkinWeights blend(const SkinWeights* const* sets, const Real* factors, std::size_t count) {
   std::uint16_t joints[kMaxInfluences * 16];
@@ -77,8 +100,8 @@ Result<SkinTransfer> transfer_skin_weights(const BodySurface& surface, const Tri
   if (garment.positions.empty()) return make_error(ErrorCode::kInvalidArgument, "garment has no vertices");
   if (body.skin.weights.size() != body.skin.mesh.positions.size() || body.skin.weights.empty())
     return make_error(ErrorCode::kInvalidArgument, "body has no skin weights");
-  if (!(settings.search_radius > 0))
-    return make_error(ErrorCode::kInvalidArgument, "skin transfer search_radius must be > 0");
+  if (!(settings.search_radius >= 0))
+    return make_error(ErrorCode::kInvalidArgument, "skin transfer search_radius must be >= 0 (0: half the body's size)");
   if (settings.smoothing_passes < 0 || !(settings.smoothing_strength >= 0 && settings.smoothing_strength <= 1))
     return make_error(ErrorCode::kInvalidArgument, "skin transfer smoothing must be >= 0 passes with strength in [0, 1]");
   if (closest != nullptr && closest->size() != garment.positions.size())
@@ -101,12 +124,14 @@ Result<SkinTransfer> transfer_skin_weights(const BodySurface& surface, const Tri
     vertex_index = TriangleBvh(body.skin.mesh.positions, points);
   }
 
+  const Real body_size = compute_bounds(body.skin.mesh.positions).extent().maxCoeff();
+  const Real radius = settings.search_radius > 0 ? settings.search_radius : Real(0.5) * body_size;
   std::size_t far_count = 0;
   std::size_t first_far = 0;
   for (std::size_t v = 0; v < n; ++v) {
     const Vec3& p = garment.positions[v];
     if (settings.mode == TransferMode::kNearestVertex) {
-      const ClosestPoint cp = vertex_index.closest_point(p, settings.search_radius);
+      const ClosestPoint cp = vertex_index.closest_point(p, radius);
       if (!cp.found()) {
         if (far_count++ == 0) first_far = v;
         continue;
@@ -115,8 +140,8 @@ Result<SkinTransfer> transfer_skin_weights(const BodySurface& surface, const Tri
       out.body_point[v] = cp;  // triangle = body vertex index here
       continue;
     }
-    const ClosestPoint cp = closest != nullptr ? (*closest)[v] : body_index.closest_point(p, settings.search_radius);
-    if (!cp.found() || cp.distance > settings.search_radius) {
+    const ClosestPoint cp = closest != nullptr ? (*closest)[v] : body_index.closest_point(p, radius);
+    if (!cp.found() || cp.distance > radius) {
       if (far_count++ == 0) first_far = v;
       continue;
     }
@@ -129,8 +154,9 @@ Result<SkinTransfer> transfer_skin_weights(const BodySurface& surface, const Tri
   if (far_count > 0)
     return make_error(ErrorCode::kInvalidArgument,
                       "garment vertex " + std::to_string(first_far) + " is farther than " +
-                          std::to_string(settings.search_radius) + " m from the body (" + std::to_string(far_count) +
-                          " such vertices); move the garment onto the body or raise transfer.search_radius");
+                          std::to_string(radius) + " m from the body (" + std::to_string(far_count) +
+                          " such vertices); " + units_hint(compute_bounds(garment.positions).extent().maxCoeff(), body_size) +
+                          "move the garment onto the body or raise transfer.search_radius");
 
   if (settings.smoothing_passes > 0) smooth_weights(garment, settings, out.weights);
   return out;

@@ -106,7 +106,7 @@ TEST(SkinTransfer, AFarVertexIsReportedNotBound) {
 
 TEST(SkinTransfer, SmoothingKeepsWeightsValidAndReducesCreases) {
   const Body body = scenes::make_mannequin();
-  auto skirt = scenes::make_skirt(body);
+  auto skirt = make_skirt(body);
   ASSERT_TRUE(skirt.ok());
   const BodySurface index(body);
   SkinTransferSettings smooth;
@@ -178,7 +178,7 @@ TEST(Regions, TheSkirtHasATightWaistbandALooseHemAndControlPointsOnlyBetween) {
 
 TEST(Regions, APaintedMaskWinsOverTheComputedClass) {
   const Body body = scenes::make_mannequin();
-  auto skirt = scenes::make_skirt(body);
+  auto skirt = make_skirt(body);
   ASSERT_TRUE(skirt.ok());
   const std::size_t n = skirt->vertex_count();
   const std::size_t around = 48;

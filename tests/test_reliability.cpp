@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "clothsim/clothsim.h"
+#include "clothsim/io/import.h"
 #include "scenes.h"
 #include "support/test_support.h"
 
@@ -271,7 +272,10 @@ TEST(BadInput, EveryEntryPointReturnsAnError) {
   b.regions.tight_factor = -1;
   EXPECT_FALSE(build_garment(body, cloth, b).ok());
   b = {};
-  b.transfer.search_radius = 0;
+  b.transfer.search_radius = -1;
+  EXPECT_FALSE(build_garment(body, cloth, b).ok());
+  b = {};
+  b.proxy_trim.reach = kNaN;
   EXPECT_FALSE(build_garment(body, cloth, b).ok());
   // build_strands
   BuildSettings strands;
@@ -329,4 +333,27 @@ TEST(BadInput, EveryEntryPointReturnsAnError) {
   AnimationClip clip;
   clip.channels.push_back(JointChannel{});
   EXPECT_FALSE(validate_clip(clip, body.skeleton).ok());
+}
+
+// A garment in other units than its body is refused with the likely unit named: the DiffAvatar
+// t-shirt is in centimetres, read here as metres (100x CesiumMan's size), and so is the
+// mannequin's skirt scaled up 100x (the procedural case, which needs no shared data).
+TEST(BadInput, AGarmentInOtherUnitsIsRefusedNamingTheLikelyUnit) {
+  const std::shared_ptr<const Body> mannequin = scenes::mannequin();
+  Result<TriangleMesh> skirt = make_skirt(*mannequin);
+  ASSERT_TRUE(skirt.ok());
+  TriangleMesh huge = skirt.value();
+  for (Vec3& p : huge.positions) p *= Real(100);
+  Result<std::shared_ptr<const GarmentAsset>> big = build_garment(*mannequin, huge);
+  ASSERT_FALSE(big.ok());
+  EXPECT_NE(big.message().find("centimetres"), std::string::npos) << big.message();
+
+  CLOTHSIM_REQUIRE_DATA(body_path, "khronos-gltf/CesiumMan/CesiumMan.glb");
+  CLOTHSIM_REQUIRE_DATA(tshirt_path, "diffavatar/tshirt.obj");
+  Result<Body> body = io::load_body(body_path.string());
+  Result<io::ImportedGarment> tshirt = io::load_garment(tshirt_path.string());  // metres: wrong
+  ASSERT_TRUE(body.ok() && tshirt.ok());
+  Result<std::shared_ptr<const GarmentAsset>> asset = build_garment(body.value(), tshirt->mesh);
+  ASSERT_FALSE(asset.ok());
+  EXPECT_NE(asset.message().find("centimetres"), std::string::npos) << asset.message();
 }

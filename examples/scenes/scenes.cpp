@@ -8,23 +8,6 @@
 
 namespace clothsim::scenes {
 
-const std::vector<std::string>& builtin_garment_names() {
-  static const std::vector<std::string> names = {"skirt", "cape", "tube"};
-  return names;
-}
-
-bool is_builtin_garment(const std::string& name) {
-  const std::vector<std::string>& names = builtin_garment_names();
-  return std::find(names.begin(), names.end(), name) != names.end();
-}
-
-Result<TriangleMesh> make_builtin_garment(const Body& body, const std::string& name) {
-  if (name == "skirt") return make_skirt(body);
-  if (name == "cape") return make_cape(body);
-  if (name == "tube") return make_torso_tube(body);
-  return make_error(ErrorCode::kInvalidArgument, "no built-in garment '" + name + "' (built-ins: skirt, cape, tube)");
-}
-
 const std::vector<std::string>& scene_names() {
   static const std::vector<std::string> names = {"character", "s1-flag-32", "s1-flag-64", "s1-flag-128", "s2-drape", "s3-legs"};
   return names;
@@ -167,33 +150,13 @@ Result<Scene> make_character(const SceneOverrides& o) {
 
 }  // namespace
 
-namespace {
-
-// Local (parent-relative) TRS of a model-space pose.
-std::vector<JointTransform> local_of(const Skeleton& skel, const Pose& pose) {
-  std::vector<JointTransform> local(skel.joint_count());
-  for (std::size_t j = 0; j < local.size(); ++j) {
-    const std::int32_t p = skel.parents[j];
-    const Transform l = p < 0 ? pose.joints[j] : Transform(pose.joints[static_cast<std::size_t>(p)].inverse() * pose.joints[j]);
-    local[j] = decompose(l);
-  }
-  return local;
-}
-
-}  // namespace
-
 Result<Scene> make_body_scene(std::string name, std::shared_ptr<const Body> body, const TriangleMesh& garment, int clip,
                               const BuildSettings& build) {
   if (!body) return make_error(ErrorCode::kInvalidArgument, "no body");
   if (clip >= static_cast<int>(body->clips.size()))
     return make_error(ErrorCode::kInvalidArgument, "clip " + std::to_string(clip) + " does not exist (" +
                                                        std::to_string(body->clips.size()) + " clips)");
-  // A garment made for this body may hang farther from it on a big body than 0.5 m.
-  BuildSettings b = build;
-  const Real height = compute_bounds(body->skin.mesh.positions).extent().maxCoeff();
-  b.transfer.search_radius = std::max(b.transfer.search_radius, Real(0.5) * height);
-  b.proxy_trim.reach = std::max(b.proxy_trim.reach, Real(0.06) * height);
-  Result<std::shared_ptr<const GarmentAsset>> asset = build_garment(*body, garment, b);
+  Result<std::shared_ptr<const GarmentAsset>> asset = build_garment(*body, garment, build);
   if (!asset) return asset.error();
   Scene scene;
   scene.name = std::move(name);
@@ -204,30 +167,11 @@ Result<Scene> make_body_scene(std::string name, std::shared_ptr<const Body> body
   scene.settings.xpbd.passes = 2;
   scene.frames = 180;
   if (clip >= 0) {
-    // The garment was made in the bind pose; the clip's first frame may be mid-stride. Ease from
-    // the bind pose into the clip over half a second, as a game would, instead of jumping: a
-    // blend of the joints' local transforms (model-space blends would stretch the bones).
-    auto bind = std::make_shared<const std::vector<JointTransform>>(local_of(body->skeleton, bind_pose(body->skeleton)));
-    auto local = std::make_shared<std::vector<JointTransform>>(body->skeleton.joint_count());
-    scene.pose_at = [body, clip, bind, local](double t, Pose& pose) {
-      const AnimationClip& c = body->clips[static_cast<std::size_t>(clip)];
-      const double s = std::min(1.0, t / 0.5);
-      const Real w = static_cast<Real>(s * s * (3 - 2 * s));
+    // The clip may start mid-stride: the garment eases in from the bind pose on its first step
+    // (GarmentSettings::ease_in), as it would in a game.
+    scene.pose_at = [body, clip](double t, Pose& pose) {
+      sample_pose(body->clips[static_cast<std::size_t>(clip)], body->skeleton, static_cast<Real>(t), WrapMode::kLoop, pose);
       pose.world = Transform::Identity();
-      if (w >= 1) {
-        sample_pose(c, body->skeleton, static_cast<Real>(t), WrapMode::kLoop, pose);
-        return;
-      }
-      sample_local(c, body->skeleton, static_cast<Real>(t), WrapMode::kLoop, *local);
-      for (std::size_t j = 0; j < local->size(); ++j) {
-        const JointTransform& a = (*bind)[j];
-        JointTransform& b = (*local)[j];
-        b.translation = a.translation + w * (b.translation - a.translation);
-        b.rotation = a.rotation.slerp(w, b.rotation);
-        b.scale = a.scale + w * (b.scale - a.scale);
-      }
-      pose.joints.resize(local->size());
-      local_to_model(body->skeleton, *local, pose.joints);
     };
   } else {
     const Pose rest = bind_pose(body->skeleton);

@@ -39,26 +39,6 @@ TriangleMesh make_grid(int rows, int columns, const Vec3& origin, const Vec3& u,
 /// to y_top − height; vertex (ring r, k) is r × around + k.
 TriangleMesh make_tube(int around, int rings, Real radius, Real y_top, Real height);
 
-struct SkirtOptions {
-  int around = 48;
-  int rings = 21;
-  Real offset = 0.006f;     ///< m between the waistband and the body.
-  Real length = 0;          ///< m; 0 = from the waist to just above the knees.
-  Real hem_flare = 1.7f;    ///< Hem radius / waist radius.
-};
-/// A skirt generated to fit a body in its bind pose: the waistband follows the body's own
-/// cross-section at the pelvis, the hem flares into a circle.
-Result<TriangleMesh> make_skirt(const Body& body, const SkirtOptions& options = {});
-/// A tube around the torso from the chest to below the hips, hugging the chest.
-Result<TriangleMesh> make_torso_tube(const Body& body, const SkirtOptions& options = {});
-/// A cape across the back (the body's −Z side) from the shoulder blades to the knees.
-Result<TriangleMesh> make_cape(const Body& body, const SkirtOptions& options = {});
-
-/// The built-in garments by name ("skirt", "cape", "tube"), fitted to a body in its bind pose.
-const std::vector<std::string>& builtin_garment_names();
-bool is_builtin_garment(const std::string& name);
-Result<TriangleMesh> make_builtin_garment(const Body& body, const std::string& name);
-
 // --- scenes ----------------------------------------------------------------------------------
 
 /// Physics a user (or a demo flag) may override when building a scene; 0 keeps the default.

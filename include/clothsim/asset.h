@@ -30,8 +30,9 @@ struct ProxyTrimSettings {
   /// outside them in the bind pose; a proxy that would lose most of its radius is dropped.
   Real clearance = Real(0.01);
   /// Fitted proxies farther than this (m) from every loose particle in the bind pose are dropped
-  /// (a T-posed hand is no collider for a skirt). Infinity keeps them all.
-  Real reach = Real(0.1);
+  /// (a T-posed hand is no collider for a skirt). Infinity keeps them all; 0 = 6 % of the body's
+  /// size (its bind-pose extent: 0.1 m on a 1.75 m body).
+  Real reach = 0;
 };
 
 struct BuildSettings {

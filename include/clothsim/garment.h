@@ -31,6 +31,12 @@ enum class StepStatus {
   kInvalidDt,    ///< dt non-finite or <= 0; the state is untouched.
 };
 
+/// How Garment::reset places the cloth.
+enum class ResetMode : std::uint8_t {
+  kSnap,    ///< On its skinned position at the pose, at rest.
+  kEaseIn,  ///< Settled from the bind pose into the pose (GarmentSettings::ease_in).
+};
+
 /// Warning flags of one step (bitwise or).
 enum StepWarning : std::uint32_t {
   kWarnNone = 0,
@@ -90,10 +96,13 @@ class Garment {
   const GarmentAsset& asset() const;
   const std::shared_ptr<const GarmentAsset>& shared_asset() const;
 
-  /// Advances by dt seconds to `pose`. The first step after create() starts from reset(pose).
+  /// Advances by dt seconds to `pose`. The first step after create() starts from
+  /// reset(pose, ResetMode::kEaseIn), or from reset(pose) with settings.ease_in = 0.
   StepResult step(const Pose& pose, Real dt);
-  /// Puts every particle on its skinned position at `pose`, at rest.
-  Status reset(const Pose& pose);
+  /// kSnap puts every particle on its skinned position at `pose`, at rest. kEaseIn settles the
+  /// garment into `pose` from the bind pose over settings.ease_in seconds (an internal pre-roll,
+  /// about 60 steps a second of it) and costs as much.
+  Status reset(const Pose& pose, ResetMode mode = ResetMode::kSnap);
   /// Moves the cloth rigidly with the character's world transform to `pose` (no sweep, no
   /// explosion), keeping its shape and velocities (rotated).
   Status teleport(const Pose& pose);

@@ -111,6 +111,12 @@ struct GarmentSettings {
   int max_dt_splits = 4;
   Real max_speed = Real(50);        ///< m/s clamp per particle; infinity disables.
   CollisionSettings collision;
+  /// s. The first step after create() (and reset(pose, ResetMode::kEaseIn)) settles the garment
+  /// from the bind pose it was made in into the given pose: an internal pre-roll of this long, in
+  /// 1/60 s steps, blending the joints' local transforms, before the step returns. A clip that
+  /// starts mid-stride then does not catch the garment. 0 = off (the first step starts at
+  /// rest on the given pose). Ignored by assets without a skeleton (build_cloth). In [0, 10].
+  Real ease_in = Real(0.5);
 };
 
 /// Checks every field (ranges, finiteness) and returns a readable reason.

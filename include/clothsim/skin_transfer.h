@@ -25,8 +25,9 @@ struct SkinTransferSettings {
   int smoothing_passes = 0;
   Real smoothing_strength = Real(0.5);  ///< Per pass, in [0, 1].
   /// How far (m) from a garment vertex the body surface is searched; a vertex with no body within
-  /// it is reported as an error.
-  Real search_radius = Real(0.5);
+  /// it is reported as an error (naming the likely units when the garment's size is off from the
+  /// body's by about 10×, 100× or 1000×). 0 = half the body's size (its bind-pose extent).
+  Real search_radius = 0;
   /// Loose vertices take their skinning from the control points they hang from: the nearest one's
   /// weights at the boundary, blending over `loose_blend_distance` metres of geodesic distance into
   /// the mean of the region's control points, so a skirt's targets do not tear between the thighs.
