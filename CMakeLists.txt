@@ -56,6 +56,7 @@ add_library(clothsim
   src/forces.cpp
   src/garment.cpp
   src/landmarks.cpp
+  src/mannequin.cpp
   src/mesh.cpp
   src/metrics.cpp
   src/offset_surface.cpp

@@ -20,7 +20,7 @@ namespace {
 // --- skinning ----------------------------------------------------------------------------------
 
 void BM_SkinLinearBlend(benchmark::State& state) {
-  const Body body = scenes::make_mannequin();
+  const Body body = make_mannequin();
   const Pose pose = [&] {
     Pose p;
     sample_pose(body.clips[0], body.skeleton, 0.3f, WrapMode::kLoop, p);
@@ -39,7 +39,7 @@ void BM_SkinLinearBlend(benchmark::State& state) {
 BENCHMARK(BM_SkinLinearBlend);
 
 void BM_SkinDualQuaternion(benchmark::State& state) {
-  const Body body = scenes::make_mannequin();
+  const Body body = make_mannequin();
   Pose pose;
   sample_pose(body.clips[0], body.skeleton, 0.3f, WrapMode::kLoop, pose);
   std::vector<Transform> skin(body.skeleton.joint_count());
@@ -296,14 +296,14 @@ BENCHMARK_CAPTURE(BM_CreateGarment, flag128_16th, "s1-flag-128", 16)->Unit(bench
 
 // build_garment of the character's skirt against load_asset of its saved asset.
 void BM_BuildCharacterAsset(benchmark::State& state) {
-  const Body body = scenes::make_mannequin();
+  const Body body = make_mannequin();
   const TriangleMesh skirt = make_skirt(body).value();
   for (auto _ : state) benchmark::DoNotOptimize(build_garment(body, skirt));
 }
 BENCHMARK(BM_BuildCharacterAsset)->Unit(benchmark::kMicrosecond);
 
 void BM_LoadCharacterAsset(benchmark::State& state) {
-  const Body body = scenes::make_mannequin();
+  const Body body = make_mannequin();
   const std::shared_ptr<const GarmentAsset> asset = build_garment(body, make_skirt(body).value()).value();
   std::vector<std::uint8_t> bytes;
   if (!save_asset(*asset, bytes)) std::abort();

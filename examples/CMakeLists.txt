@@ -6,7 +6,7 @@ target_link_libraries(clothsim-demo PRIVATE clothsim_scenes CLI11::CLI11 nlohman
 clothsim_warnings(clothsim-demo)
 
 add_executable(hello_clothsim hello_clothsim.cpp)
-target_link_libraries(hello_clothsim PRIVATE clothsim_scenes)
+target_link_libraries(hello_clothsim PRIVATE clothsim::clothsim)  # the library alone, as installed
 clothsim_warnings(hello_clothsim)
 
 # The viewer, when Debian's GLFW, Dear ImGui (with its GLFW and OpenGL 3 backends) and OpenGL are found.

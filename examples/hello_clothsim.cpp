@@ -1,20 +1,21 @@
 // SPDX-License-Identifier: MIT
 //
 // hello_clothsim: the smallest complete use of the library. It dresses the procedural mannequin
-// in a skirt, walks it for two seconds and prints where the hem went. Also run as a test.
-#include <cstdio>
+// in a skirt, walks it for two seconds and prints where the hem went. It needs only the
+// installed package (the consumer test builds it against one) and also runs as a test.
+#include <clothsim/clothsim.h>
 
-#include "clothsim/clothsim.h"
-#include "scenes.h"  // the procedural mannequin and skirt generator
+#include <cstdio>
 
 int main() {
   using namespace clothsim;
 
   // 1. A body: a skinned mesh, its skeleton and a walk clip. Engines bring their own (or load one
   //    with clothsim's importer); here it is generated.
-  const Body body = scenes::make_mannequin();
+  const Body body = make_mannequin();
 
-  // 2. A garment in the body's bind pose. Any triangle mesh will do; this skirt is fitted to the body.
+  // 2. A garment in the body's bind pose. Any triangle mesh will do; this built-in skirt is cut
+  //    from the body's own cross-sections (clothsim/builtin_garments.h).
   Result<TriangleMesh> skirt = make_skirt(body);
   if (!skirt) return std::fprintf(stderr, "skirt: %s\n", skirt.message().c_str()), 1;
 
@@ -30,13 +31,14 @@ int main() {
   Result<Garment> garment = Garment::create(asset.value(), settings);
   if (!garment) return std::fprintf(stderr, "create: %s\n", garment.message().c_str()), 1;
 
-  // 5. Every frame: pose the character (model-space joints + world placement), then step.
+  // 5. Every frame: pose the character (model-space joints + world placement), then step. The
+  //    first step eases the skirt in from the bind pose (GarmentSettings::ease_in).
   Pose pose;
   const float dt = 1.0f / 60.0f;
   for (int frame = 1; frame <= 120; ++frame) {
     const float t = frame * dt;
     sample_pose(body.clips[0], body.skeleton, t, WrapMode::kLoop, pose);
-    pose.world = Transform(Eigen::Translation3f(0, 0, scenes::kWalkSpeed * t));  // walking forward
+    pose.world = Transform(Eigen::Translation3f(0, 0, kMannequinWalkSpeed * t));  // walking forward
     const StepResult r = garment->step(pose, dt);
     if (!r.ok()) return std::fprintf(stderr, "step: %s\n", r.message), 1;
   }

@@ -52,10 +52,12 @@ if(TARGET clothsim-viewer AND XVFB_RUN)
   add_dependencies(test_viewer clothsim-viewer)
 endif()
 
-# The installed package works from a separate project (find_package(clothsim CONFIG)).
+# The installed package works from a separate project (find_package(clothsim CONFIG)), and so do
+# hello_clothsim.cpp and the README's example.
 add_test(NAME consumer.find_package
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -DCONFIG=$<CONFIG>
+                 -DREADME=${PROJECT_SOURCE_DIR}/README.md -DHELLO=${PROJECT_SOURCE_DIR}/examples/hello_clothsim.cpp
                  "-DLINK_FLAGS=$<$<BOOL:${CLOTHSIM_SANITIZE}>:-fsanitize=address,undefined>"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer.find_package PROPERTIES TIMEOUT 600)

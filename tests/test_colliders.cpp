@@ -426,7 +426,7 @@ void check_fit(const Body& body, const std::vector<ColliderProxy>& proxies, cons
 }  // namespace
 
 TEST(Fitting, ProxiesCoverTheMannequinWithoutBeingFat) {
-  const Body body = scenes::make_mannequin();
+  const Body body = make_mannequin();
   const Result<std::vector<ColliderProxy>> fitted = fit_proxies(body, ProxyFitSettings{});
   ASSERT_TRUE(fitted.ok()) << fitted.message();
   check_fit(body, fitted.value(), "mannequin");

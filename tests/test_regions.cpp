@@ -44,7 +44,7 @@ void expect_valid_weights(const std::vector<SkinWeights>& weights, std::size_t j
 }  // namespace
 
 TEST(Regions, AGarmentOneMillimetreOffTheBodyIsAllTight) {
-  for (const Body& body : {test::make_cylinder_body(3, 0.1f), scenes::make_mannequin()}) {
+  for (const Body& body : {test::make_cylinder_body(3, 0.1f), make_mannequin()}) {
     const TriangleMesh garment = offset_surface(body, 0.001f);
     const BodySurface index(body);
     auto regions = classify_regions(index, garment, RegionSettings{});
@@ -74,7 +74,7 @@ TEST(SkinTransfer, SeedModeCopiesTheNearestVertexAndTheDefaultInterpolates) {
 }
 
 TEST(SkinTransfer, TheMannequinsOwnSurfaceGetsItsOwnWeights) {
-  const Body body = scenes::make_mannequin();
+  const Body body = make_mannequin();
   const TriangleMesh garment = offset_surface(body, 0.001f);
   const BodySurface index(body);
   auto blended = transfer_skin_weights(index, garment, SkinTransferSettings{});
@@ -105,7 +105,7 @@ TEST(SkinTransfer, AFarVertexIsReportedNotBound) {
 }
 
 TEST(SkinTransfer, SmoothingKeepsWeightsValidAndReducesCreases) {
-  const Body body = scenes::make_mannequin();
+  const Body body = make_mannequin();
   auto skirt = make_skirt(body);
   ASSERT_TRUE(skirt.ok());
   const BodySurface index(body);
@@ -177,7 +177,7 @@ TEST(Regions, TheSkirtHasATightWaistbandALooseHemAndControlPointsOnlyBetween) {
 }
 
 TEST(Regions, APaintedMaskWinsOverTheComputedClass) {
-  const Body body = scenes::make_mannequin();
+  const Body body = make_mannequin();
   auto skirt = make_skirt(body);
   ASSERT_TRUE(skirt.ok());
   const std::size_t n = skirt->vertex_count();
@@ -210,7 +210,7 @@ TEST(Regions, APaintedMaskWinsOverTheComputedClass) {
 }
 
 TEST(Regions, ALooseTubeAroundTheShinIsASleeveWhenEnabled) {
-  const Body body = scenes::make_mannequin();
+  const Body body = make_mannequin();
   const std::int32_t shin = body.skeleton.find("shin_l"), foot = body.skeleton.find("foot_l");
   const Vec3 knee = body.skeleton.inverse_bind[static_cast<std::size_t>(shin)].inverse().translation();
   const Vec3 ankle = body.skeleton.inverse_bind[static_cast<std::size_t>(foot)].inverse().translation();

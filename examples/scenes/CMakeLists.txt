@@ -1,7 +1,6 @@
 # The scene library: linked by the examples, the tests and the benchmarks alike.
 add_library(clothsim_scenes STATIC
   garments.cpp
-  mannequin.cpp
   scenes.cpp
 )
 target_include_directories(clothsim_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

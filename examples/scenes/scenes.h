@@ -16,20 +16,8 @@ namespace clothsim::scenes {
 
 // --- building blocks -------------------------------------------------------------------------
 
-struct MannequinOptions {
-  int ring_segments = 48;  ///< Vertices around the torso (limbs use fewer).
-};
-
-/// A skinned humanoid in metres, +Y up, facing +Z, about 1.7 m tall, feet at y = 0: pelvis, spine,
-/// chest, neck, head, and per side thigh, shin, foot, upper arm, forearm, hand (17 joints).
-/// About 4500 vertices of overlapping capped tubes with weights blended across each joint.
-Body make_mannequin(const MannequinOptions& options = {});
-
-/// A looping procedural walk cycle for the mannequin's skeleton (in place; root motion is the
-/// pose's world transform, see walk_root_motion).
-AnimationClip make_walk_clip(const Skeleton& skeleton, Real period = 1.0f);
-/// Forward speed (m/s) of the walk, along +Z.
-constexpr Real kWalkSpeed = 1.2f;
+/// Forward speed (m/s) of the mannequin's walk (clothsim/mannequin.h).
+constexpr Real kWalkSpeed = kMannequinWalkSpeed;
 
 /// N × M grid in the plane spanned by `u` and `v` (lengths are the grid's size), starting at
 /// `origin`; vertex (row r, column c) is index r × columns + c. Quads split on one diagonal.

@@ -13,6 +13,7 @@
 #include "clothsim/garment.h"
 #include "clothsim/io/import.h"
 #include "clothsim/landmarks.h"
+#include "clothsim/mannequin.h"
 #include "clothsim/mesh.h"
 #include "clothsim/metrics.h"
 #include "clothsim/pose.h"

@@ -1,5 +1,22 @@
-# Installs the build tree into a scratch prefix, then configures, builds and runs the consumer.
+# Installs the build tree into a scratch prefix, then configures, builds and runs the consumer,
+# examples/hello_clothsim.cpp and the README's example (the first ```cpp block after "## Use it",
+# taken from the README itself so that the two cannot drift).
 file(REMOVE_RECURSE ${WORK_DIR})
+file(READ ${README} readme)
+string(FIND "${readme}" "## Use it" at)
+if(at LESS 0)
+  message(FATAL_ERROR "README: no '## Use it' section")
+endif()
+string(SUBSTRING "${readme}" ${at} -1 readme)
+string(FIND "${readme}" "```cpp\n" at)
+if(at LESS 0)
+  message(FATAL_ERROR "README: no cpp block under '## Use it'")
+endif()
+math(EXPR at "${at} + 7")
+string(SUBSTRING "${readme}" ${at} -1 readme)
+string(FIND "${readme}" "```" end)
+string(SUBSTRING "${readme}" 0 ${end} example)
+file(WRITE ${WORK_DIR}/readme_example.cpp "${example}")
 if(NOT CONFIG)
   set(CONFIG Release)
 endif()
@@ -9,7 +26,8 @@ if(rc)
   message(FATAL_ERROR "install failed: ${rc}")
 endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -DCMAKE_BUILD_TYPE=${CONFIG}
-                        -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix
+                        -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DHELLO_SOURCE=${HELLO}
+                        -DREADME_EXAMPLE=${WORK_DIR}/readme_example.cpp
                         # A sanitized library needs the sanitizer runtime at the consumer's link.
                         "-DCMAKE_EXE_LINKER_FLAGS=${LINK_FLAGS}" RESULT_VARIABLE rc)
 if(rc)
@@ -19,7 +37,9 @@ execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build --config ${CO
 if(rc)
   message(FATAL_ERROR "build failed: ${rc}")
 endif()
-execute_process(COMMAND ${WORK_DIR}/build/consumer RESULT_VARIABLE rc)
-if(rc)
-  message(FATAL_ERROR "consumer failed: ${rc}")
-endif()
+foreach(program consumer hello_clothsim readme_example)
+  execute_process(COMMAND ${WORK_DIR}/build/${program} RESULT_VARIABLE rc)
+  if(rc)
+    message(FATAL_ERROR "${program} failed: ${rc}")
+  endif()
+endforeach()

@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: MIT
 //
 // The procedural mannequin and its walk cycle.
+#include "clothsim/mannequin.h"
+
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
-#include "scenes.h"
-
-namespace clothsim::scenes {
+namespace clothsim {
 
 namespace {
 
@@ -297,4 +299,4 @@ AnimationClip make_walk_clip(const Skeleton& skeleton, Real period) {
   return clip;
 }
 
-}  // namespace clothsim::scenes
+}  // namespace clothsim
