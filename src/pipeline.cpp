@@ -214,6 +214,10 @@ StepResult advance(Simulation& m, const Pose& pose, Real dt) {
   m.stats.substeps = static_cast<std::uint32_t>(substeps);
   if (!state_finite(in, st)) warnings |= kWarnUnstableReset;
   if (warnings & kWarnUnstableReset) reset(m, pose);
+  if (s.overstretch_limit > 0) {
+    st.overstretched_steps = overstretched(in, s.overstretch_limit, st) ? st.overstretched_steps + 1 : 0;
+    if (st.overstretched_steps >= static_cast<std::uint32_t>(s.overstretch_frames)) warnings |= kWarnOverstretched;
+  }
   const auto t_solve = Clock::now();
 
   output(m, plan.dt);  // tight vertices' velocities from the last targets
@@ -258,6 +262,7 @@ std::uint32_t ease_in(Simulation& m) {
     warnings |= advance(m, blend_from_bind(m, s * s * (3 - 2 * s)), kFrame).warnings;
   }
   m.state.time = time;
+  m.state.overstretched_steps = 0;  // the caller's frames are what count
   return warnings & kWarnUnstableReset;  // the rest are about frames the caller never asked for
 }
 
@@ -279,6 +284,7 @@ void reset(Simulation& m, const Pose& pose) {
   st.initialized = true;
   st.just_reset = true;
   st.velocity_is_physical = true;
+  st.overstretched_steps = 0;
   write_output(in, all(m.asset->vertex_count()), 0, st);
 }
 

@@ -32,6 +32,8 @@ Status validate_settings(const GarmentSettings& s) {
   if (!(s.inertia_scale >= 0 && s.inertia_scale <= 1)) return bad("inertia_scale must be in [0, 1]");
   if (!(std::isfinite(s.max_dt) && s.max_dt > 0)) return bad("max_dt must be finite and > 0");
   if (!(s.ease_in >= 0 && s.ease_in <= 10)) return bad("ease_in must be in [0, 10] s");
+  if (!(s.overstretch_limit >= 0 && std::isfinite(s.overstretch_limit))) return bad("overstretch_limit must be finite and >= 0");
+  if (s.overstretch_frames < 1) return bad("overstretch_frames must be >= 1");
   if (s.max_dt_splits < 1 || s.max_dt_splits > 64) return bad("max_dt_splits must be in [1, 64]");
   if (!(s.max_speed > 0)) return bad("max_speed must be > 0 (infinity disables)");
   if (!finite_ge0(s.collision.thickness)) return bad("collision.thickness must be finite and >= 0 (m)");
@@ -75,6 +77,7 @@ constexpr WarningName kWarningNames[] = {
     {kWarnSpeedClamped, "speed-clamped"},
     {kWarnCollisionBackend, "collision-backend-error"},
     {kWarnSolverNotConverged, "solver-not-converged"},
+    {kWarnOverstretched, "overstretched"},
 };
 }  // namespace
 

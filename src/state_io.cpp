@@ -14,7 +14,7 @@ namespace clothsim::detail {
 namespace {
 
 constexpr std::uint32_t kStateMagic = make_tag("CLST");
-constexpr std::uint32_t kStateVersion = 1;
+constexpr std::uint32_t kStateVersion = 2;  // 2: the overstretched-step count
 const std::uint32_t kSections[] = {make_tag("ASST"), make_tag("PART"), make_tag("TARG"),
                                    make_tag("PROX"), make_tag("CONT"), make_tag("CLCK")};
 constexpr int kSectionCount = 6;
@@ -106,6 +106,7 @@ Status save_state(const Simulation& m, std::vector<std::uint8_t>& out) {
   w.u8(st.initialized ? 1 : 0);
   w.u8(st.just_reset ? 1 : 0);
   w.u8(st.velocity_is_physical ? 1 : 0);
+  w.u32(st.overstretched_steps);
   w.end_section();
   w.finish();
   return {};
@@ -140,6 +141,7 @@ Status restore_state(Simulation& m, Span<const std::uint8_t> data) {
         in.time = r.f64();
         ok = read_transforms(r, 1, world_prev);
         for (std::uint8_t& f : flags) f = r.u8();
+        in.overstretched_steps = r.u32();
     }
     if (!ok || !r.end_section()) break;
     seen |= 1u << k;

@@ -113,6 +113,9 @@ TEST(GarmentSettings, ValidationRejectsEachBadField) {
   EXPECT_TRUE(bad([](GarmentSettings& s) { s.max_dt = 0; }));
   EXPECT_TRUE(bad([](GarmentSettings& s) { s.collision.thickness = -0.1f; }));
   EXPECT_TRUE(bad([](GarmentSettings& s) { s.collision.static_friction = std::numeric_limits<Real>::quiet_NaN(); }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.ease_in = -1; }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.overstretch_limit = -0.5f; }));
+  EXPECT_TRUE(bad([](GarmentSettings& s) { s.overstretch_frames = 0; }));
   Fixture f;
   auto g = Garment::create(f.asset);
   ASSERT_TRUE(g.ok());
@@ -267,4 +270,58 @@ TEST(Step, DifferentGarmentsShareOneAssetAndStayIndependent) {
   EXPECT_EQ(hash_positions(a->positions()), alone(GarmentSettings{}));
   EXPECT_EQ(hash_positions(b->positions()), alone(windy));
   EXPECT_NE(hash_positions(a->positions()), hash_positions(b->positions()));
+}
+
+// A cloth held stretched (its two edges pinned to joints pulled 1.6x its width apart; the
+// tethers to each edge keep the middle the most stretched) is caught: kWarnOverstretched after exactly the set number of steps, and never with
+// the check off or when the strain stays below the limit.
+TEST(Step, AGarmentHeldStretchedIsFlaggedOverstretchedAfterTheSetFrames) {
+  constexpr int kRows = 6, kColumns = 9;
+  TriangleMesh cloth;
+  for (int r = 0; r < kRows; ++r)
+    for (int c = 0; c < kColumns; ++c) cloth.positions.push_back(Vec3(Real(c) / (kColumns - 1), Real(-r) * Real(0.1), 0));
+  for (int r = 0; r + 1 < kRows; ++r)
+    for (int c = 0; c + 1 < kColumns; ++c) {
+      const auto id = [&](int rr, int cc) { return static_cast<std::uint32_t>(rr * kColumns + cc); };
+      cloth.triangles.push_back({{id(r, c), id(r, c + 1), id(r + 1, c + 1)}});
+      cloth.triangles.push_back({{id(r, c), id(r + 1, c + 1), id(r + 1, c)}});
+    }
+  std::vector<Pin> pins;
+  for (int r = 0; r < kRows; ++r) {
+    pins.push_back({static_cast<std::uint32_t>(r * kColumns), 0});
+    pins.push_back({static_cast<std::uint32_t>(r * kColumns + kColumns - 1), 1});
+  }
+  auto asset = build_cloth(cloth, pins);
+  ASSERT_TRUE(asset.ok()) << asset.message();
+  Pose pose;
+  pose.joints.assign(2, Transform::Identity());
+  pose.joints[1].translation().x() = Real(0.6);  // 1.6 m between 1 m of cloth
+  Real settled = 0;
+  // Settled for a second with the check off (the pins' jump on the first step strains the edge
+  // columns far more than the held stretch does), then the check is turned on.
+  const auto first_flagged = [&](Real limit, int frames) {
+    GarmentSettings s;
+    s.overstretch_limit = 0;
+    auto g = Garment::create(asset.value(), s);
+    EXPECT_TRUE(g.ok());
+    for (int f = 0; f < 60; ++f) EXPECT_FALSE(g->step(pose, Real(1.0 / 60.0)).has(kWarnOverstretched));
+    settled = structural_strain(*asset.value(), g->positions()).max;
+    s.overstretch_limit = limit;
+    s.overstretch_frames = frames;
+    EXPECT_TRUE(g->set_settings(s).ok());
+    for (int f = 1; f <= 60; ++f) {
+      const StepResult r = g->step(pose, Real(1.0 / 60.0));
+      EXPECT_TRUE(r.ok());
+      if (r.has(kWarnOverstretched)) {
+        EXPECT_STREQ(to_string(kWarnOverstretched), "overstretched");
+        return f;
+      }
+    }
+    return 0;
+  };
+  EXPECT_EQ(first_flagged(Real(0.5), 30), 30);
+  EXPECT_EQ(first_flagged(Real(0.5), 5), 5);
+  EXPECT_EQ(first_flagged(Real(0), 5), 0);
+  EXPECT_GT(settled, Real(0.5));
+  EXPECT_EQ(first_flagged(settled + Real(0.1), 5), 0);
 }

@@ -98,3 +98,18 @@ TEST(Scenes, CharacterIsASkirtedMannequinLikeTheSeed) {
   const std::size_t shin = static_cast<std::size_t>(body.skeleton.find("shin_l"));
   EXPECT_GT((p1.joints[shin].translation() - p0.joints[shin].translation()).norm(), 0.05f);
 }
+
+// The demo's default scene, stepped as the demo steps it, is never caught on its body.
+TEST(Scenes, TheDefaultSceneIsNeverFlaggedOverstretched) {
+  auto scene = scenes::make_scene("character");
+  ASSERT_TRUE(scene.ok());
+  Result<Garment> g = Garment::create(scene->asset, scene->settings);
+  ASSERT_TRUE(g.ok());
+  Pose pose;
+  for (int f = 0; f < scene->frames; ++f) {
+    scene->pose_at(double(f + 1) / scene->fps, pose);
+    const StepResult r = g->step(pose, Real(1 / scene->fps));
+    ASSERT_TRUE(r.ok());
+    ASSERT_FALSE(r.has(kWarnOverstretched)) << "frame " << f;
+  }
+}

@@ -47,6 +47,7 @@ enum StepWarning : std::uint32_t {
   kWarnSpeedClamped = 1u << 4,       ///< Some particle hit max_speed.
   kWarnCollisionBackend = 1u << 5,   ///< The FCL backend reported an error (caught; contacts skipped).
   kWarnSolverNotConverged = 1u << 6, ///< CG stopped at its iteration cap above tolerance.
+  kWarnOverstretched = 1u << 7,      ///< Strain above overstretch_limit for overstretch_frames steps: caught.
 };
 /// The warning's name as the programs print it (e.g. "unstable-reset"); "" for none or a mix.
 const char* to_string(StepWarning warning);

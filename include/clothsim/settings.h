@@ -117,6 +117,11 @@ struct GarmentSettings {
   /// starts mid-stride then does not catch the garment. 0 = off (the first step starts at
   /// rest on the given pose). Ignored by assets without a skeleton (build_cloth). In [0, 10].
   Real ease_in = Real(0.5);
+  /// kWarnOverstretched once the worst structural strain |l/l0 − 1| has stayed above this for
+  /// `overstretch_frames` steps in a row: a garment caught on the body, which no setting of the
+  /// solver will free. 0 = no check (it costs a pass over the structural springs a step).
+  Real overstretch_limit = Real(0.5);
+  int overstretch_frames = 30;  ///< >= 1.
 };
 
 /// Checks every field (ranges, finiteness) and returns a readable reason.

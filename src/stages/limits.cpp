@@ -71,4 +71,16 @@ bool state_finite(const StageInput& in, const SimulationState& state) {
   return true;
 }
 
+// Squared lengths against squared bounds: no square root or division per spring.
+bool overstretched(const StageInput& in, Real limit, const SimulationState& state) {
+  const SReal hi = (1 + SReal(limit)) * (1 + SReal(limit));
+  const SReal lo = limit < 1 ? (1 - SReal(limit)) * (1 - SReal(limit)) : SReal(-1);
+  for (const Spring& s : in.asset.network.structural) {
+    const SReal rest2 = SReal(s.rest_length) * SReal(s.rest_length);
+    const SReal d2 = (state.x[s.a] - state.x[s.b]).squaredNorm();
+    if (d2 > hi * rest2 || d2 < lo * rest2) return true;
+  }
+  return false;
+}
+
 }  // namespace clothsim::detail

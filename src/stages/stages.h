@@ -65,6 +65,8 @@ void apply_limits(const StageInput& in, IndexRange tethers, IndexRange limited, 
 std::uint32_t clamp_speeds(const StageInput& in, IndexRange particles, SimulationState& state);
 /// False when a particle left the library's range (non-finite, or beyond what float output holds).
 bool state_finite(const StageInput& in, const SimulationState& state);
+/// True when some structural spring's strain |l/l0 − 1| is above `limit`.
+bool overstretched(const StageInput& in, Real limit, const SimulationState& state);
 
 // --- output.cpp ------------------------------------------------------------------------------
 /// Positions and velocities in garment vertex order (tight vertices from their targets).
