@@ -128,6 +128,8 @@ std::string apply_setting(const std::string& kv, scenes::Scene& scene) {
   else if (key == "collision") c.enabled = v != 0;
   else if (key == "linear_damping") s.linear_damping = Real(v);
   else if (key == "max_speed") s.max_speed = v > 0 ? Real(v) : std::numeric_limits<Real>::infinity();
+  else if (key == "overstretch_limit") s.overstretch_limit = Real(v);
+  else if (key == "ease_in") s.ease_in = Real(v);
   else if (key == "tethers") {
     if (v != 0) return "--set tethers: only 0 (remove the asset's tethers) is supported";
     auto edited = std::make_shared<GarmentAsset>(*scene.asset);
@@ -136,7 +138,7 @@ std::string apply_setting(const std::string& kv, scenes::Scene& scene) {
     scene.asset = edited;
   } else {
     return "--set: unknown key '" + key + "' (static_friction, kinetic_friction, friction, thickness, continuous, edges, collision, "
-           "linear_damping, max_speed, tethers)";
+           "linear_damping, max_speed, overstretch_limit, ease_in, tethers)";
   }
   return "";
 }

@@ -138,6 +138,22 @@ bool at_bind_pose(const Simulation& m) {
   return true;
 }
 
+// The strain check runs every 1/6 of overstretch_frames (a sixth of its cost; the warning comes
+// within those frames of the limit, never later): each check above the limit counts the steps
+// since the last one.
+void watch_overstretch(Simulation& m, std::uint32_t& warnings) {
+  SimulationState& st = m.state;
+  const GarmentSettings& s = m.settings;
+  const std::uint32_t every = static_cast<std::uint32_t>(std::max(1, s.overstretch_frames / 6));
+  if (st.overstretch_countdown > 0) {
+    --st.overstretch_countdown;
+  } else {
+    st.overstretch_countdown = every - 1;
+    st.overstretched_steps = overstretched(m.input(), s.overstretch_limit, st) ? st.overstretched_steps + every : 0;
+  }
+  if (st.overstretched_steps >= static_cast<std::uint32_t>(s.overstretch_frames)) warnings |= kWarnOverstretched;
+}
+
 void output(Simulation& m, Real dt) {
   const StageInput in = m.input();
   write_output(in, all(m.asset->vertex_count()), dt, m.state);
@@ -214,10 +230,7 @@ StepResult advance(Simulation& m, const Pose& pose, Real dt) {
   m.stats.substeps = static_cast<std::uint32_t>(substeps);
   if (!state_finite(in, st)) warnings |= kWarnUnstableReset;
   if (warnings & kWarnUnstableReset) reset(m, pose);
-  if (s.overstretch_limit > 0) {
-    st.overstretched_steps = overstretched(in, s.overstretch_limit, st) ? st.overstretched_steps + 1 : 0;
-    if (st.overstretched_steps >= static_cast<std::uint32_t>(s.overstretch_frames)) warnings |= kWarnOverstretched;
-  }
+  if (s.overstretch_limit > 0) watch_overstretch(m, warnings);
   const auto t_solve = Clock::now();
 
   output(m, plan.dt);  // tight vertices' velocities from the last targets
@@ -262,7 +275,7 @@ std::uint32_t ease_in(Simulation& m) {
     warnings |= advance(m, blend_from_bind(m, s * s * (3 - 2 * s)), kFrame).warnings;
   }
   m.state.time = time;
-  m.state.overstretched_steps = 0;  // the caller's frames are what count
+  m.state.overstretched_steps = m.state.overstretch_countdown = 0;  // the caller's frames are what count
   return warnings & kWarnUnstableReset;  // the rest are about frames the caller never asked for
 }
 
@@ -284,7 +297,7 @@ void reset(Simulation& m, const Pose& pose) {
   st.initialized = true;
   st.just_reset = true;
   st.velocity_is_physical = true;
-  st.overstretched_steps = 0;
+  st.overstretched_steps = st.overstretch_countdown = 0;
   write_output(in, all(m.asset->vertex_count()), 0, st);
 }
 

@@ -31,7 +31,8 @@ struct SimulationState {
   bool initialized = false;      ///< False until the first step (or reset) has placed the cloth.
   bool just_reset = false;       ///< The next step starts the particles with their targets' velocity.
   bool velocity_is_physical = true;  ///< Velocities set from outside since the last substep (Verlet's half step).
-  std::uint32_t overstretched_steps = 0;  ///< Steps in a row with a strain above overstretch_limit.
+  std::uint32_t overstretched_steps = 0;   ///< Steps in a row with a strain above overstretch_limit.
+  std::uint32_t overstretch_countdown = 0; ///< Steps until the next strain check.
 
   std::vector<Transform> proxy_world;              ///< Each proxy's shape → world at the last pose.
 

@@ -107,6 +107,7 @@ Status save_state(const Simulation& m, std::vector<std::uint8_t>& out) {
   w.u8(st.just_reset ? 1 : 0);
   w.u8(st.velocity_is_physical ? 1 : 0);
   w.u32(st.overstretched_steps);
+  w.u32(st.overstretch_countdown);
   w.end_section();
   w.finish();
   return {};
@@ -142,6 +143,7 @@ Status restore_state(Simulation& m, Span<const std::uint8_t> data) {
         ok = read_transforms(r, 1, world_prev);
         for (std::uint8_t& f : flags) f = r.u8();
         in.overstretched_steps = r.u32();
+        in.overstretch_countdown = r.u32();
     }
     if (!ok || !r.end_section()) break;
     seen |= 1u << k;

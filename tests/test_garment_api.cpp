@@ -273,9 +273,10 @@ TEST(Step, DifferentGarmentsShareOneAssetAndStayIndependent) {
 }
 
 // A cloth held stretched (its two edges pinned to joints pulled 1.6x its width apart; the
-// tethers to each edge keep the middle the most stretched) is caught: kWarnOverstretched after exactly the set number of steps, and never with
-// the check off or when the strain stays below the limit.
-TEST(Step, AGarmentHeldStretchedIsFlaggedOverstretchedAfterTheSetFrames) {
+// tethers to each edge keep the middle the most stretched) is caught: kWarnOverstretched within
+// the set number of steps (exactly, where the check runs every step), and never with the check
+// off or when the strain stays below the limit.
+TEST(Step, AGarmentHeldStretchedIsFlaggedOverstretchedWithinTheSetFrames) {
   constexpr int kRows = 6, kColumns = 9;
   TriangleMesh cloth;
   for (int r = 0; r < kRows; ++r)
@@ -319,8 +320,10 @@ TEST(Step, AGarmentHeldStretchedIsFlaggedOverstretchedAfterTheSetFrames) {
     }
     return 0;
   };
-  EXPECT_EQ(first_flagged(Real(0.5), 30), 30);
-  EXPECT_EQ(first_flagged(Real(0.5), 5), 5);
+  const int at30 = first_flagged(Real(0.5), 30);  // checked every 5 steps
+  EXPECT_GE(at30, 25);
+  EXPECT_LE(at30, 30);
+  EXPECT_EQ(first_flagged(Real(0.5), 5), 5);  // checked every step
   EXPECT_EQ(first_flagged(Real(0), 5), 0);
   EXPECT_GT(settled, Real(0.5));
   EXPECT_EQ(first_flagged(settled + Real(0.1), 5), 0);

@@ -119,7 +119,8 @@ struct GarmentSettings {
   Real ease_in = Real(0.5);
   /// kWarnOverstretched once the worst structural strain |l/l0 − 1| has stayed above this for
   /// `overstretch_frames` steps in a row: a garment caught on the body, which no setting of the
-  /// solver will free. 0 = no check (it costs a pass over the structural springs a step).
+  /// solver will free. Checked every overstretch_frames / 6 steps (one pass over the structural
+  /// springs), so the warning may come up to that many steps early. 0 = no check.
   Real overstretch_limit = Real(0.5);
   int overstretch_frames = 30;  ///< >= 1.
 };
