@@ -109,7 +109,7 @@ class ByteReader {
   /// Raw bytes into `data` (the caller checked the count); fails past the section's end.
   bool bytes(void* data, std::size_t size) {
     if (!m_ok || m_section_end - m_pos < size) return m_ok = false;
-    std::memcpy(data, m_data + m_pos, size);
+    if (size > 0) std::memcpy(data, m_data + m_pos, size);  // an empty array's data() may be null
     m_pos += size;
     return true;
   }
