@@ -2,7 +2,8 @@
 //
 // The order of a step, in one place: skin → proxies and broadphase → per substep (prepare →
 // forces → integrate → limits → collide) → output. The stages are in stages/, solvers/ and
-// collision/; this file only sequences them, times them and handles divergence.
+// collision/; this file only sequences them, times them and handles divergence, the first
+// step's ease-in from the bind pose and the overstretch watch.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
