@@ -116,11 +116,24 @@ Status validate_skeleton(const Skeleton& s) {
 }
 
 void local_to_model(const Skeleton& s, Span<const JointTransform> local, Span<Transform> model) {
-  CLOTHSIM_ASSERT(local.size() == s.joint_count() && model.size() == s.joint_count(), "size mismatch");
+  CLOTHSIM_ASSERT(local.size() == s.joint_count(), "size mismatch");
+  local_to_model(s.parents, local, model);
+}
+
+void local_to_model(Span<const std::int32_t> parents, Span<const JointTransform> local, Span<Transform> model) {
+  CLOTHSIM_ASSERT(local.size() == parents.size() && model.size() == parents.size(), "size mismatch");
   for (std::size_t j = 0; j < local.size(); ++j) {
     const Transform l = local[j].to_transform();
-    const std::int32_t p = s.parents[j];
+    const std::int32_t p = parents[j];
     model[j] = p < 0 ? l : model[static_cast<std::size_t>(p)] * l;
+  }
+}
+
+void model_to_local(Span<const std::int32_t> parents, Span<const Transform> model, Span<JointTransform> local) {
+  CLOTHSIM_ASSERT(model.size() == parents.size() && local.size() == parents.size(), "size mismatch");
+  for (std::size_t j = 0; j < local.size(); ++j) {
+    const std::int32_t p = parents[j];
+    local[j] = decompose(p < 0 ? model[j] : Transform(model[static_cast<std::size_t>(p)].inverse() * model[j]));
   }
 }
 

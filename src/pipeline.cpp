@@ -99,19 +99,6 @@ double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, st
   return collide_us;
 }
 
-// Model-space joints from local ones, parents first (the asset's hierarchy).
-void local_to_model(Span<const std::int32_t> parents, Span<const JointTransform> local, Span<Transform> model) {
-  for (std::size_t j = 0; j < local.size(); ++j) {
-    const Transform l = local[j].to_transform();
-    model[j] = parents[j] < 0 ? l : Transform(model[static_cast<std::size_t>(parents[j])] * l);
-  }
-}
-
-void model_to_local(Span<const std::int32_t> parents, Span<const Transform> model, Span<JointTransform> local) {
-  for (std::size_t j = 0; j < local.size(); ++j)
-    local[j] = decompose(parents[j] < 0 ? model[j] : Transform(model[static_cast<std::size_t>(parents[j])].inverse() * model[j]));
-}
-
 // The pose a fraction w of the way from the bind pose to the target, by local transforms (a
 // model-space blend would stretch the bones), in the target's world frame.
 const Pose& blend_from_bind(Simulation& m, Real w) {

@@ -59,6 +59,10 @@ Status validate_skeleton(const Skeleton& skeleton);
 
 /// Model-space joint transforms from local ones (parents first). `model` must have #joints entries.
 void local_to_model(const Skeleton& skeleton, Span<const JointTransform> local, Span<Transform> model);
+/// The same over a bare hierarchy (parents[j] < j, or -1 for a root), e.g. an asset's joint_parents.
+void local_to_model(Span<const std::int32_t> parents, Span<const JointTransform> local, Span<Transform> model);
+/// Local (parent-relative) transforms of model-space ones: the inverse of local_to_model.
+void model_to_local(Span<const std::int32_t> parents, Span<const Transform> model, Span<JointTransform> local);
 
 /// Sets each joint's inverse bind matrix to the inverse of its rest-pose model transform.
 void bind_at_rest_pose(Skeleton& skeleton);
