@@ -24,6 +24,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fcl 0.6 REQUIRED)
 find_package(assimp 5 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # header-only, private to the MakeHuman readers
 
 # Warnings for our own targets only (dependencies' headers are system includes).
 function(clothsim_warnings target)
@@ -62,6 +63,7 @@ add_library(clothsim
   src/offset_surface.cpp
   src/pipeline.cpp
   src/regions.cpp
+  src/retarget.cpp
   src/serialize.cpp
   src/settings.cpp
   src/simulation_asset.cpp
@@ -76,6 +78,8 @@ add_library(clothsim
   src/collision/fitting.cpp
   src/collision/shapes.cpp
   src/io/assimp_import.cpp
+  src/io/makehuman.cpp
+  src/io/obj.cpp
   src/solvers/explicit.cpp
   src/solvers/fast_mass_spring.cpp
   src/solvers/implicit.cpp
@@ -95,7 +99,7 @@ target_compile_features(clothsim PUBLIC cxx_std_17)
 target_include_directories(clothsim
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(clothsim PUBLIC Eigen3::Eigen PRIVATE fcl assimp::assimp)
+target_link_libraries(clothsim PUBLIC Eigen3::Eigen PRIVATE fcl assimp::assimp $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 clothsim_warnings(clothsim)
 if(CLOTHSIM_ENABLE_ASSERTS)
   target_compile_definitions(clothsim PUBLIC CLOTHSIM_ENABLE_ASSERTS)
