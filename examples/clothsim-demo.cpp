@@ -131,7 +131,9 @@ int main(int argc, char** argv) {
   app.add_option("--stats-json", stats_json, "write statistics to this JSON file");
   app.add_flag("--quiet", quiet, "no progress bar or summary table");
   app.add_option("--info", info_file, "print what importing this file finds, and exit");
-  std::string export_target;
+  std::string export_target, fitted_out, body_out;
+  app.add_option("--fitted-out", fitted_out, "write the garment as it is bound (body frame, metres, +Y up) to FILE.obj");
+  app.add_option("--body-out", body_out, "write the body's bind-pose mesh (metres, +Y up) to FILE.obj");
   app.add_option("--export", export_target, "write the garment's animation: FILE.glb, or DIR/frame_%04d.obj");
   app.add_flag("--json", info_json, "with --info: as JSON");
   try {
@@ -166,6 +168,13 @@ int main(int argc, char** argv) {
     settings.wind.turbulence = 0.2f;
   }
   if (frames < 0) frames = scene.frames;
+
+  if (!fitted_out.empty())
+    if (Status s = io::write_obj(fitted_out, scene.asset->mesh, "clothsim-demo --fitted-out: " + scene.description); !s) return fail(s.message());
+  if (!body_out.empty()) {
+    if (!scene.body) return fail("--body-out: scene " + scene.name + " has no body");
+    if (Status s = io::write_obj(body_out, scene.body->skin.mesh, "clothsim-demo --body-out: " + scene.name); !s) return fail(s.message());
+  }
 
   Result<Garment> created = Garment::create(scene.asset, settings);
   if (!created) return fail(created.message());
@@ -241,6 +250,7 @@ int main(int argc, char** argv) {
     std::printf("  %-28s max %.4f, mean %.5f (last frame), peak %.4f\n", "strain", last.max, last.mean, peak_strain);
     std::printf("  %-28s %.2f mm\n", "max penetration", 1000.0 * max_penetration);
     std::printf("  %-28s %.4f m/s\n", "rms velocity (last frame)", rms_velocity(garment));
+    for (const auto& [name, value] : scene.facts) std::printf("  %-28s %g\n", name.c_str(), value);
     std::printf("  %-28s %s\n", "warnings", warnings.empty() ? "none" : "");
     for (const std::string& w : warnings) std::printf("    - %s\n", w.c_str());
   }
@@ -274,6 +284,10 @@ int main(int argc, char** argv) {
     j["rms_velocity_last_frame"] = rms_velocity(garment);
     j["nan"] = nan;
     j["warnings"] = warnings;
+    if (!scene.facts.empty()) {
+      j["scene_facts"] = nlohmann::json::object();
+      for (const auto& [name, value] : scene.facts) j["scene_facts"][name] = value;
+    }
     std::ofstream out(stats_json);
     if (!out) return fail("cannot write '" + stats_json + "'");
     out << j.dump(2) << "\n";

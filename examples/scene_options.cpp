@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
+#include <optional>
 
 namespace clothsim::scenes {
 
@@ -16,6 +18,13 @@ std::string joined(const std::vector<std::string>& names) {
 
 Error refuse(const std::string& why) { return make_error(ErrorCode::kInvalidArgument, why); }
 
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+// --clip names a file (to retarget) rather than a clip of the body when it has an extension and exists.
+bool looks_like_file(const std::string& arg) { return arg.find('.') != std::string::npos && std::ifstream(arg).good(); }
+
 // A clip by name or index, "none" for the rest pose (-1), "" for clip 0 (or none).
 Result<int> find_clip(const Body& body, const std::string& arg, const std::string& file) {
   if (arg == "none" || (arg.empty() && body.clips.empty())) return -1;
@@ -24,23 +33,92 @@ Result<int> find_clip(const Body& body, const std::string& arg, const std::strin
   if (by_name >= 0) return by_name;
   char* end = nullptr;
   const long index = std::strtol(arg.c_str(), &end, 10);
-  if (end != nullptr && *end == '\0' && index >= 0 && index < static_cast<long>(body.clips.size())) return static_cast<int>(index);
+  if (end != nullptr && *end == '\0' && index >= 0 && index < static_cast<long>(body.clips.size()))
+    return static_cast<int>(index);
   std::vector<std::string> names;
   for (const AnimationClip& c : body.clips) names.push_back(c.name);
-  return make_error(ErrorCode::kInvalidArgument,
-                    "'" + file + "' has no clip '" + arg + "' (clips: " + (names.empty() ? "none" : joined(names)) + ")");
+  return make_error(ErrorCode::kInvalidArgument, "'" + file + "' has no clip '" + arg +
+                                                     "' (clips: " + (names.empty() ? "none" : joined(names)) + ")");
 }
 
-// The garment to dress `body` in: a built-in fitted to it, or a file in its bind pose.
-Result<TriangleMesh> load_garment_arg(const Body& body, const std::string& arg, const SceneOptions& o) {
-  if (is_builtin_garment(arg)) return make_builtin_garment(body, arg);
+// The garment to dress `body` in: a built-in fitted to it, a `.mhclo` bound to a rigged
+// MakeHuman body, or a file in its bind pose.
+struct GarmentArg {
+  TriangleMesh mesh;
+  std::vector<SkinWeights> binding_skin;  ///< A .mhclo's own skin (empty otherwise).
+};
+
+Result<GarmentArg> load_garment_arg(const Body& body, const std::string& arg, const SceneOptions& o,
+                                    const io::RiggedBody* rigged, Scene* facts) {
+  GarmentArg out;
+  if (is_builtin_garment(arg)) {
+    Result<TriangleMesh> mesh = make_builtin_garment(body, arg);
+    if (!mesh) return mesh.error();
+    out.mesh = std::move(mesh.value());
+    return out;
+  }
+  if (ends_with(arg, ".mhclo")) {
+    if (rigged == nullptr)
+      return refuse(
+          "a .mhclo garment is bound to the MakeHuman mesh: it needs --body base.obj with --body-rig and "
+          "--body-weights");
+    Result<io::MhcloGarment> bound = io::load_mhclo(arg, *rigged);
+    if (!bound) return bound.error();
+    if (facts) {
+      facts->facts.push_back({"hidden_body_vertices", double(bound->hidden_body_vertices.size())});
+      facts->facts.push_back({"pushed_out_vertices", double(bound->pushed_out)});
+      facts->facts.push_back({"max_push_out_m", double(bound->max_push_out)});
+      facts->facts.push_back({"z_depth", double(bound->z_depth)});
+      for (const std::string& w : bound->warnings) facts->warnings.push_back("garment: " + w);
+    }
+    out.mesh = std::move(bound->mesh);
+    out.binding_skin = std::move(bound->skin);
+    return out;
+  }
   io::ImportSettings import;
   if (!io::units_from_string(o.garment_units, import.units)) return refuse("--garment-units must be m, dm, cm or mm");
   if (!io::up_axis_from_string(o.garment_up, import.up)) return refuse("--garment-up must be x, y or z");
   import.meshes = o.garment_meshes;
   Result<io::ImportedGarment> imported = io::load_garment(arg, import);
   if (!imported) return imported.error();
-  return std::move(imported.value().mesh);
+  out.mesh = std::move(imported.value().mesh);
+  return out;
+}
+
+// `--clip FILE`: the file's first clip retargeted onto the body by joint name and appended to its
+// clips. The reference pose (the clip's frame 0) is --clip-reference, else MPFB2's T-pose for the
+// rig when it sits beside the rig (poses/<rig>_fk/t-pose.json), else the body's rest pose.
+Result<int> add_clip_from_file(Body& body, const std::string& file, const SceneOptions& o, const std::string& rig_name,
+                               Scene& scene) {
+  Result<Body> source = io::load_body(file);
+  if (!source) return source.error();
+  if (source->clips.empty()) return refuse("'" + file + "' has no clip");
+  RetargetSettings settings;
+  std::string reference = o.clip_reference;
+  if (reference.empty() && !o.body_rig.empty()) {
+    const std::string rigs = o.body_rig.substr(0, o.body_rig.find_last_of('/') + 1);
+    const std::string t_pose = rigs + "../poses/" + rig_name + "_fk/t-pose.json";
+    if (std::ifstream(t_pose).good()) reference = t_pose;
+  }
+  if (!reference.empty() && reference != "rest") {
+    Result<std::vector<JointTransform>> pose = io::load_mpfb_pose(reference, body.skeleton);
+    if (!pose) return pose.error();
+    settings.target_reference = std::move(pose.value());
+    scene.warnings.push_back("clip: frame 0 of '" + file + "' matched to the pose in '" + reference + "'");
+  } else {
+    scene.warnings.push_back("clip: frame 0 of '" + file +
+                             "' matched to the body's rest pose (--clip-reference FILE to give another)");
+  }
+  RetargetReport report;
+  Result<AnimationClip> clip = retarget_clip(source->skeleton, source->clips[0], body.skeleton, settings, &report);
+  if (!clip) return make_error(clip.error().code, "'" + file + "': " + clip.message());
+  clip->name = file.substr(file.find_last_of('/') + 1);
+  scene.facts.push_back({"retarget_matched_joints", double(report.matched.size())});
+  scene.facts.push_back({"retarget_unmatched_joints", double(report.unmatched_target.size())});
+  scene.facts.push_back({"retarget_scale", double(report.scale)});
+  scene.facts.push_back({"retarget_yaw_deg", double(report.yaw * 180 / kPi)});
+  body.clips.push_back(std::move(clip.value()));
+  return static_cast<int>(body.clips.size() - 1);
 }
 
 // The flags that only some scenes can use.
@@ -48,7 +126,7 @@ Status check_flags(const CLI::App& app, const SceneOptions& o) {
   const bool from_file = !o.body_file.empty();
   if (from_file && app.count("--scene") > 0) return refuse("--scene and --body each name a scene: give one of them");
   if (!from_file)
-    for (const char* flag : {"--body-units", "--body-up", "--body-mesh"})
+    for (const char* flag : {"--body-units", "--body-up", "--body-mesh", "--body-rig", "--body-weights"})
       if (app.count(flag) > 0) return refuse(std::string(flag) + " applies to --body only");
   const bool has_body = from_file || o.scene == "character";
   if (!has_body) {
@@ -56,12 +134,23 @@ Status check_flags(const CLI::App& app, const SceneOptions& o) {
       if (app.count(flag) > 0)
         return refuse("--scene " + o.scene + " has no body: " + flag + " needs --body or --scene character");
   }
+  if (o.body_rig.empty() != o.body_weights.empty()) return refuse("--body-rig and --body-weights go together");
+  if (!o.clip_wrap.empty() && o.clip_wrap != "loop" && o.clip_wrap != "clamp")
+    return refuse("--clip-wrap must be loop or clamp");
+  if (o.garment_skin != "transfer" && o.garment_skin != "binding")
+    return refuse("--garment-skin must be transfer or binding");
+  if (o.garment_skin == "binding" && (o.garments.empty() || !ends_with(o.garments[0], ".mhclo")))
+    return refuse("--garment-skin binding needs a .mhclo garment (it has its own skin)");
+  if (!o.clip_reference.empty() && !looks_like_file(o.clip))
+    return refuse("--clip-reference applies to a clip from a file (--clip FILE) only");
+  if (!from_file && looks_like_file(o.clip)) return refuse("--clip FILE retargets onto a body file: it needs --body");
   if (o.garments.size() > 1)
     return refuse("several --garment (an outfit) need layered garments, which this version does not simulate yet");
   const bool garment_file = !o.garments.empty() && !is_builtin_garment(o.garments[0]);
   if (!garment_file)
     for (const char* flag : {"--garment-units", "--garment-up", "--garment-mesh"})
-      if (app.count(flag) > 0) return refuse(std::string(flag) + " applies to a garment file only, not to a built-in garment");
+      if (app.count(flag) > 0)
+        return refuse(std::string(flag) + " applies to a garment file only, not to a built-in garment");
   return {};
 }
 
@@ -70,24 +159,52 @@ Result<Scene> make_file_scene(const SceneOptions& o, const SceneOverrides& overr
   if (!io::units_from_string(o.body_units, body_import.units)) return refuse("--body-units must be m, dm, cm or mm");
   if (!io::up_axis_from_string(o.body_up, body_import.up)) return refuse("--body-up must be x, y or z");
   body_import.meshes = o.body_meshes;
-  Result<Body> loaded = io::load_body(o.body_file, body_import);
-  if (!loaded) return loaded.error();
-  auto body = std::make_shared<Body>(std::move(loaded.value()));
-  Result<int> clip = find_clip(*body, o.clip, o.body_file);
+  std::shared_ptr<Body> body;
+  std::optional<io::RiggedBody> rigged;
+  if (!o.body_rig.empty()) {
+    io::RiggedBodySettings rig_settings;
+    rig_settings.import = body_import;
+    Result<io::RiggedBody> loaded = io::load_rigged_body(o.body_file, o.body_rig, o.body_weights, rig_settings);
+    if (!loaded) return loaded.error();
+    rigged = std::move(loaded.value());
+    body = std::make_shared<Body>(rigged->body);
+  } else {
+    Result<Body> loaded = io::load_body(o.body_file, body_import);
+    if (!loaded) return loaded.error();
+    body = std::make_shared<Body>(std::move(loaded.value()));
+  }
+  Scene facts;
+  const bool clip_file = looks_like_file(o.clip);
+  Result<int> clip = clip_file ? add_clip_from_file(*body, o.clip, o, rigged ? rigged->rig_name : std::string(), facts)
+                               : find_clip(*body, o.clip, o.body_file);
   if (!clip) return clip.error();
   const std::string garment_name = o.garments.empty() ? "skirt" : o.garments[0];
-  Result<TriangleMesh> garment = load_garment_arg(*body, garment_name, o);
+  Result<GarmentArg> garment = load_garment_arg(*body, garment_name, o, rigged ? &*rigged : nullptr, &facts);
   if (!garment) return garment.error();
   BuildSettings build;
   if (overrides.stiffness > 0) build.springs.structural_stiffness = overrides.stiffness;
   if (overrides.density > 0) build.springs.density = overrides.density;
-  Result<Scene> scene = make_body_scene(o.body_file, body, garment.value(), clip.value(), build);
+  const WrapMode wrap = o.clip_wrap == "loop"
+                            ? WrapMode::kLoop
+                            : (o.clip_wrap == "clamp" || clip_file ? WrapMode::kClamp : WrapMode::kLoop);
+  Result<Scene> scene = make_body_scene(o.body_file, body, garment->mesh, clip.value(), build, wrap);
   if (!scene) return scene;
+  if (o.garment_skin == "binding") {
+    // MakeHuman's own skinning of clothes in place of skin transfer: the asset re-cooked with it.
+    auto edited = std::make_shared<GarmentAsset>(*scene->asset);
+    edited->skin = garment->binding_skin;
+    if (Status s = cook_asset(*edited); !s) return s.error();
+    scene->asset = edited;
+  }
   const int c = clip.value();
   scene->description = "'" + garment_name + "' on '" + o.body_file + "'" +
                        (c >= 0 ? ", clip '" + body->clips[static_cast<std::size_t>(c)].name + "'" : ", rest pose");
-  if (c >= 0) scene->frames = std::max(60, static_cast<int>(std::ceil(body->clips[static_cast<std::size_t>(c)].duration * scene->fps)));
+  if (c >= 0)
+    scene->frames =
+        std::max(60, static_cast<int>(std::ceil(body->clips[static_cast<std::size_t>(c)].duration * scene->fps)));
   for (const std::string& w : body->warnings) scene->warnings.push_back("body: " + w);
+  scene->warnings.insert(scene->warnings.end(), facts.warnings.begin(), facts.warnings.end());
+  scene->facts = std::move(facts.facts);
   return scene;
 }
 
@@ -96,12 +213,26 @@ Result<Scene> make_file_scene(const SceneOptions& o, const SceneOverrides& overr
 void add_scene_options(CLI::App& app, SceneOptions& o) {
   app.add_option("--scene", o.scene, "scene: " + joined(scene_names()))->capture_default_str();
   app.add_option("--body", o.body_file, "skinned body to dress (.glb, .gltf, .x, .fbx, .dae, .obj, ...)");
-  app.add_option("--clip", o.clip, "clip of the body to play, by name or index (default 0; none: rest pose)");
+  app.add_option("--clip", o.clip,
+                 "clip of the body to play, by name or index (default 0; none: rest pose), or an animation file (.bvh, "
+                 "...) retargeted onto --body by joint name");
   app.add_option("--body-units", o.body_units, "units of --body: m, dm, cm, mm")->capture_default_str();
   app.add_option("--body-up", o.body_up, "up axis of --body: x, y, z")->capture_default_str();
   app.add_option("--body-mesh", o.body_meshes, "only these meshes of --body (repeatable)");
-  app.add_option("--garment", o.garments,
-                 "garment file in the body's bind pose, or a built-in fitted to the body: " + joined(builtin_garment_names()));
+  app.add_option("--body-rig", o.body_rig,
+                 "rig of an OBJ --body: MPFB2 rig.*.json or MakeHuman .mhskel (with --body-weights)");
+  app.add_option("--body-weights", o.body_weights,
+                 "skin weights of --body-rig: MPFB2 weights.*.json or MakeHuman .mhw");
+  app.add_option("--clip-wrap", o.clip_wrap, "loop | clamp (default: loop, clamp for a --clip FILE)");
+  app.add_option("--clip-reference", o.clip_reference,
+                 "with --clip FILE: the body's pose at the clip's frame 0 (MPFB2 pose .json, or rest; default: the "
+                 "rig's T-pose when found)");
+  app.add_option("--garment-skin", o.garment_skin,
+                 "transfer (skin transfer from the body) | binding (a .mhclo's own skin)")
+      ->capture_default_str();
+  app.add_option(
+      "--garment", o.garments,
+      "garment file in the body's bind pose, or a built-in fitted to the body: " + joined(builtin_garment_names()));
   app.add_option("--garment-units", o.garment_units, "units of a --garment file: m, dm, cm, mm")->capture_default_str();
   app.add_option("--garment-up", o.garment_up, "up axis of a --garment file: x, y, z")->capture_default_str();
   app.add_option("--garment-mesh", o.garment_meshes, "only these meshes of a --garment file (repeatable)");
@@ -120,9 +251,9 @@ Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
   const std::shared_ptr<const Body> body = mannequin();
   if (Result<int> clip = find_clip(*body, o.clip, "character"); !clip) return clip.error();
   const std::string garment_name = o.garments.empty() ? "skirt" : o.garments[0];
-  Result<TriangleMesh> garment = load_garment_arg(*body, garment_name, o);
+  Result<GarmentArg> garment = load_garment_arg(*body, garment_name, o, nullptr, nullptr);
   if (!garment) return garment.error();
-  Result<Scene> scene = make_character_scene(garment.value(), garment_name, overrides);
+  Result<Scene> scene = make_character_scene(garment->mesh, garment_name, overrides);
   if (scene && o.clip == "none") {
     const Pose rest = bind_pose(scene->body->skeleton);
     scene->pose_at = [rest](double, Pose& pose) { pose = rest; };

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "clothsim/clothsim.h"
@@ -18,6 +19,10 @@ namespace clothsim::scenes {
 struct SceneOptions {
   std::string scene = "character";
   std::string body_file, clip;
+  std::string body_rig, body_weights;  ///< A body from a mesh, a rig and weights (MakeHuman).
+  std::string clip_wrap;               ///< loop | clamp; "" = loop, clamp for a clip from a file.
+  std::string clip_reference;          ///< The target's pose at the clip file's reference frame.
+  std::string garment_skin = "transfer";  ///< transfer | binding (a .mhclo's own skin).
   std::string body_units = "m", body_up = "y";
   std::vector<std::string> body_meshes;
   std::vector<std::string> garments;  ///< Files or built-in names; more than one is an outfit.

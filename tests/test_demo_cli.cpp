@@ -89,6 +89,15 @@ TEST(DemoCli, TheCharacterWearsTheGarmentAskedForAndOtherScenesRefuseOne) {
   expect_bad_input(demo("--garment tube --garment-units cm"), "--garment-units of a built-in");
   expect_bad_input(demo("--scene s2-drape --body x.glb"), "--scene and --body");
   expect_bad_input(demo("--garment skirt --garment cape"), "an outfit");
+  expect_bad_input(demo("--body-rig rig.json --body-weights w.json"), "--body-rig without --body");
+  expect_bad_input(demo("--body x.obj --body-rig rig.json"), "--body-rig without --body-weights");
+  expect_bad_input(demo("--garment-skin binding"), "--garment-skin binding without a .mhclo");
+  expect_bad_input(demo("--garment-skin nope"), "--garment-skin nope");
+  expect_bad_input(demo("--clip-wrap sideways"), "--clip-wrap sideways");
+  expect_bad_input(demo("--clip-reference t.json"), "--clip-reference without --clip FILE");
+  const std::filesystem::path mhclo = scratch() / "suit.mhclo";
+  std::ofstream(mhclo) << "obj_file suit.obj\n";
+  EXPECT_NE(demo("--garment '" + mhclo.string() + "'").err.find("--body-rig"), std::string::npos);
 }
 
 TEST(DemoCli, StatsJsonHasTheContractedFields) {

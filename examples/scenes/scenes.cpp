@@ -151,7 +151,7 @@ Result<Scene> make_character(const SceneOverrides& o) {
 }  // namespace
 
 Result<Scene> make_body_scene(std::string name, std::shared_ptr<const Body> body, const TriangleMesh& garment, int clip,
-                              const BuildSettings& build) {
+                              const BuildSettings& build, WrapMode wrap) {
   if (!body) return make_error(ErrorCode::kInvalidArgument, "no body");
   if (clip >= static_cast<int>(body->clips.size()))
     return make_error(ErrorCode::kInvalidArgument, "clip " + std::to_string(clip) + " does not exist (" +
@@ -169,8 +169,8 @@ Result<Scene> make_body_scene(std::string name, std::shared_ptr<const Body> body
   if (clip >= 0) {
     // The clip may start mid-stride: the garment eases in from the bind pose on its first step
     // (GarmentSettings::ease_in), as it would in a game.
-    scene.pose_at = [body, clip](double t, Pose& pose) {
-      sample_pose(body->clips[static_cast<std::size_t>(clip)], body->skeleton, static_cast<Real>(t), WrapMode::kLoop, pose);
+    scene.pose_at = [body, clip, wrap](double t, Pose& pose) {
+      sample_pose(body->clips[static_cast<std::size_t>(clip)], body->skeleton, static_cast<Real>(t), wrap, pose);
       pose.world = Transform::Identity();
     };
   } else {

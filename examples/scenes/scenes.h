@@ -47,6 +47,9 @@ struct Scene {
   /// Writes the pose at time t (s) into `pose` (sized for the asset; no allocation once sized).
   std::function<void(double, Pose&)> pose_at;
   std::vector<std::string> warnings;  ///< From making the scene (e.g. the body import's).
+  /// Numbers found while making it (a binding's pushed-out vertices, a retarget's scale, ...):
+  /// printed by the demo and written under `scene_facts` in its --stats-json.
+  std::vector<std::pair<std::string, double>> facts;
 };
 
 const std::vector<std::string>& scene_names();
@@ -61,6 +64,6 @@ Result<Scene> make_character_scene(const TriangleMesh& garment, const std::strin
 
 /// Wraps any body + garment into a scene that plays `clip` (index into body.clips; -1 = rest pose).
 Result<Scene> make_body_scene(std::string name, std::shared_ptr<const Body> body, const TriangleMesh& garment,
-                              int clip, const BuildSettings& build);
+                              int clip, const BuildSettings& build, WrapMode wrap = WrapMode::kLoop);
 
 }  // namespace clothsim::scenes
