@@ -77,6 +77,32 @@ TEST(RawObj, RefusesBadFilesWithTheLine) {
   EXPECT_EQ(io::read_obj(::testing::TempDir() + "missing.obj").error().code, ErrorCode::kIoError);
 }
 
+// A rig or weights file of the wrong shape is an error with the file's name, never a throw.
+TEST(RiggedBody, MalformedRigAndWeightsAreErrors) {
+  const std::string dir = ::testing::TempDir();
+  std::ofstream(dir + "tri.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\ng body\nf 1 2 3\n";
+  std::ofstream(dir + "good.json")
+      << R"({"Hips": {"parent": "", "roll": 0, "head": {"strategy": "MEAN", "vertex_indices": [0]},
+                                           "tail": {"strategy": "MEAN", "vertex_indices": [2]}}})";
+  std::ofstream(dir + "weights.json") << R"({"weights": {"Hips": [[0, 1.0], [1, 1.0], [2, 1.0]]}})";
+  Result<io::RiggedBody> good = io::load_rigged_body(dir + "tri.obj", dir + "good.json", dir + "weights.json");
+  ASSERT_TRUE(good) << good.message();
+  EXPECT_EQ(good->body.skeleton.joint_count(), 1u);
+  for (const char* rig :
+       {R"({"Hips": {"head": {"strategy": 5}, "tail": 3}})", R"({"Hips": 1})", R"([1, 2])", "{",
+        R"({"A": {"parent": "B", "head": {"vertex_indices": [0]}, "tail": {"vertex_indices": [1]}}})"}) {
+    std::ofstream(dir + "bad.json") << rig;
+    Result<io::RiggedBody> r = io::load_rigged_body(dir + "tri.obj", dir + "bad.json", dir + "weights.json");
+    ASSERT_FALSE(r) << rig;
+    EXPECT_NE(r.message().find("bad.json"), std::string::npos) << r.message();
+  }
+  for (const char* weights : {R"({"weights": {"Hips": [[0]]}})", R"({"weights": {"Hips": 3}})", R"({"weights": [1]})",
+                              R"({"weights": {"Hips": [["a", 1.0]]}})"}) {
+    std::ofstream(dir + "badw.json") << weights;
+    EXPECT_FALSE(io::load_rigged_body(dir + "tri.obj", dir + "good.json", dir + "badw.json")) << weights;
+  }
+}
+
 TEST(MakeHuman, BodyHasTheRigsBonesNormalisedWeightsAndSkinsToItself) {
   REQUIRE_MAKEHUMAN(human);
   const Body& body = human->body;
@@ -275,6 +301,8 @@ TEST(MakeHuman, MhcloErrorsNameTheProblem) {
   EXPECT_EQ(io::load_mhclo(path, *human).error().code, ErrorCode::kIoError);
   std::ofstream(path) << "name bad\nobj_file x.obj\nverts 0\n1 2 99999 0.3 0.3 0.4 0 0 0\n";
   EXPECT_NE(io::load_mhclo(path, *human).message().find("not in the body mesh"), std::string::npos);
+  std::ofstream(path) << "name bad\nobj_file x.obj\nverts 0\n1 2 3 0.3 0.3 0.4 0 0 0\ndelete_verts\n-5 - 3\n";
+  EXPECT_NE(io::load_mhclo(path, *human).message().find("delete_verts"), std::string::npos);
   std::ofstream(path) << "name bad\nverts 0\n1 2 3 0.3 0.3 0.4 0 0 0\n";
   EXPECT_NE(io::load_mhclo(path, *human).message().find("obj_file"), std::string::npos);
 }

@@ -35,6 +35,17 @@ bool ends_with(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
 }
 
+// nlohmann's accessors throw on a value of the wrong type; clothsim never throws, so a file
+// that trips one is a parse error like any other.
+template <class Read>
+auto without_exceptions(const std::string& path, Read&& read) -> decltype(read()) {
+  try {
+    return read();
+  } catch (const nlohmann::json::exception& e) {
+    return detail::file_error(path, ErrorCode::kParseError, std::string("unexpected JSON content: ") + e.what());
+  }
+}
+
 Result<nlohmann::json> read_json(const std::string& path) {
   std::ifstream in(path);
   if (!in) return detail::file_error(path, ErrorCode::kIoError, "cannot open the file (missing or unreadable)");
@@ -278,11 +289,13 @@ Result<RiggedBody> load_rigged_body(const std::string& mesh_path, const std::str
   if (!mesh) return mesh.error();
   out.mesh = std::move(mesh.value());
   std::vector<std::string> warnings;
-  Result<Skeleton> skeleton =
-      ends_with(rig_path, ".mhskel") ? read_mhskel(rig_path, out.mesh) : read_mpfb_rig(rig_path, out.mesh, warnings);
+  Result<Skeleton> skeleton = without_exceptions(rig_path, [&] {
+    return ends_with(rig_path, ".mhskel") ? read_mhskel(rig_path, out.mesh)
+                                          : read_mpfb_rig(rig_path, out.mesh, warnings);
+  });
   if (!skeleton) return skeleton.error();
-  Result<std::vector<SkinWeights>> weights =
-      read_weights(weights_path, skeleton.value(), out.mesh.positions.size(), warnings);
+  Result<std::vector<SkinWeights>> weights = without_exceptions(
+      weights_path, [&] { return read_weights(weights_path, skeleton.value(), out.mesh.positions.size(), warnings); });
   if (!weights) return weights.error();
   out.mesh_weights = std::move(weights.value());
   out.rig_name = file_stem(rig_path);
@@ -417,7 +430,7 @@ Result<MhcloGarment> load_mhclo(const std::string& path, const RiggedBody& body,
     if (section == Section::kDelete && numeric) {
       for (std::size_t k = 0; k < t.size(); ++k) {
         long a = 0, b = 0;
-        if (!detail::parse_index(t[k], a)) return at_line("bad delete_verts entry '" + t[k] + "'");
+        if (!detail::parse_index(t[k], a) || a < 0) return at_line("bad delete_verts entry '" + t[k] + "'");
         b = a;
         if (k + 2 < t.size() && t[k + 1] == "-") {
           if (!detail::parse_index(t[k + 2], b) || b < a) return at_line("bad delete_verts range");
