@@ -153,6 +153,35 @@ void drop_small_tight_islands(const TriangleMesh& garment, const std::vector<Pai
   }
 }
 
+// A piece of cloth with no tight polygon (fewer than `island` of it, so none once small islands
+// are dropped) hangs on nothing and falls off the body: its polygons closest to the body are made
+// tight until `anchor` of the piece is. A close-fitting garment whose gap is even everywhere (jeans
+// 2 cm off the legs) has no polygon under the seed's threshold. Painted loose polygons stay loose.
+void anchor_free_pieces(const TriangleMesh& garment, const std::vector<PaintedClass>& painted, const std::vector<Real>& distance,
+                        Real island, Real anchor, std::vector<std::uint8_t>& tight) {
+  const std::size_t nt = garment.triangles.size(), nv = garment.positions.size();
+  detail::UnionFind pieces(nv);
+  for (const Triangle& t : garment.triangles) pieces.join(t);
+  std::vector<std::vector<std::uint32_t>> members(nv);
+  for (std::size_t t = 0; t < nt; ++t) members[pieces.root(garment.triangles[t].v[0])].push_back(static_cast<std::uint32_t>(t));
+  for (std::vector<std::uint32_t>& piece : members) {
+    if (piece.empty()) continue;
+    std::size_t have = 0;
+    for (std::uint32_t t : piece) have += tight[t];
+    if (have > 0 && double(have) >= double(island) * double(piece.size())) continue;
+    const auto want = static_cast<std::size_t>(std::ceil(double(anchor) * double(piece.size())));
+    std::sort(piece.begin(), piece.end(), [&](std::uint32_t a, std::uint32_t b) { return distance[a] < distance[b]; });
+    for (std::size_t k = 0; k < piece.size() && have < want; ++k) {
+      const std::uint32_t t = piece[k];
+      bool painted_loose = false;
+      for (std::uint32_t v : garment.triangles[t].v) painted_loose |= !painted.empty() && painted[v] == PaintedClass::kLoose;
+      if (tight[t] || painted_loose) continue;
+      tight[t] = 1;
+      ++have;
+    }
+  }
+}
+
 }  // namespace
 
 namespace {
@@ -161,6 +190,8 @@ Status validate_region_settings(const RegionSettings& settings, std::size_t vert
   if (!(settings.tight_factor >= 0) || !(settings.tight_floor >= 0) || !std::isfinite(settings.tight_factor) ||
       !std::isfinite(settings.tight_floor))
     return make_error(ErrorCode::kInvalidArgument, "tight_factor and tight_floor must be finite and >= 0");
+  if (!(settings.free_piece_anchor >= 0) || !(settings.free_piece_anchor <= 1))
+    return make_error(ErrorCode::kInvalidArgument, "free_piece_anchor must be in [0, 1]");
   if (!(settings.max_distance_scale >= 0))
     return make_error(ErrorCode::kInvalidArgument, "max_distance_scale must be >= 0 (infinity disables)");
   if (!(settings.backstop_radius >= 0) || !std::isfinite(settings.backstop_radius) || !std::isfinite(settings.backstop_margin))
@@ -216,6 +247,8 @@ void classify_triangles(const TriangleMesh& garment, const std::vector<PaintedCl
     map.triangle_tight[t] = tight ? 1 : 0;
   }
   if (settings.min_tight_island > 0) drop_small_tight_islands(garment, painted, settings.min_tight_island, map.triangle_tight);
+  if (settings.free_piece_anchor > 0)
+    anchor_free_pieces(garment, painted, tri_distance, settings.min_tight_island, settings.free_piece_anchor, map.triangle_tight);
 }
 
 // Vertex classes from their polygons: tight and loose neighbours make a control point; a vertex

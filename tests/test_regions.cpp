@@ -54,6 +54,39 @@ TEST(Regions, AGarmentOneMillimetreOffTheBodyIsAllTight) {
   }
 }
 
+// A close-fitting piece with an even gap (a cone 2.5 → 4 cm off a cylinder) has no polygon under
+// the seed's threshold: its closest quarter is made tight so that it does not fall off.
+TEST(Regions, APieceWithNoTightPolygonIsAnchoredByItsClosestQuarter) {
+  const Body body = test::make_cylinder_body(3, 0.1f);
+  TriangleMesh cone = scenes::make_tube(32, 13, 0.125f, 0.8f, 0.6f);
+  for (Vec3& p : cone.positions) {
+    const Real radius = 0.125f + 0.015f * (0.8f - p.y()) / 0.6f;
+    const Real scale = radius / std::hypot(p.x(), p.z());
+    p.x() *= scale;
+    p.z() *= scale;
+  }
+  const BodySurface index(body);
+  RegionSettings free;
+  free.free_piece_anchor = 0;
+  auto loose = classify_regions(index, cone, free);
+  ASSERT_TRUE(loose.ok()) << loose.message();
+  EXPECT_EQ(loose->count(VertexClass::kTight) + loose->count(VertexClass::kControl), 0u);  // it would hang on nothing
+
+  auto anchored = classify_regions(index, cone, RegionSettings{});
+  ASSERT_TRUE(anchored.ok()) << anchored.message();
+  std::size_t tight_triangles = 0;
+  for (std::size_t t = 0; t < cone.triangles.size(); ++t) {
+    if (!anchored->triangle_tight[t]) continue;
+    ++tight_triangles;
+    for (std::uint32_t v : cone.triangles[t].v) EXPECT_GT(cone.positions[v].y(), 0.6f);  // the closest rings, at the top
+  }
+  EXPECT_EQ(tight_triangles, (cone.triangles.size() + 3) / 4);
+  EXPECT_GT(anchored->count(VertexClass::kControl), 0u);
+  RegionSettings bad;
+  bad.free_piece_anchor = 2;
+  EXPECT_FALSE(classify_regions(index, cone, bad).ok());
+}
+
 TEST(SkinTransfer, SeedModeCopiesTheNearestVertexAndTheDefaultInterpolates) {
   const Body body = test::make_cylinder_body(3, 0.1f);
   const TriangleMesh garment = offset_surface(body, 0.001f);

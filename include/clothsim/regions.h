@@ -33,6 +33,11 @@ struct RegionSettings {
   /// Tight islands smaller than this fraction of the garment's triangles become loose (a patch of
   /// cloth that happens to touch a thigh must not be dragged along by it). 0 keeps every island.
   Real min_tight_island = Real(0.02);
+  /// A piece of cloth (connected component) left with no tight polygon hangs on nothing: this
+  /// fraction of its polygons, its closest to the body, are made tight. A close-fitting garment
+  /// whose gap is even (jeans 2 cm off the legs everywhere) has no polygon under the seed's
+  /// threshold. 0 lets such a piece fall freely (build_garment warns).
+  Real free_piece_anchor = Real(0.25);
   /// Cordier & Magnenat-Thalmann's third class: loose regions wrapped around a limb bone.
   bool detect_sleeves = false;
   /// Fraction of the full turn a loose region must cover around a bone to be a sleeve.
