@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
@@ -11,6 +12,7 @@
 #include "clothsim/body.h"
 #include "clothsim/config.h"
 #include "clothsim/pose.h"
+#include "clothsim/result.h"
 #include "clothsim/skeleton.h"
 #include "clothsim/skinned_mesh.h"
 
@@ -31,6 +33,18 @@ namespace detail {
 void assert_failed(const char* expression, const char* message, const char* file, int line) {
   g_assert_handler.load()(expression, message, file, line);
   // A handler that returns did not stop the program; contracts must not continue silently.
+  std::abort();
+}
+void value_of_error(const Error& error) {
+  const std::string message = "Result::value() on an error: " + error.message;
+  std::fprintf(stderr, "clothsim: %s\n", message.c_str());
+  assert_failed("ok()", message.c_str(), __FILE__, __LINE__);
+  std::abort();
+}
+
+void error_of_value() {
+  std::fprintf(stderr, "clothsim: Result::error() on a value\n");
+  assert_failed("!ok()", "Result::error() on a value", __FILE__, __LINE__);
   std::abort();
 }
 }  // namespace detail

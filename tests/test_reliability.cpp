@@ -357,3 +357,26 @@ TEST(BadInput, AGarmentInOtherUnitsIsRefusedNamingTheLikelyUnit) {
   ASSERT_FALSE(asset.ok());
   EXPECT_NE(asset.message().find("centimetres"), std::string::npos) << asset.message();
 }
+
+// Reading the value of an error is a programming error: in every build it stops the program with
+// the error's message (never std::bad_variant_access, never a silent abort), through the
+// replaceable assert handler.
+TEST(BadInput, ValueOfAnErrorStopsWithTheErrorsMessageInEveryBuild) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_DEATH((void)Result<int>(make_error(ErrorCode::kIoError, "no such file")).value(),
+               "Result::value\\(\\) on an error: no such file");
+  EXPECT_DEATH((void)Result<int>(3).error(), "Result::error\\(\\) on a value");
+  EXPECT_DEATH((void)Status().error(), "Result::error\\(\\) on a value");
+
+  struct Reported {};
+  static std::string seen;
+  const AssertHandler previous = set_assert_handler([](const char*, const char* message, const char*, int) {
+    seen = message;
+    throw Reported{};
+  });
+  EXPECT_THROW((void)Result<std::string>(make_error(ErrorCode::kParseError, "bad line 3")).value(), Reported);
+  set_assert_handler(previous);
+  EXPECT_EQ(seen, "Result::value() on an error: bad line 3");
+  const Result<int> fine(7);
+  EXPECT_EQ(fine.value(), 7);
+}

@@ -26,6 +26,16 @@ struct Error {
 
 inline Error make_error(ErrorCode code, std::string message) { return Error{code, std::move(message)}; }
 
+namespace detail {
+/// Result::value() on an error, or error() on a value: a programming error, checked in every
+/// build. It prints the error's message to stderr, calls the assert handler (assert.h) and aborts;
+/// it never returns and never throws (unless an installed handler does).
+[[noreturn]] void value_of_error(const Error& error);
+[[noreturn]] void error_of_value();
+}  // namespace detail
+
+/// A value or an error. Reading the value of an error (or the error of a value) is a programming
+/// error that stops the program with the error's message, in every build: test ok() first.
 template <class T>
 class [[nodiscard]] Result {
  public:
@@ -36,16 +46,16 @@ class [[nodiscard]] Result {
   explicit operator bool() const { return ok(); }
 
   T& value() & {
-    CLOTHSIM_ASSERT(ok(), "Result::value() on an error");
-    return std::get<0>(m_state);
+    if (!ok()) detail::value_of_error(*std::get_if<1>(&m_state));
+    return *std::get_if<0>(&m_state);
   }
   const T& value() const& {
-    CLOTHSIM_ASSERT(ok(), "Result::value() on an error");
-    return std::get<0>(m_state);
+    if (!ok()) detail::value_of_error(*std::get_if<1>(&m_state));
+    return *std::get_if<0>(&m_state);
   }
   T&& value() && {
-    CLOTHSIM_ASSERT(ok(), "Result::value() on an error");
-    return std::get<0>(std::move(m_state));
+    if (!ok()) detail::value_of_error(*std::get_if<1>(&m_state));
+    return std::move(*std::get_if<0>(&m_state));
   }
   T* operator->() { return &value(); }
   const T* operator->() const { return &value(); }
@@ -53,8 +63,8 @@ class [[nodiscard]] Result {
   const T& operator*() const& { return value(); }
 
   const Error& error() const {
-    CLOTHSIM_ASSERT(!ok(), "Result::error() on a value");
-    return std::get<1>(m_state);
+    if (ok()) detail::error_of_value();
+    return *std::get_if<1>(&m_state);
   }
   /// The error message, or an empty string when ok.
   const std::string& message() const {
@@ -76,7 +86,7 @@ class [[nodiscard]] Result<void> {
   bool ok() const { return m_ok; }
   explicit operator bool() const { return m_ok; }
   const Error& error() const {
-    CLOTHSIM_ASSERT(!m_ok, "Result::error() on success");
+    if (m_ok) detail::error_of_value();
     return m_error;
   }
   const std::string& message() const { return m_error.message; }
