@@ -46,6 +46,7 @@ Result<int> find_clip(const Body& body, const std::string& arg, const std::strin
 struct GarmentArg {
   TriangleMesh mesh;
   std::vector<SkinWeights> binding_skin;  ///< A .mhclo's own skin (empty otherwise).
+  std::vector<std::uint32_t> hidden_body_vertices;  ///< A .mhclo's delete_verts.
 };
 
 Result<GarmentArg> load_garment_arg(const Body& body, const std::string& arg, const SceneOptions& o,
@@ -73,6 +74,7 @@ Result<GarmentArg> load_garment_arg(const Body& body, const std::string& arg, co
     }
     out.mesh = std::move(bound->mesh);
     out.binding_skin = std::move(bound->skin);
+    out.hidden_body_vertices = std::move(bound->hidden_body_vertices);
     return out;
   }
   io::ImportSettings import;
@@ -205,6 +207,7 @@ Result<Scene> make_file_scene(const SceneOptions& o, const SceneOverrides& overr
   for (const std::string& w : body->warnings) scene->warnings.push_back("body: " + w);
   scene->warnings.insert(scene->warnings.end(), facts.warnings.begin(), facts.warnings.end());
   scene->facts = std::move(facts.facts);
+  scene->hidden_body_vertices = std::move(garment->hidden_body_vertices);
   return scene;
 }
 

@@ -50,6 +50,9 @@ struct Scene {
   /// Numbers found while making it (a binding's pushed-out vertices, a retarget's scale, ...):
   /// printed by the demo and written under `scene_facts` in its --stats-json.
   std::vector<std::pair<std::string, double>> facts;
+  /// Body vertices the garment hides (a `.mhclo`'s delete_verts): a viewer does not draw the
+  /// triangles they close, so that the skin does not show through a close-fitting garment.
+  std::vector<std::uint32_t> hidden_body_vertices;
 };
 
 const std::vector<std::string>& scene_names();

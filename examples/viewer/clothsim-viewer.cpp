@@ -253,8 +253,12 @@ int main(int argc, char** argv) {
   const GarmentAsset& asset = *scene.asset;
   std::vector<std::uint32_t> cloth_idx, body_idx;
   for (const Triangle& t : asset.mesh.triangles) cloth_idx.insert(cloth_idx.end(), {t.v[0], t.v[1], t.v[2]});
-  if (scene.body)
-    for (const Triangle& t : scene.body->skin.mesh.triangles) body_idx.insert(body_idx.end(), {t.v[0], t.v[1], t.v[2]});
+  if (scene.body) {
+    std::vector<std::uint8_t> hidden(scene.body->skin.mesh.positions.size(), 0);
+    for (std::uint32_t v : scene.hidden_body_vertices) hidden[v] = 1;
+    for (const Triangle& t : scene.body->skin.mesh.triangles)
+      if (!(hidden[t.v[0]] && hidden[t.v[1]] && hidden[t.v[2]])) body_idx.insert(body_idx.end(), {t.v[0], t.v[1], t.v[2]});
+  }
   bool show_regions = false, show_proxies = false, show_springs = false, paused = false;
   // The integrators as the library lists them (its registry).
   std::vector<const char*> integrator_names;
