@@ -2,7 +2,7 @@
 # Builds the libFuzzer targets (clang, ASan + UBSan, contract checks on), replays every input
 # under fuzz/regressions/ (each one crashed or hung an earlier build), then fuzzes each target
 # from its generated seed corpus.
-#   scripts/fuzz.sh [SECONDS_PER_TARGET] [SEED] [TARGETS]   (defaults 60, 1, "import step asset";
+#   scripts/fuzz.sh [SECONDS_PER_TARGET] [SEED] [TARGETS]   (defaults 60, 1, "import step asset makehuman";
 #                                                           SEED 0 = random)
 #   scripts/fuzz.sh --ci                            (fixed seeds and execution counts, 0.5–3 min
 #                                                    per target: the same inputs on every run)
@@ -12,16 +12,16 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 seed="${2:-1}"
-targets="${3:-import step asset}"
+targets="${3:-import step asset makehuman}"
 sanitizers="${FUZZ_SANITIZERS:-address,undefined}"
-declare -A runs=([import]=-1 [step]=-1 [asset]=-1)  # -1: until the time is up
+declare -A runs=([import]=-1 [step]=-1 [asset]=-1 [makehuman]=-1)  # -1: until the time is up
 declare -A seeds=()                        # per target, instead of SEED
 if [[ "$seconds" == "--ci" ]]; then
   seconds=300
-  runs=([import]=5000 [step]=25000 [asset]=20000)  # a time bound alone would make the inputs depend on speed
+  runs=([import]=5000 [step]=25000 [asset]=20000 [makehuman]=20000)  # a time bound alone would make the inputs depend on speed
   # fuzz_step from seed 4 reaches twice the coverage of seed 1 in its 25 000 runs (4785 / 2396
   # on 026e29b; 5219 in 15 s from CI's fresh corpus at b11550e).
-  seeds=([import]=1 [step]=4 [asset]=1)
+  seeds=([import]=1 [step]=4 [asset]=1 [makehuman]=1)
 fi
 build=build-fuzz
 [[ "$sanitizers" == "address,undefined" ]] || build="build-fuzz-${sanitizers//,/-}"
@@ -35,10 +35,11 @@ cmake --build "$build" -j2
 # assimp leaks inside its importers when it throws on a malformed file (see the file).
 export LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.supp"
 corpus="$build/corpus"
-"$build/fuzz/make_corpus" "$corpus/import" "$corpus/step" "$corpus/asset"
+"$build/fuzz/make_corpus" "$corpus/import" "$corpus/step" "$corpus/asset" "$corpus/makehuman"
 "$build/fuzz/fuzz_import" fuzz/regressions/import-*.bin
 "$build/fuzz/fuzz_step" fuzz/regressions/step-*.bin
 if compgen -G "fuzz/regressions/asset-*.bin" >/dev/null; then "$build/fuzz/fuzz_asset" fuzz/regressions/asset-*.bin; fi
+if compgen -G "fuzz/regressions/makehuman-*.bin" >/dev/null; then "$build/fuzz/fuzz_makehuman" fuzz/regressions/makehuman-*.bin; fi
 # The first stack frame of a crash report that is not the sanitizer's, libFuzzer's or libc's.
 first_own_frame() {
   grep -E '^ +#[0-9]+ ' "$1" | grep -vE '__sanitizer|fuzzer::|libc\.so|nptl/|raise|abort|__interceptor|__asan|__ubsan|libclang_rt|compiler-rt|operator new|malloc|calloc|realloc' | head -1 || true  # none (an out-of-memory report has no stack)
