@@ -128,7 +128,7 @@ Status check_flags(const CLI::App& app, const SceneOptions& o) {
   const bool from_file = !o.body_file.empty();
   if (from_file && app.count("--scene") > 0) return refuse("--scene and --body each name a scene: give one of them");
   if (!from_file)
-    for (const char* flag : {"--body-units", "--body-up", "--body-mesh", "--body-rig", "--body-weights"})
+    for (const char* flag : {"--body-units", "--body-up", "--body-mesh", "--body-rig", "--body-weights", "--clip-wrap"})
       if (app.count(flag) > 0) return refuse(std::string(flag) + " applies to --body only");
   const bool has_body = from_file || o.scene == "character";
   if (!has_body) {

@@ -93,7 +93,8 @@ TEST(DemoCli, TheCharacterWearsTheGarmentAskedForAndOtherScenesRefuseOne) {
   expect_bad_input(demo("--body x.obj --body-rig rig.json"), "--body-rig without --body-weights");
   expect_bad_input(demo("--garment-skin binding"), "--garment-skin binding without a .mhclo");
   expect_bad_input(demo("--garment-skin nope"), "--garment-skin nope");
-  expect_bad_input(demo("--clip-wrap sideways"), "--clip-wrap sideways");
+  expect_bad_input(demo("--body x.glb --clip-wrap sideways"), "--clip-wrap sideways");
+  expect_bad_input(demo("--clip-wrap clamp"), "--clip-wrap on the character scene, which loops its own walk");
   expect_bad_input(demo("--clip-reference t.json"), "--clip-reference without --clip FILE");
   const std::filesystem::path mhclo = scratch() / "suit.mhclo";
   std::ofstream(mhclo) << "obj_file suit.obj\n";
