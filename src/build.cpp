@@ -182,8 +182,7 @@ Result<std::shared_ptr<const GarmentAsset>> build_garment(const Body& body, cons
   for (std::size_t v = 0; v < n; ++v) {
     const ClosestPoint& cp = asset->regions.body_point[v];
     const Triangle& tri = surface.index().triangles()[cp.triangle];
-    const Vec3 nn = cp.barycentric[0] * body_normals[tri.v[0]] + cp.barycentric[1] * body_normals[tri.v[1]] +
-                    cp.barycentric[2] * body_normals[tri.v[2]];
+    const Vec3 nn = interpolate(body_normals, tri, cp.barycentric);
     asset->bind_body_normals[v] = nn.norm() > Real(1e-12) ? Vec3(nn.normalized()) : Vec3::UnitY();
   }
 

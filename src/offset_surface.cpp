@@ -64,7 +64,7 @@ std::vector<Real> sample(const Grid& g, const SkinField& skin, const OffsetSurfa
         if (!cp.found()) continue;
         hint = cp.triangle;
         const Triangle& t = skin.triangles[cp.triangle];
-        const Vec3 n = cp.barycentric[0] * skin.normals[t.v[0]] + cp.barycentric[1] * skin.normals[t.v[1]] + cp.barycentric[2] * skin.normals[t.v[2]];
+        const Vec3 n = interpolate(skin.normals, t, cp.barycentric);
         const bool inside = (p - cp.point).dot(n) < 0;
         f[g.node(i, j, k)] = inside ? -cp.distance - spec.offset(p) : cp.distance - spec.offset(p);
       }

@@ -284,8 +284,7 @@ TEST(MakeHuman, PushOutLeavesAlmostNoVertexInsideTheBody) {
       // it decides only near the skin, where the normal's side may disagree with it; 5 mm out along
       // the skin's normal is outside for this body.
       const Triangle& t = skin.triangles[cp.triangle];
-      const Vec3 n = cp.barycentric[0] * normals[t.v[0]] + cp.barycentric[1] * normals[t.v[1]] +
-                     cp.barycentric[2] * normals[t.v[2]];
+      const Vec3 n = interpolate(normals, t, cp.barycentric);
       if ((p - cp.point).dot(n.normalized()) > 0.005f) continue;
       if (winding_number(skin, p) > 0.5) ++deep;
     }

@@ -37,6 +37,12 @@ std::size_t drop_degenerate_triangles(TriangleMesh& mesh, Real min_triangle_area
 /// `normals` is resized to #V.
 void compute_vertex_normals(Span<const Vec3> positions, Span<const Triangle> triangles, std::vector<Vec3>& normals);
 
+/// A per-vertex quantity (smooth normals, say) at a point of a triangle given by its barycentric
+/// weights (not normalised: a blend of unit normals is shorter than one).
+inline Vec3 interpolate(Span<const Vec3> per_vertex, const Triangle& t, const Vec3& barycentric) {
+  return barycentric[0] * per_vertex[t.v[0]] + barycentric[1] * per_vertex[t.v[1]] +
+         barycentric[2] * per_vertex[t.v[2]];
+}
 
 /// Each undirected edge once, as (smaller, larger) vertex index pairs, sorted.
 struct Edge {
@@ -60,7 +66,8 @@ struct Geodesics {
   std::vector<Real> distance;
   std::vector<std::int32_t> nearest_source;
 };
-Geodesics geodesic_distances(const VertexAdjacency& adjacency, Span<const Vec3> positions, Span<const std::uint8_t> is_source);
+Geodesics geodesic_distances(const VertexAdjacency& adjacency, Span<const Vec3> positions,
+                             Span<const std::uint8_t> is_source);
 
 /// Axis-aligned bounds of a point set.
 struct Aabb {

@@ -543,8 +543,7 @@ Result<MhcloGarment> load_mhclo(const std::string& path, const RiggedBody& body,
       const ClosestPoint cp = bvh.closest_point(p);
       if (!cp.found()) continue;
       const Triangle& tri = skin.triangles[cp.triangle];
-      Vec3 n = cp.barycentric[0] * normals[tri.v[0]] + cp.barycentric[1] * normals[tri.v[1]] +
-               cp.barycentric[2] * normals[tri.v[2]];
+      Vec3 n = interpolate(normals, tri, cp.barycentric);
       if (!(n.norm() > Real(1e-6))) continue;
       n.normalize();
       const Real height = (p - cp.point).dot(n);
