@@ -11,10 +11,9 @@
 #include <cstdlib>
 #include <fstream>
 #include <map>
-#include <sstream>
 
+#include "clothsim/body_surface.h"
 #include "clothsim/skeleton.h"
-#include "clothsim/spatial_index.h"
 #include "detail/text.h"
 
 namespace clothsim::io {
@@ -26,9 +25,19 @@ std::string directory_of(const std::string& path) {
   return slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
 }
 
+// The file name up to its first dot; MPFB2's "rig.cmu_mb.json" and MakeHuman's "cmu_mb.mhskel"
+// both give the rig's name, cmu_mb.
 std::string file_stem(const std::string& path) {
   std::string name = path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
+  if (name.rfind("rig.", 0) == 0) name.erase(0, 4);
   return name.substr(0, name.find('.'));
+}
+
+// For each raw mesh vertex, its body vertex, or ~0u outside the skin group.
+std::vector<std::uint32_t> mesh_to_body(const std::vector<std::uint32_t>& body_to_mesh, std::size_t mesh_vertices) {
+  std::vector<std::uint32_t> out(mesh_vertices, ~0u);
+  for (std::size_t v = 0; v < body_to_mesh.size(); ++v) out[body_to_mesh[v]] = static_cast<std::uint32_t>(v);
+  return out;
 }
 
 bool ends_with(const std::string& s, const std::string& tail) {
@@ -299,11 +308,6 @@ Result<RiggedBody> load_rigged_body(const std::string& mesh_path, const std::str
   if (!weights) return weights.error();
   out.mesh_weights = std::move(weights.value());
   out.rig_name = file_stem(rig_path);
-  if (out.rig_name == "rig" && rig_path.size() > 5) {  // MPFB2's rig.<name>.json
-    const std::string tail =
-        rig_path.substr(rig_path.find_last_of('/') == std::string::npos ? 0 : rig_path.find_last_of('/') + 1);
-    out.rig_name = tail.substr(4, tail.find('.', 4) - 4);
-  }
 
   // The skin group, renumbered in raw order.
   const std::int32_t group = out.mesh.find_group(settings.skin_group);
@@ -311,9 +315,7 @@ Result<RiggedBody> load_rigged_body(const std::string& mesh_path, const std::str
     return detail::file_error(mesh_path, ErrorCode::kInvalidArgument,
                               "no group '" + settings.skin_group + "' in the mesh");
   out.body_to_mesh = out.mesh.group_vertices(settings.skin_group);
-  std::vector<std::uint32_t> mesh_to_body(out.mesh.positions.size(), ~0u);
-  for (std::size_t v = 0; v < out.body_to_mesh.size(); ++v)
-    mesh_to_body[out.body_to_mesh[v]] = static_cast<std::uint32_t>(v);
+  const std::vector<std::uint32_t> to_body = mesh_to_body(out.body_to_mesh, out.mesh.positions.size());
   Body& body = out.body;
   for (std::uint32_t raw : out.body_to_mesh) {
     body.skin.mesh.positions.push_back(out.mesh.positions[raw]);
@@ -322,7 +324,7 @@ Result<RiggedBody> load_rigged_body(const std::string& mesh_path, const std::str
   for (std::size_t t = 0; t < out.mesh.triangles.size(); ++t) {
     if (out.mesh.triangle_group[t] != static_cast<std::uint32_t>(group)) continue;
     const Triangle& tri = out.mesh.triangles[t];
-    body.skin.mesh.triangles.push_back({{mesh_to_body[tri.v[0]], mesh_to_body[tri.v[1]], mesh_to_body[tri.v[2]]}});
+    body.skin.mesh.triangles.push_back({{to_body[tri.v[0]], to_body[tri.v[1]], to_body[tri.v[2]]}});
   }
   body.skeleton = std::move(skeleton.value());
   body.mesh_names.push_back(settings.skin_group);
@@ -523,12 +525,10 @@ Result<MhcloGarment> load_mhclo(const std::string& path, const RiggedBody& body,
   }
 
   // Hidden body vertices, as body indices.
-  std::vector<std::uint32_t> mesh_to_body(n_mesh, ~0u);
-  for (std::size_t v = 0; v < body.body_to_mesh.size(); ++v)
-    mesh_to_body[body.body_to_mesh[v]] = static_cast<std::uint32_t>(v);
+  const std::vector<std::uint32_t> to_body = mesh_to_body(body.body_to_mesh, n_mesh);
   for (long raw : deleted)
-    if (mesh_to_body[static_cast<std::size_t>(raw)] != ~0u)
-      out.hidden_body_vertices.push_back(mesh_to_body[static_cast<std::size_t>(raw)]);
+    if (to_body[static_cast<std::size_t>(raw)] != ~0u)
+      out.hidden_body_vertices.push_back(to_body[static_cast<std::size_t>(raw)]);
   std::sort(out.hidden_body_vertices.begin(), out.hidden_body_vertices.end());
   out.hidden_body_vertices.erase(std::unique(out.hidden_body_vertices.begin(), out.hidden_body_vertices.end()),
                                  out.hidden_body_vertices.end());
@@ -536,11 +536,11 @@ Result<MhcloGarment> load_mhclo(const std::string& path, const RiggedBody& body,
   // Out of the body: the binding was made on a different body shape and leaves some vertices inside.
   if (settings.push_out > 0) {
     const TriangleMesh& skin = body.body.skin.mesh;
-    const TriangleBvh bvh(skin.positions, skin.triangles);
+    const BodySurface surface(body.body);
     std::vector<Vec3> normals;
     compute_vertex_normals(skin.positions, skin.triangles, normals);
     for (Vec3& p : out.mesh.positions) {
-      const ClosestPoint cp = bvh.closest_point(p);
+      const ClosestPoint cp = surface.index().closest_point(p);
       if (!cp.found()) continue;
       const Triangle& tri = skin.triangles[cp.triangle];
       Vec3 n = interpolate(normals, tri, cp.barycentric);
