@@ -132,13 +132,11 @@ void detect_sleeves(const Body& body, const TriangleMesh& garment, const VertexA
 // of cloth they lie on (its connected component) turn loose unless every vertex of a triangle was
 // painted tight.
 void drop_small_tight_islands(const TriangleMesh& garment, const std::vector<PaintedClass>& painted, Real fraction,
-                              std::vector<std::uint8_t>& tight) {
+                              detail::UnionFind& pieces, std::vector<std::uint8_t>& tight) {
   const std::size_t nt = garment.triangles.size(), nv = garment.positions.size();
-  detail::UnionFind islands(nv), pieces(nv);
-  for (std::size_t t = 0; t < nt; ++t) {
-    pieces.join(garment.triangles[t]);
+  detail::UnionFind islands(nv);
+  for (std::size_t t = 0; t < nt; ++t)
     if (tight[t]) islands.join(garment.triangles[t]);
-  }
   std::vector<std::uint32_t> island_size(nv, 0), piece_size(nv, 0);
   for (std::size_t t = 0; t < nt; ++t) {
     ++piece_size[pieces.root(garment.triangles[t].v[0])];
@@ -153,22 +151,20 @@ void drop_small_tight_islands(const TriangleMesh& garment, const std::vector<Pai
   }
 }
 
-// A piece of cloth with no tight polygon (fewer than `island` of it, so none once small islands
-// are dropped) hangs on nothing and falls off the body: its polygons closest to the body are made
-// tight until `anchor` of the piece is. A close-fitting garment whose gap is even everywhere (jeans
-// 2 cm off the legs) has no polygon under the seed's threshold. Painted loose polygons stay loose.
+// A piece of cloth with no tight polygon (after small islands are dropped) hangs on nothing and
+// falls off the body: its polygons closest to the body are made tight until `anchor` of the piece
+// is. A close-fitting garment whose gap is even everywhere (jeans 2 cm off the legs) has no
+// polygon under the seed's threshold. Painted loose polygons stay loose.
 void anchor_free_pieces(const TriangleMesh& garment, const std::vector<PaintedClass>& painted, const std::vector<Real>& distance,
-                        Real island, Real anchor, std::vector<std::uint8_t>& tight) {
+                        Real anchor, detail::UnionFind& pieces, std::vector<std::uint8_t>& tight) {
   const std::size_t nt = garment.triangles.size(), nv = garment.positions.size();
-  detail::UnionFind pieces(nv);
-  for (const Triangle& t : garment.triangles) pieces.join(t);
   std::vector<std::vector<std::uint32_t>> members(nv);
   for (std::size_t t = 0; t < nt; ++t) members[pieces.root(garment.triangles[t].v[0])].push_back(static_cast<std::uint32_t>(t));
   for (std::vector<std::uint32_t>& piece : members) {
     if (piece.empty()) continue;
     std::size_t have = 0;
     for (std::uint32_t t : piece) have += tight[t];
-    if (have > 0 && double(have) >= double(island) * double(piece.size())) continue;
+    if (have > 0) continue;
     const auto want = static_cast<std::size_t>(std::ceil(double(anchor) * double(piece.size())));
     std::sort(piece.begin(), piece.end(), [&](std::uint32_t a, std::uint32_t b) { return distance[a] < distance[b]; });
     for (std::size_t k = 0; k < piece.size() && have < want; ++k) {
@@ -246,9 +242,10 @@ void classify_triangles(const TriangleMesh& garment, const std::vector<PaintedCl
     }
     map.triangle_tight[t] = tight ? 1 : 0;
   }
-  if (settings.min_tight_island > 0) drop_small_tight_islands(garment, painted, settings.min_tight_island, map.triangle_tight);
-  if (settings.free_piece_anchor > 0)
-    anchor_free_pieces(garment, painted, tri_distance, settings.min_tight_island, settings.free_piece_anchor, map.triangle_tight);
+  detail::UnionFind pieces(garment.positions.size());  // the garment's pieces of cloth
+  for (const Triangle& t : garment.triangles) pieces.join(t);
+  if (settings.min_tight_island > 0) drop_small_tight_islands(garment, painted, settings.min_tight_island, pieces, map.triangle_tight);
+  if (settings.free_piece_anchor > 0) anchor_free_pieces(garment, painted, tri_distance, settings.free_piece_anchor, pieces, map.triangle_tight);
 }
 
 // Vertex classes from their polygons: tight and loose neighbours make a control point; a vertex

@@ -66,8 +66,7 @@ struct Geodesics {
   std::vector<Real> distance;
   std::vector<std::int32_t> nearest_source;
 };
-Geodesics geodesic_distances(const VertexAdjacency& adjacency, Span<const Vec3> positions,
-                             Span<const std::uint8_t> is_source);
+Geodesics geodesic_distances(const VertexAdjacency& adjacency, Span<const Vec3> positions, Span<const std::uint8_t> is_source);
 
 /// Axis-aligned bounds of a point set.
 struct Aabb {
