@@ -33,12 +33,11 @@ Result<int> find_clip(const Body& body, const std::string& arg, const std::strin
   if (by_name >= 0) return by_name;
   char* end = nullptr;
   const long index = std::strtol(arg.c_str(), &end, 10);
-  if (end != nullptr && *end == '\0' && index >= 0 && index < static_cast<long>(body.clips.size()))
-    return static_cast<int>(index);
+  if (end != nullptr && *end == '\0' && index >= 0 && index < static_cast<long>(body.clips.size())) return static_cast<int>(index);
   std::vector<std::string> names;
   for (const AnimationClip& c : body.clips) names.push_back(c.name);
-  return make_error(ErrorCode::kInvalidArgument, "'" + file + "' has no clip '" + arg +
-                                                     "' (clips: " + (names.empty() ? "none" : joined(names)) + ")");
+  return make_error(ErrorCode::kInvalidArgument,
+                    "'" + file + "' has no clip '" + arg + "' (clips: " + (names.empty() ? "none" : joined(names)) + ")");
 }
 
 // The garment to dress `body` in: a built-in fitted to it, a `.mhclo` bound to a rigged
@@ -151,8 +150,7 @@ Status check_flags(const CLI::App& app, const SceneOptions& o) {
   const bool garment_file = !o.garments.empty() && !is_builtin_garment(o.garments[0]);
   if (!garment_file)
     for (const char* flag : {"--garment-units", "--garment-up", "--garment-mesh"})
-      if (app.count(flag) > 0)
-        return refuse(std::string(flag) + " applies to a garment file only, not to a built-in garment");
+      if (app.count(flag) > 0) return refuse(std::string(flag) + " applies to a garment file only, not to a built-in garment");
   return {};
 }
 
@@ -201,9 +199,7 @@ Result<Scene> make_file_scene(const SceneOptions& o, const SceneOverrides& overr
   const int c = clip.value();
   scene->description = "'" + garment_name + "' on '" + o.body_file + "'" +
                        (c >= 0 ? ", clip '" + body->clips[static_cast<std::size_t>(c)].name + "'" : ", rest pose");
-  if (c >= 0)
-    scene->frames =
-        std::max(60, static_cast<int>(std::ceil(body->clips[static_cast<std::size_t>(c)].duration * scene->fps)));
+  if (c >= 0) scene->frames = std::max(60, static_cast<int>(std::ceil(body->clips[static_cast<std::size_t>(c)].duration * scene->fps)));
   for (const std::string& w : body->warnings) scene->warnings.push_back("body: " + w);
   scene->warnings.insert(scene->warnings.end(), facts.warnings.begin(), facts.warnings.end());
   scene->facts = std::move(facts.facts);
@@ -233,9 +229,8 @@ void add_scene_options(CLI::App& app, SceneOptions& o) {
   app.add_option("--garment-skin", o.garment_skin,
                  "transfer (skin transfer from the body) | binding (a .mhclo's own skin)")
       ->capture_default_str();
-  app.add_option(
-      "--garment", o.garments,
-      "garment file in the body's bind pose, or a built-in fitted to the body: " + joined(builtin_garment_names()));
+  app.add_option("--garment", o.garments,
+                 "garment file in the body's bind pose, or a built-in fitted to the body: " + joined(builtin_garment_names()));
   app.add_option("--garment-units", o.garment_units, "units of a --garment file: m, dm, cm, mm")->capture_default_str();
   app.add_option("--garment-up", o.garment_up, "up axis of a --garment file: x, y, z")->capture_default_str();
   app.add_option("--garment-mesh", o.garment_meshes, "only these meshes of a --garment file (repeatable)");

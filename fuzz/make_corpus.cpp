@@ -51,15 +51,13 @@ void write_asset_seeds(const std::filesystem::path& dir) {
   const auto save = [&](const char* name, const Result<std::shared_ptr<const GarmentAsset>>& asset) {
     std::vector<std::uint8_t> bytes;
     if (!asset || !save_asset(*asset.value(), bytes)) return;
-    for (char first : {'\0', '\1', '\2', '\3'})
-      write(dir / (std::string(name) + "-" + std::to_string(int(first))),
-            std::string(1, first) + std::string(bytes.begin(), bytes.end()));
+    for (char first : {'\0', '\1', '\2', '\3'}) write(dir / (std::string(name) + "-" + std::to_string(int(first))),
+                                                   std::string(1, first) + std::string(bytes.begin(), bytes.end()));
   };
   save("cloth", build_cloth(grid, {Pin{0, kWorldJoint}}, b));
   BuildSettings strand;
   strand.springs.total_mass = 1;
-  save("strand", build_strands({Vec3(0, 0, 0), Vec3(0, -0.1f, 0), Vec3(0, -0.2f, 0)}, {{0, 1}, {1, 2}},
-                               {Pin{0, kWorldJoint}}, strand));
+  save("strand", build_strands({Vec3(0, 0, 0), Vec3(0, -0.1f, 0), Vec3(0, -0.2f, 0)}, {{0, 1}, {1, 2}}, {Pin{0, kWorldJoint}}, strand));
   BuildSettings jointed;
   ColliderProxy capsule;
   capsule.shape = ColliderShape::capsule(0.05f, 0.1f);
@@ -97,35 +95,30 @@ int main(int argc, char** argv) {
   write(import_dir / "garment-grid.obj", std::string(1, '\x08') + grid_obj(4));
   write(import_dir / "coloured.obj", std::string(1, '\0') + "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nf 1 2 3\n");
   // A glTF triangle with its buffer as a data URI: 3 float positions, 3 ushort indices.
-  write(
-      import_dir / "triangle.gltf",
-      std::string(1, '\1') +
-          R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],)"
-          R"("meshes":[{"primitives":[{"attributes":{"POSITION":1},"indices":0}]}],)"
-          R"("buffers":[{"byteLength":44,"uri":"data:application/octet-stream;base64,AAABAAIAAAAAAAAAAAAAAAAAAAAAAIA/AAAAAAAAAAAAAAAAAACAPwAAAAA="}],)"
-          R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":6,"target":34963},{"buffer":0,"byteOffset":8,"byteLength":36,"target":34962}],)"
-          R"("accessors":[{"bufferView":0,"componentType":5123,"count":3,"type":"SCALAR","max":[2],"min":[0]},)"
-          R"({"bufferView":1,"componentType":5126,"count":3,"type":"VEC3","max":[1,1,0],"min":[0,0,0]}]})");
-  write(import_dir / "triangle.x",
-        std::string(1, '\3') +
-            "xof 0303txt 0032\nMesh tri {\n 3;\n 0.0;0.0;0.0;,\n 1.0;0.0;0.0;,\n 0.0;1.0;0.0;;\n 1;\n 3;0,1,2;;\n}\n");
-  write(
-      import_dir / "triangle.dae",
-      std::string(1, '\5') +
-          R"(<?xml version="1.0"?><COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">)"
-          R"(<library_geometries><geometry id="g"><mesh><source id="p"><float_array id="a" count="9">0 0 0 1 0 0 0 1 0</float_array>)"
-          R"(<technique_common><accessor source="#a" count="3" stride="3"><param name="X" type="float"/><param name="Y" type="float"/>)"
-          R"(<param name="Z" type="float"/></accessor></technique_common></source><vertices id="v"><input semantic="POSITION" source="#p"/>)"
-          R"(</vertices><triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles></mesh>)"
-          R"(</geometry></library_geometries><library_visual_scenes><visual_scene id="s"><node><instance_geometry url="#g"/></node>)"
-          R"(</visual_scene></library_visual_scenes><scene><instance_visual_scene url="#s"/></scene></COLLADA>)");
-  write(import_dir / "triangle.ply",
-        std::string(1, '\6') +
-            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-            "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  write(import_dir / "triangle.gltf",
+        std::string(1, '\1') +
+            R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],)"
+            R"("meshes":[{"primitives":[{"attributes":{"POSITION":1},"indices":0}]}],)"
+            R"("buffers":[{"byteLength":44,"uri":"data:application/octet-stream;base64,AAABAAIAAAAAAAAAAAAAAAAAAAAAAIA/AAAAAAAAAAAAAAAAAACAPwAAAAA="}],)"
+            R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":6,"target":34963},{"buffer":0,"byteOffset":8,"byteLength":36,"target":34962}],)"
+            R"("accessors":[{"bufferView":0,"componentType":5123,"count":3,"type":"SCALAR","max":[2],"min":[0]},)"
+            R"({"bufferView":1,"componentType":5126,"count":3,"type":"VEC3","max":[1,1,0],"min":[0,0,0]}]})");
+  write(import_dir / "triangle.x", std::string(1, '\3') +
+                                       "xof 0303txt 0032\nMesh tri {\n 3;\n 0.0;0.0;0.0;,\n 1.0;0.0;0.0;,\n 0.0;1.0;0.0;;\n 1;\n 3;0,1,2;;\n}\n");
+  write(import_dir / "triangle.dae",
+        std::string(1, '\5') +
+            R"(<?xml version="1.0"?><COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">)"
+            R"(<library_geometries><geometry id="g"><mesh><source id="p"><float_array id="a" count="9">0 0 0 1 0 0 0 1 0</float_array>)"
+            R"(<technique_common><accessor source="#a" count="3" stride="3"><param name="X" type="float"/><param name="Y" type="float"/>)"
+            R"(<param name="Z" type="float"/></accessor></technique_common></source><vertices id="v"><input semantic="POSITION" source="#p"/>)"
+            R"(</vertices><triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles></mesh>)"
+            R"(</geometry></library_geometries><library_visual_scenes><visual_scene id="s"><node><instance_geometry url="#g"/></node>)"
+            R"(</visual_scene></library_visual_scenes><scene><instance_visual_scene url="#s"/></scene></COLLADA>)");
+  write(import_dir / "triangle.ply", std::string(1, '\6') +
+                                         "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                                         "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   write(import_dir / "triangle.stl", std::string(1, '\7') +
-                                         "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex "
-                                         "0 1 0\nendloop\nendfacet\nendsolid t\n");
+                                         "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
   std::mt19937 rng(2026);
   for (int i = 0; i < 16; ++i) {
     std::string bytes(64 + 64 * static_cast<std::size_t>(i), '\0');
