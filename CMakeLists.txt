@@ -8,6 +8,7 @@ endif()
 option(CLOTHSIM_BUILD_TESTS "Build the unit tests" ${PROJECT_IS_TOP_LEVEL})
 option(CLOTHSIM_BUILD_EXAMPLES "Build the demo, the viewer and the examples" ${PROJECT_IS_TOP_LEVEL})
 option(CLOTHSIM_BUILD_BENCHMARKS "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(CLOTHSIM_WITH_IMPORT "Import bodies and garments through assimp (OFF: a core without assimp; io::load_body etc. return kUnsupported)" ON)
 option(CLOTHSIM_ENABLE_ASSERTS "Check contracts (CLOTHSIM_ASSERT) in every build type" OFF)
 option(CLOTHSIM_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(CLOTHSIM_WERROR "Treat warnings as errors" OFF)
@@ -23,7 +24,9 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fcl 0.6 REQUIRED)
-find_package(assimp 5 REQUIRED)
+if(CLOTHSIM_WITH_IMPORT)
+  find_package(assimp 5 REQUIRED)
+endif()
 find_package(nlohmann_json 3 REQUIRED)  # header-only, private to the MakeHuman readers
 
 # Warnings for our own targets only (dependencies' headers are system includes).
@@ -77,9 +80,9 @@ add_library(clothsim
   src/collision/fcl_backend.cpp
   src/collision/fitting.cpp
   src/collision/shapes.cpp
-  src/io/assimp_import.cpp
   src/io/makehuman.cpp
   src/io/obj.cpp
+  src/io/units.cpp
   src/solvers/explicit.cpp
   src/solvers/fast_mass_spring.cpp
   src/solvers/implicit.cpp
@@ -99,7 +102,13 @@ target_compile_features(clothsim PUBLIC cxx_std_17)
 target_include_directories(clothsim
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(clothsim PUBLIC Eigen3::Eigen PRIVATE fcl assimp::assimp $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+target_link_libraries(clothsim PUBLIC Eigen3::Eigen PRIVATE fcl $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+if(CLOTHSIM_WITH_IMPORT)
+  target_sources(clothsim PRIVATE src/io/assimp_import.cpp)
+  target_link_libraries(clothsim PRIVATE assimp::assimp)
+else()
+  target_sources(clothsim PRIVATE src/io/no_import.cpp)
+endif()
 clothsim_warnings(clothsim)
 if(CLOTHSIM_ENABLE_ASSERTS)
   target_compile_definitions(clothsim PUBLIC CLOTHSIM_ENABLE_ASSERTS)
@@ -130,6 +139,15 @@ install(FILES ${PROJECT_BINARY_DIR}/clothsimConfig.cmake ${PROJECT_BINARY_DIR}/c
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clothsim)
 install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/clothsim)
 
+if(NOT CLOTHSIM_WITH_IMPORT)
+  # The programs, tests and benchmarks load real assets: a core without assimp is the library alone.
+  foreach(part TESTS EXAMPLES BENCHMARKS)
+    if(CLOTHSIM_BUILD_${part})
+      message(STATUS "clothsim: CLOTHSIM_WITH_IMPORT=OFF builds the library only (CLOTHSIM_BUILD_${part} ignored)")
+      set(CLOTHSIM_BUILD_${part} OFF)
+    endif()
+  endforeach()
+endif()
 if(CLOTHSIM_BUILD_EXAMPLES OR CLOTHSIM_BUILD_TESTS OR CLOTHSIM_BUILD_BENCHMARKS)
   add_subdirectory(examples/scenes)
 endif()

@@ -1,4 +1,5 @@
-// Builds a pinned cloth and steps it through the installed package.
+// Builds a pinned cloth and steps it through the installed package; checks that the package's
+// importer is there or not, as the build that made it was configured (CLOTHSIM_WITH_IMPORT).
 #include <clothsim/clothsim.h>
 
 #include <cstdio>
@@ -24,6 +25,14 @@ int main() {
   const Pose pose;
   for (int i = 0; i < 60; ++i)
     if (!garment->step(pose, 1.0f / 60.0f).ok()) return 1;
+#ifdef EXPECT_IMPORT
+  if (io::import_available() != bool(EXPECT_IMPORT)) return std::fprintf(stderr, "import_available() is wrong\n"), 1;
+#endif
+  if (!io::import_available()) {
+    const auto body = io::load_body("any.glb");
+    if (body || body.error().code != ErrorCode::kUnsupported) return std::fprintf(stderr, "load_body without assimp\n"), 1;
+    std::printf("built without assimp: %s\n", body.message().c_str());
+  }
   std::printf("clothsim %s: bottom corner at y = %.3f\n", version_string(), garment->positions()[n * n - 1].y());
   return garment->positions()[n * n - 1].y() < 0.01f ? 0 : 1;
 }

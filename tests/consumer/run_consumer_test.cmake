@@ -27,7 +27,7 @@ if(rc)
 endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -DCMAKE_BUILD_TYPE=${CONFIG}
                         -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DHELLO_SOURCE=${HELLO}
-                        -DREADME_EXAMPLE=${WORK_DIR}/readme_example.cpp
+                        -DREADME_EXAMPLE=${WORK_DIR}/readme_example.cpp ${CONSUMER_ARGS}
                         # A sanitized library needs the sanitizer runtime at the consumer's link.
                         "-DCMAKE_EXE_LINKER_FLAGS=${LINK_FLAGS}" RESULT_VARIABLE rc)
 if(rc)
@@ -36,6 +36,19 @@ endif()
 execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build --config ${CONFIG} RESULT_VARIABLE rc)
 if(rc)
   message(FATAL_ERROR "build failed: ${rc}")
+endif()
+# The programs of the build tree are installed beside the library, and run from there.
+foreach(program examples/clothsim-demo examples/clothsim-viewer benchmarks/clothsim-bench)
+  get_filename_component(name ${program} NAME)
+  if(EXISTS ${BUILD_DIR}/${program} AND NOT EXISTS ${WORK_DIR}/prefix/bin/${name})
+    message(FATAL_ERROR "cmake --install did not install ${name}")
+  endif()
+endforeach()
+if(EXISTS ${WORK_DIR}/prefix/bin/clothsim-demo)
+  execute_process(COMMAND ${WORK_DIR}/prefix/bin/clothsim-demo --frames 2 RESULT_VARIABLE rc OUTPUT_QUIET)
+  if(rc)
+    message(FATAL_ERROR "the installed clothsim-demo failed: ${rc}")
+  endif()
 endif()
 foreach(program consumer hello_clothsim readme_example)
   execute_process(COMMAND ${WORK_DIR}/build/${program} RESULT_VARIABLE rc)

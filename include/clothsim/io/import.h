@@ -2,7 +2,10 @@
 //
 // Asset import through assimp (.X, glTF/GLB, FBX, Collada, OBJ and whatever else assimp reads):
 // animated skinned bodies and garments, converted to the library's canonical frame (metres, +Y
-// up). No assimp type appears here; every assimp call lives in src/io/assimp_import.cpp.
+// up). No assimp type appears here; every assimp call lives in src/io/assimp_import.cpp. A library
+// built with -DCLOTHSIM_WITH_IMPORT=OFF has no assimp: the loaders below then return kUnsupported
+// (import_available() says which), while units, axes and the readers of io/obj.h and
+// io/makehuman.h work the same.
 #pragma once
 
 #include <cstdint>
@@ -17,6 +20,9 @@ namespace clothsim::io {
 
 enum class Units { kMetres, kDecimetres, kCentimetres, kMillimetres };
 enum class UpAxis { kY, kZ, kX };
+
+/// True when the library was built with assimp (CLOTHSIM_WITH_IMPORT=ON, the default).
+bool import_available();
 
 /// Parses "m", "dm", "cm", "mm" / "x", "y", "z"; false if unknown.
 bool units_from_string(const std::string& text, Units& out);
