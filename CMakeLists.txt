@@ -57,6 +57,7 @@ add_library(clothsim
   src/build.cpp
   src/builtin_garments.cpp
   src/core.cpp
+  src/debug_draw.cpp
   src/forces.cpp
   src/garment.cpp
   src/landmarks.cpp

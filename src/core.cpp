@@ -12,6 +12,7 @@
 #include "clothsim/body.h"
 #include "clothsim/config.h"
 #include "clothsim/pose.h"
+#include "clothsim/profiler.h"
 #include "clothsim/result.h"
 #include "clothsim/skeleton.h"
 #include "clothsim/skinned_mesh.h"
@@ -24,6 +25,18 @@ namespace {
 void default_assert_handler(const char*, const char*, const char*, int) { std::abort(); }
 std::atomic<AssertHandler> g_assert_handler{&default_assert_handler};
 }  // namespace
+
+namespace {
+ProfilerHooks g_profiler_hooks;
+}  // namespace
+
+ProfilerHooks set_profiler_hooks(const ProfilerHooks& hooks) {
+  CLOTHSIM_ASSERT((hooks.begin_zone == nullptr) == (hooks.end_zone == nullptr), "set_profiler_hooks: set both hooks or neither");
+  const ProfilerHooks previous = g_profiler_hooks;
+  g_profiler_hooks = hooks.begin_zone != nullptr && hooks.end_zone != nullptr ? hooks : ProfilerHooks{};
+  return previous;
+}
+const ProfilerHooks& profiler_hooks() { return g_profiler_hooks; }
 
 AssertHandler set_assert_handler(AssertHandler handler) {
   return g_assert_handler.exchange(handler != nullptr ? handler : &default_assert_handler);

@@ -154,6 +154,7 @@ Status Garment::save_state(std::vector<std::uint8_t>& out) const { return detail
 Status Garment::restore_state(Span<const std::uint8_t> data) { return detail::restore_state(*m_impl, data); }
 
 Span<const Transform> Garment::proxy_transforms() const { return m_impl->state.proxy_world; }
+void Garment::debug_draw(DebugRenderer& renderer, const DebugDrawSettings& what) const { detail::debug_draw(*m_impl, renderer, what); }
 const StageTimings& Garment::timings() const { return m_impl->timings; }
 const StepStats& Garment::stats() const { return m_impl->stats; }
 double Garment::time() const { return m_impl->state.time; }

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "detail/profile_zone.h"
 #include "simulation.h"
 
 namespace clothsim::detail {
@@ -72,7 +73,9 @@ double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, st
   std::uint32_t clamped = 0;
   double collide_us = 0;
   for (int k = 0; k < substeps; ++k) {
+    const ProfileZone substep_zone("clothsim.substep");
     const Real a0 = Real(k) / Real(substeps), a1 = Real(k + 1) / Real(substeps);
+    zone_begin("clothsim.solve");
     prepare_substep(in, all(nk), a1, h_sim, st, scratch);
     if (windy)
       external_accelerations(in, m.wind, static_cast<Real>(st.time) + a0 * frame_dt, all(nd), all(net.triangles.size()), st,
@@ -83,9 +86,13 @@ double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, st
     m.stats.solver_iterations += m.solver->iterations_run;
     m.stats.refactors += m.solver->refactors;
     if (!m.solver->converged) warnings |= kWarnSolverNotConverged;
+    zone_end("clothsim.solve");
+    zone_begin("clothsim.limits");
     apply_limits(in, all(net.tethers.size()), all(m.cooked->limited.size()), a1, h, st);
     clamped = std::max(clamped, clamp_speeds(in, all(nd), st));
+    zone_end("clothsim.limits");
     if (collide) {
+      const ProfileZone collide_zone("clothsim.collide");
       const auto tc = Clock::now();
       m.collision.place_substep(a0, a1);
       m.collision.collide(net, st.x.data(), st.v.data(), scratch.x_start.data(), h, s, scratch.held, st.contact_normals,
@@ -184,21 +191,24 @@ StepResult advance(Simulation& m, const Pose& pose, Real dt) {
   m.stats = StepStats{};
 
   // Skin: every vertex on the step after a reset, whose particles then take their targets' velocity.
+  zone_begin("clothsim.skin");
   const bool after_reset = st.just_reset && !first_step;
   skin_matrices(in, pose, m.scratch);
   if (after_reset)
     skin_all_targets(in, m.scratch, st);
   else
     skin_targets(in, m.scratch, all(m.cooked->skin_every_step.size()), all(m.cooked->normal_every_step.size()), st);
-  const auto t_skin = Clock::now();
   if (after_reset) {
     start_with_target_velocity(in, all(net.dynamic_count), plan.dt, st);
     st.just_reset = false;
     st.velocity_is_physical = true;
   }
+  const auto t_skin = Clock::now();
+  zone_end("clothsim.skin");
 
   // Proxies move from where they were to where the pose puts them; inertia scaling carries a
   // share (1 − scale) of the character's world motion at once (particles, targets, proxies' start).
+  zone_begin("clothsim.proxies");
   const bool collide = s.collision.enabled && !m.collision.idle();
   m.collision.begin_frame(st.proxy_world);
   place_proxies(in, pose, st);
@@ -210,6 +220,7 @@ StepResult advance(Simulation& m, const Pose& pose, Real dt) {
   }
   if (collide) m.collision.broadphase(net, st.x.data(), st.v.data(), plan.dt, s, warnings);
   const auto t_proxies = Clock::now();
+  zone_end("clothsim.proxies");
 
   const int substeps = s.substeps * plan.splits;
   if (integrator_info(s.integrator)->conditionally_stable && plan.dt / Real(substeps) > m.stable_step)
@@ -221,11 +232,13 @@ StepResult advance(Simulation& m, const Pose& pose, Real dt) {
   if (s.overstretch_limit > 0) watch_overstretch(m, warnings);
   const auto t_solve = Clock::now();
 
+  zone_begin("clothsim.output");
   output(m, plan.dt);  // tight vertices' velocities from the last targets
   std::copy(st.skinned.begin(), st.skinned.end(), st.skinned_prev.begin());
   st.world_prev = pose.world;
   st.time += plan.dt;
   const auto t_end = Clock::now();
+  zone_end("clothsim.output");
 
   m.timings.skin_us = micros(t0, t_skin);
   m.timings.proxies_us = micros(t_skin, t_proxies);
@@ -238,8 +251,12 @@ StepResult advance(Simulation& m, const Pose& pose, Real dt) {
 }
 
 StepResult step(Simulation& m, const Pose& pose, Real dt) {
+  const ProfileZone step_zone("clothsim.step");
   std::uint32_t eased = kWarnNone;
-  if (!m.state.initialized && needs_ease_in(m, pose)) eased = ease_in(m);
+  if (!m.state.initialized && needs_ease_in(m, pose)) {
+    const ProfileZone ease_zone("clothsim.ease_in");
+    eased = ease_in(m);
+  }
   StepResult result = advance(m, pose, dt);
   result.warnings |= eased;
   return result;

@@ -33,6 +33,9 @@ struct Simulation {
   StageInput input() const { return StageInput{*asset, *cooked, settings}; }
 };
 
+/// Garment::debug_draw (debug_draw.cpp).
+void debug_draw(const Simulation& sim, DebugRenderer& renderer, const DebugDrawSettings& what);
+
 /// Sizes everything for the asset (cooked already) and applies the settings (validated).
 Status create(Simulation& sim, const GarmentSettings& settings);
 /// New settings between steps; a new integrator gets a new solver, the state is kept whole.

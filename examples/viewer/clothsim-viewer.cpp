@@ -2,9 +2,11 @@
 //
 // clothsim-viewer: plays a scene in real time (GLFW + OpenGL 3.3 + Dear ImGui). Orbit camera (drag
 // to turn, scroll to zoom), sliders for wind, stiffness, substeps and the integrator, overlays for
-// regions (tight / control / loose), proxies and springs, and a per-stage timing panel.
-// --screenshot FILE.png --frames N renders offscreen after N frames and exits (works under Xvfb
-// with Mesa's software renderer).
+// regions (tight / control / loose), proxies, springs and contacts (drawn through the library's
+// DebugRenderer), and a per-stage timing panel. The camera frames the character, whatever its size.
+// --screenshot FILE.png --frames N renders offscreen after N frames and exits; --record DIR
+// --frames N writes every frame as DIR/frame_NNNN.png (both work under Xvfb with Mesa's software
+// renderer).
 #define GL_GLEXT_PROTOTYPES
 #include <GL/gl.h>
 #include <GL/glext.h>
@@ -19,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -129,44 +132,41 @@ Mat4 look_at(const Vec3& eye, const Vec3& target, const Vec3& up) {
   return m;
 }
 
-// Line rings and ribs of a proxy, for the overlay.
-void proxy_lines(const ColliderShape& shape, const Transform& t, std::vector<Vec3>& x, std::vector<std::uint32_t>& idx) {
-  const auto ring = [&](const Transform& frame, Real y, Real r) {
-    const auto base = static_cast<std::uint32_t>(x.size());
-    constexpr int kSegments = 24;
-    for (int k = 0; k < kSegments; ++k) {
-      const Real a = 2 * kPi * Real(k) / kSegments;
-      x.push_back(frame * Vec3(r * std::cos(a), y, r * std::sin(a)));
-      idx.push_back(base + static_cast<std::uint32_t>(k));
-      idx.push_back(base + static_cast<std::uint32_t>((k + 1) % kSegments));
-    }
-  };
-  switch (shape.type) {
-    case ShapeType::kSphere:
-      ring(t, 0, shape.radius);
-      ring(t * Transform(Eigen::AngleAxis<Real>(kPi / 2, Vec3::UnitX())), 0, shape.radius);
-      ring(t * Transform(Eigen::AngleAxis<Real>(kPi / 2, Vec3::UnitZ())), 0, shape.radius);
-      break;
-    case ShapeType::kPlane:
-      ring(t, 0, 1.0f);
-      break;
-    case ShapeType::kBox:
-      ring(t, 0, shape.half_extents.head<2>().norm());
-      break;
-    default:
-      for (Real y : {-shape.half_height, Real(0), shape.half_height}) {
-        const Real s = (y + shape.half_height) / std::max(Real(1e-6), 2 * shape.half_height);
-        ring(t, y, shape.radius + s * (shape.radius_top - shape.radius));
-      }
-      for (int k = 0; k < 4; ++k) {
-        const Real a = kPi / 2 * Real(k);
-        const auto base = static_cast<std::uint32_t>(x.size());
-        x.push_back(t * Vec3(shape.radius * std::cos(a), -shape.half_height, shape.radius * std::sin(a)));
-        x.push_back(t * Vec3(shape.radius_top * std::cos(a), shape.half_height, shape.radius_top * std::sin(a)));
-        idx.push_back(base);
-        idx.push_back(base + 1);
-      }
+Vec3 to_colour(DebugColor c) { return Vec3(Real(c.r), Real(c.g), Real(c.b)) / Real(255); }
+
+// The library's debug drawing into two buffers: lines, and flat-shaded triangles.
+struct ViewerDebugRenderer : DebugRenderer {
+  std::vector<Vec3> line_x, line_colour, tri_x, tri_n, tri_colour;
+  std::vector<std::uint32_t> line_idx, tri_idx;
+  void clear() {
+    for (auto* v : {&line_x, &line_colour, &tri_x, &tri_n, &tri_colour}) v->clear();
+    line_idx.clear();
+    tri_idx.clear();
   }
+  void draw_line(const Vec3& a, const Vec3& b, DebugColor c) override {
+    for (const Vec3& p : {a, b}) {
+      line_idx.push_back(static_cast<std::uint32_t>(line_x.size()));
+      line_x.push_back(p);
+      line_colour.push_back(to_colour(c));
+    }
+  }
+  void draw_triangle(const Vec3& a, const Vec3& b, const Vec3& c, DebugColor colour) override {
+    const Vec3 n = (b - a).cross(c - a).normalized();
+    for (const Vec3& p : {a, b, c}) {
+      tri_idx.push_back(static_cast<std::uint32_t>(tri_x.size()));
+      tri_x.push_back(p);
+      tri_n.push_back(n);
+      tri_colour.push_back(to_colour(colour));
+    }
+  }
+};
+
+// The distance at which a box of this size fills about 85 % of the frame's height (or width).
+Real fit_distance(const Aabb& box, Real fov_y, Real aspect) {
+  const Vec3 size = box.max - box.min;
+  const Real t = std::tan(fov_y / 2);
+  const Real wide = std::max(size.x(), size.z());
+  return std::max(size.y() / (2 * t), wide / (2 * t * aspect)) / Real(0.85) + wide / 2;
 }
 
 bool save_png(const std::string& path, int width, int height) {
@@ -183,16 +183,21 @@ int main(int argc, char** argv) {
   CLI::App app{"clothsim-viewer: watch a scene in real time"};
   scenes::SceneOptions scene_options;
   scenes::add_scene_options(app, scene_options);
-  std::string screenshot, wind_text;
+  std::string screenshot, record, wind_text;
   int frames = 120, width = 1280, height = 720;
   app.add_option("--wind", wind_text, "initial wind X,Y,Z (m/s)");
   std::string integrator_name;
+  std::vector<std::string> show;
+  app.add_option("--show", show, "overlays to start with: regions, proxies, springs, contacts (the DebugRenderer's)")
+      ->check(CLI::IsMember({"regions", "proxies", "springs", "contacts"}))
+      ->delimiter(',');
   int substeps = 0, iterations = 0;
   app.add_option("--integrator", integrator_name, "integrator (the demo's names)");
   app.add_option("--substeps", substeps, "sub-steps per frame")->check(CLI::Range(1, 1000));
   app.add_option("--iterations", iterations, "constraint passes / CG cap / local-global iterations")->check(CLI::Range(1, 100000));
   app.add_option("--screenshot", screenshot, "render offscreen after --frames frames into this PNG and exit");
-  app.add_option("--frames", frames, "frames before the screenshot")->check(CLI::Range(1, 1000000))->capture_default_str();
+  app.add_option("--record", record, "render offscreen, write every frame as DIR/frame_NNNN.png and exit after --frames frames");
+  app.add_option("--frames", frames, "frames before the screenshot, or frames recorded")->check(CLI::Range(1, 1000000))->capture_default_str();
   app.add_option("--size", width, "window width (height is 9/16 of it)")->check(CLI::Range(64, 8192));
   try {
     app.parse(argc, argv);
@@ -203,6 +208,12 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
   height = width * 9 / 16;
+  const bool offscreen = !screenshot.empty() || !record.empty();
+  if (!record.empty()) {
+    std::error_code error;
+    std::filesystem::create_directories(record, error);
+    if (error) return std::fprintf(stderr, "clothsim-viewer: cannot create '%s'\n", record.c_str()), kExitBadInput;
+  }
   Result<scenes::Scene> made = scenes::make_scene(app, scene_options);
   if (!made) return std::fprintf(stderr, "clothsim-viewer: %s\n", made.message().c_str()), kExitBadInput;
   scenes::Scene& scene = made.value();
@@ -227,7 +238,7 @@ int main(int argc, char** argv) {
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
-  if (!screenshot.empty()) glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
+  if (offscreen) glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
   GLFWwindow* window = glfwCreateWindow(width, height, "clothsim", nullptr, nullptr);
   if (window == nullptr) {
     glfwTerminate();
@@ -245,10 +256,8 @@ int main(int argc, char** argv) {
   glAttachShader(program, compile(GL_VERTEX_SHADER, kVertexShader));
   glAttachShader(program, compile(GL_FRAGMENT_SHADER, kFragmentShader));
   glLinkProgram(program);
-  DrawBuffer body_draw, cloth_draw, lines_draw;
-  body_draw.create();
-  cloth_draw.create();
-  lines_draw.create();
+  DrawBuffer body_draw, cloth_draw, lines_draw, triangles_draw;
+  for (DrawBuffer* b : {&body_draw, &cloth_draw, &lines_draw, &triangles_draw}) b->create();
 
   const GarmentAsset& asset = *scene.asset;
   std::vector<std::uint32_t> cloth_idx, body_idx;
@@ -259,7 +268,9 @@ int main(int argc, char** argv) {
     for (const Triangle& t : scene.body->skin.mesh.triangles)
       if (!(hidden[t.v[0]] && hidden[t.v[1]] && hidden[t.v[2]])) body_idx.insert(body_idx.end(), {t.v[0], t.v[1], t.v[2]});
   }
-  bool show_regions = false, show_proxies = false, show_springs = false, paused = false;
+  const auto shown = [&](const char* overlay) { return std::find(show.begin(), show.end(), overlay) != show.end(); };
+  bool show_regions = shown("regions"), show_proxies = shown("proxies"), show_springs = shown("springs"),
+       show_contacts = shown("contacts"), paused = false;
   // The integrators as the library lists them (its registry).
   std::vector<const char*> integrator_names;
   int integrator = 0;
@@ -268,11 +279,13 @@ int main(int argc, char** argv) {
     integrator_names.push_back(info.name);
   }
   int iterations_slider = clothsim::iterations(settings);
-  float yaw = 0.6f, pitch = 0.25f, distance = scene.body ? 3.0f : 2.2f;
+  constexpr Real kFovY = 0.8f;
+  float yaw = 0.6f, pitch = 0.15f, zoom = 1;
+  Real distance = 0;  // fitted to the first frame's bounds
   double last_x = 0, last_y = 0;
   Pose pose;
-  std::vector<Vec3> body_x, body_n, colours, lines_x;
-  std::vector<std::uint32_t> lines_idx;
+  std::vector<Vec3> body_x, body_n, colours;
+  ViewerDebugRenderer debug;
   double sim_time = 0;
   int frame = 0;
   const Real dt = 1 / scene.fps;
@@ -285,7 +298,7 @@ int main(int argc, char** argv) {
       ++frame;
     }
     // Orbit camera following the cloth.
-    if (screenshot.empty() && !ImGui::GetIO().WantCaptureMouse) {
+    if (!offscreen && !ImGui::GetIO().WantCaptureMouse) {
       double mx, my;
       glfwGetCursorPos(window, &mx, &my);
       if (glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS) {
@@ -294,14 +307,20 @@ int main(int argc, char** argv) {
       }
       last_x = mx;
       last_y = my;
-      distance = std::clamp(distance * (1 - 0.1f * ImGui::GetIO().MouseWheel), 0.3f, 30.0f);
+      zoom = std::clamp(zoom * (1 - 0.1f * ImGui::GetIO().MouseWheel), 0.05f, 20.0f);
     }
-    const Aabb cloth_box = compute_bounds(garment.positions());
-    const Vec3 target = cloth_box.center();
-    const Vec3 eye = target + distance * Vec3(std::sin(yaw) * std::cos(pitch), std::sin(pitch), std::cos(yaw) * std::cos(pitch));
+    if (scene.body) skin_mesh(scene.body->skin, scene.body->skeleton, pose, SkinningMethod::kLinearBlend, body_x, &body_n);
+    // The camera looks at the character (the body, else the cloth) and is fitted to its size once.
+    Aabb box = compute_bounds(garment.positions());
+    if (scene.body) box.grow(compute_bounds(body_x));
     int fw, fh;
     glfwGetFramebufferSize(window, &fw, &fh);
-    const Mat4 vp = perspective(0.8f, float(fw) / float(std::max(1, fh)), 0.05f, 200.0f) * look_at(eye, target, Vec3::UnitY());
+    const Real aspect = Real(fw) / Real(std::max(1, fh));
+    if (distance == 0) distance = fit_distance(box, kFovY, aspect);
+    const Vec3 target = box.center();
+    const Vec3 eye = target + zoom * distance * Vec3(std::sin(yaw) * std::cos(pitch), std::sin(pitch), std::cos(yaw) * std::cos(pitch));
+    const Real far = 4 * zoom * distance + 10, near = std::max(Real(1e-3), far * Real(1e-4));
+    const Mat4 vp = perspective(kFovY, aspect, near, far) * look_at(eye, target, Vec3::UnitY());
 
     glViewport(0, 0, fw, fh);
     glClearColor(0.93f, 0.94f, 0.96f, 1);
@@ -311,39 +330,48 @@ int main(int argc, char** argv) {
     glUniformMatrix4fv(glGetUniformLocation(program, "view_projection"), 1, GL_FALSE, vp.data());
     glUniform1i(glGetUniformLocation(program, "lit"), 1);
     if (scene.body) {
-      skin_mesh(scene.body->skin, scene.body->skeleton, pose, SkinningMethod::kLinearBlend, body_x, &body_n);
       colours.assign(body_x.size(), Vec3(0.55f, 0.55f, 0.58f));
       body_draw.upload(body_x, body_n, colours, body_idx);
       body_draw.draw(GL_TRIANGLES);
     }
-    colours.resize(asset.vertex_count());
-    for (std::size_t v = 0; v < colours.size(); ++v) {
-      const VertexClass c = asset.regions.vertex_class[v];
-      colours[v] = !show_regions ? Vec3(0.80f, 0.22f, 0.25f)
-                                 : (c == VertexClass::kTight ? Vec3(0.2f, 0.4f, 0.9f)
-                                                             : (c == VertexClass::kControl ? Vec3(0.95f, 0.8f, 0.1f) : Vec3(0.2f, 0.75f, 0.3f)));
+    DebugDrawSettings overlay;
+    overlay.proxies = show_proxies;
+    overlay.springs = show_springs;
+    overlay.contacts = show_contacts;
+    overlay.regions = show_regions;
+    debug.clear();
+    garment.debug_draw(debug, overlay);
+    if (show_regions) {  // the cloth itself, coloured by region
+      triangles_draw.upload(debug.tri_x, debug.tri_n, debug.tri_colour, debug.tri_idx);
+      triangles_draw.draw(GL_TRIANGLES);
+    } else {
+      colours.assign(asset.vertex_count(), Vec3(0.80f, 0.22f, 0.25f));
+      cloth_draw.upload({garment.positions().begin(), garment.positions().end()}, {garment.normals().begin(), garment.normals().end()},
+                        colours, cloth_idx);
+      cloth_draw.draw(GL_TRIANGLES);
     }
-    cloth_draw.upload({garment.positions().begin(), garment.positions().end()}, {garment.normals().begin(), garment.normals().end()},
-                      colours, cloth_idx);
-    cloth_draw.draw(GL_TRIANGLES);
-    lines_x.clear();
-    lines_idx.clear();
-    if (show_proxies)
-      for (std::size_t i = 0; i < asset.proxies.size(); ++i) proxy_lines(asset.proxies[i].shape, garment.proxy_transforms()[i], lines_x, lines_idx);
-    if (show_springs)
-      for (const Spring& s : asset.network.structural) {
-        lines_idx.push_back(static_cast<std::uint32_t>(lines_x.size()));
-        lines_x.push_back(garment.positions()[asset.network.particle_vertex[s.a]]);
-        lines_idx.push_back(static_cast<std::uint32_t>(lines_x.size()));
-        lines_x.push_back(garment.positions()[asset.network.particle_vertex[s.b]]);
-      }
-    if (!lines_idx.empty()) {
+    if (!debug.line_idx.empty()) {
       glUniform1i(glGetUniformLocation(program, "lit"), 0);
-      lines_draw.upload(lines_x, std::vector<Vec3>(lines_x.size(), Vec3::UnitY()), std::vector<Vec3>(lines_x.size(), Vec3(0.1f, 0.1f, 0.1f)),
-                        lines_idx);
+      lines_draw.upload(debug.line_x, std::vector<Vec3>(debug.line_x.size(), Vec3::UnitY()), debug.line_colour, debug.line_idx);
       lines_draw.draw(GL_LINES);
     }
 
+    if (!record.empty()) {
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%04d.png", frame);
+      const std::string path = (std::filesystem::path(record) / name).string();
+      if (!save_png(path, fw, fh)) {
+        std::fprintf(stderr, "clothsim-viewer: cannot write '%s'\n", path.c_str());
+        glfwTerminate();
+        return kExitBadInput;
+      }
+      if (frame >= frames) {
+        glfwDestroyWindow(window);
+        glfwTerminate();
+        return kExitOk;
+      }
+      continue;
+    }
     if (!screenshot.empty()) {
       if (frame >= frames) {
         const bool ok = save_png(screenshot, fw, fh);
@@ -376,6 +404,8 @@ int main(int argc, char** argv) {
     ImGui::Checkbox("proxies", &show_proxies);
     ImGui::SameLine();
     ImGui::Checkbox("springs", &show_springs);
+    ImGui::SameLine();
+    ImGui::Checkbox("contacts", &show_contacts);
     ImGui::Checkbox("pause", &paused);
     const StageTimings& t = garment.timings();
     ImGui::Separator();

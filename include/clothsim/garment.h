@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "clothsim/asset.h"
+#include "clothsim/debug_draw.h"
 #include "clothsim/pose.h"
 #include "clothsim/result.h"
 #include "clothsim/settings.h"
@@ -138,6 +139,10 @@ class Garment {
   Status set_world_proxy(std::size_t proxy, const Transform& shape_to_world);
   /// Shape → world transform of each proxy at the last step.
   Span<const Transform> proxy_transforms() const;
+
+  /// Hands `renderer` the proxies, springs, contacts and regions `what` asks for, at the last
+  /// step (debug_draw.h). Costs nothing unless called; allocates nothing.
+  void debug_draw(DebugRenderer& renderer, const DebugDrawSettings& what = {}) const;
 
   const StageTimings& timings() const;
   const StepStats& stats() const;
