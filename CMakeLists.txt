@@ -140,6 +140,15 @@ install(FILES ${PROJECT_BINARY_DIR}/clothsimConfig.cmake ${PROJECT_BINARY_DIR}/c
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clothsim)
 install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/clothsim)
 
+# The API reference (Debian doxygen): cmake --build build --target docs, warning-free or it fails.
+find_package(Doxygen QUIET)
+if(DOXYGEN_FOUND)
+  set(DOXYGEN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/docs)
+  configure_file(docs/Doxyfile.in ${PROJECT_BINARY_DIR}/Doxyfile @ONLY)
+  add_custom_target(docs COMMAND Doxygen::doxygen ${PROJECT_BINARY_DIR}/Doxyfile
+                    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} COMMENT "API reference in ${DOXYGEN_OUTPUT_DIR}/html" VERBATIM)
+endif()
+
 if(NOT CLOTHSIM_WITH_IMPORT)
   # The programs, tests and benchmarks load real assets: a core without assimp is the library alone.
   foreach(part TESTS EXAMPLES BENCHMARKS)

@@ -2,6 +2,7 @@
 # Installs what a fresh Debian 12 / Ubuntu 22.04+ machine lacks to build, test and benchmark
 # clothsim, and nothing else. Safe to run again: it only asks apt for missing packages.
 #   --fuzz   also clang and its libFuzzer runtime (scripts/fuzz.sh)
+#   --media  also ImageMagick, which turns the viewer's --record frames into the README's GIF
 set -euo pipefail
 
 packages=(
@@ -16,11 +17,16 @@ packages=(
   libglfw3-dev libimgui-dev libgl-dev   # clothsim-viewer (GLFW, Dear ImGui with its backends, OpenGL)
   xvfb xauth                            # the viewer's offscreen screenshot test
   gnuplot-nox                           # the speed/accuracy plot (benchmarks/plot_pareto.sh)
+  doxygen                               # the API reference (cmake --build build --target docs)
 )
 
-if [ "${1:-}" = "--fuzz" ]; then
-  packages+=(clang libclang-rt-dev)  # Debian 12: clang 14 and libclang-rt-14-dev (libFuzzer, sanitizers)
-fi
+for option in "$@"; do
+  case "$option" in
+    --fuzz) packages+=(clang libclang-rt-dev) ;;  # Debian 12: clang 14 and libclang-rt-14-dev (libFuzzer, sanitizers)
+    --media) packages+=(imagemagick) ;;
+    *) echo "install-deps: unknown option $option" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${packages[@]}"; do

@@ -34,7 +34,7 @@ Status validate_mesh(const TriangleMesh& mesh);
 std::size_t drop_degenerate_triangles(TriangleMesh& mesh, Real min_triangle_area = Real(1e-12));
 
 /// Area-weighted vertex normals (unit length; zero for vertices with no non-degenerate triangle).
-/// `normals` is resized to #V.
+/// `normals` is resized to the vertex count.
 void compute_vertex_normals(Span<const Vec3> positions, Span<const Triangle> triangles, std::vector<Vec3>& normals);
 
 /// A per-vertex quantity (smooth normals, say) at a point of a triangle given by its barycentric

@@ -57,7 +57,7 @@ struct Skeleton {
 /// Checks sizes, parent order, finite transforms and invertible bind matrices.
 Status validate_skeleton(const Skeleton& skeleton);
 
-/// Model-space joint transforms from local ones (parents first). `model` must have #joints entries.
+/// Model-space joint transforms from local ones (parents first). `model` must have one entry per joint.
 void local_to_model(const Skeleton& skeleton, Span<const JointTransform> local, Span<Transform> model);
 /// The same over a bare hierarchy (parents[j] < j, or -1 for a root), e.g. an asset's joint_parents.
 void local_to_model(Span<const std::int32_t> parents, Span<const JointTransform> local, Span<Transform> model);

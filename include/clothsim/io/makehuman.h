@@ -45,10 +45,10 @@ struct RiggedBody {
   std::string rig_name;                     ///< "cmu_mb", "default", ... (from the file name).
 };
 
-/// Rigs: MPFB2 `rig.*.json` (per bone a head and tail placed on the centre of a `joint-*` vertex
+/// Rigs: MPFB2 `rig.NAME.json` (per bone a head and tail placed on the centre of a `joint-NAME` vertex
 /// group, or the mean of listed vertices, with `default_position` as a fallback, a parent and a
 /// Blender roll) or MakeHuman `.mhskel` (joints as lists of vertices). Weights: MPFB2
-/// `weights.*.json` or MakeHuman `.mhw` (per bone a list of [vertex, weight]), normalised per
+/// `weights.NAME.json` or MakeHuman `.mhw` (per bone a list of [vertex, weight]), normalised per
 /// vertex with the four largest kept. Joint frames follow Blender's bone convention (Y along the
 /// bone, rolled), so poses authored on the rig in Blender apply as they are (load_mpfb_pose).
 Result<RiggedBody> load_rigged_body(const std::string& mesh_path, const std::string& rig_path,
