@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 //
-// clothsim-bench: the scene runner of ../shared/docs/interfaces.md. Every scene × integrator ×
+// clothsim-bench: the scene runner of docs/interfaces.md. Every scene × integrator ×
 // a few substep / iteration counts, and Bullet's btSoftBody on the same scenes in the same run.
 // Time only the step over frames [warmup, frames); median (and min) over repeats; quality from
 // the first repeat; error against a converged reference run (XPBD, 64 substeps).
@@ -352,7 +352,7 @@ int main(int argc, char** argv) {
   app.add_option("--iterations", iterations, "iteration counts to run with --substeps (comma-separated)")
       ->delimiter(',')
       ->check(CLI::Range(1, 10000));
-  app.add_option("--set", overrides, "KEY=VALUE: change one scene setting for every row (repeatable; see --help of README)");
+  app.add_option("--set", overrides, "KEY=VALUE: change one scene setting for every row (repeatable; the keys are listed in docs/interfaces.md)");
   app.add_flag("--scaling", scaling, "time S1 flags from 1k to 64k particles and fit the exponent (own CSV)");
   try {
     app.parse(argc, argv);

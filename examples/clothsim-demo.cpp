@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 //
 // clothsim-demo: runs a scene (by default the embedded `character` scene), prints a summary and
-// optionally writes statistics as JSON. Flags and exit codes follow ../shared/docs/interfaces.md.
+// optionally writes statistics as JSON. Flags and exit codes follow docs/interfaces.md.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <unistd.h>

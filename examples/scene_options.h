@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 //
 // The body, garment and scene flags of clothsim-demo and clothsim-viewer, defined once
-// (../shared/docs/interfaces.md): a named scene, or a body file with a clip, dressed in a garment
+// (docs/interfaces.md): a named scene, or a body file with a clip, dressed in a garment
 // file or a built-in garment. A flag the chosen scene cannot use is refused with a reason.
 #pragma once
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 //
-// clothsim-demo's command-line contract (../shared/docs/interfaces.md): exit codes and reasons.
+// clothsim-demo's command-line contract (docs/interfaces.md): exit codes and reasons.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 //
-// The scene table: `character` and the standard scenes of ../shared/docs/benchmark-scenes.md.
+// The scene table: `character` and the standard scenes of docs/benchmark-scenes.md.
 #include "scenes.h"
 
 #include <algorithm>
