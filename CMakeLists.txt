@@ -10,7 +10,7 @@ option(CLOTHSIM_BUILD_EXAMPLES "Build the demo, the viewer and the examples" ${P
 option(CLOTHSIM_BUILD_BENCHMARKS "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(CLOTHSIM_WITH_IMPORT "Import bodies and garments through assimp (OFF: a core without assimp; io::load_body etc. return kUnsupported)" ON)
 option(CLOTHSIM_ENABLE_ASSERTS "Check contracts (CLOTHSIM_ASSERT) in every build type" OFF)
-option(CLOTHSIM_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+set(CLOTHSIM_SANITIZE OFF CACHE STRING "ON: build everything with AddressSanitizer + UndefinedBehaviorSanitizer; thread: with ThreadSanitizer")
 option(CLOTHSIM_WERROR "Treat warnings as errors" OFF)
 option(CLOTHSIM_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments everything with ASan + UBSan)" OFF)
 # ASan cannot reuse large blocks: assimp's OBJ reader takes a fresh 16 MB buffer per file, so
@@ -24,6 +24,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fcl 0.6 REQUIRED)
+find_package(Threads REQUIRED)  # ThreadPool (job_system.h)
 if(CLOTHSIM_WITH_IMPORT)
   find_package(assimp 5 REQUIRED)
 endif()
@@ -36,6 +37,8 @@ endfunction()
 set(clothsim_sanitizers "")
 if(CLOTHSIM_FUZZ)
   set(clothsim_sanitizers "${CLOTHSIM_FUZZ_SANITIZERS}")
+elseif(CLOTHSIM_SANITIZE STREQUAL "thread")
+  set(clothsim_sanitizers "thread")
 elseif(CLOTHSIM_SANITIZE)
   set(clothsim_sanitizers "address,undefined")
 endif()
@@ -57,9 +60,11 @@ add_library(clothsim
   src/build.cpp
   src/builtin_garments.cpp
   src/core.cpp
+  src/crowd.cpp
   src/debug_draw.cpp
   src/forces.cpp
   src/garment.cpp
+  src/job_system.cpp
   src/landmarks.cpp
   src/mannequin.cpp
   src/mesh.cpp
@@ -103,7 +108,7 @@ target_compile_features(clothsim PUBLIC cxx_std_17)
 target_include_directories(clothsim
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(clothsim PUBLIC Eigen3::Eigen PRIVATE fcl $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+target_link_libraries(clothsim PUBLIC Eigen3::Eigen Threads::Threads PRIVATE fcl $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 if(CLOTHSIM_WITH_IMPORT)
   target_sources(clothsim PRIVATE src/io/assimp_import.cpp)
   target_link_libraries(clothsim PRIVATE assimp::assimp)

@@ -29,3 +29,9 @@ clothsim_warnings(clothsim-micro)
 add_executable(clothsim-soak clothsim-soak.cpp)
 target_link_libraries(clothsim-soak PRIVATE clothsim_scenes CLI11::CLI11)
 clothsim_warnings(clothsim-soak)
+
+# The crowd rows run as a test: the same hash on 1 and 2 threads (exit 4 otherwise).
+if(CLOTHSIM_BUILD_TESTS)
+  add_test(NAME bench.crowd_same_bits_on_1_and_2_threads
+           COMMAND clothsim-bench --crowd 3 --threads 2 --frames 12 --warmup 2 --repeats 1)
+endif()

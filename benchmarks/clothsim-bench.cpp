@@ -43,6 +43,7 @@ struct Row {
   double max_strain = 0, peak_strain = 0, mean_strain = 0, max_penetration_mm = 0, rms_velocity = 0;
   std::optional<double> rms_error_m;
   std::uint64_t hash = 0;
+  std::size_t garments = 1;
   bool blew_up = false;
 };
 
@@ -282,10 +283,11 @@ void print_row(const Row& r) {
     std::snprintf(buf, sizeof buf, "%.*g", precision, v);
     return buf;
   };
-  std::printf("%s,%s,%s,%d,%d,%zu,%zu,%d,%.2f,%.2f,%s,%s,%s,%s,%s,%s,%s\n", r.engine.c_str(), r.scene.c_str(), r.integrator.c_str(),
+  // The last column, self_intersections, stays empty until self-collision exists.
+  std::printf("%s,%s,%s,%d,%d,%zu,%zu,%d,%.2f,%.2f,%s,%s,%s,%s,%s,%s,%s,%zu,\n", r.engine.c_str(), r.scene.c_str(), r.integrator.c_str(),
               r.substeps, r.iterations, r.particles, r.springs, r.threads, r.us_min, r.us_median, metric(r.max_strain, 6).c_str(),
               metric(r.peak_strain, 6).c_str(), metric(r.mean_strain, 6).c_str(), metric(r.max_penetration_mm, 5).c_str(),
-              metric(r.rms_velocity, 5).c_str(), r.rms_error_m ? metric(*r.rms_error_m, 5).c_str() : "", hex(r.hash).c_str());
+              metric(r.rms_velocity, 5).c_str(), r.rms_error_m ? metric(*r.rms_error_m, 5).c_str() : "", hex(r.hash).c_str(), r.garments);
   std::fflush(stdout);
 }
 
@@ -329,6 +331,135 @@ int run_scaling(const Options& o) {
   return kExitOk;
 }
 
+
+// --- crowds ---------------------------------------------------------------------------------
+
+std::uint64_t mix(std::uint64_t combined, std::uint64_t hash) {
+  for (int b = 0; b < 8; ++b) {
+    combined ^= (hash >> (8 * b)) & 0xffu;
+    combined *= 1099511628211ull;
+  }
+  return combined;
+}
+
+// K characters of the character scene sharing one asset, character k at phase k/K of the walk
+// cycle, stepped together by a CrowdStepper on `jobs`. Time per frame is the whole crowd's.
+RunOutput run_crowd(const scenes::Scene& scene, int crowd, JobSystem& jobs, const Options& o, bool measure) {
+  RunOutput out;
+  std::vector<Garment> garments;
+  for (int k = 0; k < crowd; ++k) garments.push_back(Garment::create(scene.asset, scene.settings).value());
+  const double cycle = scene.body && !scene.body->clips.empty() ? double(scene.body->clips[0].duration) : 1.0;
+  std::vector<Pose> poses(garments.size());
+  std::vector<CrowdMember> members(garments.size());
+  CrowdStepper stepper;
+  const Real dt = 1 / scene.fps;
+  double total_us = 0;
+  for (int f = 0; f < o.frames; ++f) {
+    for (std::size_t k = 0; k < garments.size(); ++k) {
+      scene.pose_at(double(f + 1) / scene.fps + cycle * double(k) / double(crowd), poses[k]);
+      members[k] = CrowdMember{&garments[k], &poses[k], dt, {}};
+    }
+    const auto t0 = Clock::now();
+    const Status status = stepper.step(members, jobs);
+    const auto t1 = Clock::now();
+    if (f >= o.warmup) total_us += std::chrono::duration<double, std::micro>(t1 - t0).count();
+    if (!status) out.metrics.blew_up = true;
+    if (!measure) continue;
+    for (std::size_t k = 0; k < garments.size(); ++k) {
+      if (members[k].result.has(kWarnUnstableReset)) out.metrics.blew_up = true;
+      const StrainStats strain = structural_strain(*scene.asset, garments[k].positions());
+      if (!std::isfinite(strain.max)) out.metrics.blew_up = true;
+      out.metrics.peak_strain = std::max(out.metrics.peak_strain, double(strain.max));
+      if (f >= 10) out.metrics.max_penetration_mm = std::max(out.metrics.max_penetration_mm, 1000.0 * double(max_penetration(garments[k])));
+    }
+  }
+  out.us_per_frame = total_us / double(std::max(1, o.frames - o.warmup));
+  if (measure) {
+    std::uint64_t combined = 1469598103934665603ull;
+    double velocity_sq = 0;
+    for (const Garment& g : garments) {
+      const StrainStats last = structural_strain(*scene.asset, g.positions());
+      out.metrics.max_strain = std::max(out.metrics.max_strain, double(last.max));
+      out.metrics.mean_strain += double(last.mean) / double(crowd);
+      velocity_sq += double(rms_velocity(g)) * double(rms_velocity(g)) / double(crowd);
+      combined = mix(combined, hash_positions(g.positions()));
+    }
+    if (!(out.metrics.max_strain <= kBlownUpStrain)) out.metrics.blew_up = true;
+    out.metrics.rms_velocity = std::sqrt(velocity_sq);
+    out.metrics.hash = combined;
+  }
+  return out;
+}
+
+// What N threads can give anyone on this machine in the same minutes: independent arithmetic
+// tasks (no memory traffic), timed on 1 and N threads; returns the speed-up.
+double trivial_parallel_speedup(ThreadPool& one, ThreadPool& many, int tasks) {
+  struct Work {
+    std::vector<double> out;
+  } work{std::vector<double>(static_cast<std::size_t>(tasks))};
+  const TaskFunction spin = [](void* context, std::size_t i) {
+    double x = 1.0 + 1e-9 * double(i), y = 0;
+    for (int k = 0; k < 2000000; ++k) y += x = x * 1.0000001 + 1e-12;
+    static_cast<Work*>(context)->out[i] = y;
+  };
+  std::vector<double> t1, tn;
+  for (int r = 0; r < 3; ++r)
+    for (ThreadPool* pool : {&one, &many}) {
+      const auto a = Clock::now();
+      pool->parallel_for(static_cast<std::size_t>(tasks), spin, &work);
+      (pool == &one ? t1 : tn).push_back(std::chrono::duration<double>(Clock::now() - a).count());
+    }
+  return median(t1) / median(tn);
+}
+
+// The crowd rows: 1 thread and N threads alternating per repeat (side by side in one run).
+int run_crowds(int crowd, int threads, const Options& o) {
+  Result<scenes::Scene> made = scenes::make_scene("character");
+  if (!made) return std::fprintf(stderr, "clothsim-bench: %s\n", made.message().c_str()), kExitBadInput;
+  const scenes::Scene& scene = made.value();
+  std::vector<int> counts{1};
+  if (threads > 1) counts.push_back(threads);
+  std::vector<std::unique_ptr<ThreadPool>> pools;
+  for (int n : counts) pools.push_back(std::make_unique<ThreadPool>(n));
+  std::vector<std::vector<double>> times(counts.size());
+  std::vector<Row> rows(counts.size());
+  for (int r = 0; r < o.repeats; ++r)
+    for (std::size_t i = 0; i < counts.size(); ++i) {
+      RunOutput out = run_crowd(scene, crowd, *pools[i], o, r == 0);
+      times[i].push_back(out.us_per_frame);
+      if (r == 0) rows[i] = out.metrics;
+    }
+  std::printf(
+      "engine,scene,integrator,substeps,iterations,particles,springs,threads,us_per_frame_min,us_per_frame_median,max_strain,"
+      "peak_strain,mean_strain,max_penetration_mm,rms_velocity,rms_error_m,hash,garments,self_intersections\n");
+  for (std::size_t i = 0; i < counts.size(); ++i) {
+    Row& row = rows[i];
+    row.engine = "clothsim";
+    row.scene = scene.name;
+    row.integrator = to_string(scene.settings.integrator);
+    row.substeps = scene.settings.substeps;
+    row.iterations = iterations(scene.settings);
+    row.particles = scene.asset->network.particle_count() * static_cast<std::size_t>(crowd);
+    row.springs = scene.asset->network.spring_count() * static_cast<std::size_t>(crowd);
+    row.threads = counts[i];
+    row.garments = static_cast<std::size_t>(crowd);
+    row.us_min = *std::min_element(times[i].begin(), times[i].end());
+    row.us_median = median(times[i]);
+    print_row(row);
+  }
+  if (threads > 1) {
+    const double crowd_speedup = rows[0].us_median / rows[1].us_median;
+    const double trivial = trivial_parallel_speedup(*pools[0], *pools[1], 4 * threads);
+    std::fprintf(stderr,
+                 "clothsim-bench: %d characters, %d threads: %.2fx the throughput of 1 thread; a trivially parallel loop: %.2fx "
+                 "(the crowd reaches %.0f %% of it)%s\n",
+                 crowd, threads, crowd_speedup, trivial, 100 * crowd_speedup / trivial,
+                 rows[0].hash == rows[1].hash ? "; the same hash on every thread count" : "; HASHES DIFFER");
+    if (rows[0].hash != rows[1].hash) return kExitHashMismatch;
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -336,6 +467,7 @@ int main(int argc, char** argv) {
   std::string scene_arg = "all", engine_arg = "all", integrator_arg = "all", validate;
   Options o;
   bool scaling = false;
+  int crowd = 0, threads = 1;
   std::vector<int> substeps, iterations;
   std::vector<std::string> overrides;
   app.add_option("--scene", scene_arg, "scene name or all")->capture_default_str();
@@ -353,6 +485,9 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->check(CLI::Range(1, 10000));
   app.add_option("--set", overrides, "KEY=VALUE: change one scene setting for every row (repeatable; the keys are listed in docs/interfaces.md)");
+  app.add_option("--crowd", crowd, "K characters of the character scene at their own phases, stepped together (rows for 1 and --threads threads)")
+      ->check(CLI::Range(1, 4096));
+  app.add_option("--threads", threads, "threads in all, the caller included (with --crowd)")->check(CLI::Range(1, 256));
   app.add_flag("--scaling", scaling, "time S1 flags from 1k to 64k particles and fit the exponent (own CSV)");
   try {
     app.parse(argc, argv);
@@ -367,6 +502,11 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
   if (scaling) return run_scaling(o);
+  if (crowd > 0) return run_crowds(crowd, threads, o);
+  if (threads > 1) {
+    std::cerr << "clothsim-bench: --threads needs --crowd (one garment's stages run on one thread in this version)\n";
+    return kExitBadInput;
+  }
   if (engine_arg != "all" && engine_arg != "clothsim" && engine_arg != "bullet") {
     std::cerr << "clothsim-bench: unknown engine '" << engine_arg << "'\n";
     return kExitBadInput;
@@ -400,7 +540,7 @@ int main(int argc, char** argv) {
   }
   std::printf(
       "engine,scene,integrator,substeps,iterations,particles,springs,threads,us_per_frame_min,us_per_frame_median,max_strain,"
-      "peak_strain,mean_strain,max_penetration_mm,rms_velocity,rms_error_m,hash\n");
+      "peak_strain,mean_strain,max_penetration_mm,rms_velocity,rms_error_m,hash,garments,self_intersections\n");
   std::uint64_t combined = 1469598103934665603ull;
   int clothsim_rows = 0;
   std::uint64_t single = 0;

@@ -138,3 +138,36 @@ TEST(Allocation, ImplicitSolversWithContactsAllocateNothing) {
   EXPECT_EQ(allocations_in_steps("character", Integrator::kImplicitEuler, 40), 0);
   EXPECT_EQ(allocations_in_steps("character", Integrator::kFastMassSpring, 40), 0);
 }
+
+// A crowd stepped on a thread pool: after the pool exists and the stepper has seen the crowd,
+// neither the calling thread nor the workers allocate.
+TEST(Allocation, CrowdOnAThreadPoolAllocatesNothing) {
+  auto scene = scenes::make_scene("character");
+  ASSERT_TRUE(scene.ok());
+  std::vector<Garment> garments;
+  for (int i = 0; i < 4; ++i) {
+    auto g = Garment::create(scene->asset, scene->settings);
+    ASSERT_TRUE(g.ok());
+    garments.push_back(std::move(g.value()));
+  }
+  std::vector<Pose> poses(garments.size());
+  std::vector<CrowdMember> members(garments.size());
+  ThreadPool pool(3);
+  CrowdStepper stepper;
+  long counted = 0;
+  for (int f = 0; f < 12; ++f) {
+    for (std::size_t i = 0; i < garments.size(); ++i) {
+      scene->pose_at(double(f) / 60 + 0.25 * double(i), poses[i]);
+      members[i] = CrowdMember{&garments[i], &poses[i], Real(1) / 60, {}};
+    }
+    const bool warm = f >= 2;
+    g_allocations = 0;
+    g_counting = warm;
+    const Status s = stepper.step(members, pool);
+    g_counting = false;
+    if (warm) counted += g_allocations.load();
+    ASSERT_TRUE(s.ok()) << s.message();
+    for (const CrowdMember& m : members) EXPECT_TRUE(m.result.ok());
+  }
+  EXPECT_EQ(counted, 0);
+}
