@@ -53,6 +53,14 @@ struct CountingRenderer : DebugRenderer {
   }
 };
 
+// Settings that draw one kind of thing.
+DebugDrawSettings only(bool DebugDrawSettings::*what) {
+  DebugDrawSettings s;
+  s.proxies = false;
+  s.*what = true;
+  return s;
+}
+
 struct Stepped {
   scenes::Scene scene;
   Garment garment;
@@ -93,11 +101,8 @@ TEST(DebugDraw, HandsEachProxyOnceAndEachStructuralSpringOnce) {
   EXPECT_GT(proxies_only.proxy_lines, 20 * asset.proxies.size());  // drawn through the wire defaults
   EXPECT_EQ(proxies_only.triangles, 0u);
 
-  DebugDrawSettings springs;
-  springs.proxies = false;
-  springs.springs = true;
   CountingRenderer spring_lines;
-  s.garment.debug_draw(spring_lines, springs);
+  s.garment.debug_draw(spring_lines, only(&DebugDrawSettings::springs));
   EXPECT_EQ(spring_lines.lines, asset.network.structural.size());
   EXPECT_EQ(spring_lines.spring_lines, asset.network.structural.size());
   EXPECT_EQ(spring_lines.spheres + spring_lines.capsules + spring_lines.cylinders, 0u);
@@ -112,11 +117,8 @@ TEST(DebugDraw, RegionsColourEveryTriangleByItsLoosestVertex) {
     for (std::uint32_t v : t.v) loosest = std::max(loosest, static_cast<int>(asset.regions.vertex_class[v]));
     ++expected[static_cast<std::size_t>(loosest)];
   }
-  DebugDrawSettings regions;
-  regions.proxies = false;
-  regions.regions = true;
   CountingRenderer r;
-  s.garment.debug_draw(r, regions);
+  s.garment.debug_draw(r, only(&DebugDrawSettings::regions));
   EXPECT_EQ(r.triangles, asset.mesh.triangles.size());
   EXPECT_EQ(r.region_triangles, expected);
   EXPECT_GT(expected[0], 0u);
@@ -125,9 +127,7 @@ TEST(DebugDraw, RegionsColourEveryTriangleByItsLoosestVertex) {
 
 TEST(DebugDraw, ContactsAreTheLastSubstepsContactsAtTheirLength) {
   Stepped s = step_character(60);  // the skirt meets the legs
-  DebugDrawSettings contacts;
-  contacts.proxies = false;
-  contacts.contacts = true;
+  DebugDrawSettings contacts = only(&DebugDrawSettings::contacts);
   contacts.contact_length = 0.05f;
   CountingRenderer r;
   s.garment.debug_draw(r, contacts);
