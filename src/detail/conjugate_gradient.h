@@ -13,6 +13,10 @@
 //   copy(from, to)
 //   add_scaled(y, s, v)   y += s·v          sub_scaled(y, s, v)   y −= s·v
 //   z_plus_scaled(z, s, p) p = z + s·p
+//   advance(x, r, z, s, p, q, precondition)
+//                         x += s·p, r −= s·q, then z = M⁻¹·r when asked: one pass over the
+//                         rows where M is diagonal (Jacobi), which matters once the vectors
+//                         outgrow the cache (128² flag: 1.2× slower unfused)
 #pragma once
 
 namespace clothsim::detail {
@@ -48,11 +52,10 @@ CgResult conjugate_gradient(const Ops& ops, const V& b, V& x, V& r, V& z, V& p, 
     const double pq = ops.dot(p, q);
     if (!(pq > 0)) break;  // breakdown (A not SPD in floating point): keep what we have
     const double alpha = rz / pq;
-    ops.add_scaled(x, alpha, p);
-    ops.sub_scaled(r, alpha, q);
+    const bool last = it + 1 == max_iterations;
+    ops.advance(x, r, z, alpha, p, q, !last);
     ++out.iterations;
-    if (it + 1 == max_iterations) break;
-    ops.precondition(r, z);
+    if (last) break;
     ops.filter(z);
     const double rz_new = ops.dot(r, z);
     ops.z_plus_scaled(z, rz_new / rz, p);

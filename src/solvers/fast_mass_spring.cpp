@@ -141,6 +141,11 @@ class FastMassSpringSolver : public Solver {
     void copy(const Dense3& from, Dense3& to) const { to = from; }
     void add_scaled(Dense3& y, double a, const Dense3& v) const { y += a * v; }
     void sub_scaled(Dense3& y, double a, const Dense3& v) const { y -= a * v; }
+    void advance(Dense3& x, Dense3& r, Dense3& z, double a, const Dense3& p, const Dense3& q, bool precondition_z) const {
+      add_scaled(x, a, p);
+      sub_scaled(r, a, q);
+      if (precondition_z) precondition(r, z);
+    }
     void z_plus_scaled(const Dense3& z, double a, Dense3& p) const { p = z + a * p; }
   };
 

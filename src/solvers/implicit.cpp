@@ -146,6 +146,18 @@ class ImplicitSolver : public Solver {
     void sub_scaled(V& y, double a, const V& v) const {
       for (std::uint32_t p = 0; p < nd; ++p) y[p] -= a * v[p];
     }
+    void advance(V& x, V& r, V& z, double a, const V& dir, const V& q, bool precondition) const {
+      if (!precondition) {
+        add_scaled(x, a, dir);
+        sub_scaled(r, a, q);
+        return;
+      }
+      for (std::uint32_t p = 0; p < nd; ++p) {
+        x[p] += a * dir[p];
+        r[p] -= a * q[p];
+        z[p] = r[p].cwiseQuotient(s.m_diag[p]);
+      }
+    }
     void z_plus_scaled(const V& z, double a, V& p_out) const {
       for (std::uint32_t p = 0; p < nd; ++p) p_out[p] = z[p] + a * p_out[p];
     }
