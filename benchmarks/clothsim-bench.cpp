@@ -392,24 +392,17 @@ RunOutput run_crowd(const scenes::Scene& scene, int crowd, JobSystem& jobs, cons
 }
 
 // What N threads can give anyone on this machine in the same minutes: independent arithmetic
-// tasks (no memory traffic), timed on 1 and N threads; returns the speed-up.
-double trivial_parallel_speedup(ThreadPool& one, ThreadPool& many, int tasks) {
-  struct Work {
-    std::vector<double> out;
-  } work{std::vector<double>(static_cast<std::size_t>(tasks))};
+// tasks (no memory traffic) on `pool`; returns the seconds they took.
+double trivial_parallel_seconds(ThreadPool& pool, int tasks) {
+  std::vector<double> out(static_cast<std::size_t>(tasks));
   const TaskFunction spin = [](void* context, std::size_t i) {
     double x = 1.0 + 1e-9 * double(i), y = 0;
     for (int k = 0; k < 2000000; ++k) y += x = x * 1.0000001 + 1e-12;
-    static_cast<Work*>(context)->out[i] = y;
+    static_cast<double*>(context)[i] = y;
   };
-  std::vector<double> t1, tn;
-  for (int r = 0; r < 3; ++r)
-    for (ThreadPool* pool : {&one, &many}) {
-      const auto a = Clock::now();
-      pool->parallel_for(static_cast<std::size_t>(tasks), spin, &work);
-      (pool == &one ? t1 : tn).push_back(std::chrono::duration<double>(Clock::now() - a).count());
-    }
-  return median(t1) / median(tn);
+  const auto a = Clock::now();
+  pool.parallel_for(out.size(), spin, out.data());
+  return std::chrono::duration<double>(Clock::now() - a).count();
 }
 
 // The crowd rows: 1 thread and N threads alternating per repeat (side by side in one run).
@@ -421,14 +414,19 @@ int run_crowds(int crowd, int threads, const Options& o) {
   if (threads > 1) counts.push_back(threads);
   std::vector<std::unique_ptr<ThreadPool>> pools;
   for (int n : counts) pools.push_back(std::make_unique<ThreadPool>(n));
-  std::vector<std::vector<double>> times(counts.size());
+  // Per repeat: the crowd on each thread count, then the trivial loop on each, so that both
+  // see the machine in the same state (its speed changes by the minute).
+  std::vector<std::vector<double>> times(counts.size()), trivial(counts.size());
   std::vector<Row> rows(counts.size());
-  for (int r = 0; r < o.repeats; ++r)
+  for (int r = 0; r < o.repeats; ++r) {
     for (std::size_t i = 0; i < counts.size(); ++i) {
       RunOutput out = run_crowd(scene, crowd, *pools[i], o, r == 0);
       times[i].push_back(out.us_per_frame);
       if (r == 0) rows[i] = out.metrics;
     }
+    if (threads > 1)
+      for (std::size_t i = 0; i < counts.size(); ++i) trivial[i].push_back(trivial_parallel_seconds(*pools[i], 4 * threads));
+  }
   std::printf(
       "engine,scene,integrator,substeps,iterations,particles,springs,threads,us_per_frame_min,us_per_frame_median,max_strain,"
       "peak_strain,mean_strain,max_penetration_mm,rms_velocity,rms_error_m,hash,garments,self_intersections\n");
@@ -449,11 +447,11 @@ int run_crowds(int crowd, int threads, const Options& o) {
   }
   if (threads > 1) {
     const double crowd_speedup = rows[0].us_median / rows[1].us_median;
-    const double trivial = trivial_parallel_speedup(*pools[0], *pools[1], 4 * threads);
+    const double trivial_speedup = median(trivial[0]) / median(trivial[1]);
     std::fprintf(stderr,
                  "clothsim-bench: %d characters, %d threads: %.2fx the throughput of 1 thread; a trivially parallel loop: %.2fx "
                  "(the crowd reaches %.0f %% of it)%s\n",
-                 crowd, threads, crowd_speedup, trivial, 100 * crowd_speedup / trivial,
+                 crowd, threads, crowd_speedup, trivial_speedup, 100 * crowd_speedup / trivial_speedup,
                  rows[0].hash == rows[1].hash ? "; the same hash on every thread count" : "; HASHES DIFFER");
     if (rows[0].hash != rows[1].hash) return kExitHashMismatch;
   }
