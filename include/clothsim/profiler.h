@@ -5,10 +5,11 @@
 // default, and each zone then costs one well-predicted branch. StageTimings (garment.h) are the
 // library's own always-on totals of the same stages.
 //
-// Zones nest: "clothsim.step" holds "clothsim.ease_in" (first step only), "clothsim.skin",
-// "clothsim.proxies" (placement and broadphase), one "clothsim.substep" per substep (holding
-// "clothsim.solve", "clothsim.limits" and "clothsim.collide") and "clothsim.output". Names are
-// string literals: their addresses are stable and may be used as zone identifiers.
+// Zones nest: "clothsim.step" holds "clothsim.ease_in" (first step only; the pre-roll's own
+// stage zones nest inside it), "clothsim.skin", "clothsim.proxies" (placement and broadphase),
+// one "clothsim.substep" per substep (holding "clothsim.solve", "clothsim.limits" and
+// "clothsim.collide") and "clothsim.output". Names are string literals: their addresses are
+// stable and may be used as zone identifiers.
 #pragma once
 
 namespace clothsim {
