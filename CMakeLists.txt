@@ -28,7 +28,9 @@ find_package(Threads REQUIRED)  # ThreadPool (job_system.h)
 if(CLOTHSIM_WITH_IMPORT)
   find_package(assimp 5 REQUIRED)
 endif()
-find_package(nlohmann_json 3 REQUIRED)  # header-only, private to the MakeHuman readers
+find_package(nlohmann_json 3 REQUIRED)
+# oneTBB (optional): only the programs and tests use it, through the header-only TbbJobSystem.
+find_package(TBB QUIET CONFIG)  # header-only, private to the MakeHuman readers
 
 # Warnings for our own targets only (dependencies' headers are system includes).
 function(clothsim_warnings target)

@@ -20,6 +20,12 @@
 
 #include "bullet_scenes.h"
 #include "clothsim/clothsim.h"
+#ifdef CLOTHSIM_HAVE_TBB
+#include "clothsim/tbb_job_system.h"
+constexpr bool kHaveTbb = true;
+#else
+constexpr bool kHaveTbb = false;
+#endif
 #include "scenes.h"
 
 namespace {
@@ -393,7 +399,7 @@ RunOutput run_crowd(const scenes::Scene& scene, int crowd, JobSystem& jobs, cons
 
 // What N threads can give anyone on this machine in the same minutes: independent arithmetic
 // tasks (no memory traffic) on `pool`; returns the seconds they took.
-double trivial_parallel_seconds(ThreadPool& pool, int tasks) {
+double trivial_parallel_seconds(JobSystem& pool, int tasks) {
   std::vector<double> out(static_cast<std::size_t>(tasks));
   const TaskFunction spin = [](void* context, std::size_t i) {
     double x = 1.0 + 1e-9 * double(i), y = 0;
@@ -406,14 +412,22 @@ double trivial_parallel_seconds(ThreadPool& pool, int tasks) {
 }
 
 // The crowd rows: 1 thread and N threads alternating per repeat (side by side in one run).
-int run_crowds(int crowd, int threads, const Options& o) {
+std::unique_ptr<JobSystem> make_job_system(const std::string& kind, int threads) {
+#ifdef CLOTHSIM_HAVE_TBB
+  if (kind == "tbb") return std::make_unique<TbbJobSystem>(threads);
+#endif
+  (void)kind;
+  return std::make_unique<ThreadPool>(threads);
+}
+
+int run_crowds(int crowd, int threads, const std::string& job_system, const Options& o) {
   Result<scenes::Scene> made = scenes::make_scene("character");
   if (!made) return std::fprintf(stderr, "clothsim-bench: %s\n", made.message().c_str()), kExitBadInput;
   const scenes::Scene& scene = made.value();
   std::vector<int> counts{1};
   if (threads > 1) counts.push_back(threads);
-  std::vector<std::unique_ptr<ThreadPool>> pools;
-  for (int n : counts) pools.push_back(std::make_unique<ThreadPool>(n));
+  std::vector<std::unique_ptr<JobSystem>> pools;
+  for (int n : counts) pools.push_back(make_job_system(job_system, n));
   // Per repeat: the crowd on each thread count, then the trivial loop on each, so that both
   // see the machine in the same state (its speed changes by the minute).
   std::vector<std::vector<double>> times(counts.size()), trivial(counts.size());
@@ -449,9 +463,9 @@ int run_crowds(int crowd, int threads, const Options& o) {
     const double crowd_speedup = rows[0].us_median / rows[1].us_median;
     const double trivial_speedup = median(trivial[0]) / median(trivial[1]);
     std::fprintf(stderr,
-                 "clothsim-bench: %d characters, %d threads: %.2fx the throughput of 1 thread; a trivially parallel loop: %.2fx "
+                 "clothsim-bench: %d characters, %d threads (%s): %.2fx the throughput of 1 thread; a trivially parallel loop: %.2fx "
                  "(the crowd reaches %.0f %% of it)%s\n",
-                 crowd, threads, crowd_speedup, trivial_speedup, 100 * crowd_speedup / trivial_speedup,
+                 crowd, threads, job_system.c_str(), crowd_speedup, trivial_speedup, 100 * crowd_speedup / trivial_speedup,
                  rows[0].hash == rows[1].hash ? "; the same hash on every thread count" : "; HASHES DIFFER");
     if (rows[0].hash != rows[1].hash) return kExitHashMismatch;
   }
@@ -466,6 +480,7 @@ int main(int argc, char** argv) {
   Options o;
   bool scaling = false;
   int crowd = 0, threads = 1;
+  std::string job_system = "auto";
   std::vector<int> substeps, iterations;
   std::vector<std::string> overrides;
   app.add_option("--scene", scene_arg, "scene name or all")->capture_default_str();
@@ -485,6 +500,8 @@ int main(int argc, char** argv) {
   app.add_option("--set", overrides, "KEY=VALUE: change one scene setting for every row (repeatable; the keys are listed in docs/interfaces.md)");
   app.add_option("--crowd", crowd, "K characters of the character scene at their own phases, stepped together (rows for 1 and --threads threads)")
       ->check(CLI::Range(1, 4096));
+  app.add_option("--job-system", job_system, "with --crowd: pool (the library's ThreadPool), tbb (TbbJobSystem), or auto (tbb when built with it)")
+      ->capture_default_str();
   app.add_option("--threads", threads, "threads in all, the caller included (with --crowd)")->check(CLI::Range(1, 256));
   app.add_flag("--scaling", scaling, "time S1 flags from 1k to 64k particles and fit the exponent (own CSV)");
   try {
@@ -500,7 +517,12 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
   if (scaling) return run_scaling(o);
-  if (crowd > 0) return run_crowds(crowd, threads, o);
+  if (job_system == "auto") job_system = kHaveTbb ? "tbb" : "pool";
+  if (job_system != "pool" && !(job_system == "tbb" && kHaveTbb)) {
+    std::cerr << "clothsim-bench: --job-system " << job_system << ": this build has " << (kHaveTbb ? "pool and tbb" : "pool only (no libtbb-dev at build time)") << "\n";
+    return kExitBadInput;
+  }
+  if (crowd > 0) return run_crowds(crowd, threads, job_system, o);
   if (threads > 1) {
     std::cerr << "clothsim-bench: --threads needs --crowd (one garment's stages run on one thread in this version)\n";
     return kExitBadInput;

@@ -3,7 +3,8 @@
 # contract checks (CLOTHSIM_ASSERT) on. -O1 keeps stack traces readable and the run short.
 #   scripts/check-sanitizers.sh [BUILD_DIR]            (default build-asan)
 # --thread: the job-system and crowd tests (tests/test_jobs.cpp: the thread pool, and a test-only
-# job system that shuffles tasks over threads of its own) under ThreadSanitizer.
+# job system that shuffles tasks over threads of its own) under ThreadSanitizer; without TBB,
+# whose Debian build is not instrumented.
 #   scripts/check-sanitizers.sh --thread [BUILD_DIR]   (default build-tsan)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,7 +13,7 @@ if [ "${1:-}" = "--thread" ]; then
   build="${2:-build-tsan}"
   ./scripts/install-deps.sh
   cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" \
-    -DCLOTHSIM_SANITIZE=thread -DCLOTHSIM_ENABLE_ASSERTS=ON -DCLOTHSIM_BUILD_BENCHMARKS=OFF -DCLOTHSIM_BUILD_EXAMPLES=OFF
+    -DCLOTHSIM_SANITIZE=thread -DCMAKE_DISABLE_FIND_PACKAGE_TBB=ON -DCLOTHSIM_ENABLE_ASSERTS=ON -DCLOTHSIM_BUILD_BENCHMARKS=OFF -DCLOTHSIM_BUILD_EXAMPLES=OFF
   cmake --build "$build" -j2 --target test_jobs
   TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 "$build/tests/test_jobs"
   exit 0

@@ -14,6 +14,7 @@ packages=(
   libbenchmark-dev                      # micro-benchmarks
   libcli11-dev nlohmann-json3-dev       # command-line programs
   libbullet-dev                         # the peer engine in clothsim-bench
+  libtbb-dev                            # the TBB job system of the tests and clothsim-bench (optional)
   libglfw3-dev libimgui-dev libgl-dev   # clothsim-viewer (GLFW, Dear ImGui with its backends, OpenGL)
   xvfb xauth                            # the viewer's offscreen screenshot test
   gnuplot-nox                           # the speed/accuracy plot (benchmarks/plot_pareto.sh)

@@ -7,9 +7,13 @@
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <thread>
 
 #include "clothsim/clothsim.h"
 #include "scenes.h"
+#ifdef CLOTHSIM_HAVE_TBB
+#include "clothsim/tbb_job_system.h"
+#endif
 
 // GCC at -O1 with sanitizers inlines our delete into gtest's `new TestClass` and cannot see that
 // our new is malloc: a false -Wmismatched-new-delete. Every new here is malloc, every delete free.
@@ -54,6 +58,34 @@ void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+// malloc too, for allocators that do not go through operator new (TBB's): glibc's own entry
+// points under a counting malloc/calloc/realloc of this executable. Not under the sanitizers,
+// which replace malloc themselves.
+#if defined(CLOTHSIM_HAVE_TBB) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+#define CLOTHSIM_COUNT_MALLOC 1
+namespace {
+std::atomic<long> g_mallocs{0};
+std::atomic<bool> g_counting_mallocs{false};
+}  // namespace
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* malloc(std::size_t size) noexcept {
+  if (g_counting_mallocs.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t n, std::size_t size) noexcept {
+  if (g_counting_mallocs.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t size) noexcept {
+  if (g_counting_mallocs.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, size);
+}
+}
+#endif
 
 using namespace clothsim;
 
@@ -139,22 +171,22 @@ TEST(Allocation, ImplicitSolversWithContactsAllocateNothing) {
   EXPECT_EQ(allocations_in_steps("character", Integrator::kFastMassSpring, 40), 0);
 }
 
-// A crowd stepped on a thread pool: after the pool exists and the stepper has seen the crowd,
-// neither the calling thread nor the workers allocate.
-TEST(Allocation, CrowdOnAThreadPoolAllocatesNothing) {
+// A crowd stepped on a job system: after it exists and the stepper has seen the crowd, neither
+// the calling thread nor the workers allocate (operator new, and malloc where counted).
+static long crowd_allocations(JobSystem& jobs, long* mallocs) {
   auto scene = scenes::make_scene("character");
-  ASSERT_TRUE(scene.ok());
+  if (!scene) return -1;
   std::vector<Garment> garments;
   for (int i = 0; i < 4; ++i) {
     auto g = Garment::create(scene->asset, scene->settings);
-    ASSERT_TRUE(g.ok());
+    if (!g) return -1;
     garments.push_back(std::move(g.value()));
   }
   std::vector<Pose> poses(garments.size());
   std::vector<CrowdMember> members(garments.size());
-  ThreadPool pool(3);
   CrowdStepper stepper;
   long counted = 0;
+  *mallocs = 0;
   for (int f = 0; f < 12; ++f) {
     for (std::size_t i = 0; i < garments.size(); ++i) {
       scene->pose_at(double(f) / 60 + 0.25 * double(i), poses[i]);
@@ -163,11 +195,54 @@ TEST(Allocation, CrowdOnAThreadPoolAllocatesNothing) {
     const bool warm = f >= 2;
     g_allocations = 0;
     g_counting = warm;
-    const Status s = stepper.step(members, pool);
+#ifdef CLOTHSIM_COUNT_MALLOC
+    g_mallocs = 0;
+    g_counting_mallocs = warm;
+#endif
+    const Status s = stepper.step(members, jobs);
     g_counting = false;
+#ifdef CLOTHSIM_COUNT_MALLOC
+    g_counting_mallocs = false;
+    if (warm) *mallocs += g_mallocs.load();
+#endif
     if (warm) counted += g_allocations.load();
-    ASSERT_TRUE(s.ok()) << s.message();
+    EXPECT_TRUE(s.ok()) << s.message();
     for (const CrowdMember& m : members) EXPECT_TRUE(m.result.ok());
   }
-  EXPECT_EQ(counted, 0);
+  return counted;
 }
+
+TEST(Allocation, CrowdOnAThreadPoolAllocatesNothing) {
+  ThreadPool pool(3);
+  long mallocs = 0;
+  EXPECT_EQ(crowd_allocations(pool, &mallocs), 0);
+  EXPECT_EQ(mallocs, 0);
+}
+
+#ifdef CLOTHSIM_HAVE_TBB
+TEST(Allocation, CrowdOnTbbAllocatesNothingCountingMallocToo) {
+  TbbJobSystem tbb(3);
+  long mallocs = 0;
+  EXPECT_EQ(crowd_allocations(tbb, &mallocs), 0);
+  EXPECT_EQ(mallocs, 0);
+#ifndef CLOTHSIM_COUNT_MALLOC
+  std::printf("malloc not counted in this build (sanitizers replace it)\n");
+#endif
+}
+#endif
+
+#ifdef CLOTHSIM_COUNT_MALLOC
+// The malloc counter itself counts (so the zero above is not a counter that never moves).
+TEST(Allocation, TheMallocCounterSeesMallocOnAnyThread) {
+  g_mallocs = 0;
+  g_counting_mallocs = true;
+  void* volatile here = std::malloc(64);
+  std::thread([] {
+    void* volatile there = std::malloc(64);
+    std::free(there);
+  }).join();
+  g_counting_mallocs = false;
+  std::free(here);
+  EXPECT_GE(g_mallocs.load(), 2);
+}
+#endif

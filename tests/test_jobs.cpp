@@ -13,6 +13,9 @@
 
 #include "clothsim/clothsim.h"
 #include "scenes.h"
+#ifdef CLOTHSIM_HAVE_TBB
+#include "clothsim/tbb_job_system.h"
+#endif
 
 using namespace clothsim;
 
@@ -62,6 +65,17 @@ TEST(ThreadPool, RunsEveryTaskExactlyOnceOnAnyPoolSize) {
         for (std::size_t i = 0; i < count; ++i) ASSERT_EQ(counts.calls[i].load(), 1) << threads << " threads, task " << i << " of " << count;
       }
   }
+#ifdef CLOTHSIM_HAVE_TBB
+  for (int threads : {1, 2, 4}) {
+    TbbJobSystem tbb(threads);
+    EXPECT_EQ(tbb.thread_count(), threads);
+    for (std::size_t count : {std::size_t(0), std::size_t(1), std::size_t(7), std::size_t(1000)}) {
+      Counts counts(count);
+      tbb.parallel_for(count, &count_call, &counts);
+      for (std::size_t i = 0; i < count; ++i) ASSERT_EQ(counts.calls[i].load(), 1) << "tbb, " << threads << " threads";
+    }
+  }
+#endif
   EXPECT_EQ(ThreadPool(0).thread_count(), 1);
   EXPECT_EQ(SerialJobSystem().thread_count(), 1);
 }
@@ -141,6 +155,10 @@ TEST(Crowd, EveryGarmentGetsTheSameBitsForAnyThreadCountAndJobSystem) {
     EXPECT_EQ(crowd_hashes(pool), reference) << threads << " threads";
     ShuffledJobSystem shuffled(threads, 17u + unsigned(threads));
     EXPECT_EQ(crowd_hashes(shuffled), reference) << threads << " shuffled threads";
+#ifdef CLOTHSIM_HAVE_TBB
+    TbbJobSystem tbb(threads);
+    EXPECT_EQ(crowd_hashes(tbb), reference) << threads << " TBB threads";
+#endif
   }
 }
 
