@@ -168,6 +168,16 @@ struct RunOutput {
   Row metrics;
 };
 
+// One measured frame of a garment into a row: reset or non-finite → blew up; the worst strain;
+// the deepest penetration after the first 10 frames.
+void watch_frame(const GarmentAsset& asset, const Garment& g, const StepResult& r, int frame, Row& row) {
+  if (r.has(kWarnUnstableReset)) row.blew_up = true;
+  const StrainStats strain = structural_strain(asset, g.positions());
+  if (!std::isfinite(strain.max)) row.blew_up = true;
+  row.peak_strain = std::max(row.peak_strain, double(strain.max));
+  if (frame >= 10) row.max_penetration_mm = std::max(row.max_penetration_mm, 1000.0 * double(max_penetration(g)));
+}
+
 RunOutput run_clothsim(const scenes::Scene& scene, const GarmentSettings& settings, const Options& o, bool measure) {
   RunOutput out;
   Result<Garment> created = Garment::create(scene.asset, settings);
@@ -186,11 +196,7 @@ RunOutput run_clothsim(const scenes::Scene& scene, const GarmentSettings& settin
     const auto t1 = Clock::now();
     if (f >= o.warmup) total_us += std::chrono::duration<double, std::micro>(t1 - t0).count();
     if (!measure) continue;
-    if (r.has(kWarnUnstableReset)) out.metrics.blew_up = true;
-    const StrainStats strain = structural_strain(*scene.asset, g.positions());
-    if (!std::isfinite(strain.max)) out.metrics.blew_up = true;
-    out.metrics.peak_strain = std::max(out.metrics.peak_strain, double(strain.max));
-    if (f >= 10) out.metrics.max_penetration_mm = std::max(out.metrics.max_penetration_mm, 1000.0 * double(max_penetration(g)));
+    watch_frame(*scene.asset, g, r, f, out.metrics);
     if ((f + 1) % o.snapshot_every == 0) out.snapshots.emplace_back(g.positions().begin(), g.positions().end());
   }
   out.us_per_frame = total_us / double(std::max(1, o.frames - o.warmup));
@@ -282,6 +288,12 @@ std::string hex(std::uint64_t h) {
   return buf;
 }
 
+void print_header() {
+  std::printf(
+      "engine,scene,integrator,substeps,iterations,particles,springs,threads,us_per_frame_min,us_per_frame_median,max_strain,"
+      "peak_strain,mean_strain,max_penetration_mm,rms_velocity,rms_error_m,hash,garments,self_intersections\n");
+}
+
 void print_row(const Row& r) {
   const auto metric = [&](double v, int precision) -> std::string {
     if (r.blew_up || !std::isfinite(v)) return "nan";
@@ -371,13 +383,7 @@ RunOutput run_crowd(const scenes::Scene& scene, int crowd, JobSystem& jobs, cons
     if (f >= o.warmup) total_us += std::chrono::duration<double, std::micro>(t1 - t0).count();
     if (!status) out.metrics.blew_up = true;
     if (!measure) continue;
-    for (std::size_t k = 0; k < garments.size(); ++k) {
-      if (members[k].result.has(kWarnUnstableReset)) out.metrics.blew_up = true;
-      const StrainStats strain = structural_strain(*scene.asset, garments[k].positions());
-      if (!std::isfinite(strain.max)) out.metrics.blew_up = true;
-      out.metrics.peak_strain = std::max(out.metrics.peak_strain, double(strain.max));
-      if (f >= 10) out.metrics.max_penetration_mm = std::max(out.metrics.max_penetration_mm, 1000.0 * double(max_penetration(garments[k])));
-    }
+    for (std::size_t k = 0; k < garments.size(); ++k) watch_frame(*scene.asset, garments[k], members[k].result, f, out.metrics);
   }
   out.us_per_frame = total_us / double(std::max(1, o.frames - o.warmup));
   if (measure) {
@@ -441,9 +447,7 @@ int run_crowds(int crowd, int threads, const std::string& job_system, const Opti
     if (threads > 1)
       for (std::size_t i = 0; i < counts.size(); ++i) trivial[i].push_back(trivial_parallel_seconds(*pools[i], 4 * threads));
   }
-  std::printf(
-      "engine,scene,integrator,substeps,iterations,particles,springs,threads,us_per_frame_min,us_per_frame_median,max_strain,"
-      "peak_strain,mean_strain,max_penetration_mm,rms_velocity,rms_error_m,hash,garments,self_intersections\n");
+  print_header();
   for (std::size_t i = 0; i < counts.size(); ++i) {
     Row& row = rows[i];
     row.engine = "clothsim";
@@ -558,9 +562,7 @@ int main(int argc, char** argv) {
       }
     all_scenes.push_back(std::move(made.value()));
   }
-  std::printf(
-      "engine,scene,integrator,substeps,iterations,particles,springs,threads,us_per_frame_min,us_per_frame_median,max_strain,"
-      "peak_strain,mean_strain,max_penetration_mm,rms_velocity,rms_error_m,hash,garments,self_intersections\n");
+  print_header();
   std::uint64_t combined = 1469598103934665603ull;
   int clothsim_rows = 0;
   std::uint64_t single = 0;
