@@ -34,8 +34,12 @@ add_executable(clothsim-soak clothsim-soak.cpp)
 target_link_libraries(clothsim-soak PRIVATE clothsim_scenes CLI11::CLI11)
 clothsim_warnings(clothsim-soak)
 
-# The crowd rows run as a test: the same hash on 1 and 2 threads (exit 4 otherwise).
+# The thread rows run as tests: the same hash on 1 and 2 threads (exit 4 otherwise), for a crowd
+# and for one garment whose pass is in parts.
 if(CLOTHSIM_BUILD_TESTS)
   add_test(NAME bench.crowd_same_bits_on_1_and_2_threads
            COMMAND clothsim-bench --crowd 3 --threads 2 --frames 12 --warmup 2 --repeats 1)
+  add_test(NAME bench.parts_same_bits_on_1_and_2_threads
+           COMMAND clothsim-bench --scene s1-flag-128 --engine clothsim --integrator xpbd --substeps 2 --iterations 1
+                   --solver-parts 4 --threads 2 --reference-substeps 4 --frames 12 --warmup 2 --repeats 1)
 endif()

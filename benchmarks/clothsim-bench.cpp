@@ -178,7 +178,9 @@ void watch_frame(const GarmentAsset& asset, const Garment& g, const StepResult& 
   if (frame >= 10) row.max_penetration_mm = std::max(row.max_penetration_mm, 1000.0 * double(max_penetration(g)));
 }
 
-RunOutput run_clothsim(const scenes::Scene& scene, const GarmentSettings& settings, const Options& o, bool measure) {
+// One garment's run; with `jobs`, its stages shared over them (Garment::step with a JobSystem).
+RunOutput run_clothsim(const scenes::Scene& scene, const GarmentSettings& settings, const Options& o, bool measure,
+                       JobSystem* jobs = nullptr) {
   RunOutput out;
   Result<Garment> created = Garment::create(scene.asset, settings);
   if (!created) {
@@ -192,7 +194,7 @@ RunOutput run_clothsim(const scenes::Scene& scene, const GarmentSettings& settin
   for (int f = 0; f < o.frames; ++f) {
     scene.pose_at(double(f + 1) / scene.fps, pose);
     const auto t0 = Clock::now();
-    const StepResult r = g.step(pose, dt);
+    const StepResult r = jobs ? g.step(pose, dt, *jobs) : g.step(pose, dt);
     const auto t1 = Clock::now();
     if (f >= o.warmup) total_us += std::chrono::duration<double, std::micro>(t1 - t0).count();
     if (!measure) continue;
@@ -213,31 +215,38 @@ RunOutput run_clothsim(const scenes::Scene& scene, const GarmentSettings& settin
   return out;
 }
 
-Row measure_clothsim(const scenes::Scene& scene, const Config& c, const Options& o, const Snapshots* reference) {
+// One row per entry of `jobs` (null: the calling thread only), the runs alternating per repeat
+// so that every row sees the machine in the same state.
+std::vector<Row> measure_clothsim(const scenes::Scene& scene, const Config& c, const Options& o, const Snapshots* reference,
+                                  const std::vector<JobSystem*>& jobs) {
   GarmentSettings s = scene.settings;
   s.integrator = c.integrator;
   s.substeps = c.substeps;
   set_iterations(s, c.iterations);
-  std::vector<double> times;
-  Row row;
-  for (int r = 0; r < o.repeats; ++r) {
-    RunOutput out = run_clothsim(scene, s, o, r == 0);
-    times.push_back(out.us_per_frame);
-    if (r == 0) {
-      row = out.metrics;
-      if (reference != nullptr) row.rms_error_m = rms_error(out.snapshots, *reference);
+  std::vector<std::vector<double>> times(jobs.size());
+  std::vector<Row> rows(jobs.size());
+  for (int r = 0; r < o.repeats; ++r)
+    for (std::size_t j = 0; j < jobs.size(); ++j) {
+      RunOutput out = run_clothsim(scene, s, o, r == 0, jobs[j]);
+      times[j].push_back(out.us_per_frame);
+      if (r > 0) continue;
+      rows[j] = out.metrics;
+      if (reference != nullptr) rows[j].rms_error_m = rms_error(out.snapshots, *reference);
     }
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    Row& row = rows[j];
+    row.engine = "clothsim";
+    row.scene = scene.name;
+    row.integrator = to_string(c.integrator);
+    row.substeps = c.substeps;
+    row.iterations = is_explicit(c.integrator) ? 1 : c.iterations;
+    row.particles = scene.asset->network.particle_count();
+    row.springs = scene.asset->network.spring_count();
+    row.threads = jobs[j] ? jobs[j]->thread_count() : 1;
+    row.us_min = *std::min_element(times[j].begin(), times[j].end());
+    row.us_median = median(times[j]);
   }
-  row.engine = "clothsim";
-  row.scene = scene.name;
-  row.integrator = to_string(c.integrator);
-  row.substeps = c.substeps;
-  row.iterations = is_explicit(c.integrator) ? 1 : c.iterations;
-  row.particles = scene.asset->network.particle_count();
-  row.springs = scene.asset->network.spring_count();
-  row.us_min = *std::min_element(times.begin(), times.end());
-  row.us_median = median(times);
-  return row;
+  return rows;
 }
 
 Row measure_bullet(const scenes::Scene& scene, int passes, const Options& o) {
@@ -483,7 +492,7 @@ int main(int argc, char** argv) {
   std::string scene_arg = "all", engine_arg = "all", integrator_arg = "all", validate;
   Options o;
   bool scaling = false;
-  int crowd = 0, threads = 1;
+  int crowd = 0, threads = 1, solver_parts = 1;
   std::string job_system = "auto";
   std::vector<int> substeps, iterations;
   std::vector<std::string> overrides;
@@ -504,9 +513,12 @@ int main(int argc, char** argv) {
   app.add_option("--set", overrides, "KEY=VALUE: change one scene setting for every row (repeatable; the keys are listed in docs/interfaces.md)");
   app.add_option("--crowd", crowd, "K characters of the character scene at their own phases, stepped together (rows for 1 and --threads threads)")
       ->check(CLI::Range(1, 4096));
-  app.add_option("--job-system", job_system, "with --crowd: pool (the library's ThreadPool), tbb (TbbJobSystem), or auto (tbb when built with it)")
+  app.add_option("--job-system", job_system, "with --threads: pool (the library's ThreadPool), tbb (TbbJobSystem), or auto (tbb when built with it)")
       ->capture_default_str();
-  app.add_option("--threads", threads, "threads in all, the caller included (with --crowd)")->check(CLI::Range(1, 256));
+  app.add_option("--threads", threads, "threads in all, the caller included: rows for 1 and N threads (one garment's stages, or the --crowd)")->check(CLI::Range(1, 256));
+  app.add_option("--solver-parts", solver_parts, "build the scenes with XPBD's pass in this many parts (SpringNetworkSettings::solver_parts)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   app.add_flag("--scaling", scaling, "time S1 flags from 1k to 64k particles and fit the exponent (own CSV)");
   try {
     app.parse(argc, argv);
@@ -527,10 +539,10 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
   if (crowd > 0) return run_crowds(crowd, threads, job_system, o);
-  if (threads > 1) {
-    std::cerr << "clothsim-bench: --threads needs --crowd (one garment's stages run on one thread in this version)\n";
-    return kExitBadInput;
-  }
+  // With --threads N, every clothsim row twice: on the calling thread alone, then shared over N.
+  std::unique_ptr<JobSystem> pool = threads > 1 ? make_job_system(job_system, threads) : nullptr;
+  std::vector<JobSystem*> jobs{nullptr};
+  if (pool) jobs.push_back(pool.get());
   if (engine_arg != "all" && engine_arg != "clothsim" && engine_arg != "bullet") {
     std::cerr << "clothsim-bench: unknown engine '" << engine_arg << "'\n";
     return kExitBadInput;
@@ -550,7 +562,9 @@ int main(int argc, char** argv) {
   const std::vector<std::string> names = scene_arg == "all" ? scenes::scene_names() : std::vector<std::string>{scene_arg};
   std::vector<scenes::Scene> all_scenes;
   for (const std::string& name : names) {
-    Result<scenes::Scene> made = scenes::make_scene(name);
+    scenes::SceneOverrides build;
+    build.solver_parts = solver_parts;
+    Result<scenes::Scene> made = scenes::make_scene(name, build);
     if (!made) {
       std::cerr << "clothsim-bench: " << made.message() << "\n";
       return kExitBadInput;
@@ -566,6 +580,7 @@ int main(int argc, char** argv) {
   std::uint64_t combined = 1469598103934665603ull;
   int clothsim_rows = 0;
   std::uint64_t single = 0;
+  bool threads_differ = false;
   for (const scenes::Scene& scene : all_scenes) {
     const std::string& name = scene.name;
     if (engine_arg != "bullet") {
@@ -577,14 +592,19 @@ int main(int argc, char** argv) {
       const Snapshots reference = run_clothsim(scene, ref, o, true).snapshots;
       for (Integrator integrator : integrators)
         for (const Config& c : chosen_configs(integrator, scene, substeps, iterations)) {
-          const Row row = measure_clothsim(scene, c, o, &reference);
-          print_row(row);
-          for (int b = 0; b < 8; ++b) {
-            combined ^= (row.hash >> (8 * b)) & 0xffu;
-            combined *= 1099511628211ull;
-          }
+          const std::vector<Row> rows = measure_clothsim(scene, c, o, &reference, jobs);
+          for (const Row& row : rows) print_row(row);
+          const Row& row = rows.front();
+          combined = mix(combined, row.hash);
           single = row.hash;
           ++clothsim_rows;
+          if (rows.size() > 1) {
+            const bool same = rows[1].hash == row.hash;
+            std::fprintf(stderr, "clothsim-bench: %s %s %dx%d: %d threads (%s) %.2fx as fast as 1%s\n", name.c_str(), row.integrator.c_str(),
+                         row.substeps, row.iterations, rows[1].threads, job_system.c_str(), row.us_median / rows[1].us_median,
+                         same ? ", the same hash" : ", HASHES DIFFER");
+            if (!same) threads_differ = true;
+          }
         }
     }
     if (engine_arg != "clothsim" && bench::bullet_available() && name != "character") {
@@ -594,6 +614,10 @@ int main(int argc, char** argv) {
   }
   const std::uint64_t result = clothsim_rows == 1 ? single : combined;
   if (clothsim_rows > 0) std::fprintf(stderr, "clothsim-bench: hash %s (%d clothsim rows)\n", hex(result).c_str(), clothsim_rows);
+  if (threads_differ) {
+    std::fprintf(stderr, "clothsim-bench: a row differs between 1 and %d threads\n", threads);
+    return kExitHashMismatch;
+  }
   if (!validate.empty() && validate != hex(result)) {
     std::fprintf(stderr, "clothsim-bench: hash mismatch: expected %s, got %s\n", validate.c_str(), hex(result).c_str());
     return kExitHashMismatch;

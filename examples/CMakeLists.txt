@@ -4,6 +4,10 @@ find_package(nlohmann_json 3 REQUIRED)
 add_executable(clothsim-demo clothsim-demo.cpp export.cpp scene_options.cpp)
 target_link_libraries(clothsim-demo PRIVATE clothsim_scenes CLI11::CLI11 nlohmann_json::nlohmann_json)
 clothsim_warnings(clothsim-demo)
+if(TARGET TBB::tbb)  # --job-system tbb
+  target_link_libraries(clothsim-demo PRIVATE TBB::tbb)
+  target_compile_definitions(clothsim-demo PRIVATE CLOTHSIM_HAVE_TBB)
+endif()
 install(TARGETS clothsim-demo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_executable(hello_clothsim hello_clothsim.cpp)

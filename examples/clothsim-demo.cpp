@@ -22,6 +22,12 @@
 #include "export.h"
 #include "scene_options.h"
 #include "scenes.h"
+#ifdef CLOTHSIM_HAVE_TBB
+#include "clothsim/tbb_job_system.h"
+constexpr bool kHaveTbb = true;
+#else
+constexpr bool kHaveTbb = false;
+#endif
 
 namespace {
 
@@ -119,6 +125,8 @@ int main(int argc, char** argv) {
   bool quiet = false;
   std::string info_file;
   bool info_json = false;
+  int threads = 1;
+  std::string job_system = "auto";
   std::string integrator_names;
   for (const IntegratorInfo& info : integrators()) integrator_names += (integrator_names.empty() ? "" : ", ") + std::string(info.name);
   app.add_option("--frames", frames, "frames to simulate (default: the scene's)")->check(CLI::Range(1, 100000000));
@@ -130,6 +138,10 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "seed of the wind's gusts and turbulence");
   app.add_option("--stats-json", stats_json, "write statistics to this JSON file");
   app.add_flag("--quiet", quiet, "no progress bar or summary table");
+  app.add_option("--threads", threads, "threads in all, the caller included, that share each step (a garment built with --solver-parts > 1)")
+      ->check(CLI::Range(1, 256));
+  app.add_option("--job-system", job_system, "with --threads: pool (the library's ThreadPool), tbb (TbbJobSystem), or auto (tbb when built with it)")
+      ->capture_default_str();
   app.add_option("--info", info_file, "print what importing this file finds, and exit");
   std::string export_target, fitted_out, body_out;
   app.add_option("--fitted-out", fitted_out, "write the garment as it is bound (body frame, metres, +Y up) to FILE.obj");
@@ -179,6 +191,14 @@ int main(int argc, char** argv) {
   Result<Garment> created = Garment::create(scene.asset, settings);
   if (!created) return fail(created.message());
   Garment& garment = created.value();
+  if (job_system == "auto") job_system = kHaveTbb ? "tbb" : "pool";
+  if (job_system != "pool" && !(job_system == "tbb" && kHaveTbb))
+    return fail("--job-system " + job_system + ": this build has " + (kHaveTbb ? "pool and tbb" : "pool only (no libtbb-dev at build time)"));
+  std::unique_ptr<JobSystem> jobs;
+#ifdef CLOTHSIM_HAVE_TBB
+  if (threads > 1 && job_system == "tbb") jobs = std::make_unique<TbbJobSystem>(threads);
+#endif
+  if (threads > 1 && !jobs) jobs = std::make_unique<ThreadPool>(threads);
   const GarmentAsset& asset = *scene.asset;
 
   const bool tty = !quiet && isatty(STDERR_FILENO);
@@ -198,7 +218,7 @@ int main(int argc, char** argv) {
   for (int f = 0; f < frames; ++f) {
     scene.pose_at(double(f + 1) / fps, pose);
     const auto t0 = std::chrono::steady_clock::now();
-    const StepResult r = garment.step(pose, dt);
+    const StepResult r = jobs ? garment.step(pose, dt, *jobs) : garment.step(pose, dt);
     const auto t1 = std::chrono::steady_clock::now();
     if (!r.ok()) return fail(std::string("step failed: ") + r.message);
     all_warnings |= r.warnings;
@@ -271,6 +291,8 @@ int main(int argc, char** argv) {
     j["integrator"] = to_string(settings.integrator);
     j["substeps"] = settings.substeps;
     j["iterations"] = clothsim::iterations(settings);
+    j["threads"] = jobs ? jobs->thread_count() : 1;
+    j["solver_parts"] = asset.network.solver_parts;
     j["ms_per_frame_median"] = median;
     j["ms_per_frame_p95"] = p95;
     const double n = frames;

@@ -184,6 +184,7 @@ Result<Scene> make_file_scene(const SceneOptions& o, const SceneOverrides& overr
   BuildSettings build;
   if (overrides.stiffness > 0) build.springs.structural_stiffness = overrides.stiffness;
   if (overrides.density > 0) build.springs.density = overrides.density;
+  build.springs.solver_parts = overrides.solver_parts;
   const WrapMode wrap = o.clip_wrap == "loop"
                             ? WrapMode::kLoop
                             : (o.clip_wrap == "clamp" || clip_file ? WrapMode::kClamp : WrapMode::kLoop);
@@ -236,6 +237,9 @@ void add_scene_options(CLI::App& app, SceneOptions& o) {
   app.add_option("--garment-mesh", o.garment_meshes, "only these meshes of a --garment file (repeatable)");
   app.add_option("--stiffness", o.stiffness, "structural stiffness in N/m")->check(CLI::PositiveNumber);
   app.add_option("--density", o.density, "surface density in kg/m² (scenes with a body)")->check(CLI::PositiveNumber);
+  app.add_option("--solver-parts", o.solver_parts, "XPBD's pass in this many parts that threads share (SpringNetworkSettings::solver_parts)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
 }
 
 Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
@@ -243,6 +247,7 @@ Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
   SceneOverrides overrides;
   overrides.stiffness = static_cast<Real>(o.stiffness);
   overrides.density = static_cast<Real>(o.density);
+  overrides.solver_parts = o.solver_parts;
   if (!o.body_file.empty()) return make_file_scene(o, overrides);
   if (o.scene != "character" || (o.garments.empty() && o.clip.empty())) return make_scene(o.scene, overrides);
   // The character in another garment, or playing another clip of the mannequin's.

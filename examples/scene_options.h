@@ -29,6 +29,7 @@ struct SceneOptions {
   std::string garment_units = "m", garment_up = "y";
   std::vector<std::string> garment_meshes;
   double stiffness = 0, density = 0;
+  int solver_parts = 1;  ///< SpringNetworkSettings::solver_parts (threads share a big garment's pass).
 };
 
 /// Adds the flags to `app`; they fill `options` when it parses.

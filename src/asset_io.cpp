@@ -26,7 +26,7 @@ using detail::make_tag;
 
 constexpr std::uint32_t kAssetMagic = make_tag("CLSA");
 /// Bump whenever a section's fields change: old files are then refused with "re-cook".
-constexpr std::uint32_t kAssetVersion = 1;
+constexpr std::uint32_t kAssetVersion = 2;  // 2: the XPBD layout's parts
 
 // --- element codecs: put / get and the fewest bytes an element takes in a file ----------------
 
@@ -265,6 +265,7 @@ void network_fields(IO& io, GarmentAsset& a) {
   io(n.dihedral);
   io(n.triangles);
   io(n.cluster_begin);
+  io(n.solver_parts);
 }
 template <class IO>
 void proxy_fields(IO& io, GarmentAsset& a) {
@@ -275,14 +276,16 @@ void proxy_fields(IO& io, GarmentAsset& a) {
 // The cooked parts worth saving.
 struct CookedFields {
   std::vector<std::uint32_t> xpbd_order, xpbd_runs;
-  std::vector<std::uint8_t> xpbd_independent;
+  std::vector<std::uint8_t> xpbd_kinds;
+  std::vector<std::uint32_t> xpbd_parts;
   std::vector<std::int32_t> fms_perm;
 };
 template <class IO>
 void cooked_fields(IO& io, CookedFields& c) {
   io(c.xpbd_order);
   io(c.xpbd_runs);
-  io(c.xpbd_independent);
+  io(c.xpbd_kinds);
+  io(c.xpbd_parts);
   io(c.fms_perm);
 }
 
@@ -300,29 +303,49 @@ const Section kSections[] = {
 };
 constexpr std::uint32_t kCookedTag = make_tag("COOK");
 
-// The saved XPBD order must be a permutation of the springs with runs that cover them, and a run
-// said to be independent must be (no shared particle): the wide kernel trusts it.
+// The saved XPBD order must be a permutation of the springs with runs that cover them; a run
+// said to be independent must be (no shared particle): the wide kernel trusts it; and no particle
+// written by one part may be touched by another, as threads project the parts at once.
 bool use_saved_xpbd(const GarmentAsset& a, detail::SimulationAsset& cooked, const CookedFields& c) {
   const std::size_t n = cooked.springs.size();
-  if (c.xpbd_order.size() != n || c.xpbd_runs.empty() || c.xpbd_runs.front() != 0 || c.xpbd_runs.back() != n ||
-      c.xpbd_independent.size() + 1 != c.xpbd_runs.size())
+  const std::vector<std::uint32_t>& runs = c.xpbd_runs;
+  const std::vector<std::uint32_t>& parts = c.xpbd_parts;
+  if (c.xpbd_order.size() != n || runs.empty() || runs.front() != 0 || runs.back() != n || c.xpbd_kinds.size() + 1 != runs.size())
     return false;
-  for (std::size_t run = 0; run + 1 < c.xpbd_runs.size(); ++run)
-    if (c.xpbd_runs[run] > c.xpbd_runs[run + 1]) return false;  // so every run lies within [0, n]
+  for (std::size_t run = 0; run + 1 < runs.size(); ++run)
+    if (runs[run] > runs[run + 1] || c.xpbd_kinds[run] > detail::kPinnedRun) return false;  // so every run lies within [0, n]
+  if (parts.size() < 2 || parts.front() != 0 || parts.back() >= runs.size()) return false;
+  for (std::size_t p = 0; p + 1 < parts.size(); ++p)
+    if (parts[p] > parts[p + 1]) return false;
   std::vector<std::uint8_t> seen(n, 0);
   for (std::uint32_t i : c.xpbd_order)
     if (i >= n || seen[i]++) return false;
+  const std::vector<Real>& inv_mass = a.network.inv_mass;
+  // Per particle, the part that writes it and the last part that touched it.
+  std::vector<std::uint32_t> stamp(a.network.particle_count(), ~0u), writer(a.network.particle_count(), ~0u), reader = writer;
+  const auto other = [](std::uint32_t owner, std::size_t p) { return owner != ~0u && owner != p; };
+  for (std::size_t p = 0; p + 1 < parts.size(); ++p)
+    for (std::uint32_t run = parts[p]; run < parts[p + 1]; ++run)
+      for (std::uint32_t k = runs[run]; k < runs[run + 1]; ++k) {
+        const Spring& s = cooked.springs[c.xpbd_order[k]];
+        for (std::uint32_t q : {s.a, s.b}) {
+          const bool written = c.xpbd_kinds[run] != detail::kPinnedRun || inv_mass[q] != 0;
+          if (other(writer[q], p) || (written && other(reader[q], p))) return false;
+          reader[q] = static_cast<std::uint32_t>(p);
+          if (written) writer[q] = static_cast<std::uint32_t>(p);
+        }
+      }
   detail::XpbdLayout layout;
   layout.order = c.xpbd_order;
-  layout.run_begin = c.xpbd_runs;
-  layout.run_independent = c.xpbd_independent;
-  layout.inv_mass.assign(a.network.inv_mass.begin(), a.network.inv_mass.end());
-  std::vector<std::uint32_t> stamp(a.network.particle_count(), ~0u);
-  for (std::size_t run = 0; run + 1 < c.xpbd_runs.size(); ++run) {
-    for (std::uint32_t k = c.xpbd_runs[run]; k < c.xpbd_runs[run + 1]; ++k) {
+  layout.run_begin = runs;
+  layout.run_kind = c.xpbd_kinds;
+  layout.part_run_begin = parts;
+  layout.inv_mass.assign(inv_mass.begin(), inv_mass.end());
+  for (std::size_t run = 0; run + 1 < runs.size(); ++run) {
+    for (std::uint32_t k = runs[run]; k < runs[run + 1]; ++k) {
       const Spring& s = cooked.springs[c.xpbd_order[k]];
       layout.constraints.push_back({s.a, s.b, s.rest_length, 1 / s.stiffness});
-      if (!c.xpbd_independent[run]) continue;
+      if (c.xpbd_kinds[run] != detail::kIndependentRun) continue;
       if (stamp[s.a] == run || stamp[s.b] == run) return false;
       stamp[s.a] = stamp[s.b] = static_cast<std::uint32_t>(run);
     }
@@ -358,7 +381,7 @@ Status save_asset(const GarmentAsset& asset, std::vector<std::uint8_t>& out) {
   // Every integrator's expensive parts, cooked now if no garment has needed them yet.
   const detail::XpbdLayout& xpbd = asset.cooked->xpbd(asset.network);
   const detail::LdltPattern& fms = asset.cooked->fast_mass_spring(asset.network);
-  CookedFields c{xpbd.order, xpbd.run_begin, xpbd.run_independent, std::vector<std::int32_t>(fms.perm.begin(), fms.perm.end())};
+  CookedFields c{xpbd.order, xpbd.run_begin, xpbd.run_kind, xpbd.part_run_begin, std::vector<std::int32_t>(fms.perm.begin(), fms.perm.end())};
   w.begin_section(kCookedTag);
   cooked_fields(writer, c);
   w.end_section();

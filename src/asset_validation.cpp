@@ -84,6 +84,7 @@ Status validate_particles(const SpringNetwork& n, std::size_t nv) {
     if (n.vertex_particle[v] < -1 || n.vertex_particle[v] >= static_cast<std::int32_t>(np) ||
         (n.vertex_particle[v] >= 0 && n.particle_vertex[static_cast<std::size_t>(n.vertex_particle[v])] != v))
       return bad("vertex " + std::to_string(v) + " maps to a particle not its own");
+  if (n.solver_parts < 1 || n.solver_parts > 64) return bad("solver_parts is not in 1..64");
   if (n.cluster_begin.empty() || n.cluster_begin.front() != 0 || n.cluster_begin.back() != n.dynamic_count)
     return bad("particle clusters do not cover the dynamic particles");
   for (std::size_t c = 0; c + 1 < n.cluster_begin.size(); ++c)

@@ -51,9 +51,11 @@ const GarmentSettings& Garment::settings() const { return m_impl->settings; }
 const GarmentAsset& Garment::asset() const { return *m_impl->asset; }
 const std::shared_ptr<const GarmentAsset>& Garment::shared_asset() const { return m_impl->asset; }
 
-StepResult Garment::step(const Pose& pose, Real dt) {
+namespace {
+
+StepResult checked_step(detail::Simulation& m, const Pose& pose, Real dt, JobSystem* jobs) {
   StepResult result;
-  if (!validate_pose(pose, m_impl->asset->joint_count)) {  // allocates only on this error path
+  if (!validate_pose(pose, m.asset->joint_count)) {  // allocates only on this error path
     result.status = StepStatus::kInvalidPose;
     result.message = "pose: wrong joint count, or a transform not finite or beyond 1e15 (see validate_pose)";
     return result;
@@ -63,8 +65,14 @@ StepResult Garment::step(const Pose& pose, Real dt) {
     result.message = "dt must be finite and > 0";
     return result;
   }
-  return detail::step(*m_impl, pose, dt);
+  return detail::step(m, pose, dt, jobs);
 }
+
+}  // namespace
+
+StepResult Garment::step(const Pose& pose, Real dt) { return checked_step(*m_impl, pose, dt, nullptr); }
+
+StepResult Garment::step(const Pose& pose, Real dt, JobSystem& jobs) { return checked_step(*m_impl, pose, dt, &jobs); }
 
 Status Garment::reset(const Pose& pose, ResetMode mode) {
   if (Status s = validate_pose(pose, m_impl->asset->joint_count); !s) return s;

@@ -1,18 +1,27 @@
 // SPDX-License-Identifier: MIT
 //
-// SerialJobSystem and ThreadPool. The pool's workers sleep on a condition variable between
-// batches; a batch publishes its task under the mutex, then every thread (the caller too) claims
-// indices from an atomic counter until none is left, and the caller waits until the last worker
-// has left the batch. Nothing allocates after the constructor.
+// SerialJobSystem and ThreadPool. A step of one garment hands the pool a few dozen small batches
+// a frame, microseconds apart, so the workers spin for a while after a batch (a condition
+// variable's wake-up costs tens of microseconds) before they sleep. A batch is published by
+// bumping `batch`; every thread (the caller too) claims indices from an atomic counter; the caller
+// returns when every task has finished and no worker is still inside the batch. A worker that
+// wakes late, after the caller has done the work itself, holds nothing up. Nothing allocates after
+// the constructor.
 #include "clothsim/job_system.h"
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <mutex>
 #include <thread>
 #include <vector>
 
-#include "clothsim/assert.h"
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define CLOTHSIM_PAUSE() _mm_pause()
+#else
+#define CLOTHSIM_PAUSE() std::this_thread::yield()
+#endif
 
 namespace clothsim {
 
@@ -20,36 +29,72 @@ void SerialJobSystem::parallel_for(std::size_t count, TaskFunction task, void* c
   for (std::size_t i = 0; i < count; ++i) task(context, i);
 }
 
+namespace {
+// How long a worker spins for the next batch before it sleeps: longer than the gaps between the
+// batches of one step, much shorter than a frame.
+constexpr auto kSpin = std::chrono::microseconds(200);
+}  // namespace
+
 struct ThreadPool::Impl {
   std::vector<std::thread> workers;
   std::mutex call_mutex;  // one batch at a time
-  std::mutex mutex;       // guards the fields below
-  std::condition_variable wake, finished;
+  // The batch being run; read by workers once they see `batch` change, written only while no
+  // worker is inside a batch.
   TaskFunction task = nullptr;
   void* context = nullptr;
   std::size_t count = 0;
-  std::uint64_t batch = 0;  // incremented for every published batch
-  std::size_t busy = 0;     // workers that have not yet left the current batch
-  bool stop = false;
-  std::atomic<std::size_t> next{0};
+  std::atomic<std::uint64_t> batch{0};   // id of the last published batch
+  std::atomic<std::uint64_t> closed{0};  // id of the last batch whose tasks have all finished
+  std::atomic<std::size_t> next{0};      // next index to claim
+  std::atomic<std::size_t> done{0};      // tasks of this batch finished
+  std::atomic<int> inside{0};            // workers between joining and leaving a batch
+  std::atomic<int> sleepers{0};
+  std::atomic<bool> stop{false};
+  std::mutex sleep_mutex;
+  std::condition_variable wake;
 
   void run_claimed() {
-    for (std::size_t i = next.fetch_add(1, std::memory_order_relaxed); i < count; i = next.fetch_add(1, std::memory_order_relaxed))
+    std::size_t finished = 0;
+    for (std::size_t i = next.fetch_add(1, std::memory_order_relaxed); i < count; i = next.fetch_add(1, std::memory_order_relaxed)) {
       task(context, i);
+      ++finished;
+    }
+    if (finished > 0) done.fetch_add(finished, std::memory_order_release);
+  }
+
+  // Waits for a batch other than `seen` (or stop): spins first, then sleeps.
+  std::uint64_t wait_for_batch(std::uint64_t seen) {
+    const auto until = std::chrono::steady_clock::now() + kSpin;
+    for (int k = 0;; ++k) {
+      const std::uint64_t b = batch.load(std::memory_order_acquire);
+      if (b != seen || stop.load(std::memory_order_relaxed)) return b;
+      if ((k & 63) == 63 && std::chrono::steady_clock::now() > until) break;
+      CLOTHSIM_PAUSE();
+    }
+    std::unique_lock<std::mutex> lock(sleep_mutex);
+    sleepers.fetch_add(1);
+    wake.wait(lock, [&] { return batch.load() != seen || stop.load(); });
+    sleepers.fetch_sub(1);
+    return batch.load(std::memory_order_acquire);
   }
 
   void work() {
     std::uint64_t seen = 0;
-    std::unique_lock<std::mutex> lock(mutex);
     for (;;) {
-      wake.wait(lock, [&] { return stop || batch != seen; });
-      if (stop) return;
-      seen = batch;
-      lock.unlock();
-      run_claimed();
-      lock.lock();
-      if (--busy == 0) finished.notify_one();
+      seen = wait_for_batch(seen);
+      if (stop.load()) return;
+      inside.fetch_add(1);
+      // Still the batch seen and not closed: the caller waits for this worker before it reuses
+      // the fields. Otherwise the caller may already be publishing another one: touch nothing.
+      if (batch.load() == seen && closed.load() != seen) run_claimed();
+      inside.fetch_sub(1, std::memory_order_release);
     }
+  }
+
+  void notify_sleepers() {
+    if (sleepers.load() == 0) return;
+    { const std::lock_guard<std::mutex> lock(sleep_mutex); }  // a worker is now either waiting or will see the batch
+    wake.notify_all();
   }
 };
 
@@ -60,10 +105,8 @@ ThreadPool::ThreadPool(int threads) : m_impl(std::make_unique<Impl>()) {
 }
 
 ThreadPool::~ThreadPool() {
-  {
-    const std::lock_guard<std::mutex> lock(m_impl->mutex);
-    m_impl->stop = true;
-  }
+  m_impl->stop.store(true);
+  { const std::lock_guard<std::mutex> lock(m_impl->sleep_mutex); }
   m_impl->wake.notify_all();
   for (std::thread& t : m_impl->workers) t.join();
 }
@@ -73,25 +116,23 @@ int ThreadPool::thread_count() const { return static_cast<int>(m_impl->workers.s
 void ThreadPool::parallel_for(std::size_t count, TaskFunction task, void* context) {
   Impl& p = *m_impl;
   if (count == 0) return;
-  if (p.workers.empty() || count == 1) {  // nothing to share: no wake-up cost
+  if (p.workers.empty() || count == 1) {  // nothing to share: no hand-over cost
     for (std::size_t i = 0; i < count; ++i) task(context, i);
     return;
   }
   const std::lock_guard<std::mutex> call(p.call_mutex);
-  {
-    const std::lock_guard<std::mutex> lock(p.mutex);
-    CLOTHSIM_ASSERT(p.busy == 0, "ThreadPool::parallel_for: a batch is still running");
-    p.task = task;
-    p.context = context;
-    p.count = count;
-    p.next.store(0, std::memory_order_relaxed);
-    p.busy = p.workers.size();
-    ++p.batch;
-  }
-  p.wake.notify_all();
+  p.task = task;
+  p.context = context;
+  p.count = count;
+  p.next.store(0, std::memory_order_relaxed);
+  p.done.store(0, std::memory_order_relaxed);
+  const std::uint64_t id = p.batch.load(std::memory_order_relaxed) + 1;
+  p.batch.store(id);  // publishes the fields above
+  p.notify_sleepers();
   p.run_claimed();
-  std::unique_lock<std::mutex> lock(p.mutex);
-  p.finished.wait(lock, [&] { return p.busy == 0; });
+  for (int k = 0; p.done.load(std::memory_order_acquire) != count; ++k) k < 1024 ? CLOTHSIM_PAUSE() : std::this_thread::yield();
+  p.closed.store(id);
+  for (int k = 0; p.inside.load(std::memory_order_acquire) != 0; ++k) k < 1024 ? CLOTHSIM_PAUSE() : std::this_thread::yield();
 }
 
 }  // namespace clothsim

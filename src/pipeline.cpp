@@ -70,6 +70,7 @@ double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, st
   ctx.acceleration = windy ? scratch.acceleration.data() : nullptr;
   ctx.contact_normals = collide ? st.contact_normals.data() : nullptr;
   ctx.held = collide ? &scratch.held : nullptr;
+  ctx.jobs = m.jobs;
   std::uint32_t clamped = 0;
   double collide_us = 0;
   for (int k = 0; k < substeps; ++k) {
@@ -151,9 +152,9 @@ void watch_overstretch(Simulation& m, std::uint32_t& warnings) {
 
 void output(Simulation& m, Real dt) {
   const StageInput in = m.input();
-  write_output(in, all(m.asset->vertex_count()), dt, m.state);
-  face_normals(in, all(m.asset->mesh.triangles.size()), m.state, m.scratch);
-  vertex_normals(in, all(m.asset->vertex_count()), m.scratch, m.state);
+  for_each_chunk(m.jobs, m.asset->vertex_count(), kVertexGrain, [&](IndexRange r) { write_output(in, r, dt, m.state); });
+  for_each_chunk(m.jobs, m.asset->mesh.triangles.size(), kVertexGrain, [&](IndexRange r) { face_normals(in, r, m.state, m.scratch); });
+  for_each_chunk(m.jobs, m.asset->vertex_count(), kVertexGrain, [&](IndexRange r) { vertex_normals(in, r, m.scratch, m.state); });
 }
 
 }  // namespace
@@ -194,10 +195,12 @@ StepResult advance(Simulation& m, const Pose& pose, Real dt) {
   zone_begin("clothsim.skin");
   const bool after_reset = st.just_reset && !first_step;
   skin_matrices(in, pose, m.scratch);
-  if (after_reset)
+  if (after_reset) {
     skin_all_targets(in, m.scratch, st);
-  else
-    skin_targets(in, m.scratch, all(m.cooked->skin_every_step.size()), all(m.cooked->normal_every_step.size()), st);
+  } else {
+    for_each_chunk(m.jobs, m.cooked->skin_every_step.size(), kVertexGrain, [&](IndexRange r) { skin_targets(in, m.scratch, r, {}, st); });
+    for_each_chunk(m.jobs, m.cooked->normal_every_step.size(), kVertexGrain, [&](IndexRange r) { skin_targets(in, m.scratch, {}, r, st); });
+  }
   if (after_reset) {
     start_with_target_velocity(in, all(net.dynamic_count), plan.dt, st);
     st.just_reset = false;
@@ -250,8 +253,12 @@ StepResult advance(Simulation& m, const Pose& pose, Real dt) {
   return result;
 }
 
-StepResult step(Simulation& m, const Pose& pose, Real dt) {
+StepResult step(Simulation& m, const Pose& pose, Real dt, JobSystem* jobs) {
   const ProfileZone step_zone("clothsim.step");
+  // Threads pay only where XPBD's pass is split into parts (SpringNetworkSettings::solver_parts):
+  // elsewhere the hand-overs cost more than they share (docs/performance.md).
+  const bool split = jobs != nullptr && m.settings.integrator == Integrator::kXpbd && m.cooked->xpbd(m.asset->network).part_count() > 1;
+  m.jobs = split ? jobs : nullptr;
   std::uint32_t eased = kWarnNone;
   if (!m.state.initialized && needs_ease_in(m, pose)) {
     const ProfileZone ease_zone("clothsim.ease_in");
@@ -259,6 +266,7 @@ StepResult step(Simulation& m, const Pose& pose, Real dt) {
   }
   StepResult result = advance(m, pose, dt);
   result.warnings |= eased;
+  m.jobs = nullptr;  // only this step may use the caller's job system
   return result;
 }
 

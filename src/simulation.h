@@ -29,6 +29,7 @@ struct Simulation {
   Real stable_step = 0;  ///< Explicit integrators' stable substep at the settings' stiffness (s).
   StageTimings timings;
   StepStats stats;
+  JobSystem* jobs = nullptr;  ///< Of the step being run (null: this thread only).
 
   StageInput input() const { return StageInput{*asset, *cooked, settings}; }
 };
@@ -43,7 +44,7 @@ Status configure(Simulation& sim, const GarmentSettings& settings);
 
 /// The stages of one step, in order (the caller validated pose and dt); the first step after
 /// create() eases in first (settings.ease_in).
-StepResult step(Simulation& sim, const Pose& pose, Real dt);
+StepResult step(Simulation& sim, const Pose& pose, Real dt, JobSystem* jobs = nullptr);
 /// Every particle on its skinned position at `pose`, at rest; contacts forgotten.
 void reset(Simulation& sim, const Pose& pose);
 /// True when `pose` is worth easing into (ease_in > 0, a skeleton, not the bind pose); then

@@ -44,6 +44,14 @@ struct DistanceConstraint {
   float compliance;  ///< 1 / stiffness (m/N)
 };
 
+/// The greedy colouring's overflow colour (a particle in more than 63 constraints): one by one.
+constexpr std::uint8_t kSequentialRun = 0;
+/// No two constraints of the run share a particle: the wide kernel may batch them.
+constexpr std::uint8_t kIndependentRun = 1;
+/// One end of each constraint is kinematic and is not written (a pass split into parts, whose
+/// pins several parts may read at once): one by one.
+constexpr std::uint8_t kPinnedRun = 2;
+
 /// XPBD's distance constraints in Gauss–Seidel colour order (xpbd.cpp says why this order).
 struct XpbdLayout {
   /// Position of each constraint in SimulationAsset::springs (how the order was made).
@@ -51,12 +59,20 @@ struct XpbdLayout {
   std::vector<DistanceConstraint> constraints;
   /// Runs of one block and colour: run r is [run_begin[r], run_begin[r + 1]).
   std::vector<std::uint32_t> run_begin;
-  /// 1 when no two constraints of the run share a particle (the wide kernel may batch them);
-  /// 0 for the greedy colouring's overflow colour, whose constraints go one by one.
-  std::vector<std::uint8_t> run_independent;
+  /// How each run is projected (kIndependentRun, kSequentialRun, kPinnedRun).
+  std::vector<std::uint8_t> run_kind;
   /// Per particle, the inverse mass in the kernel's precision.
   std::vector<double> inv_mass;
+  /// The pass in parts, for threads: part p is runs [part_run_begin[p], part_run_begin[p + 1]),
+  /// and the parts are projected at once: no particle written by one part is touched by another.
+  /// The runs from part_run_begin.back() on are the constraints between parts, projected after
+  /// them. SpringNetworkSettings::solver_parts asks for the parts; 1 (the default) keeps one.
+  std::vector<std::uint32_t> part_run_begin;
+  std::size_t part_count() const { return part_run_begin.size() - 1; }
 };
+
+/// The fewest dynamic particles in a part of the XPBD layout (about 10 µs of one pass).
+constexpr std::size_t kParticlesPerPart = 2048;
 
 /// The symbolic half of fast mass-spring's sparse LDLᵀ of A = M + h²·Σ k·(spring Laplacian),
 /// over the dynamic particles (sparse_ldlt.h): everything but the values.

@@ -64,6 +64,7 @@ Status validate_network_settings(const SpringNetworkSettings& s, std::size_t nv)
   if (!(std::isfinite(s.tether_slack) && s.tether_slack >= 0))
     return make_error(ErrorCode::kInvalidArgument, "tether_slack must be finite and >= 0");
   if (s.cluster_size < 1) return make_error(ErrorCode::kInvalidArgument, "cluster_size must be >= 1");
+  if (s.solver_parts < 1 || s.solver_parts > 64) return make_error(ErrorCode::kInvalidArgument, "solver_parts must be in 1..64");
   if (!s.vertex_mass_scale.empty()) {
     if (s.vertex_mass_scale.size() != nv)
       return make_error(ErrorCode::kInvalidArgument, "vertex_mass_scale needs one entry per garment vertex");
@@ -95,6 +96,7 @@ void make_particles(Span<const Vec3> positions, const std::vector<std::uint8_t>&
   if (!dynamic_ids.empty())
     kd_order(dynamic_ids, 0, dynamic_ids.size(), pos, static_cast<std::size_t>(s.cluster_size), net.cluster_begin);
   net.dynamic_count = static_cast<std::uint32_t>(dynamic_ids.size());
+  net.solver_parts = static_cast<std::uint32_t>(s.solver_parts);
   net.particle_vertex = dynamic_ids;
   net.particle_vertex.insert(net.particle_vertex.end(), kinematic_ids.begin(), kinematic_ids.end());
   const std::size_t np = net.particle_vertex.size();

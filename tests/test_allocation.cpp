@@ -231,6 +231,55 @@ TEST(Allocation, CrowdOnTbbAllocatesNothingCountingMallocToo) {
 }
 #endif
 
+// One big garment with its XPBD pass in parts, stepped on a job system: nothing allocates after
+// two steps, on the caller or the workers.
+static long parts_allocations(JobSystem& jobs, long* mallocs) {
+  scenes::SceneOverrides parts;
+  parts.solver_parts = 4;
+  auto scene = scenes::make_scene("s1-flag-128", parts);
+  if (!scene) return -1;
+  auto g = Garment::create(scene->asset, scene->settings);
+  if (!g) return -1;
+  Pose pose;
+  long counted = 0;
+  *mallocs = 0;
+  for (int f = 0; f < 6; ++f) {
+    scene->pose_at(double(f) / 60, pose);
+    const bool warm = f >= 2;
+    g_allocations = 0;
+    g_counting = warm;
+#ifdef CLOTHSIM_COUNT_MALLOC
+    g_mallocs = 0;
+    g_counting_mallocs = warm;
+#endif
+    const StepResult r = g->step(pose, Real(1) / 60, jobs);
+    g_counting = false;
+#ifdef CLOTHSIM_COUNT_MALLOC
+    g_counting_mallocs = false;
+    if (warm) *mallocs += g_mallocs.load();
+#endif
+    if (warm) counted += g_allocations.load();
+    EXPECT_TRUE(r.ok());
+  }
+  return counted;
+}
+
+TEST(Allocation, OneGarmentInPartsOnAThreadPoolAllocatesNothing) {
+  ThreadPool pool(2);
+  long mallocs = 0;
+  EXPECT_EQ(parts_allocations(pool, &mallocs), 0);
+  EXPECT_EQ(mallocs, 0);
+}
+
+#ifdef CLOTHSIM_HAVE_TBB
+TEST(Allocation, OneGarmentInPartsOnTbbAllocatesNothing) {
+  TbbJobSystem tbb(2);
+  long mallocs = 0;
+  EXPECT_EQ(parts_allocations(tbb, &mallocs), 0);
+  EXPECT_EQ(mallocs, 0);
+}
+#endif
+
 #ifdef CLOTHSIM_COUNT_MALLOC
 // The malloc counter itself counts (so the zero above is not a counter that never moves).
 TEST(Allocation, TheMallocCounterSeesMallocOnAnyThread) {

@@ -121,6 +121,27 @@ TEST(Asset, StreamsCarryTheSameBytes) {
   EXPECT_EQ(saved(*loaded.value()), saved(*scene->asset));
 }
 
+// A layout in parts (threads project them at once) is saved and loaded whole: the loaded asset
+// gives the same bits.
+TEST(Asset, PartsOfTheXpbdPassRoundTrip) {
+  scenes::SceneOverrides parts;
+  parts.solver_parts = 4;
+  Result<scenes::Scene> scene = scenes::make_scene("s1-flag-128", parts);
+  ASSERT_TRUE(scene.ok());
+  const std::vector<std::uint8_t> bytes = saved(*scene->asset);
+  Result<std::shared_ptr<const GarmentAsset>> loaded = load_asset(bytes);
+  ASSERT_TRUE(loaded.ok()) << loaded.message();
+  EXPECT_EQ(saved(*loaded.value()), bytes);
+  EXPECT_EQ(loaded.value()->network.solver_parts, 4u);
+  const auto run = [&](std::shared_ptr<const GarmentAsset> asset) {
+    Garment g = Garment::create(std::move(asset), scene->settings).value();
+    Pose pose;
+    for (int f = 0; f < 3; ++f) EXPECT_TRUE(g.step(pose, Real(1) / 60).ok());
+    return hash_positions(g.positions());
+  };
+  EXPECT_EQ(run(loaded.value()), run(scene->asset));
+}
+
 TEST(Asset, OtherVersionsCorruptAndTruncatedFilesAreToldApart) {
   Result<scenes::Scene> scene = scenes::make_scene("s2-drape");
   ASSERT_TRUE(scene.ok());
@@ -128,7 +149,7 @@ TEST(Asset, OtherVersionsCorruptAndTruncatedFilesAreToldApart) {
   const auto message = [](const std::vector<std::uint8_t>& b) { return load_asset(b).message(); };
 
   std::vector<std::uint8_t> other_version = bytes;
-  other_version[4] = 2;  // the version follows the 4-byte magic
+  other_version[4] = 1;  // the version follows the 4-byte magic (1: before the XPBD parts)
   EXPECT_NE(message(other_version).find("re-cook"), std::string::npos) << message(other_version);
   EXPECT_EQ(load_asset(other_version).error().code, ErrorCode::kUnsupported);
 

@@ -204,3 +204,75 @@ TEST(Crowd, RefusesMissingAndRepeatedGarments) {
   EXPECT_EQ(bad_dt[0].result.status, StepStatus::kInvalidDt);
   EXPECT_TRUE(stepper.step(Span<CrowdMember>(), serial).ok());  // an empty crowd
 }
+
+namespace {
+
+// A 100 × 100 flag pinned along its top row, its XPBD pass in `parts` parts (four of about
+// 2500 particles), with wind: `frames` steps on `jobs` (null: Garment::step without a job
+// system); returns the final-position hash.
+std::uint64_t parts_hash(JobSystem* jobs, int parts, int passes = 1, int frames = 12) {
+  const TriangleMesh mesh = scenes::make_grid(100, 100, Vec3(-0.5f, 1, 0), Vec3(1, 0, 0), Vec3(0, -1, 0));
+  std::vector<Pin> pins;
+  for (std::uint32_t c = 0; c < 100; ++c) pins.push_back(Pin{c, kWorldJoint});
+  BuildSettings b;
+  b.springs.total_mass = 1;
+  b.springs.solver_parts = parts;
+  auto asset = build_cloth(mesh, pins, b);
+  EXPECT_TRUE(asset.ok());
+  GarmentSettings s;
+  s.integrator = Integrator::kXpbd;
+  s.substeps = 2;
+  s.xpbd.passes = passes;
+  s.wind.velocity = Vec3(0, 0, 3);
+  auto g = Garment::create(asset.value(), s);
+  EXPECT_TRUE(g.ok());
+  Pose pose;
+  for (int f = 0; f < frames; ++f) {
+    const StepResult r = jobs ? g->step(pose, Real(1) / 60, *jobs) : g->step(pose, Real(1) / 60);
+    EXPECT_TRUE(r.ok());
+  }
+  return hash_positions(g->positions());
+}
+
+}  // namespace
+
+// One garment's pass in parts, projected at once: the same bits as on one thread, for 1 to 4
+// threads on every job system (with one pass per substep, and with XPBD's multipliers).
+TEST(Parts, OneGarmentGetsTheSameBitsForAnyThreadCountAndJobSystem) {
+  for (int passes : {1, 2}) {
+    const std::uint64_t reference = parts_hash(nullptr, 4, passes);
+    SerialJobSystem serial;
+    EXPECT_EQ(parts_hash(&serial, 4, passes), reference);
+    for (int threads : {1, 2, 3, 4}) {
+      ThreadPool pool(threads);
+      EXPECT_EQ(parts_hash(&pool, 4, passes), reference) << threads << " threads, " << passes << " passes";
+      ShuffledJobSystem shuffled(threads, 29u + unsigned(threads));
+      EXPECT_EQ(parts_hash(&shuffled, 4, passes), reference) << threads << " shuffled threads, " << passes << " passes";
+#ifdef CLOTHSIM_HAVE_TBB
+      TbbJobSystem tbb(threads);
+      EXPECT_EQ(parts_hash(&tbb, 4, passes), reference) << threads << " TBB threads, " << passes << " passes";
+#endif
+    }
+  }
+}
+
+// The parts change the Gauss–Seidel order (the seams are projected after the parts), so the
+// result differs from the whole pass; one part is the whole pass, whatever the job system.
+TEST(Parts, OnePartIsTheWholePassAndMorePartsAnotherOrder) {
+  ThreadPool pool(2);
+  const std::uint64_t whole = parts_hash(nullptr, 1);
+  EXPECT_EQ(parts_hash(&pool, 1), whole);
+  EXPECT_NE(parts_hash(nullptr, 4), whole);
+  EXPECT_EQ(parts_hash(nullptr, 64), parts_hash(nullptr, 4));  // at least 2048 particles a part: 4 here
+}
+
+TEST(Parts, BadCountsAreRefused) {
+  const TriangleMesh mesh = scenes::make_grid(4, 4, Vec3(0, 1, 0), Vec3(1, 0, 0), Vec3(0, -1, 0));
+  for (int parts : {0, -1, 65}) {
+    BuildSettings b;
+    b.springs.solver_parts = parts;
+    auto asset = build_cloth(mesh, {Pin{0, kWorldJoint}}, b);
+    ASSERT_FALSE(asset.ok()) << parts;
+    EXPECT_NE(asset.message().find("solver_parts"), std::string::npos) << asset.message();
+  }
+}

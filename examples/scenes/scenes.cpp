@@ -19,6 +19,7 @@ namespace {
 BuildSettings benchmark_build(const SceneOverrides& o) {
   BuildSettings b;
   b.springs.total_mass = 1;
+  b.springs.solver_parts = o.solver_parts;
   if (o.stiffness > 0) b.springs.structural_stiffness = o.stiffness;
   return b;
 }
@@ -118,6 +119,7 @@ BuildSettings body_build(const SceneOverrides& o) {
   BuildSettings b;
   if (o.stiffness > 0) b.springs.structural_stiffness = o.stiffness;
   if (o.density > 0) b.springs.density = o.density;
+  b.springs.solver_parts = o.solver_parts;
   return b;
 }
 

@@ -17,6 +17,7 @@
 
 #include "clothsim/asset.h"
 #include "clothsim/debug_draw.h"
+#include "clothsim/job_system.h"
 #include "clothsim/pose.h"
 #include "clothsim/result.h"
 #include "clothsim/settings.h"
@@ -101,6 +102,12 @@ class Garment {
   /// Advances by dt seconds to `pose`. The first step after create() starts from
   /// reset(pose, ResetMode::kEaseIn), or from reset(pose) with settings.ease_in = 0.
   StepResult step(const Pose& pose, Real dt);
+  /// The same step with its stages shared over `jobs` (job_system.h): the same bits as step(pose,
+  /// dt) for any job system and thread count. Only a garment built with its XPBD pass in parts
+  /// (SpringNetworkSettings::solver_parts > 1) and stepped with XPBD shares anything; any other
+  /// runs on the calling thread, as step(pose, dt) does. To spread many garments over threads,
+  /// use CrowdStepper (crowd.h).
+  StepResult step(const Pose& pose, Real dt, JobSystem& jobs);
   /// kSnap puts every particle on its skinned position at `pose`, at rest. kEaseIn settles the
   /// garment into `pose` from the bind pose over settings.ease_in seconds (an internal pre-roll,
   /// about 60 steps a second of it) and costs as much.

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 //
-// The seam through which the library hands out parallel work (a crowd of garments today; the
-// stages of one garment are a later step). An engine implements JobSystem over its own
+// The seam through which the library hands out parallel work: the garments of a crowd
+// (crowd.h), and the stages of one big garment (Garment::step with a JobSystem). An engine implements JobSystem over its own
 // scheduler; the library ships a serial one (what it uses unless told otherwise: it never starts
 // threads behind the caller's back) and a small fixed thread pool. "N threads" always means N
 // threads working in all, the calling thread included.
@@ -34,8 +34,9 @@ class SerialJobSystem final : public JobSystem {
 };
 
 /// `threads − 1` worker threads started once, plus the caller. Tasks are claimed one at a time
-/// from a shared counter, so uneven tasks balance themselves. parallel_for is not re-entrant (a
-/// task must not call it on the same pool); calls from several threads take turns.
+/// from a shared counter, so uneven tasks balance themselves. Between batches a worker spins for
+/// up to 200 µs (the batches of one step come microseconds apart), then sleeps. parallel_for is
+/// not re-entrant (a task must not call it on the same pool); calls from several threads take turns.
 class ThreadPool final : public JobSystem {
  public:
   /// threads < 1 is taken as 1 (no workers: everything runs on the caller).

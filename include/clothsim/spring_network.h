@@ -59,6 +59,13 @@ struct SpringNetworkSettings {
   /// Dynamic particles are ordered in spatial clusters of at most this many (cache locality and
   /// the collision broadphase).
   int cluster_size = 64;
+  /// XPBD's constraint pass in this many parts (1–64) that threads project at once
+  /// (Garment::step with a JobSystem), each of them at least 2048 dynamic particles (fewer
+  /// parts on a smaller garment). 1 keeps the pass whole. The constraints between parts are
+  /// projected after them, and those seams converge more slowly: on s1-flag-128 at 4 substeps,
+  /// 4 parts give 2.2× the max strain of 1 (docs/performance.md). Any thread count gives the
+  /// same bits for a given count of parts.
+  int solver_parts = 1;
 };
 
 struct SpringNetwork {
@@ -72,6 +79,7 @@ struct SpringNetwork {
   std::vector<Tether> tethers;
   std::vector<DihedralBend> dihedral;
   std::vector<Triangle> triangles;              ///< Loose triangles in particle indices (wind, strain).
+  std::uint32_t solver_parts = 1;               ///< SpringNetworkSettings::solver_parts, as asked.
   /// Cluster c holds dynamic particles [cluster_begin[c], cluster_begin[c + 1]).
   std::vector<std::uint32_t> cluster_begin;
 

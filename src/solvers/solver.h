@@ -11,6 +11,7 @@
 
 #include "clothsim/garment.h"
 #include "clothsim/spring_network.h"
+#include "detail/parallel.h"
 #include "detail/scalar.h"
 #include "simulation_asset.h"
 #include "simulation_state.h"
@@ -38,6 +39,9 @@ struct SubstepContext {
   /// True when the velocities were set from outside (reset, set_velocities) since the last
   /// substep, not made by an integrator: Verlet then takes a half step first.
   bool velocity_is_physical = false;
+  /// Where the solver may share its loops (null or one thread: it runs them itself). Any job
+  /// system gives the same bits.
+  JobSystem* jobs = nullptr;
 };
 
 class Solver {

@@ -29,9 +29,55 @@ namespace {
 // with the result of one by one, except in the overflow colour (a particle in more than 63
 // constraints), which the greedy colouring fills without that guarantee.
 constexpr int kOverflowColour = 63;
+constexpr std::uint32_t kNoPart = ~0u;
 
-void order_by_colour(const std::vector<DistanceConstraint>& constraints, std::size_t particles,
-                     const std::vector<std::uint32_t>& band, XpbdLayout& out) {
+// Splits the dynamic particles into `parts` groups of equal size that can be projected at once.
+// Particles hanging from the same pins go together (sorted by where their tether's anchor is,
+// along the anchors' main axis: a flag's columns, a skirt's slices), so each part keeps the sweep
+// outward from the pins whole; untethered particles go by their own rest position.
+std::vector<std::uint32_t> partition_particles(const SpringNetwork& net, std::size_t parts) {
+  const std::size_t nd = net.dynamic_count;
+  std::vector<std::uint32_t> part(net.particle_count(), kNoPart);
+  if (parts <= 1) {
+    std::fill(part.begin(), part.begin() + static_cast<std::ptrdiff_t>(nd), 0u);
+    return part;
+  }
+  std::vector<Eigen::Vector3d> key(nd);
+  for (std::size_t p = 0; p < nd; ++p) key[p] = net.rest_positions[p].cast<double>();
+  for (const Tether& t : net.tethers)
+    if (t.particle < nd) key[t.particle] = net.rest_positions[t.anchor].cast<double>();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero(), spread = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& k : key) mean += k / double(nd);
+  for (const Eigen::Vector3d& k : key) spread += (k - mean).cwiseAbs2();
+  Eigen::Index axis_index = 0;  // the widest of x, y, z: exact, and enough for slices
+  spread.maxCoeff(&axis_index);
+  std::vector<std::uint32_t> order(nd);
+  for (std::size_t p = 0; p < nd; ++p) order[p] = static_cast<std::uint32_t>(p);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a][axis_index] < key[b][axis_index]; });
+  for (std::size_t k = 0; k < nd; ++k) part[order[k]] = static_cast<std::uint32_t>(k * parts / nd);
+  return part;
+}
+
+// The part whose pass projects each constraint: its dynamic ends' part, or `parts` for the
+// constraints between parts (projected after them, in the same sweep order). Kinematic ends are
+// read, never written, in a pass split into parts (kPinnedRun), so any number of parts may read
+// the same pin. (Tried: the constraints between parts projected inside the even parts' sweep,
+// the odd parts after: no lower strain at the seams, and a second hand-over a pass.)
+std::vector<std::uint32_t> constraint_groups(const std::vector<DistanceConstraint>& constraints, const std::vector<std::uint32_t>& part,
+                                             std::uint32_t parts) {
+  std::vector<std::uint32_t> group(constraints.size());
+  for (std::size_t i = 0; i < constraints.size(); ++i) {
+    const std::uint32_t pa = part[constraints[i].a], pb = part[constraints[i].b];
+    const std::uint32_t g = pa == kNoPart ? pb : (pb == kNoPart || pb == pa ? pa : parts);
+    group[i] = g == kNoPart ? parts : g;
+  }
+  return group;
+}
+
+// `pinned`: per constraint, whether it must not write its kinematic end (a pass in parts).
+void order_by_colour(const std::vector<DistanceConstraint>& constraints, std::size_t particles, const std::vector<std::uint32_t>& band,
+                     const std::vector<std::uint32_t>& group, const std::vector<std::uint8_t>& pinned, std::uint32_t parts,
+                     XpbdLayout& out) {
   std::vector<std::uint64_t> used(particles, 0);  // colours (< 63) already touching each particle
   std::vector<std::uint8_t> colour(constraints.size(), kOverflowColour);
   for (std::size_t i = 0; i < constraints.size(); ++i) {
@@ -47,17 +93,24 @@ void order_by_colour(const std::vector<DistanceConstraint>& constraints, std::si
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::uint32_t>(i);
   const auto block = [&](std::size_t i) { return band.empty() ? constraints[i].a >> 8 : std::min(band[constraints[i].a], band[constraints[i].b]); };
   std::stable_sort(order.begin(), order.end(), [&](std::size_t p, std::size_t q) {
+    if (group[p] != group[q]) return group[p] < group[q];
     if (block(p) != block(q)) return block(p) < block(q);
+    if (pinned[p] != pinned[q]) return pinned[p] > pinned[q];  // the pins pull first
     return colour[p] != colour[q] ? colour[p] < colour[q] : constraints[p].a < constraints[q].a;
   });
   out.constraints.resize(constraints.size());
   for (std::size_t i = 0; i < order.size(); ++i) {
     out.constraints[i] = constraints[order[i]];
-    if (i == 0 || block(order[i]) != block(order[i - 1]) || colour[order[i]] != colour[order[i - 1]]) {
+    const std::size_t k = order[i];
+    const std::size_t j = i == 0 ? 0 : order[i - 1];
+    if (i == 0 || group[k] != group[j] || block(k) != block(j) || pinned[k] != pinned[j] || colour[k] != colour[j]) {
+      while (out.part_run_begin.size() <= std::min<std::size_t>(group[k], parts))
+        out.part_run_begin.push_back(static_cast<std::uint32_t>(out.run_begin.size()));
       out.run_begin.push_back(static_cast<std::uint32_t>(i));
-      out.run_independent.push_back(colour[order[i]] != kOverflowColour ? 1 : 0);
+      out.run_kind.push_back(pinned[k] ? kPinnedRun : colour[k] != kOverflowColour ? kIndependentRun : kSequentialRun);
     }
   }
+  while (out.part_run_begin.size() <= parts) out.part_run_begin.push_back(static_cast<std::uint32_t>(out.run_begin.size()));
   out.run_begin.push_back(static_cast<std::uint32_t>(order.size()));
 }
 
@@ -78,8 +131,18 @@ XpbdLayout cook_xpbd_layout(const SpringNetwork& net, const std::vector<Spring>&
       band[t.particle] = 1 + static_cast<std::uint32_t>(std::clamp(hops, 0.0, 1e6));
     }
   }
+  // As many parts as asked, of at least kParticlesPerPart dynamic particles each.
+  const std::uint32_t parts = static_cast<std::uint32_t>(
+      std::clamp<std::size_t>(std::min<std::size_t>(net.solver_parts, net.dynamic_count / kParticlesPerPart), 1, 64));
+  std::vector<std::uint32_t> group(constraints.size(), 0);
+  std::vector<std::uint8_t> pinned(constraints.size(), 0);
+  if (parts > 1) {
+    group = constraint_groups(constraints, partition_particles(net, parts), parts);
+    for (std::size_t i = 0; i < constraints.size(); ++i)
+      pinned[i] = constraints[i].a >= net.dynamic_count || constraints[i].b >= net.dynamic_count;
+  }
   XpbdLayout out;
-  order_by_colour(constraints, net.particle_count(), band, out);
+  order_by_colour(constraints, net.particle_count(), band, group, pinned, parts, out);
   out.inv_mass.assign(net.inv_mass.begin(), net.inv_mass.end());
   return out;
 }
@@ -126,11 +189,11 @@ class XpbdSolver : public Solver {
     m_kernels = c.settings->kernels;
     const int iterations = c.settings->xpbd.passes;
     if (iterations == 1 && net.dihedral.empty()) {
-      project_distances<false>(c.x);  // small steps: λ is 0 at the start of the only pass
+      project_distances<false>(c.x, c.jobs);  // small steps: λ is 0 at the start of the only pass
     } else {
       std::fill(m_lambda.get(), m_lambda.get() + m_multipliers, SReal(0));
       for (int it = 0; it < iterations; ++it) {
-        project_distances<true>(c.x);
+        project_distances<true>(c.x, c.jobs);
         if (!net.dihedral.empty()) project_bending(net, c.x, h, c.settings->stiffness_scale);
       }
     }
@@ -154,20 +217,46 @@ class XpbdSolver : public Solver {
   }
 
   // One Gauss–Seidel pass over the distance constraints; with kLambda, XPBD's accumulated
-  // multipliers (without: every λ is 0, as in the first pass of a substep).
+  // multipliers (without: every λ is 0, as in the first pass of a substep). The parts share no
+  // written particle, so projecting them at once gives the bits of projecting them in turn; the
+  // constraints between parts follow.
   template <bool kLambda>
-  void project_distances(SVec3* x) {
+  void project_distances(SVec3* x, JobSystem* jobs) {
+    if (m_layout.constraints.empty()) return;  // x may be null
+    const std::vector<std::uint32_t>& part = m_layout.part_run_begin;
+    const std::size_t parts = m_layout.part_count();
+    if (parts > 1 && shares_work(jobs))
+      for_each_task(jobs, parts, [&](std::size_t p) { project_runs<kLambda>(x, part[p], part[p + 1]); });
+    else
+      project_runs<kLambda>(x, 0, part[parts]);
+    project_runs<kLambda>(x, part[parts], m_layout.run_begin.size() - 1);
+  }
+
+  // Runs [first, last) in order.
+  template <bool kLambda>
+  void project_runs(SVec3* x, std::size_t first, std::size_t last) {
 #if defined(CLOTHSIM_XPBD_AVX2)
-    if (m_wide && m_kernels == KernelPath::kAuto && !m_layout.constraints.empty()) {  // no constraint: x may be null
+    if (m_wide && m_kernels == KernelPath::kAuto) {
       static_assert(sizeof(SVec3) == 3 * sizeof(double), "particles as packed xyz triples");
-      project_wide<kLambda>(x[0].data());
+      project_wide<kLambda>(x[0].data(), first, last);
       return;
     }
 #endif
-    for (std::size_t i = 0, n = m_layout.constraints.size(); i < n; ++i) project_one<kLambda>(x, i);
+    for (std::size_t r = first; r < last; ++r) project_run_one_by_one<kLambda>(x, r, m_layout.run_begin[r]);
   }
 
+  // The constraints of run r from i on, one at a time.
   template <bool kLambda>
+  void project_run_one_by_one(SVec3* x, std::size_t r, std::size_t i) {
+    const std::size_t end = m_layout.run_begin[r + 1];
+    if (m_layout.run_kind[r] == kPinnedRun)
+      for (; i < end; ++i) project_one<kLambda, true>(x, i);
+    else
+      for (; i < end; ++i) project_one<kLambda, false>(x, i);
+  }
+
+  // kPinned: a kinematic end is left unwritten (its inverse mass is 0: the same bits otherwise).
+  template <bool kLambda, bool kPinned = false>
   void project_one(SVec3* x, std::size_t i) {
     const DistanceConstraint& ci = m_layout.constraints[i];
     const SVec3 d = x[ci.b] - x[ci.a];
@@ -177,8 +266,8 @@ class XpbdSolver : public Solver {
     const SReal dl = (SReal(ci.rest) - l - (kLambda ? m_alpha[i] * m_lambda[i] : 0)) * m_inv_denominator[i];
     if (kLambda) m_lambda[i] += dl;
     const SVec3 corr = d * (dl / l);
-    x[ci.a] -= m_inv_mass[ci.a] * corr;
-    x[ci.b] += m_inv_mass[ci.b] * corr;
+    if (!kPinned || m_inv_mass[ci.a] != 0) x[ci.a] -= m_inv_mass[ci.a] * corr;
+    if (!kPinned || m_inv_mass[ci.b] != 0) x[ci.b] += m_inv_mass[ci.b] * corr;
   }
 
 #if defined(CLOTHSIM_XPBD_AVX2)
@@ -207,14 +296,14 @@ class XpbdSolver : public Solver {
   // The same arithmetic as project_one, lane by lane in the same order (no fused multiply-add),
   // four constraints of a run at a time: the same bits as the scalar pass.
   template <bool kLambda>
-  __attribute__((target("avx2"))) void project_wide(double* x) {
+  __attribute__((target("avx2"))) void project_wide(double* x, std::size_t first, std::size_t last) {
     const DistanceConstraint* k = m_layout.constraints.data();
     const double* w = m_inv_mass.data();
     const std::vector<std::uint32_t>& runs = m_layout.run_begin;
-    for (std::size_t r = 0; r + 1 < runs.size(); ++r) {
+    for (std::size_t r = first; r < last; ++r) {
       std::size_t i = runs[r];
       const std::size_t end = runs[r + 1];
-      for (; m_layout.run_independent[r] && i + 4 <= end; i += 4) {
+      for (; m_layout.run_kind[r] == kIndependentRun && i + 4 <= end; i += 4) {
         double* pa[4] = {x + 3 * std::size_t(k[i].a), x + 3 * std::size_t(k[i + 1].a), x + 3 * std::size_t(k[i + 2].a),
                          x + 3 * std::size_t(k[i + 3].a)};
         double* pb[4] = {x + 3 * std::size_t(k[i].b), x + 3 * std::size_t(k[i + 1].b), x + 3 * std::size_t(k[i + 2].b),
@@ -243,7 +332,7 @@ class XpbdSolver : public Solver {
         store_lanes(pb, _mm256_add_pd(xb, _mm256_mul_pd(wb, cx)), _mm256_add_pd(yb, _mm256_mul_pd(wb, cy)),
                     _mm256_add_pd(zb, _mm256_mul_pd(wb, cz)));
       }
-      for (; i < end; ++i) project_one<kLambda>(reinterpret_cast<SVec3*>(x), i);
+      project_run_one_by_one<kLambda>(reinterpret_cast<SVec3*>(x), r, i);
     }
   }
 #endif

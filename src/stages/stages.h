@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include "clothsim/garment.h"
+#include "detail/parallel.h"
 #include "simulation_asset.h"
 #include "simulation_state.h"
 #include "wind_field.h"
@@ -21,11 +22,6 @@ struct StageInput {
   const GarmentAsset& asset;
   const SimulationAsset& cooked;
   const GarmentSettings& settings;
-};
-
-/// [begin, end) of a stage's items (vertices, particles, triangles).
-struct IndexRange {
-  std::size_t begin = 0, end = 0;
 };
 
 // --- skin.cpp --------------------------------------------------------------------------------
