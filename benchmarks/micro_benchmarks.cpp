@@ -314,4 +314,22 @@ BENCHMARK(BM_LoadCharacterAsset)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
+// One batch of four equal arithmetic tasks (about 18 µs each) on the ThreadPool: what a hand-over
+// costs against the work it shares (Arg: threads in all; 1 runs them on the caller).
+static void BM_ThreadPoolBatch(benchmark::State& state) {
+  ThreadPool pool(static_cast<int>(state.range(0)));
+  static double out[4];
+  const TaskFunction task = [](void* context, std::size_t i) {
+    double x = 1.0 + 1e-9 * double(i), y = 0;
+    for (int k = 0; k < 10000; ++k) y += x = x * 1.0000001 + 1e-12;
+    static_cast<double*>(context)[i] = y;
+  };
+  for (auto _ : state) {
+    pool.parallel_for(4, task, out);
+    benchmark::DoNotOptimize(out[0] + out[3]);
+  }
+}
+BENCHMARK(BM_ThreadPoolBatch)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
+
 BENCHMARK_MAIN();
+

@@ -171,6 +171,27 @@ TEST(Allocation, ImplicitSolversWithContactsAllocateNothing) {
   EXPECT_EQ(allocations_in_steps("character", Integrator::kFastMassSpring, 40), 0);
 }
 
+// Runs `work`; when `warm`, adds what it allocated (on any thread) to `counted`, and what it
+// took from malloc to `*mallocs` where malloc is counted.
+template <class F>
+void counting_allocations(bool warm, long& counted, long* mallocs, const F& work) {
+  g_allocations = 0;
+  g_counting = warm;
+#ifdef CLOTHSIM_COUNT_MALLOC
+  g_mallocs = 0;
+  g_counting_mallocs = warm;
+#endif
+  work();
+  g_counting = false;
+#ifdef CLOTHSIM_COUNT_MALLOC
+  g_counting_mallocs = false;
+  if (warm) *mallocs += g_mallocs.load();
+#else
+  (void)mallocs;
+#endif
+  if (warm) counted += g_allocations.load();
+}
+
 // A crowd stepped on a job system: after it exists and the stepper has seen the crowd, neither
 // the calling thread nor the workers allocate (operator new, and malloc where counted).
 static long crowd_allocations(JobSystem& jobs, long* mallocs) {
@@ -192,20 +213,8 @@ static long crowd_allocations(JobSystem& jobs, long* mallocs) {
       scene->pose_at(double(f) / 60 + 0.25 * double(i), poses[i]);
       members[i] = CrowdMember{&garments[i], &poses[i], Real(1) / 60, {}};
     }
-    const bool warm = f >= 2;
-    g_allocations = 0;
-    g_counting = warm;
-#ifdef CLOTHSIM_COUNT_MALLOC
-    g_mallocs = 0;
-    g_counting_mallocs = warm;
-#endif
-    const Status s = stepper.step(members, jobs);
-    g_counting = false;
-#ifdef CLOTHSIM_COUNT_MALLOC
-    g_counting_mallocs = false;
-    if (warm) *mallocs += g_mallocs.load();
-#endif
-    if (warm) counted += g_allocations.load();
+    Status s;
+    counting_allocations(f >= 2, counted, mallocs, [&] { s = stepper.step(members, jobs); });
     EXPECT_TRUE(s.ok()) << s.message();
     for (const CrowdMember& m : members) EXPECT_TRUE(m.result.ok());
   }
@@ -245,20 +254,8 @@ static long parts_allocations(JobSystem& jobs, long* mallocs) {
   *mallocs = 0;
   for (int f = 0; f < 6; ++f) {
     scene->pose_at(double(f) / 60, pose);
-    const bool warm = f >= 2;
-    g_allocations = 0;
-    g_counting = warm;
-#ifdef CLOTHSIM_COUNT_MALLOC
-    g_mallocs = 0;
-    g_counting_mallocs = warm;
-#endif
-    const StepResult r = g->step(pose, Real(1) / 60, jobs);
-    g_counting = false;
-#ifdef CLOTHSIM_COUNT_MALLOC
-    g_counting_mallocs = false;
-    if (warm) *mallocs += g_mallocs.load();
-#endif
-    if (warm) counted += g_allocations.load();
+    StepResult r;
+    counting_allocations(f >= 2, counted, mallocs, [&] { r = g->step(pose, Real(1) / 60, jobs); });
     EXPECT_TRUE(r.ok());
   }
   return counted;

@@ -33,7 +33,7 @@ constexpr std::uint32_t kNoPart = ~0u;
 
 // Splits the dynamic particles into `parts` groups of equal size that can be projected at once.
 // Particles hanging from the same pins go together (sorted by where their tether's anchor is,
-// along the anchors' main axis: a flag's columns, a skirt's slices), so each part keeps the sweep
+// along the widest of x, y, z: a flag's columns, a skirt's slices), so each part keeps the sweep
 // outward from the pins whole; untethered particles go by their own rest position.
 std::vector<std::uint32_t> partition_particles(const SpringNetwork& net, std::size_t parts) {
   const std::size_t nd = net.dynamic_count;
@@ -303,7 +303,8 @@ class XpbdSolver : public Solver {
     for (std::size_t r = first; r < last; ++r) {
       std::size_t i = runs[r];
       const std::size_t end = runs[r + 1];
-      for (; m_layout.run_kind[r] == kIndependentRun && i + 4 <= end; i += 4) {
+      const bool independent = m_layout.run_kind[r] == kIndependentRun;  // read once: the stores below may alias it
+      for (; independent && i + 4 <= end; i += 4) {
         double* pa[4] = {x + 3 * std::size_t(k[i].a), x + 3 * std::size_t(k[i + 1].a), x + 3 * std::size_t(k[i + 2].a),
                          x + 3 * std::size_t(k[i + 3].a)};
         double* pb[4] = {x + 3 * std::size_t(k[i].b), x + 3 * std::size_t(k[i + 1].b), x + 3 * std::size_t(k[i + 2].b),
