@@ -20,12 +20,7 @@
 
 #include "bullet_scenes.h"
 #include "clothsim/clothsim.h"
-#ifdef CLOTHSIM_HAVE_TBB
-#include "clothsim/tbb_job_system.h"
-constexpr bool kHaveTbb = true;
-#else
-constexpr bool kHaveTbb = false;
-#endif
+#include "job_systems.h"
 #include "scenes.h"
 
 namespace {
@@ -427,13 +422,6 @@ double trivial_parallel_seconds(JobSystem& pool, int tasks) {
 }
 
 // The crowd rows: 1 thread and N threads alternating per repeat (side by side in one run).
-std::unique_ptr<JobSystem> make_job_system(const std::string& kind, int threads) {
-#ifdef CLOTHSIM_HAVE_TBB
-  if (kind == "tbb") return std::make_unique<TbbJobSystem>(threads);
-#endif
-  (void)kind;
-  return std::make_unique<ThreadPool>(threads);
-}
 
 int run_crowds(int crowd, int threads, const std::string& job_system, const Options& o) {
   Result<scenes::Scene> made = scenes::make_scene("character");
@@ -442,7 +430,7 @@ int run_crowds(int crowd, int threads, const std::string& job_system, const Opti
   std::vector<int> counts{1};
   if (threads > 1) counts.push_back(threads);
   std::vector<std::unique_ptr<JobSystem>> pools;
-  for (int n : counts) pools.push_back(make_job_system(job_system, n));
+  for (int n : counts) pools.push_back(scenes::make_job_system(job_system, n));
   // Per repeat: the crowd on each thread count, then the trivial loop on each, so that both
   // see the machine in the same state (its speed changes by the minute).
   std::vector<std::vector<double>> times(counts.size()), trivial(counts.size());
@@ -533,14 +521,13 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
   if (scaling) return run_scaling(o);
-  if (job_system == "auto") job_system = kHaveTbb ? "tbb" : "pool";
-  if (job_system != "pool" && !(job_system == "tbb" && kHaveTbb)) {
-    std::cerr << "clothsim-bench: --job-system " << job_system << ": this build has " << (kHaveTbb ? "pool and tbb" : "pool only (no libtbb-dev at build time)") << "\n";
+  if (const std::string why = scenes::resolve_job_system(job_system); !why.empty()) {
+    std::cerr << "clothsim-bench: " << why << "\n";
     return kExitBadInput;
   }
   if (crowd > 0) return run_crowds(crowd, threads, job_system, o);
   // With --threads N, every clothsim row twice: on the calling thread alone, then shared over N.
-  std::unique_ptr<JobSystem> pool = threads > 1 ? make_job_system(job_system, threads) : nullptr;
+  std::unique_ptr<JobSystem> pool = threads > 1 ? scenes::make_job_system(job_system, threads) : nullptr;
   std::vector<JobSystem*> jobs{nullptr};
   if (pool) jobs.push_back(pool.get());
   if (engine_arg != "all" && engine_arg != "clothsim" && engine_arg != "bullet") {

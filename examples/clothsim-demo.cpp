@@ -21,13 +21,8 @@
 #include "clothsim/clothsim.h"
 #include "export.h"
 #include "scene_options.h"
+#include "job_systems.h"
 #include "scenes.h"
-#ifdef CLOTHSIM_HAVE_TBB
-#include "clothsim/tbb_job_system.h"
-constexpr bool kHaveTbb = true;
-#else
-constexpr bool kHaveTbb = false;
-#endif
 
 namespace {
 
@@ -191,14 +186,8 @@ int main(int argc, char** argv) {
   Result<Garment> created = Garment::create(scene.asset, settings);
   if (!created) return fail(created.message());
   Garment& garment = created.value();
-  if (job_system == "auto") job_system = kHaveTbb ? "tbb" : "pool";
-  if (job_system != "pool" && !(job_system == "tbb" && kHaveTbb))
-    return fail("--job-system " + job_system + ": this build has " + (kHaveTbb ? "pool and tbb" : "pool only (no libtbb-dev at build time)"));
-  std::unique_ptr<JobSystem> jobs;
-#ifdef CLOTHSIM_HAVE_TBB
-  if (threads > 1 && job_system == "tbb") jobs = std::make_unique<TbbJobSystem>(threads);
-#endif
-  if (threads > 1 && !jobs) jobs = std::make_unique<ThreadPool>(threads);
+  if (const std::string why = scenes::resolve_job_system(job_system); !why.empty()) return fail(why);
+  const std::unique_ptr<JobSystem> jobs = threads > 1 ? scenes::make_job_system(job_system, threads) : nullptr;
   const GarmentAsset& asset = *scene.asset;
 
   const bool tty = !quiet && isatty(STDERR_FILENO);

@@ -31,17 +31,13 @@ namespace {
 constexpr int kOverflowColour = 63;
 constexpr std::uint32_t kNoPart = ~0u;
 
-// Splits the dynamic particles into `parts` groups of equal size that can be projected at once.
+// Splits the dynamic particles into `parts` (> 1) groups of equal size that can be projected at once.
 // Particles hanging from the same pins go together (sorted by where their tether's anchor is,
 // along the widest of x, y, z: a flag's columns, a skirt's slices), so each part keeps the sweep
 // outward from the pins whole; untethered particles go by their own rest position.
 std::vector<std::uint32_t> partition_particles(const SpringNetwork& net, std::size_t parts) {
   const std::size_t nd = net.dynamic_count;
   std::vector<std::uint32_t> part(net.particle_count(), kNoPart);
-  if (parts <= 1) {
-    std::fill(part.begin(), part.begin() + static_cast<std::ptrdiff_t>(nd), 0u);
-    return part;
-  }
   std::vector<Eigen::Vector3d> key(nd);
   for (std::size_t p = 0; p < nd; ++p) key[p] = net.rest_positions[p].cast<double>();
   for (const Tether& t : net.tethers)
