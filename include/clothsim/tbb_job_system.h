@@ -23,7 +23,7 @@ class TbbJobSystem final : public JobSystem {
   void parallel_for(std::size_t count, TaskFunction task, void* context) override {
     if (count == 0) return;
     m_arena.execute([&] {
-      // One index per range: the crowd's tasks are whole garments, so grain 1 balances best.
+      // One index per range: the tasks are whole garments or parts of one, so grain 1 balances best.
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 1), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t i = r.begin(); i != r.end(); ++i) task(context, i);
       });
