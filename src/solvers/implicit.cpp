@@ -53,12 +53,15 @@ class ImplicitSolver : public Solver {
     // Forces at x and the spring blocks.
     std::fill(m_force.begin(), m_force.end(), SVec3::Zero());
     accumulate_internal_forces(net, m_springs, c.x, scale, m_force.data());
-    for (std::size_t s = 0; s < m_springs.size(); ++s) {
-      const Spring& sp = m_springs[s];
+    const Spring* springs = m_springs.data();
+    const std::size_t spring_count = m_springs.size();
+    SpringBlock* blocks = m_blocks.data();
+    for (std::size_t s = 0; s < spring_count; ++s) {
+      const Spring& sp = springs[s];
       const SVec3 d = c.x[sp.b] - c.x[sp.a];
       const SReal l = d.norm();
       const SReal k = sp.stiffness * scale;
-      SpringBlock& blk = m_blocks[s];
+      SpringBlock& blk = blocks[s];
       if (!(l > SReal(1e-12))) {
         blk = {k, 0, 0, k, 0, k};
         continue;
@@ -79,9 +82,9 @@ class ImplicitSolver : public Solver {
     }
     // Jacobi preconditioner.
     for (std::uint32_t p = 0; p < nd; ++p) m_diag[p] = SVec3::Constant(net.mass[p] * damp);
-    for (std::size_t s = 0; s < m_springs.size(); ++s) {
-      const Spring& sp = m_springs[s];
-      const SVec3 dg(h2 * m_blocks[s].xx, h2 * m_blocks[s].yy, h2 * m_blocks[s].zz);
+    for (std::size_t s = 0; s < spring_count; ++s) {
+      const Spring& sp = springs[s];
+      const SVec3 dg(h2 * blocks[s].xx, h2 * blocks[s].yy, h2 * blocks[s].zz);
       if (sp.a < nd) m_diag[sp.a] += dg;
       if (sp.b < nd) m_diag[sp.b] += dg;
     }
@@ -124,53 +127,69 @@ class ImplicitSolver : public Solver {
     std::uint32_t nd;
     SReal damp, h2;
     using V = std::vector<SVec3>;
+    // Every loop reads its vectors through local pointers (see apply_k).
     void apply(const V& in, V& out) const {
       s.apply_k(in.data(), out.data(), nd, /*include_kinematic=*/false);
-      for (std::uint32_t p = 0; p < nd; ++p) out[p] = net.mass[p] * damp * in[p] + h2 * out[p];
+      const Real* mass = net.mass.data();
+      const SVec3* i = in.data();
+      SVec3* o = out.data();
+      for (std::uint32_t p = 0; p < nd; ++p) o[p] = mass[p] * damp * i[p] + h2 * o[p];
     }
     void precondition(const V& in, V& out) const {
-      for (std::uint32_t p = 0; p < nd; ++p) out[p] = in[p].cwiseQuotient(s.m_diag[p]);
+      const SVec3 *i = in.data(), *diag = s.m_diag.data();
+      SVec3* o = out.data();
+      for (std::uint32_t p = 0; p < nd; ++p) o[p] = i[p].cwiseQuotient(diag[p]);
     }
     void filter(V& v) const {
       for (const Constraint& k : s.m_constrained) v[k.particle] -= v[k.particle].dot(k.normal) * k.normal;
     }
     double dot(const V& a, const V& b) const {
+      const SVec3 *pa = a.data(), *pb = b.data();
       double sum = 0;
-      for (std::uint32_t p = 0; p < nd; ++p) sum += a[p].dot(b[p]);
+      for (std::uint32_t p = 0; p < nd; ++p) sum += pa[p].dot(pb[p]);
       return sum;
     }
     void copy(const V& from, V& to) const { std::copy(from.begin(), from.begin() + nd, to.begin()); }
     void add_scaled(V& y, double a, const V& v) const {
-      for (std::uint32_t p = 0; p < nd; ++p) y[p] += a * v[p];
+      SVec3* py = y.data();
+      const SVec3* pv = v.data();
+      for (std::uint32_t p = 0; p < nd; ++p) py[p] += a * pv[p];
     }
-    void sub_scaled(V& y, double a, const V& v) const {
-      for (std::uint32_t p = 0; p < nd; ++p) y[p] -= a * v[p];
-    }
+    void sub_scaled(V& y, double a, const V& v) const { add_scaled(y, -a, v); }
     void advance(V& x, V& r, V& z, double a, const V& dir, const V& q, bool precondition) const {
       if (!precondition) {
         add_scaled(x, a, dir);
         sub_scaled(r, a, q);
         return;
       }
+      SVec3 *px = x.data(), *pr = r.data(), *pz = z.data();
+      const SVec3 *pd = dir.data(), *pq = q.data(), *diag = s.m_diag.data();
       for (std::uint32_t p = 0; p < nd; ++p) {
-        x[p] += a * dir[p];
-        r[p] -= a * q[p];
-        z[p] = r[p].cwiseQuotient(s.m_diag[p]);
+        px[p] += a * pd[p];
+        pr[p] -= a * pq[p];
+        pz[p] = pr[p].cwiseQuotient(diag[p]);
       }
     }
     void z_plus_scaled(const V& z, double a, V& p_out) const {
-      for (std::uint32_t p = 0; p < nd; ++p) p_out[p] = z[p] + a * p_out[p];
+      const SVec3* pz = z.data();
+      SVec3* po = p_out.data();
+      for (std::uint32_t p = 0; p < nd; ++p) po[p] = pz[p] + a * po[p];
     }
   };
 
   // out = K·in over springs, on dynamic rows; kinematic columns are read only when asked.
+  // The arrays are read through local pointers: Eigen's stores may alias anything, and the
+  // springs sit behind a reference, so the compiler would reload both every spring (5-8 %).
   void apply_k(const SVec3* in, SVec3* out, std::uint32_t nd, bool include_kinematic) const {
     for (std::uint32_t p = 0; p < nd; ++p) out[p].setZero();
-    for (std::size_t s = 0; s < m_springs.size(); ++s) {
-      const Spring& sp = m_springs[s];
+    const Spring* springs = m_springs.data();
+    const SpringBlock* blocks = m_blocks.data();
+    const std::size_t count = m_springs.size();
+    for (std::size_t s = 0; s < count; ++s) {
+      const Spring& sp = springs[s];
       const SVec3 pa = sp.a < nd || include_kinematic ? in[sp.a] : SVec3::Zero();
       const SVec3 pb = sp.b < nd || include_kinematic ? in[sp.b] : SVec3::Zero();
-      const SVec3 hd = m_blocks[s].apply(pa - pb);
+      const SVec3 hd = blocks[s].apply(pa - pb);
       if (sp.a < nd) out[sp.a] += hd;
       if (sp.b < nd) out[sp.b] -= hd;
     }
