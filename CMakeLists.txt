@@ -72,6 +72,7 @@ add_library(clothsim
   src/mesh.cpp
   src/metrics.cpp
   src/offset_surface.cpp
+  src/remesh.cpp
   src/pipeline.cpp
   src/regions.cpp
   src/retarget.cpp

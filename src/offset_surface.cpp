@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "detail/union_find.h"
+#include "remesh.h"
 
 namespace clothsim::detail {
 
@@ -155,20 +156,25 @@ TriangleMesh surface_nets(const Grid& g, const std::vector<Real>& f) {
   return m;
 }
 
-// Per vertex: moved onto the wanted offset along its direction from the skin (when that is a
-// small move: the grid's estimate is good except at creases, which projection would pinch),
-// and the arm (1 + side) or 0 its closest skin belongs to.
+// Moves p onto the wanted offset along its direction from the skin, when that is a small move
+// (the grid's estimate is good except at creases, which projection would pinch). Returns the
+// closest skin point (not found: p is far from the skin and stays).
+ClosestPoint onto_offset(Vec3& p, const SkinField& skin, const OffsetSurfaceSpec& spec) {
+  const ClosestPoint cp = skin.bvh.closest_point(p, spec.max_offset + 4 * spec.spacing);
+  if (!cp.found()) return cp;
+  const Vec3 d = p - cp.point;
+  const Real len = d.norm();
+  const Vec3 target = cp.point + spec.offset(p) * (len > 0 ? Vec3(d / len) : Vec3::UnitY());
+  if ((target - p).norm() < Real(0.5) * spec.spacing) p = target;
+  return cp;
+}
+
+// Per vertex: moved onto the wanted offset, and the arm (1 + side) or 0 its closest skin belongs to.
 std::vector<std::uint8_t> project(TriangleMesh& m, const Body& body, const SkinField& skin, const OffsetSurfaceSpec& spec) {
   std::vector<std::uint8_t> arm(m.positions.size(), 0);
-  const Real search = spec.max_offset + 4 * spec.spacing;
   for (std::size_t v = 0; v < m.positions.size(); ++v) {
-    Vec3& p = m.positions[v];
-    const ClosestPoint cp = skin.bvh.closest_point(p, search);
+    const ClosestPoint cp = onto_offset(m.positions[v], skin, spec);
     if (!cp.found()) continue;
-    const Vec3 d = p - cp.point;
-    const Real len = d.norm();
-    const Vec3 target = cp.point + spec.offset(p) * (len > 0 ? Vec3(d / len) : Vec3::UnitY());
-    if ((target - p).norm() < Real(0.5) * spec.spacing) p = target;
     const Triangle& t = skin.triangles[cp.triangle];
     const int corner = static_cast<int>(std::max_element(cp.barycentric.data(), cp.barycentric.data() + 3) - cp.barycentric.data());
     arm[v] = dominant_arm(body, spec, t.v[corner]);
@@ -281,6 +287,12 @@ Result<TriangleMesh> offset_surface(const Body& body, const OffsetSurfaceSpec& s
   std::vector<std::uint8_t> arm = project(m, body, skin, spec);
   for (const CutPlane& plane : spec.cuts) cut(m, arm, plane, spec.spacing);
   keep_piece(m, spec.seed, Real(0.01) * spec.spacing * spec.spacing);
+  // Even edges: the cuts and the grid leave some far shorter than the spacing.
+  collapse_short_edges(m, Real(0.45) * spec.spacing);
+  flip_to_delaunay(m);
+  relax_tangentially(m, 4, [&](Vec3& p) { onto_offset(p, skin, spec); });
+  collapse_short_edges(m, Real(0.45) * spec.spacing);
+  flip_to_delaunay(m);
   if (m.triangles.empty()) return make_error(ErrorCode::kInvalidArgument, "offset surface: nothing of the skin is inside the garment's cuts");
   return m;
 }
