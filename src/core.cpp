@@ -192,6 +192,8 @@ Status validate_pose(const Pose& pose, std::size_t joint_count) {
                                                        " joints, expected " + std::to_string(joint_count));
   if (!all_finite_below(pose.world.matrix(), kMaxMagnitude))
     return make_error(ErrorCode::kInvalidArgument, "pose world transform is not finite (or beyond 1e15)");
+  if (!all_finite_below(pose.origin, kMaxMagnitude))
+    return make_error(ErrorCode::kInvalidArgument, "pose origin is not finite (or beyond 1e15)");
   for (std::size_t j = 0; j < joint_count; ++j)
     if (!all_finite_below(pose.joints[j].matrix(), kMaxMagnitude))
       return make_error(ErrorCode::kInvalidArgument, "pose joint " + std::to_string(j) + " is not finite (or beyond 1e15)");

@@ -124,6 +124,18 @@ Status copy_strided(Span<const Vec3> src, void* dst, std::size_t stride, std::si
 }
 }  // namespace
 
+DVec3 Garment::origin() const { return m_impl->state.origin; }
+
+Status Garment::copy_world_positions(Span<DVec3> out) const {
+  const Span<const Vec3> x = positions();
+  if (out.size() != x.size())
+    return make_error(ErrorCode::kInvalidArgument, "copy_world_positions: " + std::to_string(out.size()) + " entries for " +
+                                                       std::to_string(x.size()) + " vertices");
+  const DVec3 o = m_impl->state.origin;
+  for (std::size_t v = 0; v < x.size(); ++v) out[v] = o + x[v].cast<double>();
+  return {};
+}
+
 Status Garment::copy_positions(void* dst, std::size_t stride_bytes, std::size_t capacity_bytes) const {
   return copy_strided(positions(), dst, stride_bytes, capacity_bytes);
 }

@@ -189,6 +189,7 @@ StepResult advance(Simulation& m, const Pose& pose, Real dt) {
   const FramePlan plan = plan_frame(dt, s, warnings);
   const bool first_step = !st.initialized;  // no previous pose: nothing moves this step
   if (first_step) reset(m, pose);
+  if (pose.origin != st.origin) move_origin(m, pose.origin);
   m.stats = StepStats{};
 
   // Skin: every vertex on the step after a reset, whose particles then take their targets' velocity.
@@ -274,6 +275,7 @@ bool needs_ease_in(Simulation& m, const Pose& pose) {
   if (!(m.settings.ease_in > 0) || m.cooked->bind_local.empty()) return false;
   model_to_local(m.asset->joint_parents, pose.joints, m.scratch.ease_target);
   m.scratch.ease_pose.world = pose.world;
+  m.scratch.ease_pose.origin = pose.origin;
   return !at_bind_pose(m);
 }
 
@@ -307,6 +309,7 @@ void reset(Simulation& m, const Pose& pose) {
   std::fill(st.contact_normals.begin(), st.contact_normals.end(), Vec3::Zero());  // contacts of a state left behind
   m.scratch.held.clear();
   st.world_prev = pose.world;
+  st.origin = pose.origin;
   st.initialized = true;
   st.just_reset = true;
   st.velocity_is_physical = true;
@@ -314,10 +317,28 @@ void reset(Simulation& m, const Pose& pose) {
   write_output(in, all(m.asset->vertex_count()), 0, st);
 }
 
+// Everything the state holds in coordinates relative to the origin, moved to `origin`'s: the
+// difference is taken in double, and what is stored in float stays small when the origin follows
+// the character.
+void move_origin(Simulation& m, const DVec3& origin) {
+  SimulationState& st = m.state;
+  const DVec3 shift = st.origin - origin;
+  const SVec3 by = shift.cast<SReal>();
+  const Vec3 by_float = shift.cast<Real>();
+  for (SVec3& x : st.x) x += by;
+  for (std::vector<Vec3>* points : {&st.skinned, &st.skinned_prev, &st.positions})
+    for (Vec3& p : *points) p += by_float;
+  for (std::vector<Transform>* placements : {&st.proxy_world, &st.world_proxies})
+    for (Transform& t : *placements) t.pretranslate(by_float);
+  st.world_prev.pretranslate(by_float);
+  st.origin = origin;
+}
+
 void teleport(Simulation& m, const Pose& pose) {
   const StageInput in = m.input();
   SimulationState& st = m.state;
   const SpringNetwork& net = m.asset->network;
+  if (pose.origin != st.origin) move_origin(m, pose.origin);
   const Transform delta = pose.world * st.world_prev.inverse();
   const Eigen::Transform<SReal, 3, Eigen::Affine> carry = delta.cast<SReal>();
   const Eigen::Matrix<SReal, 3, 3> r = interpolate_transform(Transform::Identity(), delta, 1).linear().cast<SReal>();

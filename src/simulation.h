@@ -54,6 +54,8 @@ bool needs_ease_in(Simulation& sim, const Pose& pose);
 std::uint32_t ease_in(Simulation& sim);
 /// The cloth carried rigidly with the character's world transform to `pose`.
 void teleport(Simulation& sim, const Pose& pose);
+/// Re-expresses the state relative to a new Pose::origin (no physical change).
+void move_origin(Simulation& sim, const DVec3& origin);
 
 /// The state as bytes (state_io.cpp), and back: an error leaves the simulation untouched.
 Status save_state(const Simulation& sim, std::vector<std::uint8_t>& out);

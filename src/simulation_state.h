@@ -27,6 +27,7 @@ struct SimulationState {
   /// The collision stage writes it; the implicit solvers read it to keep contacts out of their solve.
   std::vector<Vec3> contact_normals;
   Transform world_prev = Transform::Identity();    ///< Character → world at the last pose.
+  DVec3 origin = DVec3::Zero();                    ///< Pose::origin the coordinates here are relative to.
   double time = 0;                                 ///< Simulated seconds.
   bool initialized = false;      ///< False until the first step (or reset) has placed the cloth.
   bool just_reset = false;       ///< The next step starts the particles with their targets' velocity.

@@ -14,7 +14,7 @@ namespace clothsim::detail {
 namespace {
 
 constexpr std::uint32_t kStateMagic = make_tag("CLST");
-constexpr std::uint32_t kStateVersion = 2;  // 2: the overstretched-step count
+constexpr std::uint32_t kStateVersion = 3;  // 2: the overstretched-step count; 3: the origin
 const std::uint32_t kSections[] = {make_tag("ASST"), make_tag("PART"), make_tag("TARG"),
                                    make_tag("PROX"), make_tag("CONT"), make_tag("CLCK")};
 constexpr int kSectionCount = 6;
@@ -108,6 +108,7 @@ Status save_state(const Simulation& m, std::vector<std::uint8_t>& out) {
   w.u8(st.velocity_is_physical ? 1 : 0);
   w.u32(st.overstretched_steps);
   w.u32(st.overstretch_countdown);
+  for (int i = 0; i < 3; ++i) w.f64(st.origin[i]);
   w.end_section();
   w.finish();
   return {};
@@ -144,6 +145,8 @@ Status restore_state(Simulation& m, Span<const std::uint8_t> data) {
         for (std::uint8_t& f : flags) f = r.u8();
         in.overstretched_steps = r.u32();
         in.overstretch_countdown = r.u32();
+        for (int i = 0; i < 3; ++i) in.origin[i] = r.f64();
+        ok = ok && all_finite_below(in.origin, kMaxMagnitude);
     }
     if (!ok || !r.end_section()) break;
     seen |= 1u << k;

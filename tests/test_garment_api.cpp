@@ -149,6 +149,11 @@ TEST(Step, InvalidPoseOrDtIsAnErrorAndLeavesTheStateUntouched) {
   Pose nan_world = pose;
   nan_world.world(1, 1) = std::numeric_limits<Real>::infinity();
   EXPECT_EQ(g->step(nan_world, 1 / 60.f).status, StepStatus::kInvalidPose);
+  Pose far_origin = pose;
+  far_origin.origin.x() = 1e16;
+  EXPECT_EQ(g->step(far_origin, 1 / 60.f).status, StepStatus::kInvalidPose);
+  far_origin.origin.x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(g->step(far_origin, 1 / 60.f).status, StepStatus::kInvalidPose);
   EXPECT_TRUE(unchanged());
   for (Real dt : {0.0f, -0.01f, std::numeric_limits<Real>::quiet_NaN(), std::numeric_limits<Real>::infinity()}) {
     const StepResult r = g->step(pose, dt);

@@ -113,3 +113,82 @@ TEST(Scenes, TheDefaultSceneIsNeverFlaggedOverstretched) {
     ASSERT_FALSE(r.has(kWarnOverstretched)) << "frame " << f;
   }
 }
+
+namespace {
+
+// The character scene for `frames` frames with its walk placed at `far` along x and z: with
+// `follow` the pose's origin sits on the character every frame (its world transform keeps only
+// the rotation), else the far placement goes into the float world transform. Returns the last
+// positions relative to the character, and the max strain.
+struct FarRun {
+  std::vector<Vec3> relative;
+  Real strain = 0;
+};
+FarRun walk_far_away(double far, bool follow, int frames) {
+  scenes::Scene scene = scenes::make_scene("character").value();
+  Garment g = Garment::create(scene.asset, scene.settings).value();
+  Pose pose;
+  DVec3 character = DVec3::Zero();
+  for (int f = 0; f < frames; ++f) {
+    scene.pose_at((f + 1) / 60.0, pose);
+    character = DVec3(far, 0, far) + pose.world.translation().cast<double>();
+    if (follow) {
+      pose.origin = character;
+      pose.world.translation().setZero();
+    } else {
+      pose.world.translation() = character.cast<Real>();
+    }
+    EXPECT_TRUE(g.step(pose, Real(1.0 / 60.0)).ok());
+  }
+  std::vector<DVec3> world(g.positions().size());
+  EXPECT_TRUE(g.copy_world_positions(Span<DVec3>(world)).ok());
+  FarRun out;
+  for (const DVec3& p : world) out.relative.push_back((p - character).cast<Real>());
+  out.strain = structural_strain(g.asset(), g.positions()).max;
+  return out;
+}
+
+Real largest_difference(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  Real d = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) d = std::max(d, (a[i] - b[i]).norm());
+  return d;
+}
+
+}  // namespace
+
+TEST(Origin, ACharacterFarFromTheWorldOriginWalksAsItDoesAtTheOrigin) {
+  const int frames = 90;
+  // The same walk with the origin on the character: what the solver sees does not depend on
+  // where in the world that is (the rest is the double rounding of far + a few metres).
+  const FarRun home = walk_far_away(0, true, frames);
+  for (double far : {1e5, 1e7}) {
+    const FarRun away = walk_far_away(far, true, frames);
+    EXPECT_LT(largest_difference(home.relative, away.relative), 1e-5f) << far;
+    EXPECT_NEAR(away.strain, home.strain, 1e-6f) << far;
+  }
+  // Without the origin, float world coordinates (8 mm apart at 10⁵ m) tear the cloth.
+  const FarRun lost = walk_far_away(1e5, false, frames);
+  EXPECT_GT(lost.strain, 5 * home.strain);
+  EXPECT_GT(largest_difference(home.relative, lost.relative), 1e-3f);
+}
+
+TEST(Origin, TheOutputIsRelativeToTheLastPosesOrigin) {
+  scenes::Scene scene = scenes::make_scene("character").value();
+  Garment g = Garment::create(scene.asset, scene.settings).value();
+  Pose pose;
+  scene.pose_at(1 / 60.0, pose);
+  pose.origin = DVec3(3e6, -2, 5e5);
+  ASSERT_TRUE(g.step(pose, Real(1.0 / 60.0)).ok());
+  EXPECT_EQ(g.origin(), pose.origin);
+  std::vector<DVec3> world(g.positions().size());
+  ASSERT_TRUE(g.copy_world_positions(Span<DVec3>(world)).ok());
+  for (std::size_t v = 0; v < world.size(); ++v) EXPECT_EQ(world[v], pose.origin + g.positions()[v].cast<double>());
+  std::vector<DVec3> short_buffer(3);
+  EXPECT_FALSE(g.copy_world_positions(Span<DVec3>(short_buffer)).ok());
+  // A saved state keeps its origin.
+  std::vector<std::uint8_t> saved;
+  ASSERT_TRUE(g.save_state(saved).ok());
+  Garment other = Garment::create(scene.asset, scene.settings).value();
+  ASSERT_TRUE(other.restore_state(saved).ok());
+  EXPECT_EQ(other.origin(), pose.origin);
+}

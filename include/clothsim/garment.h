@@ -126,6 +126,12 @@ class Garment {
   /// reset or teleport for the others (free particles of a cloth need no target); the rest pose
   /// before the first step or reset.
   Span<const Vec3> skinned_positions() const;
+  /// The Pose::origin of the last step, reset or teleport: what positions(), normals' frame,
+  /// skinned_positions() and proxy_transforms() are relative to (zero until then).
+  DVec3 origin() const;
+  /// World positions in double (origin() + positions()), garment vertex order; `out` must have
+  /// one entry per vertex.
+  Status copy_world_positions(Span<DVec3> out) const;
   /// Copies xyz floats into `dst`, one vertex every `stride_bytes` (>= 12); `capacity_bytes` bounds dst.
   Status copy_positions(void* dst, std::size_t stride_bytes, std::size_t capacity_bytes) const;
   Status copy_normals(void* dst, std::size_t stride_bytes, std::size_t capacity_bytes) const;
@@ -142,7 +148,8 @@ class Garment {
   /// version, corrupt or truncated data.
   Status restore_state(Span<const std::uint8_t> data);
 
-  /// Places proxy `proxy` of the asset, one in the world (joint = kWorldJoint), for the next step.
+  /// Places proxy `proxy` of the asset, one in the world (joint = kWorldJoint), for the next step,
+  /// relative to origin(); the garment carries it when a later pose moves the origin.
   Status set_world_proxy(std::size_t proxy, const Transform& shape_to_world);
   /// Shape → world transform of each proxy at the last step.
   Span<const Transform> proxy_transforms() const;

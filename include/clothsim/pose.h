@@ -17,8 +17,14 @@ namespace clothsim {
 struct Pose {
   /// Model-space transform of each joint (joint space → model space), one per joint.
   std::vector<Transform> joints;
-  /// Character model space → world space.
+  /// Character model space → world space, relative to `origin`.
   Transform world = Transform::Identity();
+  /// Where (in double) the frame that `world`, the garment's output positions and its world
+  /// colliders are relative to sits in the world. Float has about 1 cm of precision at 10⁵ m and
+  /// 1 m at 10⁷ m: a game with a large world keeps this near the character (its root each frame,
+  /// say) and `world` small. When it moves between steps the garment shifts its state by the
+  /// difference in double; Garment::origin() tells which origin the output is relative to.
+  DVec3 origin = DVec3::Zero();
 };
 
 /// The skeleton's rest pose (from its local rest transforms), world = identity.

@@ -23,6 +23,8 @@ using Vec4 = Eigen::Matrix<Real, 4, 1>;
 using Mat3 = Eigen::Matrix<Real, 3, 3>;
 using Mat4 = Eigen::Matrix<Real, 4, 4>;
 using Quat = Eigen::Quaternion<Real>;
+/// A world position in double: the origin the float coordinates of a large world are relative to.
+using DVec3 = Eigen::Matrix<double, 3, 1>;
 /// Rigid or affine 3D transform (joint transforms may carry scale).
 using Transform = Eigen::Transform<Real, 3, Eigen::Affine>;
 // Arrays of Vec3 are tightly packed xyz floats (vertex buffers, raw loops rely on it).

@@ -8,7 +8,9 @@ namespace clothsim::detail {
 void skin_matrices(const StageInput& in, const Pose& pose, StepScratch& scratch) {
   const std::size_t joints = in.asset.joint_count;
   compute_skin_matrices(in.asset.inverse_bind, pose, Span<Transform>(scratch.skin.data(), joints));
-  scratch.skin[joints] = Transform::Identity();  // world-fixed vertices
+  // World-fixed vertices: where the world is seen from the pose's origin (the identity at 0).
+  scratch.skin[joints] = Transform::Identity();
+  scratch.skin[joints].translation() = (-pose.origin).cast<Real>();
   if (in.settings.skinning == SkinningMethod::kDualQuaternion)
     for (std::size_t j = 0; j < scratch.skin.size(); ++j) scratch.dual_quats[j] = DualQuat::from_transform(scratch.skin[j]);
 }
