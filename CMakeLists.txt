@@ -73,6 +73,7 @@ add_library(clothsim
   src/metrics.cpp
   src/offset_surface.cpp
   src/remesh.cpp
+  src/render_mesh.cpp
   src/pipeline.cpp
   src/regions.cpp
   src/retarget.cpp

@@ -331,5 +331,29 @@ static void BM_ThreadPoolBatch(benchmark::State& state) {
 }
 BENCHMARK(BM_ThreadPoolBatch)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 
+// --- render mesh: a fine mesh following a coarse simulated one (render_mesh.h) ----------------
+
+// A 32×32 sheet hanging from its top row, and a render mesh of range(0)² vertices over it.
+void BM_RenderMeshUpdate(benchmark::State& state) {
+  const int fine = static_cast<int>(state.range(0));
+  std::vector<Pin> pins;
+  for (std::uint32_t c = 0; c < 32; ++c) pins.push_back({c, kWorldJoint});
+  const auto sheet = [](int n) { return scenes::make_grid(n, n, Vec3(0, 1, 0), Vec3(1, 0, 0), Vec3(0, -1, 0)); };
+  const auto asset = build_cloth(sheet(32), pins).value();
+  GarmentSettings s;
+  s.gravity = Vec3(0, Real(-9.81), 3);
+  Garment g = Garment::create(asset, s).value();
+  for (int f = 0; f < 30; ++f) (void)g.step(Pose{}, 1 / 60.f);
+  RenderMesh render = RenderMesh::create(asset, sheet(fine)).value();
+  for (auto _ : state) {
+    (void)render.update(g);
+    benchmark::DoNotOptimize(render.positions().data());
+  }
+  state.counters["ns_per_render_vertex"] =
+      benchmark::Counter(double(state.iterations()) * double(render.vertex_count()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["render_vertices"] = double(render.vertex_count());
+}
+BENCHMARK(BM_RenderMeshUpdate)->Arg(64)->Arg(128)->Unit(benchmark::kMicrosecond);
+
 BENCHMARK_MAIN();
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "detail/copy_strided.h"
 #include "simulation.h"
 
 namespace clothsim {
@@ -108,21 +109,6 @@ Span<const Vec3> Garment::skinned_positions() const {
   return m_impl->state.initialized ? Span<const Vec3>(m_impl->state.skinned) : Span<const Vec3>(m_impl->asset->mesh.positions);
 }
 
-namespace {
-Status copy_strided(Span<const Vec3> src, void* dst, std::size_t stride, std::size_t capacity) {
-  if (dst == nullptr) return make_error(ErrorCode::kInvalidArgument, "destination is null");
-  if (stride < 3 * sizeof(float)) return make_error(ErrorCode::kInvalidArgument, "stride must be >= 12 bytes");
-  if (src.empty()) return {};
-  if (capacity < (src.size() - 1) * stride + 3 * sizeof(float))
-    return make_error(ErrorCode::kInvalidArgument, "destination is too small for " + std::to_string(src.size()) + " vertices");
-  auto* out = static_cast<unsigned char*>(dst);
-  for (std::size_t i = 0; i < src.size(); ++i) {
-    const float xyz[3] = {src[i].x(), src[i].y(), src[i].z()};
-    std::memcpy(out + i * stride, xyz, sizeof(xyz));
-  }
-  return {};
-}
-}  // namespace
 
 DVec3 Garment::origin() const { return m_impl->state.origin; }
 
@@ -137,10 +123,10 @@ Status Garment::copy_world_positions(Span<DVec3> out) const {
 }
 
 Status Garment::copy_positions(void* dst, std::size_t stride_bytes, std::size_t capacity_bytes) const {
-  return copy_strided(positions(), dst, stride_bytes, capacity_bytes);
+  return detail::copy_strided(positions(), dst, stride_bytes, capacity_bytes);
 }
 Status Garment::copy_normals(void* dst, std::size_t stride_bytes, std::size_t capacity_bytes) const {
-  return copy_strided(normals(), dst, stride_bytes, capacity_bytes);
+  return detail::copy_strided(normals(), dst, stride_bytes, capacity_bytes);
 }
 
 Status Garment::set_velocities(Span<const Vec3> velocities) {

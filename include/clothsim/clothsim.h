@@ -24,6 +24,7 @@
 #include "clothsim/pose.h"
 #include "clothsim/profiler.h"
 #include "clothsim/regions.h"
+#include "clothsim/render_mesh.h"
 #include "clothsim/result.h"
 #include "clothsim/retarget.h"
 #include "clothsim/skeleton.h"

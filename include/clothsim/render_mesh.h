@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: MIT
+//
+// Simulate coarse, draw fine: a render mesh driven by a garment's simulated mesh. At bind time
+// every render vertex is embedded in the simulated rest mesh (its closest triangle, barycentric
+// weights and an offset along the smooth normal there); per frame it follows those three
+// vertices and their normals. A separate object, so a garment drawn as it is simulated pays
+// nothing for it.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "clothsim/asset.h"
+#include "clothsim/garment.h"
+#include "clothsim/mesh.h"
+#include "clothsim/result.h"
+
+namespace clothsim {
+
+struct RenderMeshSettings {
+  /// m: a render vertex farther than this from the simulated rest mesh is an error (a render
+  /// mesh for another garment, or in other units). 0 = a tenth of the simulated mesh's size
+  /// (the diagonal of its bounds).
+  Real max_distance = 0;
+};
+
+/// Where each render vertex sits on the simulated rest mesh (asset.mesh).
+struct RenderEmbedding {
+  std::vector<std::uint32_t> triangle;  ///< Per render vertex: a triangle of the simulated mesh.
+  std::vector<Vec3> barycentric;        ///< Its weights of that triangle's vertices.
+  std::vector<Real> offset;             ///< m along the interpolated smooth normal.
+};
+
+/// Embeds `render` (in the asset's bind frame and units) in the asset's rest mesh.
+/// Errors: an invalid render mesh; a vertex beyond settings.max_distance (named, with how far).
+Result<RenderEmbedding> embed_render_mesh(const GarmentAsset& asset, const TriangleMesh& render,
+                                          const RenderMeshSettings& settings = {});
+
+/// A render mesh that follows one Garment. update() costs a skinning-like pass over the render
+/// vertices and allocates nothing.
+class RenderMesh {
+ public:
+  /// Embeds `render` in `asset`'s rest mesh (embed_render_mesh's errors).
+  static Result<RenderMesh> create(std::shared_ptr<const GarmentAsset> asset, const TriangleMesh& render,
+                                   const RenderMeshSettings& settings = {});
+
+  /// Positions and normals from the garment's current ones (garment.positions(), normals()).
+  /// Error: a garment of another asset.
+  Status update(const Garment& garment);
+
+  /// In the render mesh's vertex order, in the garment's frame (relative to garment.origin()).
+  /// Before the first update: the render mesh as given, and its own smooth normals.
+  Span<const Vec3> positions() const { return Span<const Vec3>(m_positions); }
+  Span<const Vec3> normals() const { return Span<const Vec3>(m_normals); }
+  /// Copies xyz floats into `dst`, one vertex every `stride_bytes` (>= 12), as Garment's do.
+  Status copy_positions(void* dst, std::size_t stride_bytes, std::size_t capacity_bytes) const;
+  Status copy_normals(void* dst, std::size_t stride_bytes, std::size_t capacity_bytes) const;
+
+  const RenderEmbedding& embedding() const { return m_embedding; }
+  std::size_t vertex_count() const { return m_positions.size(); }
+
+ private:
+  std::shared_ptr<const GarmentAsset> m_asset;
+  RenderEmbedding m_embedding;
+  std::vector<Vec3> m_positions, m_normals;
+};
+
+}  // namespace clothsim
