@@ -5,7 +5,6 @@
 #include "clothsim/garment.h"
 
 #include <cmath>
-#include <cstring>
 
 #include "detail/copy_strided.h"
 #include "simulation.h"
@@ -108,7 +107,6 @@ Span<const Vec3> Garment::velocities() const {
 Span<const Vec3> Garment::skinned_positions() const {
   return m_impl->state.initialized ? Span<const Vec3>(m_impl->state.skinned) : Span<const Vec3>(m_impl->asset->mesh.positions);
 }
-
 
 DVec3 Garment::origin() const { return m_impl->state.origin; }
 

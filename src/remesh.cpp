@@ -98,11 +98,10 @@ bool can_collapse(const TriangleMesh& m, const Topology& topo, std::uint32_t a, 
     for (std::uint32_t t : topo.faces[moved]) {
       const Triangle& tri = m.triangles[t];
       if (has(tri, a) && has(tri, b)) continue;
-      std::vector<Vec3> x = {m.positions[tri.v[0]], m.positions[tri.v[1]], m.positions[tri.v[2]]};
-      const Vec3 before = face_normal(x, {{0, 1, 2}});
-      for (int k = 0; k < 3; ++k)
-        if (tri.v[k] == moved) x[static_cast<std::size_t>(k)] = target;
-      const Vec3 after = face_normal(x, {{0, 1, 2}});
+      const Vec3 before = face_normal(m.positions, tri);
+      Vec3 x[3];
+      for (int k = 0; k < 3; ++k) x[k] = tri.v[k] == moved ? target : m.positions[tri.v[k]];
+      const Vec3 after = (x[1] - x[0]).cross(x[2] - x[0]);
       if (!(after.dot(before) > Real(0.2) * before.norm() * after.norm())) return false;
     }
   return true;
@@ -163,15 +162,13 @@ std::size_t collapse_short_edges(TriangleMesh& m, Real min_length) {
 
 std::size_t fill_small_holes(TriangleMesh& m, Real max_perimeter) {
   // Boundary half-edges a→b (the triangle's winding); a hole is a loop of them.
-  std::unordered_map<std::uint64_t, int> count;
-  for (const Triangle& t : m.triangles)
-    for (int k = 0; k < 3; ++k) ++count[edge_key(t.v[k], t.v[(k + 1) % 3])];
+  const Topology topo(m);
   std::vector<std::uint32_t> next(m.positions.size(), kNone);
   std::vector<std::uint8_t> ambiguous(m.positions.size(), 0);
   for (const Triangle& t : m.triangles)
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t a = t.v[k], b = t.v[(k + 1) % 3];
-      if (count[edge_key(a, b)] != 1) continue;
+      if (topo.edge_faces.at(edge_key(a, b)) != 1) continue;
       if (next[a] != kNone) ambiguous[a] = 1;  // a non-manifold corner: leave its loops alone
       next[a] = b;
     }
