@@ -67,6 +67,7 @@ add_library(clothsim
   src/forces.cpp
   src/garment.cpp
   src/job_system.cpp
+  src/fitting.cpp
   src/landmarks.cpp
   src/mannequin.cpp
   src/mesh.cpp
@@ -84,6 +85,7 @@ add_library(clothsim
   src/skin_transfer.cpp
   src/skinning.cpp
   src/spatial_index.cpp
+  src/winding_number.cpp
   src/spring_network.cpp
   src/state_io.cpp
   src/collision/collision_stage.cpp

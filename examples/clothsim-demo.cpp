@@ -260,6 +260,10 @@ int main(int argc, char** argv) {
     std::printf("  %-28s %.2f mm\n", "max penetration", 1000.0 * max_penetration);
     std::printf("  %-28s %.4f m/s\n", "rms velocity (last frame)", rms_velocity(garment));
     for (const auto& [name, value] : scene.facts) std::printf("  %-28s %g\n", name.c_str(), value);
+    if (scene.fit)
+      std::printf("  %-28s %.2f s, %d iterations, scale %.3g, %zu inside, max stretch %.3f\n", "fit", scene.fit->seconds,
+                  scene.fit->iterations, double(scene.fit->scale * scene.fit->unit_scale), scene.fit->inside_vertices,
+                  double(scene.fit->max_stretch));
     std::printf("  %-28s %s\n", "warnings", warnings.empty() ? "none" : "");
     for (const std::string& w : warnings) std::printf("    - %s\n", w.c_str());
   }
@@ -295,6 +299,18 @@ int main(int argc, char** argv) {
     j["rms_velocity_last_frame"] = rms_velocity(garment);
     j["nan"] = nan;
     j["warnings"] = warnings;
+    if (scene.fit) {
+      const FitReport& f = *scene.fit;
+      nlohmann::json openings = nlohmann::json::array();
+      for (const FitOpening& o : f.openings)
+        openings.push_back({{"name", o.name}, {"matched", o.matched}, {"error_m", o.error}, {"surrounds_landmark", o.surrounds_landmark},
+                            {"vertices", o.vertex_count}});
+      j["fit"] = {{"seconds", f.seconds},          {"iterations", f.iterations},     {"settled", f.settled},
+                  {"registration", f.registration}, {"unit_scale", f.unit_scale},    {"scale", f.scale},
+                  {"grading", f.grading},           {"inside_vertices", f.inside_vertices}, {"max_depth_m", f.max_depth},
+                  {"mean_gap_m", f.mean_gap},       {"max_gap_m", f.max_gap},        {"mean_stretch", f.mean_stretch},
+                  {"max_stretch", f.max_stretch},   {"openings", openings},          {"warnings", f.warnings}};
+    }
     if (!scene.facts.empty()) {
       j["scene_facts"] = nlohmann::json::object();
       for (const auto& [name, value] : scene.facts) j["scene_facts"][name] = value;

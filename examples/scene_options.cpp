@@ -46,6 +46,7 @@ struct GarmentArg {
   TriangleMesh mesh;
   std::vector<SkinWeights> binding_skin;  ///< A .mhclo's own skin (empty otherwise).
   std::vector<std::uint32_t> hidden_body_vertices;  ///< A .mhclo's delete_verts.
+  std::optional<FitReport> fit;                     ///< --fit's report.
 };
 
 Result<GarmentArg> load_garment_arg(const Body& body, const std::string& arg, const SceneOptions& o,
@@ -83,6 +84,18 @@ Result<GarmentArg> load_garment_arg(const Body& body, const std::string& arg, co
   Result<io::ImportedGarment> imported = io::load_garment(arg, import);
   if (!imported) return imported.error();
   out.mesh = std::move(imported.value().mesh);
+  if (o.fit) {
+    FitSettings fit;
+    fit.max_grading = static_cast<Real>(o.fit_grading);
+    for (std::size_t i = 0; i + 6 <= o.fit_landmarks.size(); i += 6) {
+      const double* l = &o.fit_landmarks[i];
+      fit.landmarks.push_back({Vec3(Real(l[0]), Real(l[1]), Real(l[2])), Vec3(Real(l[3]), Real(l[4]), Real(l[5]))});
+    }
+    Result<FittedGarment> fitted = fit_garment(body, out.mesh, fit);
+    if (!fitted) return make_error(fitted.error().code, "--fit: '" + arg + "': " + fitted.message());
+    out.mesh = std::move(fitted->mesh);
+    out.fit = std::move(fitted->report);
+  }
   return out;
 }
 
@@ -142,6 +155,10 @@ Status check_flags(const CLI::App& app, const SceneOptions& o) {
     return refuse("--garment-skin must be transfer or binding");
   if (o.garment_skin == "binding" && (o.garments.empty() || !ends_with(o.garments[0], ".mhclo")))
     return refuse("--garment-skin binding needs a .mhclo garment (it has its own skin)");
+  const bool fit_flags = app.count("--fit-landmark") > 0 || app.count("--fit-grading") > 0;
+  if (fit_flags && !o.fit) return refuse("--fit-landmark and --fit-grading go with --fit");
+  if (o.fit && (o.garments.empty() || is_builtin_garment(o.garments[0]) || ends_with(o.garments[0], ".mhclo")))
+    return refuse("--fit applies to a --garment file (a built-in or a .mhclo garment is already on its body)");
   if (!o.clip_reference.empty() && !looks_like_file(o.clip))
     return refuse("--clip-reference applies to a clip from a file (--clip FILE) only");
   if (!from_file && looks_like_file(o.clip)) return refuse("--clip FILE retargets onto a body file: it needs --body");
@@ -205,6 +222,8 @@ Result<Scene> make_file_scene(const SceneOptions& o, const SceneOverrides& overr
   scene->warnings.insert(scene->warnings.end(), facts.warnings.begin(), facts.warnings.end());
   scene->facts = std::move(facts.facts);
   scene->hidden_body_vertices = std::move(garment->hidden_body_vertices);
+  scene->fit = std::move(garment->fit);
+  if (scene->fit) scene->warnings.insert(scene->warnings.end(), scene->fit->warnings.begin(), scene->fit->warnings.end());
   return scene;
 }
 
@@ -235,6 +254,15 @@ void add_scene_options(CLI::App& app, SceneOptions& o) {
   app.add_option("--garment-units", o.garment_units, "units of a --garment file: m, dm, cm, mm")->capture_default_str();
   app.add_option("--garment-up", o.garment_up, "up axis of a --garment file: x, y, z")->capture_default_str();
   app.add_option("--garment-mesh", o.garment_meshes, "only these meshes of a --garment file (repeatable)");
+  app.add_flag("--fit", o.fit, "fit the --garment file onto the body first (a garment made for another body: units, placement, drape)");
+  app.add_option("--fit-landmark", o.fit_landmarks,
+                 "with --fit: gx,gy,gz,bx,by,bz, a garment point (its file's units) and the body point (m) it goes to; "
+                 "repeatable, overrides the automatic placement")
+      ->expected(6)
+      ->delimiter(',');
+  app.add_option("--fit-grading", o.fit_grading, "with --fit: uniform growth allowed for a garment too small (1 = none)")
+      ->check(CLI::Range(1.0, 2.0))
+      ->capture_default_str();
   app.add_option("--stiffness", o.stiffness, "structural stiffness in N/m")->check(CLI::PositiveNumber);
   app.add_option("--density", o.density, "surface density in kg/m² (scenes with a body)")->check(CLI::PositiveNumber);
   app.add_option("--solver-parts", o.solver_parts, "XPBD's pass in this many parts that threads share (SpringNetworkSettings::solver_parts)")
@@ -257,6 +285,10 @@ Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
   Result<GarmentArg> garment = load_garment_arg(*body, garment_name, o, nullptr, nullptr);
   if (!garment) return garment.error();
   Result<Scene> scene = make_character_scene(garment->mesh, garment_name, overrides);
+  if (scene && garment->fit) {
+    scene->fit = std::move(garment->fit);
+    scene->warnings.insert(scene->warnings.end(), scene->fit->warnings.begin(), scene->fit->warnings.end());
+  }
   if (scene && o.clip == "none") {
     const Pose rest = bind_pose(scene->body->skeleton);
     scene->pose_at = [rest](double, Pose& pose) { pose = rest; };

@@ -123,6 +123,51 @@ void place_arm(const std::vector<Vec3>& line, Real reach, Real height, Vec3& sho
     }
 }
 
+// Per side, the lowest weighted leaf that hangs from the spine below the arms, down to near the
+// floor; along its chain the hip (first joint), the ankle (first joint in the lowest eighth of
+// the height) and the knee (the joint between them nearest their mid-height).
+void place_legs(const Skeleton& skel, const JointInfo& info, const std::vector<std::uint8_t>& on_spine, BodyLandmarks& lm) {
+  const std::size_t n = skel.joint_count();
+  std::array<std::int32_t, 2> tip{{-1, -1}};
+  for (std::size_t j = 0; j < n; ++j) {
+    if (!info.leaf[j] || on_spine[j] || lm.arm_side[j] != 0 || info.at[j].y() > lm.pelvis_position.y() - Real(0.05) * lm.height) continue;
+    const std::int32_t parent = skel.parents[j];
+    if (parent < 0 || on_spine[static_cast<std::size_t>(parent)]) continue;  // a foot on its own (IK rigs): no leg
+    const int side = info.at[j].x() >= lm.pelvis_position.x() ? 0 : 1;
+    if (tip[side] < 0 || info.at[j].y() < info.at[static_cast<std::size_t>(tip[side])].y()) tip[side] = static_cast<std::int32_t>(j);
+  }
+  if (tip[0] < 0 || tip[1] < 0) return;
+  for (int side = 0; side < 2; ++side) {
+    std::vector<Vec3> chain;  // hip first
+    for (std::int32_t j = tip[side]; j >= 0 && !on_spine[static_cast<std::size_t>(j)]; j = skel.parents[static_cast<std::size_t>(j)])
+      chain.insert(chain.begin(), info.at[static_cast<std::size_t>(j)]);
+    if (chain.size() < 2) return;
+    lm.hip[side] = chain.front();
+    // A chain that stops at the knee (IK rigs keep the feet apart): the shin taken to be as long
+    // as the thigh, down to a twentieth of the height above the floor.
+    const Vec3 last = chain.back(), before = chain[chain.size() - 2];
+    const Real low = lm.floor + Real(0.05) * lm.height;
+    if (last.y() > lm.floor + Real(0.125) * lm.height && before.y() > last.y())
+      chain.push_back(last + (last - before) * std::min(Real(1), (last.y() - low) / (before.y() - last.y())));
+    std::size_t ankle = chain.size() - 1;
+    for (std::size_t i = 1; i < chain.size(); ++i)
+      if (chain[i].y() < lm.floor + Real(0.125) * lm.height) {
+        ankle = i;
+        break;
+      }
+    lm.ankle[side] = chain[ankle];
+    const Real mid = Real(0.5) * (chain.front().y() + chain[ankle].y());
+    lm.knee[side] = Real(0.5) * (chain.front() + chain[ankle]);
+    Real best = std::numeric_limits<Real>::infinity();
+    for (std::size_t i = 1; i < ankle; ++i)
+      if (std::abs(chain[i].y() - mid) < best) {
+        best = std::abs(chain[i].y() - mid);
+        lm.knee[side] = chain[i];
+      }
+  }
+  lm.has_legs = true;
+}
+
 }  // namespace
 
 Result<BodyLandmarks> find_landmarks(const Body& body) {
@@ -183,6 +228,7 @@ Result<BodyLandmarks> find_landmarks(const Body& body) {
   lm.neck_position = info.at[static_cast<std::size_t>(lm.neck)];
   lm.torso_half_width = torso_reach(body, lm, info.at[static_cast<std::size_t>(top)]);
   for (int side = 0; side < 2; ++side) place_arm(lines[side], lm.torso_half_width, lm.height, lm.shoulder[side], lm.elbow[side]);
+  place_legs(skel, info, on_spine, lm);
   return lm;
 }
 

@@ -101,6 +101,21 @@ TEST(DemoCli, TheCharacterWearsTheGarmentAskedForAndOtherScenesRefuseOne) {
   EXPECT_NE(demo("--garment '" + mhclo.string() + "'").err.find("--body-rig"), std::string::npos);
 }
 
+// --fit on a garment file: the mannequin's own cape written out, then fitted back and walked;
+// the report lands in --stats-json. Built-ins and stray fit flags are refused.
+TEST(DemoCli, FitPlacesAGarmentFileAndReportsIt) {
+  const std::filesystem::path shirt = scratch() / "cape.obj", json = scratch() / "fit.json";
+  ASSERT_EQ(demo("--garment cape --frames 1 --quiet --fitted-out '" + shirt.string() + "'").code, 0);
+  const ProgramRun r = demo("--garment '" + shirt.string() + "' --fit --frames 5 --quiet --stats-json '" + json.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string text = slurp(json);
+  for (const char* field : {"\"fit\"", "\"seconds\"", "\"iterations\"", "\"inside_vertices\"", "\"max_depth_m\"",
+                            "\"mean_gap_m\"", "\"max_stretch\"", "\"openings\"", "\"error_m\""})
+    EXPECT_NE(text.find(field), std::string::npos) << field << "\n" << text;
+  expect_bad_input(demo("--garment tube --fit"), "--fit on a built-in");
+  expect_bad_input(demo("--fit-grading 1.5"), "--fit-grading without --fit");
+}
+
 TEST(DemoCli, StatsJsonHasTheContractedFields) {
   const std::filesystem::path json = scratch() / "stats.json";
   const ProgramRun r = demo("--scene s3-legs --frames 30 --quiet --stats-json '" + json.string() + "'");

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -54,6 +55,8 @@ struct Scene {
   /// Body vertices the garment hides (a `.mhclo`'s delete_verts): a viewer does not draw the
   /// triangles they close, so that the skin does not show through a close-fitting garment.
   std::vector<std::uint32_t> hidden_body_vertices;
+  /// What fitting the garment onto the body found (`--fit`), written as `fit` in --stats-json.
+  std::optional<FitReport> fit;
 };
 
 const std::vector<std::string>& scene_names();

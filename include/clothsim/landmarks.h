@@ -28,6 +28,10 @@ struct BodyLandmarks {
   std::array<Vec3, 2> shoulder{}, elbow{}, hand{};
   /// Per joint: 0 not an arm, 1 + side for the joints of that side's arm chain (and below it).
   std::vector<std::uint8_t> arm_side;
+  /// Per side: the leg chain's first joint (the hip), the knee and the ankle, when the skeleton
+  /// has two chains hanging from the spine down to near the floor (`has_legs`).
+  bool has_legs = false;
+  std::array<Vec3, 2> hip{}, knee{}, ankle{};
   /// Half the torso's width at the shoulders (m): the lateral reach of the skin that no arm
   /// joint dominates, about the spine.
   Real torso_half_width = 0;
