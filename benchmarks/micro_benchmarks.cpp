@@ -234,6 +234,30 @@ void BM_Bind(benchmark::State& state) {
 }
 BENCHMARK(BM_Bind)->Args({1000, 5000})->Args({10000, 20000})->Args({100000, 100000})->Unit(benchmark::kMillisecond)->Iterations(1);
 
+// Garment fitting (fit_garment): the garment tube made 5 % narrower than the body at its top
+// and placed by two landmark pairs, so that the drape has to push its band out of the body.
+void BM_FitGarment(benchmark::State& state) {
+  const Body body = cylinder_body(static_cast<std::size_t>(state.range(1)));
+  TriangleMesh garment = garment_tube(static_cast<std::size_t>(state.range(0)));
+  for (Vec3& p : garment.positions) p = Vec3(0.95f * p.x(), p.y(), 0.95f * p.z());
+  FitSettings settings;
+  settings.landmarks = {{Vec3(0, 0.95f, 0), Vec3(0, 0.95f, 0)}, {Vec3(0, 0.15f, 0), Vec3(0, 0.15f, 0)}};
+  int iterations = 0;
+  for (auto _ : state) {
+    Result<FittedGarment> fitted = fit_garment(body, garment, settings);
+    if (!fitted) {
+      state.SkipWithError(fitted.message().c_str());
+      break;
+    }
+    iterations = fitted->report.iterations;
+    benchmark::DoNotOptimize(fitted);
+  }
+  state.counters["garment_vertices"] = double(garment.vertex_count());
+  state.counters["body_vertices"] = double(body.skin.mesh.positions.size());
+  state.counters["drape_iterations"] = double(iterations);
+}
+BENCHMARK(BM_FitGarment)->Args({3000, 5000})->Args({100000, 100000})->Unit(benchmark::kMillisecond)->Iterations(1);
+
 // The bind's hot loop alone: one closest-point query per garment vertex, each hinted with the
 // previous vertex's answer as classify_regions does.
 void BM_BodyClosestPoint(benchmark::State& state) {

@@ -260,7 +260,7 @@ void add_scene_options(CLI::App& app, SceneOptions& o) {
                  "repeatable, overrides the automatic placement")
       ->expected(6)
       ->delimiter(',');
-  app.add_option("--fit-grading", o.fit_grading, "with --fit: uniform growth allowed for a garment too small (1 = none)")
+  app.add_option("--fit-grading", o.fit_grading, "with --fit: uniform growth allowed for a garment too small (1 = none; FitSettings::max_grading)")
       ->check(CLI::Range(1.0, 2.0))
       ->capture_default_str();
   app.add_option("--stiffness", o.stiffness, "structural stiffness in N/m")->check(CLI::PositiveNumber);

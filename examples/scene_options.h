@@ -30,7 +30,7 @@ struct SceneOptions {
   std::vector<std::string> garment_meshes;
   bool fit = false;  ///< fit_garment before binding (a garment made for another body).
   std::vector<double> fit_landmarks;  ///< --fit-landmark gx,gy,gz,bx,by,bz (repeatable): overrides.
-  double fit_grading = 1;             ///< FitSettings::max_grading.
+  double fit_grading = 1.15;          ///< FitSettings::max_grading.
   double stiffness = 0, density = 0;
   int solver_parts = 1;  ///< SpringNetworkSettings::solver_parts (threads share a big garment's pass).
 };

@@ -163,24 +163,66 @@ void classify(std::vector<Opening>& openings, const Aabb& box, const BodyLandmar
 
 // Least-squares similarity (uniform scale s, translation t) taking points c to q, with a weak
 // prior pulling s to s0 (weighed by `prior`, in the points' squared units).
-void solve_similarity(const std::vector<Vec3>& c, const std::vector<Vec3>& q, Real s0, Real prior, Real& s, Vec3& t,
-                      Real s1 = 0, Real prior1 = 0) {
+void solve_similarity(const std::vector<Vec3>& c, const std::vector<Vec3>& q, const std::vector<Real>& w, Real s0,
+                      Real prior, Real& s, Vec3& t, Real s1 = 0, Real prior1 = 0) {
   Vec3 cm = Vec3::Zero(), qm = Vec3::Zero();
+  Real total = 0;
   for (std::size_t i = 0; i < c.size(); ++i) {
-    cm += c[i];
-    qm += q[i];
+    cm += w[i] * c[i];
+    qm += w[i] * q[i];
+    total += w[i];
   }
-  cm /= Real(c.size());
-  qm /= Real(c.size());
+  cm /= total;
+  qm /= total;
   Real num = prior * s0 + prior1 * s1, den = prior + prior1;
   for (std::size_t i = 0; i < c.size(); ++i) {
-    num += (c[i] - cm).dot(q[i] - qm);
-    den += (c[i] - cm).squaredNorm();
+    num += w[i] * (c[i] - cm).dot(q[i] - qm);
+    den += w[i] * (c[i] - cm).squaredNorm();
   }
   s = den > 0 ? std::max(num / den, Real(1e-3) * s0) : s0;
   t = qm - s * cm;
 }
 
+bool is_sleeve(const std::string& name) { return name == "sleeve_left" || name == "sleeve_right"; }
+
+// Garments are often made with the arms lower or higher than the body holds them (an A-pose
+// shirt on a T-pose robot): each sleeve is swung about the body's shoulder onto its arm, fully
+// beyond the shoulder and fading to nothing across the torso's last fifth, so that the cloth
+// bends at the shoulder instead of being dragged there by the drape.
+void swing_sleeves(std::vector<Vec3>& x, const std::vector<Opening>& openings, const BodyLandmarks& lm) {
+  for (const Opening& o : openings) {
+    if (!is_sleeve(o.name) || o.target.size() < 2) continue;
+    const int side = o.name == "sleeve_left" ? 0 : 1;
+    const Vec3 pivot = lm.shoulder[side];
+    Vec3 c = Vec3::Zero();
+    for (std::uint32_t v : o.vertices) c += x[v];
+    c /= Real(o.vertices.size());
+    const Vec3 from = c - pivot;
+    const Real reach = from.norm();
+    if (!(reach > 0)) continue;
+    // Where the arm line is as far from the shoulder as the sleeve's end is now.
+    Vec3 to = o.target.back() - pivot;
+    Real along = 0;
+    for (std::size_t i = 0; i + 1 < o.target.size(); ++i) {
+      const Real l = (o.target[i + 1] - o.target[i]).norm();
+      if (along + l >= reach && l > 0) {
+        to = o.target[i] + (reach - along) / l * (o.target[i + 1] - o.target[i]) - pivot;
+        break;
+      }
+      along += l;
+    }
+    const Quat full = Quat::FromTwoVectors(from, to);
+    const Vec3 axis_x = Vec3::UnitX() * (side == 0 ? Real(1) : Real(-1));
+    const Real torso = std::abs(pivot.x() - lm.neck_position.x());
+    for (Vec3& p : x) {
+      const Real out = (p - lm.neck_position).dot(axis_x);  // lateral, toward this sleeve
+      const Real u = std::clamp((out - Real(0.8) * torso) / (Real(0.2) * torso), Real(0), Real(1));
+      if (u <= 0) continue;
+      const Real weight = u * u * (3 - 2 * u);
+      p = pivot + Quat::Identity().slerp(weight, full) * (p - pivot);
+    }
+  }
+}
 // Whether the polyline passes through the loop: the loop seen along the polyline's direction at
 // its point nearest the loop's centre winds around that point.
 bool loop_surrounds(const std::vector<Vec3>& loop, const std::vector<Vec3>& line, const Vec3& center) {
@@ -216,12 +258,12 @@ Real mean_radius(const std::vector<Vec3>& band) {
   return r / Real(band.size());
 }
 
-// The torso's girth against the garment's, a third of the way up from its hem: the scale at
-// which the garment is 8 % bigger around than the body there. Openings on limbs fix the scale
-// only across the limbs (a sleeve slides along its arm), so this is what sets it along them.
+// The torso's girth against the garment's at a sixth, a third and half of the way up from its
+// hem: the scale at which the garment is 8 % bigger around than the body at the tightest of
+// them. Openings on limbs fix the scale only across the limbs (a sleeve slides along its arm),
+// so this is what sets it along them.
 struct Girth {
-  Real garment_y = 0, garment_radius = 0;  // the band, in the garment's frame
-  bool found = false;
+  std::vector<Real> garment_y, garment_radius;  // the bands, in the garment's frame
 };
 
 Girth garment_girth(const std::vector<Vec3>& x, const std::vector<Opening>& openings, const Aabb& box) {
@@ -233,13 +275,17 @@ Girth garment_girth(const std::vector<Vec3>& x, const std::vector<Opening>& open
       bottom = std::min(bottom, o.center.y());
     }
   if (!(top > bottom)) return g;
-  g.garment_y = bottom + (top - bottom) / 3;
-  std::vector<Vec3> band;
-  const Real half = Real(0.03) * box.extent().y();
-  for (const Vec3& p : x)
-    if (std::abs(p.y() - g.garment_y) < half) band.push_back(p);
-  g.garment_radius = mean_radius(band);
-  g.found = band.size() >= 8 && g.garment_radius > 0;
+  for (const Real f : {Real(1) / 6, Real(1) / 3, Real(1) / 2}) {
+    const Real y = bottom + f * (top - bottom);
+    std::vector<Vec3> band;
+    const Real half = Real(0.03) * box.extent().y();
+    for (const Vec3& p : x)
+      if (std::abs(p.y() - y) < half) band.push_back(p);
+    const Real r = mean_radius(band);
+    if (band.size() < 8 || !(r > 0)) continue;
+    g.garment_y.push_back(y);
+    g.garment_radius.push_back(r);
+  }
   return g;
 }
 
@@ -450,7 +496,7 @@ Result<FittedGarment> fit_garment(const Body& body, const TriangleMesh& garment,
       c.push_back(l.garment * report.unit_scale);
       q.push_back(l.body);
     }
-    solve_similarity(c, q, s0, c.size() == 1 ? Real(1) : Real(1e-6) * half * half, s, t);
+    solve_similarity(c, q, std::vector<Real>(c.size(), Real(1)), s0, c.size() == 1 ? Real(1) : Real(1e-6) * half * half, s, t);
   } else {
     std::vector<std::size_t> matched;
     for (std::size_t i = 0; i < openings.size(); ++i)
@@ -467,29 +513,34 @@ Result<FittedGarment> fit_garment(const Body& body, const TriangleMesh& garment,
     report.registration = "openings";
     // Iterated closest points: each opening's target is the point of its polyline nearest to
     // where the current transform puts it; seeded at the polylines' ends nearest the torso.
+    // Sleeves weigh a quarter: they are swung onto the arms afterwards.
     std::vector<Vec3> c, q;
+    std::vector<Real> w;
     for (std::size_t i : matched) {
       c.push_back(openings[i].center);
       q.push_back(openings[i].target.front());
+      w.push_back(is_sleeve(openings[i].name) ? Real(0.25) : Real(1));
     }
     const Real prior = Real(0.1) * Real(matched.size()) * half * half;
     const Girth girth = garment_girth(x, openings, compute_bounds(x));
-    solve_similarity(c, q, s0, prior, s, t);
+    solve_similarity(c, q, w, s0, prior, s, t);
     for (int it = 0; it < 30; ++it) {
       for (std::size_t k = 0; k < matched.size(); ++k) q[k] = closest_on_polyline(openings[matched[k]].target, s * c[k] + t);
       Real s_girth = 0, w_girth = 0;
-      if (girth.found) {
-        const Real r = body_girth(body, lm.value(), s * girth.garment_y + t.y());
-        if (r > 0) {
-          s_girth = Real(1.08) * r / girth.garment_radius;
-          w_girth = Real(matched.size()) * girth.garment_radius * girth.garment_radius;
+      for (std::size_t b = 0; b < girth.garment_y.size(); ++b) {
+        const Real r = body_girth(body, lm.value(), s * girth.garment_y[b] + t.y());
+        const Real sb = Real(1.08) * r / girth.garment_radius[b];
+        if (r > 0 && sb > s_girth) {
+          s_girth = sb;
+          w_girth = Real(matched.size()) * girth.garment_radius[b] * girth.garment_radius[b];
         }
       }
-      solve_similarity(c, q, s0, prior, s, t, s_girth, w_girth);
+      solve_similarity(c, q, w, s0, prior, s, t, s_girth, w_girth);
     }
   }
   if (!settings.placement)
     for (Vec3& p : x) p = s * p + t;
+  if (report.registration == "openings") swing_sleeves(x, openings, lm.value());
   report.scale = s;
   report.translation = t;
 
@@ -503,9 +554,11 @@ Result<FittedGarment> fit_garment(const Body& body, const TriangleMesh& garment,
               std::vector<std::uint32_t>(x.size(), std::numeric_limits<std::uint32_t>::max())};
   drape.height = body_height;
   std::size_t inside = 0;
-  for (;;) {
+  for (int round = 0;; ++round) {
     report.settled = false;
-    for (int it = 0; it < settings.max_iterations; ++it) {
+    // A grading round starts from a nearly fitted garment: a quarter of the iterations.
+    const int iterations = round == 0 ? settings.max_iterations : std::max(1, settings.max_iterations / 4);
+    for (int it = 0; it < iterations; ++it) {
       const Real motion = drape.iterate(inside);
       ++report.iterations;
       if (inside == 0 && motion < settings.settle_distance && it >= 5) {
@@ -557,6 +610,11 @@ Result<FittedGarment> fit_garment(const Body& body, const TriangleMesh& garment,
     report.openings.push_back(f);
   }
   if (!report.settled) report.warnings.push_back("fit: stopped at max_iterations before the cloth settled");
+  if (report.grading > 1) {
+    char grown[128];
+    std::snprintf(grown, sizeof grown, "fit: the garment is small for this body: grown ×%.2f to fit", double(report.grading));
+    report.warnings.push_back(grown);
+  }
   report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   report.overstretched_edges = overstretched(x, edges, settings.max_stretch);
   if (report.inside_vertices > x.size() / 50 || report.overstretched_edges * 20 > edges.size())

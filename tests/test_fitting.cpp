@@ -109,6 +109,7 @@ TEST(Fitting, TooSmallIsRefusedWithoutGradingAndGrownWithIt) {
   const TriangleMesh tube = make_tube(Real(0.135), Real(0.8), Real(1.2), 32, 9, false);
   FitSettings settings;
   settings.placement = Transform::Identity();
+  settings.max_grading = 1;
   Result<FittedGarment> refused = fit_garment(body, tube, settings);
   ASSERT_FALSE(refused);
   EXPECT_NE(refused.message().find("too small"), std::string::npos) << refused.message();
@@ -132,25 +133,21 @@ ShirtCase shirt_case() {
   c.body = make_mannequin();
   Result<TriangleMesh> shirt = make_builtin_garment(c.body, "tshirt");
   EXPECT_TRUE(shirt) << shirt.message();
-  c.original = shirt.value();
+  // The built-in t-shirt is cut from an offset of the skin that the mannequin's shoulder parts
+  // poke through (docs/fitting.md): fitted in place first, it is a shirt that fits the mannequin.
+  FitSettings in_place;
+  in_place.placement = Transform::Identity();
+  Result<FittedGarment> fitting = fit_garment(c.body, shirt.value(), in_place);
+  EXPECT_TRUE(fitting) << fitting.message();
+  c.original = fitting.value().mesh;
   c.shirt = c.original;
   for (Vec3& p : c.shirt.positions) p = Real(100) * (Real(1.2) * p + Vec3(Real(0.25), Real(0.3), Real(0.1)));
   return c;
 }
 
-// The drape alone leaves about 5 % of the edges over the bound at the mannequin's shoulders and
-// collar (docs/fitting.md: below the issue's target): the test allows the grading a user would,
-// and fewer iterations a round to stay short.
-FitSettings graded(Real max_grading) {
-  FitSettings s;
-  s.max_grading = max_grading;
-  s.max_iterations = 100;
-  return s;
-}
-
 TEST(Fitting, ShirtWithFourOpeningsComesBackOntoTheMannequin) {
   const ShirtCase c = shirt_case();
-  Result<FittedGarment> fitted = fit_garment(c.body, c.shirt, graded(Real(1.2)));
+  Result<FittedGarment> fitted = fit_garment(c.body, c.shirt);
   ASSERT_TRUE(fitted) << fitted.message();
   const FitReport& r = fitted->report;
   EXPECT_EQ(r.registration, "openings");
@@ -168,18 +165,18 @@ TEST(Fitting, ShirtWithFourOpeningsComesBackOntoTheMannequin) {
   }
   for (const char* name : {"neck", "sleeve_left", "sleeve_right", "hem"})
     EXPECT_NE(std::find(names.begin(), names.end(), name), names.end()) << name;
-  // Measured: 12 of 1430 inside (0.84 %, the issue asks 0.5 %), 4 mm deep at most (the clearance).
-  EXPECT_LE(r.inside_vertices, c.shirt.positions.size() / 100);
+  EXPECT_LE(r.inside_vertices, c.shirt.positions.size() / 200);
   EXPECT_LE(r.max_depth, Real(0.005));
-  // Close to where it was made: the mean distance to the original within 5 cm (measured 4.0).
+  // Close to where it was made: the mean distance to the original within 4 cm (the girth rule
+  // sizes it 8 % bigger around than the body, the original hugs it: measured 3.4 cm).
   Real mean = 0;
   for (std::size_t v = 0; v < c.original.positions.size(); ++v) mean += (fitted->mesh.positions[v] - c.original.positions[v]).norm();
-  EXPECT_LT(mean / Real(c.original.positions.size()), Real(0.05));
+  EXPECT_LT(mean / Real(c.original.positions.size()), Real(0.04));
 }
 
 TEST(Fitting, IsDeterministic) {
   const ShirtCase c = shirt_case();
-  Result<FittedGarment> a = fit_garment(c.body, c.shirt, graded(Real(1.2))), b = fit_garment(c.body, c.shirt, graded(Real(1.2)));
+  Result<FittedGarment> a = fit_garment(c.body, c.shirt), b = fit_garment(c.body, c.shirt);
   ASSERT_TRUE(a && b);
   EXPECT_EQ(a->report.iterations, b->report.iterations);
   for (std::size_t v = 0; v < a->mesh.positions.size(); ++v) ASSERT_EQ(a->mesh.positions[v], b->mesh.positions[v]) << v;

@@ -41,8 +41,8 @@ struct FitSettings {
   Real clearance = Real(0.004);  ///< m kept between the cloth and the body's surface.
   Real max_stretch = Real(0.02);  ///< The drape keeps each edge within this of its authored length.
   /// Uniform growth allowed when the garment is too small to leave the body (1 = none): the
-  /// rest lengths grow by 2 % a round until nothing is inside or this is reached.
-  Real max_grading = 1;
+  /// rest lengths grow by 2 % a round until it fits or this is reached; reported and warned.
+  Real max_grading = Real(1.15);
   int max_iterations = 400;
   Real settle_distance = Real(1e-4);  ///< m: settled when no vertex moves more in an iteration.
 };
