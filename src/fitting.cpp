@@ -123,10 +123,14 @@ void classify(std::vector<Opening>& openings, const Aabb& box, const BodyLandmar
       openings[b].name = low ? "cuff_right" : "sleeve_right";
       if (lm) {
         const int s0 = 0, s1 = 1;  // body side 0 is +X
-        openings[a].target = low ? std::vector<Vec3>{lm->hip[s0], lm->knee[s0], lm->ankle[s0]}
-                                 : std::vector<Vec3>{lm->shoulder[s0], lm->elbow[s0], lm->hand[s0]};
-        openings[b].target = low ? std::vector<Vec3>{lm->hip[s1], lm->knee[s1], lm->ankle[s1]}
-                                 : std::vector<Vec3>{lm->shoulder[s1], lm->elbow[s1], lm->hand[s1]};
+        // A leg's line goes on from the ankle down to the floor: trousers may reach it.
+        const auto leg = [&](int side) {
+          const Vec3& ankle = lm->ankle[side];
+          return std::vector<Vec3>{lm->hip[side], lm->knee[side], ankle, Vec3(ankle.x(), lm->floor, ankle.z())};
+        };
+        const auto arm = [&](int side) { return std::vector<Vec3>{lm->shoulder[side], lm->elbow[side], lm->hand[side]}; };
+        openings[a].target = low ? leg(s0) : arm(s0);
+        openings[b].target = low ? leg(s1) : arm(s1);
         if (low && !lm->has_legs) {
           openings[a].target.clear();
           openings[b].target.clear();
@@ -316,6 +320,28 @@ std::size_t overstretched(const std::vector<Vec3>& x, const std::vector<EdgeRest
   return n;
 }
 
+// A garment already fitted, as a surface the next one of an outfit stays outside of: its
+// triangles, each with its normal turned away from the body.
+struct Layer {
+  TriangleBvh surface;
+  std::vector<Vec3> outward;
+};
+
+Layer make_layer(const TriangleMesh& fitted, const TriangleBvh& body) {
+  Layer layer{TriangleBvh(fitted.positions, fitted.triangles), {}};
+  layer.outward.reserve(fitted.triangles.size());
+  for (const Triangle& t : fitted.triangles) {
+    const Vec3 &a = fitted.positions[t.v[0]], &b = fitted.positions[t.v[1]], &c = fitted.positions[t.v[2]];
+    Vec3 n = (b - a).cross(c - a);
+    n = n.squaredNorm() > 0 ? n.normalized() : Vec3::UnitY();
+    const Vec3 centre = (a + b + c) / 3;
+    const ClosestPoint cp = body.closest_point(centre);
+    if (cp.found() && (centre - cp.point).dot(n) < 0) n = -n;
+    layer.outward.push_back(n);
+  }
+  return layer;
+}
+
 // The drape: openings drawn to their landmarks, edges kept within max_stretch of their rest
 // length, the body's inside pushed out to the clearance. A vertex is looked up on the body only
 // when it may have reached it: its distance at the last look-up, less how far it has moved
@@ -329,6 +355,8 @@ struct Drape {
   std::vector<Opening>& openings;
   std::vector<Real> free;  // distance known to be clear of the body
   std::vector<std::uint32_t> hint;
+  const std::vector<Layer>* layers = nullptr;  // inner garments of an outfit
+  Real layer_band = 0;  // how far below an inner garment a vertex is still taken to be under it
 
   enum class Contact { kClear, kNear, kInside };
   Real height = 0;  // the body's: sets where a face's side is trusted
@@ -406,9 +434,24 @@ struct Drape {
         if (c == Contact::kClear) break;
       }
     }
+    if (layers)
+      for (const Layer& layer : *layers)
+        for (std::size_t v = 0; v < x.size(); ++v) inside += push_off_layer(layer, x[v]);
     Real motion = 0;
     for (std::size_t v = 0; v < x.size(); ++v) motion = std::max(motion, (x[v] - before[v]).norm());
     return motion;
+  }
+
+  // Lifts p along the inner garment's outward normal to the clearance above it; true when it was
+  // under it.
+  bool push_off_layer(const Layer& layer, Vec3& p) const {
+    const ClosestPoint cp = layer.surface.closest_point(p, layer_band);
+    if (!cp.found()) return false;
+    const Vec3& n = layer.outward[cp.triangle];
+    const Real height_above = (p - cp.point).dot(n);
+    if (height_above >= settings.clearance) return false;
+    p += (settings.clearance - height_above) * n;
+    return height_above < 0;
   }
 };
 
@@ -436,9 +479,8 @@ const char* units_name(int k) {
   }
 }
 
-}  // namespace
-
-Result<FittedGarment> fit_garment(const Body& body, const TriangleMesh& garment, const FitSettings& settings) {
+Result<FittedGarment> fit_one(const Body& body, const TriangleMesh& garment, const FitSettings& settings,
+                              const std::vector<TriangleMesh>& inner) {
   const auto start = Clock::now();
   if (Status s = validate_mesh(garment); !s) return make_error(s.error().code, "fit: garment: " + s.message());
   if (body.skin.mesh.triangles.empty()) return make_error(ErrorCode::kInvalidArgument, "fit: the body has no skin triangles");
@@ -553,6 +595,10 @@ Result<FittedGarment> fit_garment(const Body& body, const TriangleMesh& garment,
   Drape drape{surface, winding, settings, x, edges, openings, std::vector<Real>(x.size(), 0),
               std::vector<std::uint32_t>(x.size(), std::numeric_limits<std::uint32_t>::max())};
   drape.height = body_height;
+  std::vector<Layer> layers;
+  for (const TriangleMesh& m : inner) layers.push_back(make_layer(m, surface));
+  drape.layers = &layers;
+  drape.layer_band = std::max(4 * settings.clearance, Real(0.02) * body_height);
   std::size_t inside = 0;
   for (int round = 0;; ++round) {
     report.settled = false;
@@ -584,6 +630,11 @@ Result<FittedGarment> fit_garment(const Body& body, const TriangleMesh& garment,
       report.max_gap = std::max(report.max_gap, cp.distance);
     }
   }
+  for (const Layer& layer : layers)
+    for (const Vec3& p : x) {
+      const ClosestPoint cp = layer.surface.closest_point(p, drape.layer_band);
+      report.under_inner_vertices += cp.found() && (p - cp.point).dot(layer.outward[cp.triangle]) < 0;
+    }
   const std::size_t outside = x.size() - report.inside_vertices;
   if (outside > 0) report.mean_gap /= Real(outside);
   for (const EdgeRest& e : edges) {
@@ -628,6 +679,24 @@ Result<FittedGarment> fit_garment(const Body& body, const TriangleMesh& garment,
                                                     : "; allow grading (FitSettings::max_grading, e.g. 1.3)"));
   out.mesh = garment;
   out.mesh.positions = std::move(x);
+  return out;
+}
+
+}  // namespace
+
+Result<FittedGarment> fit_garment(const Body& body, const TriangleMesh& garment, const FitSettings& settings) {
+  return fit_one(body, garment, settings, {});
+}
+
+Result<std::vector<FittedGarment>> fit_outfit(const Body& body, Span<const TriangleMesh> garments, const FitSettings& settings) {
+  std::vector<FittedGarment> out;
+  std::vector<TriangleMesh> inner;
+  for (std::size_t i = 0; i < garments.size(); ++i) {
+    Result<FittedGarment> fitted = fit_one(body, garments[i], settings, inner);
+    if (!fitted) return make_error(fitted.error().code, "garment " + std::to_string(i) + " of the outfit: " + fitted.message());
+    inner.push_back(fitted->mesh);
+    out.push_back(std::move(fitted.value()));
+  }
   return out;
 }
 

@@ -122,6 +122,32 @@ TEST(Fitting, TooSmallIsRefusedWithoutGradingAndGrownWithIt) {
   EXPECT_EQ(graded->report.inside_vertices, 0u);
 }
 
+// An outfit of two tubes on the cylinder: the outer one, made narrower than the inner, ends
+// outside it by the clearance; the inner one is as it is fitted alone.
+TEST(Fitting, OutfitKeepsTheOuterGarmentOutsideTheInner) {
+  const Body body = cylinder_body();
+  const std::vector<TriangleMesh> outfit = {make_tube(Real(0.17), Real(0.8), Real(1.2), 32, 9, false),
+                                            make_tube(Real(0.165), Real(0.85), Real(1.15), 40, 8, false)};
+  FitSettings settings;
+  settings.placement = Transform::Identity();
+  Result<std::vector<FittedGarment>> fitted = fit_outfit(body, Span<const TriangleMesh>(outfit.data(), outfit.size()), settings);
+  ASSERT_TRUE(fitted) << fitted.message();
+  ASSERT_EQ(fitted->size(), 2u);
+  Result<FittedGarment> alone = fit_garment(body, outfit[0], settings);
+  ASSERT_TRUE(alone);
+  EXPECT_EQ((*fitted)[0].mesh.positions, alone->mesh.positions);
+  EXPECT_EQ((*fitted)[1].report.under_inner_vertices, 0u);
+  // The inner tube's faces are nearer the axis than its vertices (32 sides).
+  const Real inner_radius = std::hypot((*fitted)[0].mesh.positions[0].x(), (*fitted)[0].mesh.positions[0].z());
+  const Real inner_faces = inner_radius * std::cos(kPi / 32);
+  for (const Vec3& p : (*fitted)[1].mesh.positions)
+    EXPECT_GT(std::hypot(p.x(), p.z()), inner_faces + settings.clearance * Real(0.9));
+  // Without the inner garment it would stay where it is, inside the inner one.
+  Result<FittedGarment> outer_alone = fit_garment(body, outfit[1], settings);
+  ASSERT_TRUE(outer_alone);
+  EXPECT_LT(std::hypot(outer_alone->mesh.positions[0].x(), outer_alone->mesh.positions[0].z()), inner_radius);
+}
+
 struct ShirtCase {
   Body body;
   TriangleMesh shirt;  // the mannequin's own t-shirt, made 20 % bigger, moved and written in cm

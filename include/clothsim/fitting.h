@@ -75,6 +75,8 @@ struct FitReport {
   /// Edges longer than (1 + FitSettings::max_stretch + 5 %) of their graded rest length: more
   /// than 5 % of them, or more than 2 % of the vertices inside, and the garment is too small.
   std::size_t overstretched_edges = 0;
+  /// Outfits: vertices left under a garment fitted before this one (fit_outfit).
+  std::size_t under_inner_vertices = 0;
   std::vector<FitOpening> openings;
   std::vector<std::string> warnings;
   double seconds = 0;
@@ -89,6 +91,11 @@ struct FittedGarment {
 /// possible (no openings, or a body without recognisable landmarks, and no FitSettings::landmarks
 /// or placement given); a garment still inside the body after fitting (too small: allow grading).
 Result<FittedGarment> fit_garment(const Body& body, const TriangleMesh& garment, const FitSettings& settings = {});
+
+/// Fits an outfit, inner garment first: each is fitted against the body and kept the clearance
+/// outside the garments fitted before it (their surfaces, normals away from the body). Errors
+/// name the garment that could not be fitted.
+Result<std::vector<FittedGarment>> fit_outfit(const Body& body, Span<const TriangleMesh> garments, const FitSettings& settings = {});
 
 /// Boundary loops of a mesh, each as its vertices in order (edges used by one triangle).
 std::vector<std::vector<std::uint32_t>> boundary_loops(const TriangleMesh& mesh);
