@@ -83,6 +83,7 @@ add_library(clothsim
   src/simulation_asset.cpp
   src/simulation_state.cpp
   src/skin_transfer.cpp
+  src/simplify.cpp
   src/skinning.cpp
   src/spatial_index.cpp
   src/winding_number.cpp

@@ -15,6 +15,7 @@
 #include <iostream>
 #include <set>
 #include <sstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -201,13 +202,22 @@ int main(int argc, char** argv) {
   std::uint32_t all_warnings = 0;
   demo::Recording recording;
   recording.fps = fps;
-  recording.triangles = asset.mesh.triangles;
+  // --sim-vertices: the given garment drawn on the simulated coarse one, updated in the frame.
+  std::optional<RenderMesh> render;
+  if (scene.render_mesh) {
+    Result<RenderMesh> made = RenderMesh::create(scene.asset, *scene.render_mesh);
+    if (!made) return fail("--sim-vertices: " + made.message());
+    render = std::move(made.value());
+  }
+  recording.triangles = render ? scene.render_mesh->triangles : asset.mesh.triangles;
   if (!export_target.empty() && export_target.find(".glb") == std::string::npos && export_target.find('%') == std::string::npos)
     return fail("--export needs FILE.glb or a pattern like DIR/frame_%04d.obj, got '" + export_target + "'");
   for (int f = 0; f < frames; ++f) {
     scene.pose_at(double(f + 1) / fps, pose);
     const auto t0 = std::chrono::steady_clock::now();
     const StepResult r = jobs ? garment.step(pose, dt, *jobs) : garment.step(pose, dt);
+    if (render && r.ok())
+      if (Status s = render->update(garment); !s) return fail(s.message());
     const auto t1 = std::chrono::steady_clock::now();
     if (!r.ok()) return fail(std::string("step failed: ") + r.message);
     all_warnings |= r.warnings;
@@ -225,8 +235,10 @@ int main(int argc, char** argv) {
     if (f >= 10) max_penetration = std::max(max_penetration, clothsim::max_penetration(garment));
     if (tty && (f % 10 == 9 || f + 1 == frames)) progress(f + 1, frames);
     if (!export_target.empty()) {
-      recording.positions.emplace_back(garment.positions().begin(), garment.positions().end());
-      recording.normals.emplace_back(garment.normals().begin(), garment.normals().end());
+      const Span<const Vec3> p = render ? render->positions() : garment.positions();
+      const Span<const Vec3> nn = render ? render->normals() : garment.normals();
+      recording.positions.emplace_back(p.begin(), p.end());
+      recording.normals.emplace_back(nn.begin(), nn.end());
     }
   }
   if (!export_target.empty())
@@ -247,6 +259,7 @@ int main(int argc, char** argv) {
     std::printf("  %-28s %zu (tight %zu, control %zu, loose %zu, sleeve %zu)\n", "garment vertices", asset.vertex_count(),
                 regions.count(VertexClass::kTight), regions.count(VertexClass::kControl), regions.count(VertexClass::kLoose),
                 regions.sleeve_count());
+    if (render) std::printf("  %-28s %zu, drawn on the simulated %zu\n", "render vertices", render->vertex_count(), asset.vertex_count());
     if (scene.body) std::printf("  %-28s %zu vertices, %zu joints\n", "body", scene.body->skin.mesh.positions.size(), scene.body->skeleton.joint_count());
     std::printf("  %-28s %zu springs, %zu tethers, %zu proxies\n", "network", asset.network.spring_count(),
                 asset.network.tethers.size(), asset.proxies.size());
@@ -274,6 +287,7 @@ int main(int argc, char** argv) {
     j["frames"] = frames;
     j["fps"] = fps;
     j["vertices"] = asset.vertex_count();
+    j["render_vertices"] = render ? render->vertex_count() : asset.vertex_count();
     j["tight_vertices"] = regions.count(VertexClass::kTight);
     j["loose_vertices"] = regions.count(VertexClass::kLoose);
     j["control_points"] = regions.count(VertexClass::kControl);

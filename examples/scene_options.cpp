@@ -47,7 +47,20 @@ struct GarmentArg {
   std::vector<SkinWeights> binding_skin;  ///< A .mhclo's own skin (empty otherwise).
   std::vector<std::uint32_t> hidden_body_vertices;  ///< A .mhclo's delete_verts.
   std::optional<FitReport> fit;                     ///< --fit's report.
+  std::optional<TriangleMesh> render_mesh;          ///< --sim-vertices: the mesh as given.
 };
+
+// --sim-vertices N: the garment simulated as a coarser mesh made from it, the given one drawn.
+Status make_coarse(GarmentArg& garment, const SceneOptions& o) {
+  if (o.sim_vertices <= 0) return {};
+  SimplifySettings settings;
+  settings.target_vertices = static_cast<std::size_t>(o.sim_vertices);
+  Result<TriangleMesh> coarse = simplify_mesh(garment.mesh, settings);
+  if (!coarse) return make_error(coarse.error().code, "--sim-vertices: " + coarse.message());
+  garment.render_mesh = std::move(garment.mesh);
+  garment.mesh = std::move(coarse.value());
+  return {};
+}
 
 Result<GarmentArg> load_garment_arg(const Body& body, const std::string& arg, const SceneOptions& o,
                                     const io::RiggedBody* rigged, Scene* facts) {
@@ -144,7 +157,7 @@ Status check_flags(const CLI::App& app, const SceneOptions& o) {
       if (app.count(flag) > 0) return refuse(std::string(flag) + " applies to --body only");
   const bool has_body = from_file || o.scene == "character";
   if (!has_body) {
-    for (const char* flag : {"--garment", "--clip", "--density"})
+    for (const char* flag : {"--garment", "--clip", "--density", "--sim-vertices"})
       if (app.count(flag) > 0)
         return refuse("--scene " + o.scene + " has no body: " + flag + " needs --body or --scene character");
   }
@@ -159,6 +172,8 @@ Status check_flags(const CLI::App& app, const SceneOptions& o) {
   if (fit_flags && !o.fit) return refuse("--fit-landmark and --fit-grading go with --fit");
   if (o.fit && (o.garments.empty() || is_builtin_garment(o.garments[0]) || ends_with(o.garments[0], ".mhclo")))
     return refuse("--fit applies to a --garment file (a built-in or a .mhclo garment is already on its body)");
+  if (o.sim_vertices > 0 && o.garment_skin == "binding")
+    return refuse("--sim-vertices makes a new mesh: a .mhclo's own skin (--garment-skin binding) does not apply to it");
   if (!o.clip_reference.empty() && !looks_like_file(o.clip))
     return refuse("--clip-reference applies to a clip from a file (--clip FILE) only");
   if (!from_file && looks_like_file(o.clip)) return refuse("--clip FILE retargets onto a body file: it needs --body");
@@ -198,6 +213,7 @@ Result<Scene> make_file_scene(const SceneOptions& o, const SceneOverrides& overr
   const std::string garment_name = o.garments.empty() ? "skirt" : o.garments[0];
   Result<GarmentArg> garment = load_garment_arg(*body, garment_name, o, rigged ? &*rigged : nullptr, &facts);
   if (!garment) return garment.error();
+  if (Status s = make_coarse(*garment, o); !s) return s.error();
   BuildSettings build;
   if (overrides.stiffness > 0) build.springs.structural_stiffness = overrides.stiffness;
   if (overrides.density > 0) build.springs.density = overrides.density;
@@ -222,6 +238,7 @@ Result<Scene> make_file_scene(const SceneOptions& o, const SceneOverrides& overr
   scene->warnings.insert(scene->warnings.end(), facts.warnings.begin(), facts.warnings.end());
   scene->facts = std::move(facts.facts);
   scene->hidden_body_vertices = std::move(garment->hidden_body_vertices);
+  scene->render_mesh = std::move(garment->render_mesh);
   scene->fit = std::move(garment->fit);
   if (scene->fit) scene->warnings.insert(scene->warnings.end(), scene->fit->warnings.begin(), scene->fit->warnings.end());
   return scene;
@@ -263,6 +280,9 @@ void add_scene_options(CLI::App& app, SceneOptions& o) {
   app.add_option("--fit-grading", o.fit_grading, "with --fit: uniform growth allowed for a garment too small (1 = none; FitSettings::max_grading)")
       ->check(CLI::Range(1.0, 2.0))
       ->capture_default_str();
+  app.add_option("--sim-vertices", o.sim_vertices,
+                 "simulate a coarse mesh of about N vertices made from the garment, and draw the garment on it")
+      ->check(CLI::Range(16, 10000000));
   app.add_option("--stiffness", o.stiffness, "structural stiffness in N/m")->check(CLI::PositiveNumber);
   app.add_option("--density", o.density, "surface density in kg/m² (scenes with a body)")->check(CLI::PositiveNumber);
   app.add_option("--solver-parts", o.solver_parts, "XPBD's pass in this many parts that threads share (SpringNetworkSettings::solver_parts)")
@@ -277,14 +297,17 @@ Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
   overrides.density = static_cast<Real>(o.density);
   overrides.solver_parts = o.solver_parts;
   if (!o.body_file.empty()) return make_file_scene(o, overrides);
-  if (o.scene != "character" || (o.garments.empty() && o.clip.empty())) return make_scene(o.scene, overrides);
+  if (o.scene != "character" || (o.garments.empty() && o.clip.empty() && o.sim_vertices == 0))
+    return make_scene(o.scene, overrides);
   // The character in another garment, or playing another clip of the mannequin's.
   const std::shared_ptr<const Body> body = mannequin();
   if (Result<int> clip = find_clip(*body, o.clip, "character"); !clip) return clip.error();
   const std::string garment_name = o.garments.empty() ? "skirt" : o.garments[0];
   Result<GarmentArg> garment = load_garment_arg(*body, garment_name, o, nullptr, nullptr);
   if (!garment) return garment.error();
+  if (Status s = make_coarse(*garment, o); !s) return s.error();
   Result<Scene> scene = make_character_scene(garment->mesh, garment_name, overrides);
+  if (scene) scene->render_mesh = std::move(garment->render_mesh);
   if (scene && garment->fit) {
     scene->fit = std::move(garment->fit);
     scene->warnings.insert(scene->warnings.end(), scene->fit->warnings.begin(), scene->fit->warnings.end());

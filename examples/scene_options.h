@@ -31,6 +31,7 @@ struct SceneOptions {
   bool fit = false;  ///< fit_garment before binding (a garment made for another body).
   std::vector<double> fit_landmarks;  ///< --fit-landmark gx,gy,gz,bx,by,bz (repeatable): overrides.
   double fit_grading = 1.15;          ///< FitSettings::max_grading.
+  int sim_vertices = 0;  ///< Simulate a coarse mesh of about this many vertices, draw the given one (0: off).
   double stiffness = 0, density = 0;
   int solver_parts = 1;  ///< SpringNetworkSettings::solver_parts (threads share a big garment's pass).
 };

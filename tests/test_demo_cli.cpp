@@ -116,6 +116,25 @@ TEST(DemoCli, FitPlacesAGarmentFileAndReportsIt) {
   expect_bad_input(demo("--fit-grading 1.5"), "--fit-grading without --fit");
 }
 
+// --sim-vertices: the character's t-shirt simulated as a mesh of about 400 vertices, the
+// t-shirt itself drawn: render_vertices is the t-shirt's count, vertices the coarse mesh's.
+TEST(DemoCli, SimVerticesSimulatesACoarseMeshAndDrawsTheGivenOne) {
+  const std::filesystem::path fine = scratch() / "fine.json", coarse = scratch() / "coarse.json";
+  ASSERT_EQ(demo("--garment tshirt --frames 3 --quiet --stats-json '" + fine.string() + "'").code, 0);
+  const ProgramRun r = demo("--garment tshirt --sim-vertices 400 --frames 3 --quiet --stats-json '" + coarse.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto number = [](const std::string& json, const std::string& field) {
+    const std::size_t at = json.find("\"" + field + "\":");
+    return at == std::string::npos ? -1.0 : std::stod(json.substr(at + field.size() + 3));
+  };
+  const std::string f = slurp(fine), c = slurp(coarse);
+  EXPECT_EQ(number(c, "render_vertices"), number(f, "vertices"));
+  EXPECT_EQ(number(f, "render_vertices"), number(f, "vertices"));
+  EXPECT_NEAR(number(c, "vertices"), 400, 40);
+  expect_bad_input(demo("--scene s1-flag-32 --sim-vertices 100"), "--sim-vertices without a body");
+  expect_bad_input(demo("--garment tshirt --sim-vertices 3"), "--sim-vertices 3");
+}
+
 TEST(DemoCli, StatsJsonHasTheContractedFields) {
   const std::filesystem::path json = scratch() / "stats.json";
   const ProgramRun r = demo("--scene s3-legs --frames 30 --quiet --stats-json '" + json.string() + "'");

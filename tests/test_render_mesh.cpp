@@ -92,3 +92,38 @@ TEST(RenderMesh, BadInputIsAnErrorWithAReason) {
   float small[3];
   EXPECT_FALSE(render.copy_positions(small, 12, sizeof(small)).ok());
 }
+
+// simplify_mesh makes the coarse mesh a fine garment is simulated as (--sim-vertices).
+TEST(Simplify, AFlatSheetBecomesAboutTheAskedVerticesStaysFlatAndKeepsItsOutline) {
+  const TriangleMesh fine = vertical_sheet(41);
+  SimplifySettings settings;
+  settings.target_vertices = 300;
+  const Result<TriangleMesh> coarse = simplify_mesh(fine, settings);
+  ASSERT_TRUE(coarse) << coarse.message();
+  EXPECT_NEAR(double(coarse->positions.size()), 300.0, 300.0 * 0.1);
+  EXPECT_TRUE(validate_mesh(*coarse));
+  for (const Vec3& p : coarse->positions) {
+    EXPECT_NEAR(p.z(), 0, 1e-6f);  // on the input's surface
+    EXPECT_GE(p.x(), -1e-3f);  // boundary relaxation slides along the outline, within a millimetre
+    EXPECT_LE(p.x(), 1 + 1e-3f);
+  }
+  for (const Triangle& t : coarse->triangles) {  // no triangle flipped: all face the input's way
+    const Vec3 n = (coarse->positions[t.v[1]] - coarse->positions[t.v[0]]).cross(coarse->positions[t.v[2]] - coarse->positions[t.v[0]]);
+    EXPECT_LT(n.z(), 0) << "flipped";
+  }
+  const std::vector<std::vector<std::uint32_t>> loops = boundary_loops(*coarse);
+  ASSERT_EQ(loops.size(), 1u);  // one outline, no hole opened
+  // Corners are cut by at most about one coarse edge (measured 1.4–3.1 cm; edges about 6 cm).
+  for (const Vec3& corner : {Vec3(0, 1, 0), Vec3(1, 1, 0), Vec3(0, 0, 0), Vec3(1, 0, 0)}) {
+    Real nearest = 1;
+    for (const Vec3& p : coarse->positions) nearest = std::min(nearest, (p - corner).norm());
+    EXPECT_LT(nearest, Real(0.05));
+  }
+  // A render mesh of the fine sheet embeds in it.
+  EXPECT_TRUE(embed_render_mesh(*build_cloth(*coarse, {{0, kWorldJoint}}).value(), fine));
+  SimplifySettings bad;
+  bad.target_vertices = 3;
+  EXPECT_FALSE(simplify_mesh(fine, bad));
+  settings.target_vertices = 5000;
+  EXPECT_EQ(simplify_mesh(fine, settings)->positions.size(), fine.positions.size());
+}

@@ -57,6 +57,9 @@ struct Scene {
   std::vector<std::uint32_t> hidden_body_vertices;
   /// What fitting the garment onto the body found (`--fit`), written as `fit` in --stats-json.
   std::optional<FitReport> fit;
+  /// The garment as given, drawn on the simulated one (`--sim-vertices`: the asset is a coarser
+  /// mesh made from it).
+  std::optional<TriangleMesh> render_mesh;
 };
 
 const std::vector<std::string>& scene_names();

@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -260,8 +261,16 @@ int main(int argc, char** argv) {
   for (DrawBuffer* b : {&body_draw, &cloth_draw, &lines_draw, &triangles_draw}) b->create();
 
   const GarmentAsset& asset = *scene.asset;
+  // --sim-vertices: the given garment is drawn, on the simulated coarse one.
+  std::optional<RenderMesh> render;
+  if (scene.render_mesh) {
+    Result<RenderMesh> made = RenderMesh::create(scene.asset, *scene.render_mesh);
+    if (!made) return std::fprintf(stderr, "clothsim-viewer: --sim-vertices: %s\n", made.message().c_str()), kExitBadInput;
+    render = std::move(made.value());
+  }
   std::vector<std::uint32_t> cloth_idx, body_idx;
-  for (const Triangle& t : asset.mesh.triangles) cloth_idx.insert(cloth_idx.end(), {t.v[0], t.v[1], t.v[2]});
+  for (const Triangle& t : render ? scene.render_mesh->triangles : asset.mesh.triangles)
+    cloth_idx.insert(cloth_idx.end(), {t.v[0], t.v[1], t.v[2]});
   if (scene.body) {
     std::vector<std::uint8_t> hidden(scene.body->skin.mesh.positions.size(), 0);
     for (std::uint32_t v : scene.hidden_body_vertices) hidden[v] = 1;
@@ -345,9 +354,11 @@ int main(int argc, char** argv) {
       triangles_draw.upload(debug.tri_x, debug.tri_n, debug.tri_colour, debug.tri_idx);
       triangles_draw.draw(GL_TRIANGLES);
     } else {
-      colours.assign(asset.vertex_count(), Vec3(0.80f, 0.22f, 0.25f));
-      cloth_draw.upload({garment.positions().begin(), garment.positions().end()}, {garment.normals().begin(), garment.normals().end()},
-                        colours, cloth_idx);
+      if (render) (void)render->update(garment);
+      const Span<const Vec3> x = render ? render->positions() : garment.positions();
+      const Span<const Vec3> n = render ? render->normals() : garment.normals();
+      colours.assign(x.size(), Vec3(0.80f, 0.22f, 0.25f));
+      cloth_draw.upload({x.begin(), x.end()}, {n.begin(), n.end()}, colours, cloth_idx);
       cloth_draw.draw(GL_TRIANGLES);
     }
     if (!debug.line_idx.empty()) {

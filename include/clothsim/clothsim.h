@@ -28,6 +28,7 @@
 #include "clothsim/render_mesh.h"
 #include "clothsim/result.h"
 #include "clothsim/retarget.h"
+#include "clothsim/simplify.h"
 #include "clothsim/skeleton.h"
 #include "clothsim/skin_transfer.h"
 #include "clothsim/skinned_mesh.h"
