@@ -5,13 +5,7 @@
 # warnings. docs/limitations.md quotes it.
 # Usage: scripts/builtins-on-real-bodies.sh [build-dir]   (CLOTHSIM_DATA_DIR, default ../shared/data)
 set -uo pipefail
-build=${1:-build}
-data=${CLOTHSIM_DATA_DIR:-$(dirname "$0")/../../shared/data}
-demo=$build/examples/clothsim-demo
-[ -x "$demo" ] || { echo "no $demo: build first" >&2; exit 2; }
-[ -d "$data" ] || { echo "no data folder $data (set CLOTHSIM_DATA_DIR)" >&2; exit 2; }
-out=$(mktemp -d)
-trap 'rm -rf "$out"' EXIT
+. "$(dirname "$0")/demo-on-shared-data.sh" "$@"
 bodies=(
   "cesium|$data/khronos-gltf/CesiumMan/CesiumMan.glb"
   "robot|$data/raylib/robot.glb --clip Robot_Walking"

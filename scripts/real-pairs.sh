@@ -6,13 +6,7 @@
 # warnings). docs/fitting.md quotes it.
 # Usage: scripts/real-pairs.sh [build-dir]   (CLOTHSIM_DATA_DIR, default ../shared/data)
 set -uo pipefail
-build=${1:-build}
-data=${CLOTHSIM_DATA_DIR:-$(dirname "$0")/../../shared/data}
-demo=$build/examples/clothsim-demo
-[ -x "$demo" ] || { echo "no $demo: build first" >&2; exit 2; }
-[ -d "$data" ] || { echo "no data folder $data (set CLOTHSIM_DATA_DIR)" >&2; exit 2; }
-out=$(mktemp -d)
-trap 'rm -rf "$out"' EXIT
+. "$(dirname "$0")/demo-on-shared-data.sh" "$@"
 pairs=(
   "cesium+tshirt|--body $data/khronos-gltf/CesiumMan/CesiumMan.glb --garment $data/diffavatar/tshirt.obj"
   "robot+polo|--body $data/raylib/robot.glb --clip Robot_Walking --garment $data/diffavatar/polo.obj"

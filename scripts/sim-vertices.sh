@@ -6,13 +6,7 @@
 # and the RMS distance of the drawn poncho at frame 120 to the full-resolution one.
 # Usage: scripts/sim-vertices.sh [build-dir]   (CLOTHSIM_DATA_DIR, default ../shared/data)
 set -uo pipefail
-build=${1:-build}
-data=${CLOTHSIM_DATA_DIR:-$(dirname "$0")/../../shared/data}
-demo=$build/examples/clothsim-demo
-[ -x "$demo" ] || { echo "no $demo: build first" >&2; exit 2; }
-[ -d "$data" ] || { echo "no data folder $data (set CLOTHSIM_DATA_DIR)" >&2; exit 2; }
-out=$(mktemp -d)
-trap 'rm -rf "$out"' EXIT
+. "$(dirname "$0")/demo-on-shared-data.sh" "$@"
 args=(--body "$data/khronos-gltf/CesiumMan/CesiumMan.glb" --garment "$data/diffavatar/poncho.obj" --fit --frames 120 --quiet)
 for round in 1 2 3; do
   for n in full 1000 2000 4000; do
