@@ -96,8 +96,8 @@ Vec3 closest_on_polyline(const std::vector<Vec3>& line, const Vec3& p) {
 
 // Names the openings by where they sit on the garment (upright, facing the body's way) and
 // gives the matched ones their body polylines. Lateral pairs: sleeves (upper part) or trouser
-// cuffs (lower third); central loops: the highest is the neck when there are sleeves or no
-// cuffs, the waist of trousers otherwise; the lowest central loop of a top is its hem.
+// cuffs (lower third); central loops: the highest is the neck when there are sleeves, else a
+// waist; the lowest central loop of a top is its hem.
 void classify(std::vector<Opening>& openings, const Aabb& box, const BodyLandmarks* lm, std::vector<std::string>& warnings) {
   const Real width = std::max(box.extent().x(), Real(1e-9)), height = std::max(box.extent().y(), Real(1e-9));
   const Real mid_x = box.center().x();
@@ -121,16 +121,15 @@ void classify(std::vector<Opening>& openings, const Aabb& box, const BodyLandmar
       (low ? cuffs : sleeves) = true;
       openings[a].name = low ? "cuff_left" : "sleeve_left";
       openings[b].name = low ? "cuff_right" : "sleeve_right";
-      if (lm) {
-        const int s0 = 0, s1 = 1;  // body side 0 is +X
+      if (lm) {  // body side 0 is +X, as opening a is
         // A leg's line goes on from the ankle down to the floor: trousers may reach it.
         const auto leg = [&](int side) {
           const Vec3& ankle = lm->ankle[side];
           return std::vector<Vec3>{lm->hip[side], lm->knee[side], ankle, Vec3(ankle.x(), lm->floor, ankle.z())};
         };
         const auto arm = [&](int side) { return std::vector<Vec3>{lm->shoulder[side], lm->elbow[side], lm->hand[side]}; };
-        openings[a].target = low ? leg(s0) : arm(s0);
-        openings[b].target = low ? leg(s1) : arm(s1);
+        openings[a].target = low ? leg(0) : arm(0);
+        openings[b].target = low ? leg(1) : arm(1);
         if (low && !lm->has_legs) {
           openings[a].target.clear();
           openings[b].target.clear();
@@ -140,27 +139,18 @@ void classify(std::vector<Opening>& openings, const Aabb& box, const BodyLandmar
     }
   std::sort(central.begin(), central.end(), [&](std::size_t a, std::size_t b) { return openings[a].center.y() > openings[b].center.y(); });
   if (central.empty()) return;
+  // The top is a collar with sleeves, a trousers' waist with cuffs, and taken to be a waist
+  // with neither (a skirt, a tube).
   Opening& top = openings[central.front()];
-  const bool neck = sleeves || !cuffs;
+  top.name = sleeves ? "neck" : "waist";
+  if (!sleeves && !cuffs) warnings.push_back("fit: no sleeves or trouser cuffs found: the top opening is taken to be a waist");
   if (lm) {
     const Vec3 pelvis = lm->pelvis_position;
-    if (neck) {
-      top.name = "neck";
-      // A collar rings the neck a little above the neck joint (the base of the neck): a point,
-      // so that it sets the garment's height where the sleeves slide along hanging arms.
+    if (sleeves)  // a collar rings the neck a little above the neck joint: a point, so that it
+                  // sets the garment's height where the sleeves slide along hanging arms
       top.target = {lm->neck_position + Real(0.1) * (lm->head_position - lm->neck_position)};
-    } else {
-      top.name = "waist";
-      top.target = {pelvis, pelvis + Vec3(0, Real(0.12) * lm->height, 0)};
-    }
-    if (!sleeves && !cuffs) {
-      // Only central openings: a skirt or a tube. Its top is taken to be a waist.
-      top.name = "waist";
-      top.target = {pelvis, pelvis + Vec3(0, Real(0.25) * lm->height, 0)};
-      warnings.push_back("fit: no sleeves or trouser cuffs found: the top opening is taken to be a waist");
-    }
-  } else {
-    top.name = neck && sleeves ? "neck" : "waist";
+    else
+      top.target = {pelvis, pelvis + Vec3(0, (cuffs ? Real(0.12) : Real(0.25)) * lm->height, 0)};
   }
   if (central.size() > 1 && !cuffs) openings[central.back()].name = "hem";
 }
