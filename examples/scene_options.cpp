@@ -50,6 +50,15 @@ struct GarmentArg {
   std::optional<TriangleMesh> render_mesh;          ///< --sim-vertices: the mesh as given.
 };
 
+// What a scene keeps of its garment beyond the mesh it simulates: the render mesh, the fit's
+// report and warnings, the hidden body vertices.
+void hand_over(GarmentArg& garment, Scene& scene) {
+  scene.hidden_body_vertices = std::move(garment.hidden_body_vertices);
+  scene.render_mesh = std::move(garment.render_mesh);
+  scene.fit = std::move(garment.fit);
+  if (scene.fit) scene.warnings.insert(scene.warnings.end(), scene.fit->warnings.begin(), scene.fit->warnings.end());
+}
+
 // --sim-vertices N: the garment simulated as a coarser mesh made from it, the given one drawn.
 Status make_coarse(GarmentArg& garment, const SceneOptions& o) {
   if (o.sim_vertices <= 0) return {};
@@ -237,10 +246,7 @@ Result<Scene> make_file_scene(const SceneOptions& o, const SceneOverrides& overr
   for (const std::string& w : body->warnings) scene->warnings.push_back("body: " + w);
   scene->warnings.insert(scene->warnings.end(), facts.warnings.begin(), facts.warnings.end());
   scene->facts = std::move(facts.facts);
-  scene->hidden_body_vertices = std::move(garment->hidden_body_vertices);
-  scene->render_mesh = std::move(garment->render_mesh);
-  scene->fit = std::move(garment->fit);
-  if (scene->fit) scene->warnings.insert(scene->warnings.end(), scene->fit->warnings.begin(), scene->fit->warnings.end());
+  hand_over(*garment, *scene);
   return scene;
 }
 
@@ -307,11 +313,7 @@ Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
   if (!garment) return garment.error();
   if (Status s = make_coarse(*garment, o); !s) return s.error();
   Result<Scene> scene = make_character_scene(garment->mesh, garment_name, overrides);
-  if (scene) scene->render_mesh = std::move(garment->render_mesh);
-  if (scene && garment->fit) {
-    scene->fit = std::move(garment->fit);
-    scene->warnings.insert(scene->warnings.end(), scene->fit->warnings.begin(), scene->fit->warnings.end());
-  }
+  if (scene) hand_over(*garment, *scene);
   if (scene && o.clip == "none") {
     const Pose rest = bind_pose(scene->body->skeleton);
     scene->pose_at = [rest](double, Pose& pose) { pose = rest; };

@@ -6,50 +6,12 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <map>
 
 #include "clothsim/landmarks.h"
 #include "clothsim/spatial_index.h"
 #include "clothsim/winding_number.h"
 
 namespace clothsim {
-
-std::vector<std::vector<std::uint32_t>> boundary_loops(const TriangleMesh& mesh) {
-  // Edges used once, in their triangle's direction; next[a] = b walks a loop.
-  std::map<std::pair<std::uint32_t, std::uint32_t>, int> uses;
-  for (const Triangle& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = t.v[k], b = t.v[(k + 1) % 3];
-      ++uses[{std::min(a, b), std::max(a, b)}];
-    }
-  std::vector<std::vector<std::uint32_t>> next(mesh.positions.size());
-  for (const Triangle& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = t.v[k], b = t.v[(k + 1) % 3];
-      if (uses[{std::min(a, b), std::max(a, b)}] == 1) next[a].push_back(b);
-    }
-  std::vector<std::vector<std::uint32_t>> loops;
-  std::vector<std::uint8_t> used(mesh.positions.size(), 0);
-  for (std::uint32_t start = 0; start < next.size(); ++start) {
-    if (next[start].empty() || used[start]) continue;
-    std::vector<std::uint32_t> loop;
-    for (std::uint32_t v = start; !used[v];) {
-      used[v] = 1;
-      loop.push_back(v);
-      // Where loops touch at a vertex (non-manifold), take any unused way on.
-      std::uint32_t to = v;
-      for (std::uint32_t w : next[v])
-        if (!used[w] || w == start) {
-          to = w;
-          break;
-        }
-      if (to == v) break;
-      v = to;
-    }
-    if (loop.size() >= 3) loops.push_back(std::move(loop));
-  }
-  return loops;
-}
 
 namespace {
 
@@ -345,21 +307,21 @@ struct Drape {
   std::vector<Opening>& openings;
   std::vector<Real> free;  // distance known to be clear of the body
   std::vector<std::uint32_t> hint;
-  const std::vector<Layer>* layers = nullptr;  // inner garments of an outfit
-  Real layer_band = 0;  // how far below an inner garment a vertex is still taken to be under it
+  const std::vector<Layer>& layers;  // inner garments of an outfit
+  Real layer_band;  // how far below an inner garment a vertex is still taken to be under it
+  Real height;      // the body's: sets where a face's side is trusted
 
   enum class Contact { kClear, kNear, kInside };
-  Real height = 0;  // the body's: sets where a face's side is trusted
-  Real free_distance = 0;  // set by push_out for a clear vertex
+  struct Push {
+    Contact contact;
+    Real clear;  // distance from the body p is now known to keep
+  };
 
   // Moves p out of the body to the clearance when it is inside or closer.
-  Contact push_out(Vec3& p, std::uint32_t& hint_triangle) {
+  Push push_out(Vec3& p, std::uint32_t& hint_triangle) const {
     const Real clearance = settings.clearance;
     const ClosestPoint cp = surface.closest_point(p, std::numeric_limits<Real>::infinity(), hint_triangle);
-    if (!cp.found()) {
-      free_distance = std::numeric_limits<Real>::infinity();
-      return Contact::kClear;
-    }
+    if (!cp.found()) return {Contact::kClear, std::numeric_limits<Real>::infinity()};
     hint_triangle = cp.triangle;
     const std::vector<Vec3>& bp = surface.positions();
     const Triangle& t = surface.triangles()[cp.triangle];
@@ -371,15 +333,14 @@ struct Drape {
     const bool in = on_face ? (p - cp.point).dot(n) < 0 : winding.at(p) > Real(0.5);
     if (in) {
       p = cp.point + clearance * n;  // onto the body's outer surface
-      return Contact::kInside;
+      return {Contact::kInside, 0};
     }
     if (cp.distance < clearance) {
       const Vec3 away = cp.distance > 0 ? Vec3((p - cp.point) / cp.distance) : n;
       p = cp.point + clearance * away;
-      return Contact::kNear;
+      return {Contact::kNear, clearance};
     }
-    free_distance = cp.distance;
-    return Contact::kClear;
+    return {Contact::kClear, cp.distance};
   }
 
   // One iteration; returns the largest motion of a vertex and counts the ones found inside.
@@ -418,15 +379,14 @@ struct Drape {
       // Re-tested after a push: in a crease (an armpit) the push off one surface can land
       // inside the other.
       for (int attempt = 0; attempt < 4; ++attempt) {
-        const Contact c = push_out(x[v], hint[v]);
-        if (attempt == 0) inside += c == Contact::kInside;
-        free[v] = c == Contact::kClear ? free_distance : (c == Contact::kNear ? clearance : Real(0));
-        if (c == Contact::kClear) break;
+        const Push push = push_out(x[v], hint[v]);
+        if (attempt == 0) inside += push.contact == Contact::kInside;
+        free[v] = push.clear;
+        if (push.contact == Contact::kClear) break;
       }
     }
-    if (layers)
-      for (const Layer& layer : *layers)
-        for (std::size_t v = 0; v < x.size(); ++v) inside += push_off_layer(layer, x[v]);
+    for (const Layer& layer : layers)
+      for (std::size_t v = 0; v < x.size(); ++v) inside += push_off_layer(layer, x[v]);
     Real motion = 0;
     for (std::size_t v = 0; v < x.size(); ++v) motion = std::max(motion, (x[v] - before[v]).norm());
     return motion;
@@ -582,13 +542,19 @@ Result<FittedGarment> fit_one(const Body& body, const TriangleMesh& garment, con
     edges.push_back({e.a, e.b, (x[e.b] - x[e.a]).norm()});
   const WindingNumber winding(body.skin.mesh.positions, body.skin.mesh.triangles);
   const TriangleBvh surface = outer_surface(body.skin.mesh, winding, body_height);
-  Drape drape{surface, winding, settings, x, edges, openings, std::vector<Real>(x.size(), 0),
-              std::vector<std::uint32_t>(x.size(), std::numeric_limits<std::uint32_t>::max())};
-  drape.height = body_height;
   std::vector<Layer> layers;
   for (const TriangleMesh& m : inner) layers.push_back(make_layer(m, surface));
-  drape.layers = &layers;
-  drape.layer_band = std::max(4 * settings.clearance, Real(0.02) * body_height);
+  Drape drape{surface,
+              winding,
+              settings,
+              x,
+              edges,
+              openings,
+              std::vector<Real>(x.size(), 0),
+              std::vector<std::uint32_t>(x.size(), std::numeric_limits<std::uint32_t>::max()),
+              layers,
+              std::max(4 * settings.clearance, Real(0.02) * body_height),
+              body_height};
   std::size_t inside = 0;
   for (int round = 0;; ++round) {
     report.settled = false;

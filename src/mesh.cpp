@@ -83,6 +83,47 @@ std::vector<Edge> unique_edges(Span<const Triangle> triangles) {
   return edges;
 }
 
+std::vector<std::vector<std::uint32_t>> boundary_loops(const TriangleMesh& mesh) {
+  // Edges used by one triangle, in that triangle's direction; next[a] = b walks a loop.
+  std::vector<std::uint64_t> keys;
+  keys.reserve(mesh.triangles.size() * 3);
+  const auto key = [](std::uint32_t a, std::uint32_t b) { return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b); };
+  for (const Triangle& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) keys.push_back(key(t.v[k], t.v[(k + 1) % 3]));
+  std::sort(keys.begin(), keys.end());
+  const auto used_once = [&](std::uint64_t k) {
+    const auto range = std::equal_range(keys.begin(), keys.end(), k);
+    return range.second - range.first == 1;
+  };
+  std::vector<std::vector<std::uint32_t>> next(mesh.positions.size());
+  for (const Triangle& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = t.v[k], b = t.v[(k + 1) % 3];
+      if (used_once(key(a, b))) next[a].push_back(b);
+    }
+  std::vector<std::vector<std::uint32_t>> loops;
+  std::vector<std::uint8_t> used(mesh.positions.size(), 0);
+  for (std::uint32_t start = 0; start < next.size(); ++start) {
+    if (next[start].empty() || used[start]) continue;
+    std::vector<std::uint32_t> loop;
+    for (std::uint32_t v = start; !used[v];) {
+      used[v] = 1;
+      loop.push_back(v);
+      // Where loops touch at a vertex (non-manifold), take any unused way on.
+      std::uint32_t to = v;
+      for (std::uint32_t w : next[v])
+        if (!used[w] || w == start) {
+          to = w;
+          break;
+        }
+      if (to == v) break;
+      v = to;
+    }
+    if (loop.size() >= 3) loops.push_back(std::move(loop));
+  }
+  return loops;
+}
+
 Geodesics geodesic_distances(const VertexAdjacency& adj, Span<const Vec3> positions, Span<const std::uint8_t> is_source) {
   const std::size_t n = is_source.size();
   Geodesics out;

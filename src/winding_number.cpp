@@ -38,10 +38,10 @@ WindingNumber::WindingNumber(Span<const Vec3> positions, Span<const Triangle> tr
   };
   m_nodes.reserve(2 * n / kLeafSize + 2);
   m_nodes.emplace_back();
-  std::vector<Range> todo{{0, 0, static_cast<std::uint32_t>(n)}};
-  while (!todo.empty()) {
-    const Range r = todo.back();
-    todo.pop_back();
+  std::vector<Range> pending{{0, 0, static_cast<std::uint32_t>(n)}};
+  while (!pending.empty()) {
+    const Range r = pending.back();
+    pending.pop_back();
     m_nodes[r.node].first = r.first;
     m_nodes[r.node].count = r.count;
     if (r.count <= kLeafSize) continue;
@@ -56,8 +56,8 @@ WindingNumber::WindingNumber(Span<const Vec3> positions, Span<const Triangle> tr
     m_nodes.emplace_back();
     m_nodes[r.node].leaf = false;
     m_nodes[r.node].first = left;
-    todo.push_back({left, r.first, r.count / 2});
-    todo.push_back({left + 1, r.first + r.count / 2, r.count - r.count / 2});
+    pending.push_back({left, r.first, r.count / 2});
+    pending.push_back({left + 1, r.first + r.count / 2, r.count - r.count / 2});
   }
   std::vector<Triangle> sorted(n);
   for (std::size_t i = 0; i < n; ++i) sorted[i] = m_triangles[order[i]];

@@ -97,7 +97,4 @@ Result<FittedGarment> fit_garment(const Body& body, const TriangleMesh& garment,
 /// name the garment that could not be fitted.
 Result<std::vector<FittedGarment>> fit_outfit(const Body& body, Span<const TriangleMesh> garments, const FitSettings& settings = {});
 
-/// Boundary loops of a mesh, each as its vertices in order (edges used by one triangle).
-std::vector<std::vector<std::uint32_t>> boundary_loops(const TriangleMesh& mesh);
-
 }  // namespace clothsim

@@ -50,6 +50,10 @@ struct Edge {
 };
 std::vector<Edge> unique_edges(Span<const Triangle> triangles);
 
+/// Boundary loops (the openings of a garment), each as its vertices in order along edges used by
+/// one triangle; where loops touch at a vertex, each goes on by any way not yet taken.
+std::vector<std::vector<std::uint32_t>> boundary_loops(const TriangleMesh& mesh);
+
 /// The vertices joined to each vertex by `edges`, as compressed rows: vertex v's neighbours are
 /// `neighbours[begin[v]]` up to `neighbours[begin[v + 1]]`, in edge order.
 struct VertexAdjacency {
