@@ -293,14 +293,20 @@ class XpbdSolver : public Solver {
   // four constraints of a run at a time: the same bits as the scalar pass.
   template <bool kLambda>
   __attribute__((target("avx2"))) void project_wide(double* x, std::size_t first, std::size_t last) {
+    // Every array read through a local pointer: the intrinsic stores below may alias anything, so
+    // members would be reloaded after each store.
     const DistanceConstraint* k = m_layout.constraints.data();
     const double* w = m_inv_mass.data();
-    const std::vector<std::uint32_t>& runs = m_layout.run_begin;
+    const std::uint32_t* runs = m_layout.run_begin.data();
+    const std::uint8_t* kind = m_layout.run_kind.data();
+    const double* alpha = m_alpha.get();
+    const double* inv_denominator = m_inv_denominator.get();
+    double* lambda = m_lambda.get();
     for (std::size_t r = first; r < last; ++r) {
       std::size_t i = runs[r];
       const std::size_t end = runs[r + 1];
-      const bool independent = m_layout.run_kind[r] == kIndependentRun;  // read once: the stores below may alias it
-      for (; independent && i + 4 <= end; i += 4) {
+      const std::uint8_t run_kind = kind[r];
+      for (; run_kind == kIndependentRun && i + 4 <= end; i += 4) {
         double* pa[4] = {x + 3 * std::size_t(k[i].a), x + 3 * std::size_t(k[i + 1].a), x + 3 * std::size_t(k[i + 2].a),
                          x + 3 * std::size_t(k[i + 3].a)};
         double* pb[4] = {x + 3 * std::size_t(k[i].b), x + 3 * std::size_t(k[i + 1].b), x + 3 * std::size_t(k[i + 2].b),
@@ -317,9 +323,9 @@ class XpbdSolver : public Solver {
         const __m256d l = _mm256_sqrt_pd(l2);
         const __m256d rest = _mm256_set_pd(k[i + 3].rest, k[i + 2].rest, k[i + 1].rest, k[i].rest);
         __m256d dl = _mm256_sub_pd(rest, l);
-        if (kLambda) dl = _mm256_sub_pd(dl, _mm256_mul_pd(_mm256_loadu_pd(m_alpha.get() + i), _mm256_loadu_pd(m_lambda.get() + i)));
-        dl = _mm256_mul_pd(dl, _mm256_loadu_pd(m_inv_denominator.get() + i));
-        if (kLambda) _mm256_storeu_pd(m_lambda.get() + i, _mm256_add_pd(_mm256_loadu_pd(m_lambda.get() + i), dl));
+        if (kLambda) dl = _mm256_sub_pd(dl, _mm256_mul_pd(_mm256_loadu_pd(alpha + i), _mm256_loadu_pd(lambda + i)));
+        dl = _mm256_mul_pd(dl, _mm256_loadu_pd(inv_denominator + i));
+        if (kLambda) _mm256_storeu_pd(lambda + i, _mm256_add_pd(_mm256_loadu_pd(lambda + i), dl));
         const __m256d s = _mm256_div_pd(dl, l);
         const __m256d cx = _mm256_mul_pd(dx, s), cy = _mm256_mul_pd(dy, s), cz = _mm256_mul_pd(dz, s);
         const __m256d wa = _mm256_set_pd(w[k[i + 3].a], w[k[i + 2].a], w[k[i + 1].a], w[k[i].a]);
@@ -329,7 +335,13 @@ class XpbdSolver : public Solver {
         store_lanes(pb, _mm256_add_pd(xb, _mm256_mul_pd(wb, cx)), _mm256_add_pd(yb, _mm256_mul_pd(wb, cy)),
                     _mm256_add_pd(zb, _mm256_mul_pd(wb, cz)));
       }
-      project_run_one_by_one<kLambda>(reinterpret_cast<SVec3*>(x), r, i);
+      // The run's rest (fewer than four, or a run that is not independent), inline: the call
+      // and its reloads cost more than the tail on a small cloth.
+      SVec3* xs = reinterpret_cast<SVec3*>(x);
+      if (run_kind == kPinnedRun)
+        for (; i < end; ++i) project_one<kLambda, true>(xs, i);
+      else
+        for (; i < end; ++i) project_one<kLambda, false>(xs, i);
     }
   }
 #endif

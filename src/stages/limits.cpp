@@ -12,10 +12,11 @@ void apply_limits(const StageInput& in, IndexRange tethers, IndexRange limited, 
   const SpringNetwork& n = in.asset.network;
   const RegionMap& r = in.asset.regions;
   const SReal inv_h = 1 / SReal(h);
-  std::vector<SVec3>& x = state.x;
-  std::vector<SVec3>& v = state.v;
+  SVec3* x = state.x.data();  // locals: through the vectors, every store would reload them
+  SVec3* v = state.v.data();
+  const Tether* tether = n.tethers.data();
   for (std::size_t k = tethers.begin; k < tethers.end; ++k) {
-      const Tether& t = n.tethers[k];
+      const Tether& t = tether[k];
       const SVec3 d = x[t.particle] - x[t.anchor];
       const SReal l2 = d.squaredNorm(), max_l = t.max_length;
       if (l2 <= max_l * max_l) continue;
@@ -53,10 +54,11 @@ void apply_limits(const StageInput& in, IndexRange tethers, IndexRange limited, 
 std::uint32_t clamp_speeds(const StageInput& in, IndexRange particles, SimulationState& state) {
   std::uint32_t clamped = 0;
   const SReal vmax = in.settings.max_speed, vmax2 = vmax * vmax;
+  SVec3* v = state.v.data();  // a local: through the vector, every store would reload it
   for (std::size_t p = particles.begin; p < particles.end; ++p) {
-    const SReal s2 = state.v[p].squaredNorm();
+    const SReal s2 = v[p].squaredNorm();
     if (s2 > vmax2) {
-      state.v[p] *= vmax / std::sqrt(s2);
+      v[p] *= vmax / std::sqrt(s2);
       ++clamped;
     }
   }
@@ -65,10 +67,14 @@ std::uint32_t clamp_speeds(const StageInput& in, IndexRange particles, Simulatio
 
 // Finite in double is not enough: the output is float, and a state beyond ~1e38 would reach
 // the user as infinity.
+// One comparison per coordinate and no branch: |c| < bound is false for NaN and infinity too.
 bool state_finite(const StageInput& in, const SimulationState& state) {
-  for (std::uint32_t p = 0; p < in.asset.network.dynamic_count; ++p)
-    if (!all_finite_below(state.x[p], kMaxMagnitude) || !all_finite_below(state.v[p], kMaxMagnitude)) return false;
-  return true;
+  const std::size_t n = 3 * std::size_t(in.asset.network.dynamic_count);
+  const SReal* x = n > 0 ? state.x[0].data() : nullptr;
+  const SReal* v = n > 0 ? state.v[0].data() : nullptr;
+  bool finite = true;
+  for (std::size_t i = 0; i < n; ++i) finite &= (std::abs(x[i]) < kMaxMagnitude) & (std::abs(v[i]) < kMaxMagnitude);
+  return finite;
 }
 
 // Squared lengths against squared bounds: no square root or division per spring.
