@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "clothsim/spatial_index.h"
 
+#include "detail/closest_point.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -12,60 +14,7 @@ constexpr std::uint32_t kLeafSize = 16;  // four packets: leaf tests are cheap n
 }  // namespace
 
 Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, Vec3& bary) {
-  const Vec3 ab = b - a, ac = c - a, ap = p - a;
-  const Real d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) {
-    bary = Vec3(1, 0, 0);
-    return a;
-  }
-  const Vec3 bp = p - b;
-  const Real d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) {
-    bary = Vec3(0, 1, 0);
-    return b;
-  }
-  const Real vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-    const Real v = d1 / (d1 - d3);
-    bary = Vec3(1 - v, v, 0);
-    return a + v * ab;
-  }
-  const Vec3 cp = p - c;
-  const Real d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) {
-    bary = Vec3(0, 0, 1);
-    return c;
-  }
-  const Real vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-    const Real w = d2 / (d2 - d6);
-    bary = Vec3(1 - w, 0, w);
-    return a + w * ac;
-  }
-  const Real va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    const Real w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    bary = Vec3(0, 1 - w, w);
-    return b + w * (c - b);
-  }
-  const Real denom = va + vb + vc;
-  if (!(std::abs(denom) > Real(1e-30))) {  // degenerate (zero-area) triangle: nearest vertex
-    const Real da = (p - a).squaredNorm(), db = (p - b).squaredNorm(), dc = (p - c).squaredNorm();
-    if (da <= db && da <= dc) {
-      bary = Vec3(1, 0, 0);
-      return a;
-    }
-    if (db <= dc) {
-      bary = Vec3(0, 1, 0);
-      return b;
-    }
-    bary = Vec3(0, 0, 1);
-    return c;
-  }
-  const Real inv = 1 / denom;
-  const Real v = vb * inv, w = vc * inv;
-  bary = Vec3(1 - v - w, v, w);
-  return a + ab * v + ac * w;
+  return detail::closest_point_on_triangle(p, a, b, c, bary);
 }
 
 struct TriangleBvh::Data {
