@@ -90,6 +90,7 @@ add_library(clothsim
   src/spring_network.cpp
   src/state_io.cpp
   src/collision/collision_stage.cpp
+  src/collision/self_collision.cpp
   src/collision/fcl_backend.cpp
   src/collision/fitting.cpp
   src/collision/shapes.cpp

@@ -45,6 +45,7 @@ struct Row {
   std::optional<double> rms_error_m;
   std::uint64_t hash = 0;
   std::size_t garments = 1;
+  std::optional<std::size_t> self_intersections;  // worst frame after the first 10, where measured
   bool blew_up = false;
 };
 
@@ -132,6 +133,8 @@ std::string apply_setting(const std::string& kv, scenes::Scene& scene) {
   else if (key == "max_speed") s.max_speed = v > 0 ? Real(v) : std::numeric_limits<Real>::infinity();
   else if (key == "overstretch_limit") s.overstretch_limit = Real(v);
   else if (key == "ease_in") s.ease_in = Real(v);
+  else if (key == "self_collision") s.self_collision.enabled = v != 0;
+  else if (key == "self_thickness") s.self_collision.thickness = Real(v);
   else if (key == "tethers") {
     if (v != 0) return "--set tethers: only 0 (remove the asset's tethers) is supported";
     auto edited = std::make_shared<GarmentAsset>(*scene.asset);
@@ -140,7 +143,7 @@ std::string apply_setting(const std::string& kv, scenes::Scene& scene) {
     scene.asset = edited;
   } else {
     return "--set: unknown key '" + key + "' (static_friction, kinetic_friction, friction, thickness, continuous, edges, collision, "
-           "linear_damping, max_speed, overstretch_limit, ease_in, tethers)";
+           "linear_damping, max_speed, overstretch_limit, ease_in, self_collision, self_thickness, tethers)";
   }
   return "";
 }
@@ -163,14 +166,22 @@ struct RunOutput {
   Row metrics;
 };
 
+// Rows whose self-intersections are counted (a cost, outside the timed step): those with
+// self-collision on, and every s4-pile row, whose point is the count with it on and off.
+bool counts_self_intersections(const scenes::Scene& scene, const GarmentSettings& settings) {
+  return settings.self_collision.enabled || scene.name == "s4-pile";
+}
+
 // One measured frame of a garment into a row: reset or non-finite → blew up; the worst strain;
-// the deepest penetration after the first 10 frames.
-void watch_frame(const GarmentAsset& asset, const Garment& g, const StepResult& r, int frame, Row& row) {
+// the deepest penetration and the most self-intersections after the first 10 frames.
+void watch_frame(const GarmentAsset& asset, const Garment& g, const StepResult& r, int frame, bool count_self, Row& row) {
   if (r.has(kWarnUnstableReset)) row.blew_up = true;
   const StrainStats strain = structural_strain(asset, g.positions());
   if (!std::isfinite(strain.max)) row.blew_up = true;
   row.peak_strain = std::max(row.peak_strain, double(strain.max));
-  if (frame >= 10) row.max_penetration_mm = std::max(row.max_penetration_mm, 1000.0 * double(max_penetration(g)));
+  if (frame < 10) return;
+  row.max_penetration_mm = std::max(row.max_penetration_mm, 1000.0 * double(max_penetration(g)));
+  if (count_self) row.self_intersections = std::max(row.self_intersections.value_or(0), self_intersections(g));
 }
 
 // One garment's run; with `jobs`, its stages shared over them (Garment::step with a JobSystem).
@@ -193,7 +204,7 @@ RunOutput run_clothsim(const scenes::Scene& scene, const GarmentSettings& settin
     const auto t1 = Clock::now();
     if (f >= o.warmup) total_us += std::chrono::duration<double, std::micro>(t1 - t0).count();
     if (!measure) continue;
-    watch_frame(*scene.asset, g, r, f, out.metrics);
+    watch_frame(*scene.asset, g, r, f, counts_self_intersections(scene, settings), out.metrics);
     if ((f + 1) % o.snapshot_every == 0) out.snapshots.emplace_back(g.positions().begin(), g.positions().end());
   }
   out.us_per_frame = total_us / double(std::max(1, o.frames - o.warmup));
@@ -305,11 +316,12 @@ void print_row(const Row& r) {
     std::snprintf(buf, sizeof buf, "%.*g", precision, v);
     return buf;
   };
-  // The last column, self_intersections, stays empty until self-collision exists.
-  std::printf("%s,%s,%s,%d,%d,%zu,%zu,%d,%.2f,%.2f,%s,%s,%s,%s,%s,%s,%s,%zu,\n", r.engine.c_str(), r.scene.c_str(), r.integrator.c_str(),
+  const std::string self = r.self_intersections ? std::to_string(*r.self_intersections) : "";
+  std::printf("%s,%s,%s,%d,%d,%zu,%zu,%d,%.2f,%.2f,%s,%s,%s,%s,%s,%s,%s,%zu,%s\n", r.engine.c_str(), r.scene.c_str(), r.integrator.c_str(),
               r.substeps, r.iterations, r.particles, r.springs, r.threads, r.us_min, r.us_median, metric(r.max_strain, 6).c_str(),
               metric(r.peak_strain, 6).c_str(), metric(r.mean_strain, 6).c_str(), metric(r.max_penetration_mm, 5).c_str(),
-              metric(r.rms_velocity, 5).c_str(), r.rms_error_m ? metric(*r.rms_error_m, 5).c_str() : "", hex(r.hash).c_str(), r.garments);
+              metric(r.rms_velocity, 5).c_str(), r.rms_error_m ? metric(*r.rms_error_m, 5).c_str() : "", hex(r.hash).c_str(), r.garments,
+              self.c_str());
   std::fflush(stdout);
 }
 
@@ -387,7 +399,8 @@ RunOutput run_crowd(const scenes::Scene& scene, int crowd, JobSystem& jobs, cons
     if (f >= o.warmup) total_us += std::chrono::duration<double, std::micro>(t1 - t0).count();
     if (!status) out.metrics.blew_up = true;
     if (!measure) continue;
-    for (std::size_t k = 0; k < garments.size(); ++k) watch_frame(*scene.asset, garments[k], members[k].result, f, out.metrics);
+    for (std::size_t k = 0; k < garments.size(); ++k)
+      watch_frame(*scene.asset, garments[k], members[k].result, f, counts_self_intersections(scene, scene.settings), out.metrics);
   }
   out.us_per_frame = total_us / double(std::max(1, o.frames - o.warmup));
   if (measure) {

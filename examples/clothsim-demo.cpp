@@ -132,6 +132,11 @@ int main(int argc, char** argv) {
   app.add_option("--iterations", iterations, "constraint passes / CG cap / local-global iterations")->check(CLI::Range(1, 100000));
   app.add_option("--wind", wind_text, "wind velocity X,Y,Z in m/s");
   app.add_option("--seed", seed, "seed of the wind's gusts and turbulence");
+  bool self_collision_on = false, self_collision_off = false;
+  Real self_thickness = 0;
+  app.add_flag("--self-collision", self_collision_on, "cloth self-collision on (GarmentSettings::self_collision)");
+  app.add_flag("--no-self-collision", self_collision_off, "cloth self-collision off (s4-pile has it on)");
+  app.add_option("--self-thickness", self_thickness, "self-collision thickness in m (default 0.004)")->check(CLI::PositiveNumber);
   app.add_option("--stats-json", stats_json, "write statistics to this JSON file");
   app.add_flag("--quiet", quiet, "no progress bar or summary table");
   app.add_option("--threads", threads, "threads in all, the caller included, that share each step (a garment built with --solver-parts > 1)")
@@ -175,6 +180,10 @@ int main(int argc, char** argv) {
     settings.wind.gust_amplitude = 0.3f;
     settings.wind.turbulence = 0.2f;
   }
+  if (self_collision_on && self_collision_off) return fail("--self-collision and --no-self-collision contradict each other");
+  if (self_collision_on) settings.self_collision.enabled = true;
+  if (self_collision_off) settings.self_collision.enabled = false;
+  if (self_thickness > 0) settings.self_collision.thickness = self_thickness;
   if (frames < 0) frames = scene.frames;
 
   if (!fitted_out.empty())
@@ -198,6 +207,7 @@ int main(int argc, char** argv) {
   frame_ms.reserve(static_cast<std::size_t>(frames));
   StageTimings stage_sum;
   Real peak_strain = 0, max_penetration = 0;
+  std::size_t self_intersections_max = 0, self_intersections_last = 0;  // measured for --stats-json only: it costs
   bool nan = false;
   std::uint32_t all_warnings = 0;
   demo::Recording recording;
@@ -233,6 +243,10 @@ int main(int argc, char** argv) {
     const StrainStats strain = structural_strain(asset, garment.positions());
     peak_strain = std::max(peak_strain, strain.max);
     if (f >= 10) max_penetration = std::max(max_penetration, clothsim::max_penetration(garment));
+    if (!stats_json.empty()) {
+      self_intersections_last = clothsim::self_intersections(garment);
+      if (f >= 10) self_intersections_max = std::max(self_intersections_max, self_intersections_last);
+    }
     if (tty && (f % 10 == 9 || f + 1 == frames)) progress(f + 1, frames);
     if (!export_target.empty()) {
       const Span<const Vec3> p = render ? render->positions() : garment.positions();
@@ -310,6 +324,9 @@ int main(int argc, char** argv) {
     j["peak_strain"] = peak_strain;
     j["mean_strain"] = last.mean;
     j["max_penetration_m"] = max_penetration;
+    j["self_collision"] = settings.self_collision.enabled;
+    j["self_intersections_max"] = self_intersections_max;
+    j["self_intersections_last"] = self_intersections_last;
     j["rms_velocity_last_frame"] = rms_velocity(garment);
     j["nan"] = nan;
     j["warnings"] = warnings;

@@ -93,6 +93,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   s.collision.continuous = in.ConsumeBool();
   s.collision.path = in.ConsumeBool() ? CollisionPath::kFclOnly : CollisionPath::kClosedForm;
   s.collision.edges = in.ConsumeBool();
+  s.self_collision.enabled = in.ConsumeBool();
+  s.self_collision.thickness = positive(in, 0, Real(0.05));  // 0 is refused by create()
+  s.self_collision.friction = positive(in, 0, 2);
   Result<Garment> garment = Garment::create(asset.value(), s);
   if (!garment) return 0;
 

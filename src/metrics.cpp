@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: MIT
 #include "clothsim/metrics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <tuple>
+#include <vector>
 
 namespace clothsim {
 
@@ -91,6 +94,95 @@ std::uint64_t hash_positions(Span<const Vec3> positions) {
       }
     }
   return h;
+}
+
+}  // namespace clothsim
+
+namespace clothsim {
+
+namespace {
+
+using DVec3 = Eigen::Vector3d;
+
+// Whether segment p→q passes through the inside of triangle (a, b, c): both ends strictly on
+// opposite sides of its plane and the crossing strictly inside it (signed volumes).
+bool segment_crosses(const DVec3& p, const DVec3& q, const DVec3& a, const DVec3& b, const DVec3& c) {
+  const auto volume = [](const DVec3& w, const DVec3& x, const DVec3& y, const DVec3& z) { return (x - w).cross(y - w).dot(z - w); };
+  const double sp = volume(a, b, c, p), sq = volume(a, b, c, q);
+  if (!((sp > 0 && sq < 0) || (sp < 0 && sq > 0))) return false;
+  const double u = volume(p, q, a, b), v = volume(p, q, b, c), w = volume(p, q, c, a);
+  return (u > 0 && v > 0 && w > 0) || (u < 0 && v < 0 && w < 0);
+}
+
+bool triangles_cross(const DVec3* s, const DVec3* t) {
+  for (int k = 0; k < 3; ++k)
+    if (segment_crosses(s[k], s[(k + 1) % 3], t[0], t[1], t[2]) || segment_crosses(t[k], t[(k + 1) % 3], s[0], s[1], s[2]))
+      return true;
+  return false;
+}
+
+bool share_vertex(const Triangle& a, const Triangle& b) {
+  for (std::uint32_t i : a.v)
+    for (std::uint32_t j : b.v)
+      if (i == j) return true;
+  return false;
+}
+
+}  // namespace
+
+// A uniform grid of the triangles' boxes (cell = their mean size); each pair is tested in the
+// one cell that holds the low corner of its boxes' overlap, so it is counted once.
+std::size_t self_intersections(Span<const Vec3> positions, Span<const Triangle> triangles) {
+  const std::size_t n = triangles.size();
+  if (n < 2) return 0;
+  std::vector<Aabb> boxes(n);
+  double size = 0;
+  for (std::size_t t = 0; t < n; ++t) {
+    for (std::uint32_t v : triangles[t].v) {
+      if (v >= positions.size() || !positions[v].allFinite()) return 0;
+      boxes[t].grow(positions[v]);
+    }
+    size += double(boxes[t].extent().maxCoeff()) / double(n);
+  }
+  if (!(size > 0)) return 0;
+  const double inv = 1 / size;
+  const auto cell = [inv](Real x) { return static_cast<std::int64_t>(std::floor(double(x) * inv)); };
+  struct Entry {
+    std::int64_t i, j, k;
+    std::uint32_t triangle;
+    bool operator<(const Entry& o) const { return std::tie(i, j, k, triangle) < std::tie(o.i, o.j, o.k, o.triangle); }
+  };
+  std::vector<Entry> entries;
+  for (std::size_t t = 0; t < n; ++t) {
+    const Aabb& b = boxes[t];
+    for (std::int64_t i = cell(b.min.x()); i <= cell(b.max.x()); ++i)
+      for (std::int64_t j = cell(b.min.y()); j <= cell(b.max.y()); ++j)
+        for (std::int64_t k = cell(b.min.z()); k <= cell(b.max.z()); ++k) entries.push_back({i, j, k, static_cast<std::uint32_t>(t)});
+  }
+  std::sort(entries.begin(), entries.end());
+  std::size_t count = 0;
+  for (std::size_t first = 0, last = 0; first < entries.size(); first = last) {
+    const Entry& e = entries[first];
+    for (last = first; last < entries.size() && entries[last].i == e.i && entries[last].j == e.j && entries[last].k == e.k;) ++last;
+    for (std::size_t x = first; x < last; ++x)
+      for (std::size_t y = x + 1; y < last; ++y) {
+        const std::uint32_t a = entries[x].triangle, b = entries[y].triangle;
+        if (!boxes[a].overlaps(boxes[b]) || share_vertex(triangles[a], triangles[b])) continue;
+        const Vec3 low = boxes[a].min.cwiseMax(boxes[b].min);
+        if (cell(low.x()) != e.i || cell(low.y()) != e.j || cell(low.z()) != e.k) continue;  // counted in another cell
+        DVec3 s[3], t[3];
+        for (int k = 0; k < 3; ++k) {
+          s[k] = positions[triangles[a].v[k]].cast<double>();
+          t[k] = positions[triangles[b].v[k]].cast<double>();
+        }
+        if (triangles_cross(s, t)) ++count;
+      }
+  }
+  return count;
+}
+
+std::size_t self_intersections(const Garment& garment) {
+  return self_intersections(garment.positions(), garment.asset().mesh.triangles);
 }
 
 }  // namespace clothsim

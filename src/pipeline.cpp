@@ -57,6 +57,7 @@ double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, st
   const Real h = frame_dt / Real(substeps);
   const SReal h_sim = SReal(frame_dt) / SReal(substeps);
   const bool windy = s.wind.active() && nd > 0;
+  const bool self_collide = s.self_collision.enabled && nd > 0;
   SubstepContext ctx;
   ctx.network = &net;
   ctx.cooked = m.cooked.get();
@@ -98,6 +99,12 @@ double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, st
       m.collision.place_substep(a0, a1);
       m.collision.collide(net, st.x.data(), st.v.data(), scratch.x_start.data(), h, s, scratch.held, st.contact_normals,
                           m.stats, warnings);
+      collide_us += micros(tc, Clock::now());
+    }
+    if (self_collide) {
+      const ProfileZone self_zone("clothsim.self_collide");
+      const auto tc = Clock::now();
+      m.stats.self_contacts += m.self_collision.collide(net, st.x.data(), st.v.data(), scratch.x_start.data(), h_sim, s.self_collision);
       collide_us += micros(tc, Clock::now());
     }
   }
@@ -172,6 +179,7 @@ Status configure(Simulation& m, const GarmentSettings& s) {
   m.settings = s;
   if (new_solver) m.solver = make_solver(s.integrator, m.asset->network, *m.cooked);
   m.solver->configure(s);
+  if (s.self_collision.enabled && !m.self_collision.ready(s.self_collision)) m.self_collision.init(m.asset->network, s.self_collision);
   m.wind = WindField(s.wind);
   m.stable_step = m.cooked->stable_step / std::sqrt(s.stiffness_scale);
   return {};

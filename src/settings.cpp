@@ -39,6 +39,10 @@ Status validate_settings(const GarmentSettings& s) {
   if (!finite_ge0(s.collision.thickness)) return bad("collision.thickness must be finite and >= 0 (m)");
   if (!finite_ge0(s.collision.static_friction) || !finite_ge0(s.collision.kinetic_friction))
     return bad("collision friction must be finite and >= 0");
+  if (!(std::isfinite(s.self_collision.thickness) && s.self_collision.thickness > 0))
+    return bad("self_collision.thickness must be finite and > 0 (m)");
+  if (!finite_ge0(s.self_collision.rest_exclusion)) return bad("self_collision.rest_exclusion must be finite and >= 0 (m; 0: 2 x thickness)");
+  if (!finite_ge0(s.self_collision.friction)) return bad("self_collision.friction must be finite and >= 0");
   if (s.kernels != KernelPath::kAuto && s.kernels != KernelPath::kScalar) return bad("kernels must be kAuto or kScalar");
   return {};
 }

@@ -9,6 +9,7 @@
 
 #include "clothsim/garment.h"
 #include "collision/collision_stage.h"
+#include "collision/self_collision.h"
 #include "simulation_asset.h"
 #include "simulation_state.h"
 #include "solvers/solver.h"
@@ -25,6 +26,7 @@ struct Simulation {
   StepScratch scratch;
   std::unique_ptr<Solver> solver;
   CollisionStage collision;
+  SelfCollision self_collision;
   WindField wind;
   Real stable_step = 0;  ///< Explicit integrators' stable substep at the settings' stiffness (s).
   StageTimings timings;

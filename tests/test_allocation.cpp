@@ -164,6 +164,13 @@ TEST(Allocation, ClosedFormCollisionPathAllocatesNothing) {
   EXPECT_EQ(allocations_in_steps("character", Integrator::kXpbd, 40), 0);
 }
 
+// The self-collision tree is built and its pair lists sized when it is turned on; a pile too
+// dense for the lists is resolved in batches, never by growing them.
+TEST(Allocation, SelfCollisionAllocatesNothing) {
+  EXPECT_EQ(allocations_in_steps("s4-pile", Integrator::kXpbd, 40), 0);
+  EXPECT_EQ(allocations_in_steps("s4-pile", Integrator::kImplicitEuler, 20), 0);
+}
+
 // Their contact handling (implicit Euler's CG filter, fast mass-spring's held solve) fills
 // lists sized at creation; the character touches its body from frame 6 on.
 TEST(Allocation, ImplicitSolversWithContactsAllocateNothing) {

@@ -108,6 +108,7 @@ TEST(Extremes, WithCollisionsNoNaNEverReachesTheOutput) {
             s.integrator = i;
             set_iterations(s, i == Integrator::kImplicitEuler ? 20 : 4);
             s.collision.path = path;
+            s.self_collision.enabled = corner && path == CollisionPath::kClosedForm;  // the corners once with it on
             auto g = Garment::create(asset.value(), s);
             const Pose pose;
             for (int f = 0; f < 30; ++f) {
@@ -197,17 +198,19 @@ TEST(Extremes, DegenerateGeometryStaysFinite) {
     auto asset = build_cloth(m, {Pin{0, kWorldJoint}}, b);
     ASSERT_TRUE(asset.ok()) << asset.message();
     EXPECT_FALSE(asset.value()->warnings.empty());  // the zero-area triangle was dropped
-    for (Integrator i : kAll) {
-      auto g = Garment::create(asset.value(), GarmentSettings{});
-      GarmentSettings s;
-      s.integrator = i;
-      ASSERT_TRUE(g->set_settings(s).ok());
-      for (int f = 0; f < 60; ++f) {
-        ASSERT_TRUE(g->step(Pose{}, 1 / 60.f).ok());
-        for (const Vec3& p : g->positions()) ASSERT_TRUE(p.allFinite()) << to_string(i);
-        for (const Vec3& n : g->normals()) ASSERT_TRUE(n.allFinite()) << to_string(i);
+    for (Integrator i : kAll)
+      for (bool self_collision : {false, true}) {
+        auto g = Garment::create(asset.value(), GarmentSettings{});
+        GarmentSettings s;
+        s.integrator = i;
+        s.self_collision.enabled = self_collision;  // coincident corners and a quad folded flat onto itself
+        ASSERT_TRUE(g->set_settings(s).ok());
+        for (int f = 0; f < 60; ++f) {
+          ASSERT_TRUE(g->step(Pose{}, 1 / 60.f).ok());
+          for (const Vec3& p : g->positions()) ASSERT_TRUE(p.allFinite()) << to_string(i);
+          for (const Vec3& n : g->normals()) ASSERT_TRUE(n.allFinite()) << to_string(i);
+        }
       }
-    }
   }
 }
 

@@ -9,7 +9,7 @@
 namespace clothsim::scenes {
 
 const std::vector<std::string>& scene_names() {
-  static const std::vector<std::string> names = {"character", "s1-flag-32", "s1-flag-64", "s1-flag-128", "s2-drape", "s3-legs"};
+  static const std::vector<std::string> names = {"character", "s1-flag-32", "s1-flag-64", "s1-flag-128", "s2-drape", "s3-legs", "s4-pile"};
   return names;
 }
 
@@ -115,6 +115,36 @@ Result<Scene> make_legs(const SceneOverrides& o) {
   return scene;
 }
 
+// S4: a 1 m x 1 m cloth of 48 x 48 vertices, vertical in the x-y plane at z = 0 with its lower
+// edge 0.05 m above a ground plane (y = 0), released at t = 0: it falls and piles onto itself.
+// A 1 cm ripple in z along its height (wavelength 0.2 m) makes it buckle into folds, where a
+// flat sheet would fall within its own plane.
+// Self-collision is on in its settings (the scene is there to measure it); 4 substeps, as a
+// falling cloth moves several times the thickness in a frame.
+Result<Scene> make_pile(const SceneOverrides& o) {
+  Scene scene;
+  scene.name = "s4-pile";
+  scene.description = "S4: 48x48 cloth released upright above the ground, piling onto itself";
+  TriangleMesh mesh = make_grid(48, 48, Vec3(-0.5f, 1.05f, 0), Vec3(1, 0, 0), Vec3(0, -1, 0));
+  for (Vec3& p : mesh.positions) p.z() = Real(0.01) * std::sin(Real(2 * kPi) * p.y() / Real(0.2));
+  BuildSettings b = benchmark_build(o);
+  ColliderProxy ground;
+  ground.name = "ground";
+  ground.shape = ColliderShape::plane();
+  b.proxies.push_back(ground);
+  Result<std::shared_ptr<const GarmentAsset>> asset = build_cloth(mesh, {}, b);
+  if (!asset) return asset.error();
+  scene.asset = asset.value();
+  scene.settings = benchmark_settings(4);
+  scene.settings.self_collision.enabled = true;
+  scene.frames = 240;
+  scene.pose_at = [](double, Pose& pose) {
+    pose.joints.clear();
+    pose.world = Transform::Identity();
+  };
+  return scene;
+}
+
 BuildSettings body_build(const SceneOverrides& o) {
   BuildSettings b;
   if (o.stiffness > 0) b.springs.structural_stiffness = o.stiffness;
@@ -193,6 +223,7 @@ Result<Scene> make_scene(const std::string& name, const SceneOverrides& override
   if (name == "s1-flag-128") return make_flag(128, overrides);
   if (name == "s2-drape") return make_drape(overrides);
   if (name == "s3-legs") return make_legs(overrides);
+  if (name == "s4-pile") return make_pile(overrides);
   std::string known;
   for (const std::string& n : scene_names()) known += (known.empty() ? "" : ", ") + n;
   return make_error(ErrorCode::kInvalidArgument, "unknown scene '" + name + "' (known: " + known + ")");

@@ -2,7 +2,7 @@
 //
 // The scene library shared by the demo, the viewer, the tests and the benchmarks: the embedded
 // `character` scene (a procedural mannequin walking in a skirt) and the standard scenes of
-// docs/benchmark-scenes.md (s1-flag-32/64/128, s2-drape, s3-legs).
+// docs/benchmark-scenes.md (s1-flag-32/64/128, s2-drape, s3-legs, s4-pile).
 #pragma once
 
 #include <functional>

@@ -81,6 +81,7 @@ struct StepStats {
   std::uint32_t proxies_active = 0;     ///< Proxies that passed the broadphase for some cluster.
   std::uint64_t proxy_tests = 0;        ///< Particle–proxy tests run.
   std::uint32_t contacts = 0;           ///< Particle–proxy contacts resolved (all substeps).
+  std::uint32_t self_contacts = 0;      ///< Particle–triangle self-collision contacts resolved (all substeps).
   std::uint32_t solver_iterations = 0;  ///< CG or local/global iterations actually run.
   std::uint32_t refactors = 0;          ///< Numeric refactorisations (fast mass-spring, when h or the stiffness changed).
 };

@@ -29,6 +29,13 @@ Real rms_velocity(const Garment& garment);
 /// Kinetic + gravitational + spring energy of the simulated particles (J); gravity along `gravity`.
 double mechanical_energy(const Garment& garment);
 
+/// Pairs of triangles that share no vertex and cross each other (an edge of one through the
+/// other, tested exactly in double): cloth that has passed through itself. Triangles that only
+/// touch, or overlap in one plane, are not counted.
+std::size_t self_intersections(Span<const Vec3> positions, Span<const Triangle> triangles);
+/// The same over the garment's whole mesh as last stepped (positions()).
+std::size_t self_intersections(const Garment& garment);
+
 /// 64-bit FNV-1a over the bit patterns of the positions (determinism checks).
 std::uint64_t hash_positions(Span<const Vec3> positions);
 

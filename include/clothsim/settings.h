@@ -93,6 +93,22 @@ struct CollisionSettings {
   Real kinetic_friction = Real(0.3);
 };
 
+/// Collisions of the loose cloth with itself: each dynamic particle is kept `thickness` from the
+/// garment's own loose triangles that do not contain it, on the side it started the substep on
+/// (so a particle that crossed a triangle within a substep is put back). Off by default: a
+/// garment that cannot touch itself pays nothing for it. Resolved after the body's contacts in
+/// every substep, for every integrator.
+struct SelfCollisionSettings {
+  bool enabled = false;
+  Real thickness = Real(0.004);  ///< m kept between a particle and a triangle. > 0.
+  /// Pairs closer than this (m) in the rest shape are never tested: cloth authored touching
+  /// itself (a seam, a fold) stays as it was made. 0 = 2 × thickness. >= 0.
+  Real rest_exclusion = 0;
+  /// Between layers of the cloth: the share of the sliding motion a contact removes, up to this
+  /// multiple of its push-out (position-based Coulomb friction). >= 0.
+  Real friction = Real(0.3);
+};
+
 struct GarmentSettings {
   Integrator integrator = Integrator::kXpbd;
   int substeps = 4;  ///< Sub-steps per step(), every integrator. >= 1.
@@ -111,6 +127,7 @@ struct GarmentSettings {
   int max_dt_splits = 4;
   Real max_speed = Real(50);        ///< m/s clamp per particle; infinity disables.
   CollisionSettings collision;
+  SelfCollisionSettings self_collision;
   /// s. The first step after create() (and reset(pose, ResetMode::kEaseIn)) settles the garment
   /// from the bind pose it was made in into the given pose: an internal pre-roll of this long, in
   /// 1/60 s steps, blending the joints' local transforms, before the step returns. A clip that

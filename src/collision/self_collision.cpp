@@ -1,0 +1,399 @@
+// SPDX-License-Identifier: MIT
+#include "collision/self_collision.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "detail/closest_point.h"
+
+namespace clothsim::detail {
+
+namespace {
+
+SVec3 lerp(const SVec3& a, const SVec3& b, SReal t) { return a + t * (b - a); }
+
+// Whether the particle's straight path from p0 to p1 went through the face of the triangle
+// moving from t0 to t1, tested where it crossed the plane: at the fraction τ where the signed
+// distances s0 (start) and s1 (end) interpolate to zero, against the triangle at τ. Exact for a
+// triangle that does not turn during the substep; close enough for one that turns a little.
+bool crossed_face(const SVec3& p0, const SVec3& p1, const SVec3* t0, const SVec3* t1, SReal s0, SReal s1) {
+  const SReal tau = s0 / (s0 - s1);
+  if (!(tau >= 0 && tau <= 1)) return false;
+  const SVec3 a = lerp(t0[0], t1[0], tau), b = lerp(t0[1], t1[1], tau), c = lerp(t0[2], t1[2], tau);
+  SVec3 bary;
+  closest_point_on_triangle(lerp(p0, p1, tau), a, b, c, bary);
+  return bary.minCoeff() > 0;
+}
+
+}  // namespace
+
+// A triangle at the substep's start (t0) and now (t1), with unit normals (n0 = n1 when the
+// start is degenerate); `valid` is false for a zero-area triangle now.
+struct SelfCollision::Face {
+  SVec3 t0[3], t1[3], n0, n1;
+  bool valid = false;
+  Face(const Triangle& t, const SVec3* x, const SVec3* x_start) {
+    for (int k = 0; k < 3; ++k) {
+      t0[k] = x_start[t.v[k]];
+      t1[k] = x[t.v[k]];
+    }
+    n1 = (t1[1] - t1[0]).cross(t1[2] - t1[0]);
+    n0 = (t0[1] - t0[0]).cross(t0[2] - t0[0]);
+    const SReal l1 = n1.norm(), l0 = n0.norm();
+    valid = l1 > SReal(1e-20);
+    if (!valid) return;
+    n1 /= l1;
+    n0 = l0 > SReal(1e-20) ? SVec3(n0 / l0) : n1;
+  }
+};
+
+namespace {
+
+constexpr std::uint32_t kLeafSize = 4;
+// A patch whose normals all lie within 60° of one axis is a height field over the plane across
+// it, which cannot come within the thickness of itself (Volino and Magnenat-Thalmann 1994;
+// their contour test is left out, as Provot's normal cones do, and a patch must be one piece of
+// the mesh): a particle skips the patch it lies in. Stricter than their 90° so that a steep
+// fold inside one patch still counts. Cones are kept as the cosine of their half-angle.
+constexpr SReal kFlatCos = SReal(0.5);
+
+// The cosine of the half-angle of the cone around `axis` (an unnormalised sum, normalised here)
+// that holds `count` unit normals; -1 when they do not fit in one.
+SReal cone_cos(SVec3& axis, const SVec3* normals, std::uint32_t count) {
+  const SReal length = axis.norm();
+  if (!(length > SReal(1e-12))) return -1;
+  axis /= length;
+  SReal lowest = 1;
+  for (std::uint32_t k = 0; k < count; ++k) lowest = std::min(lowest, normals[k].isZero() ? SReal(-1) : axis.dot(normals[k]));
+  return lowest;
+}
+
+// cos(angle(axis, child axis) + child half-angle), or -1 past a half-turn.
+SReal widened_cos(const SVec3& axis, const SVec3& child_axis, SReal child_cos) {
+  const SReal c = std::clamp(axis.dot(child_axis), SReal(-1), SReal(1));
+  if (child_cos <= -1 || c < -child_cos) return -1;
+  return c * child_cos - std::sqrt(1 - c * c) * std::sqrt(std::max(SReal(0), 1 - child_cos * child_cos));
+}
+// Candidate pairs held before they are resolved; more in one substep are resolved in batches.
+constexpr std::size_t kPairsPerParticle = 16;
+constexpr int kMaxDepth = 64;
+
+}  // namespace
+
+void SelfCollision::init(const SpringNetwork& net, const SelfCollisionSettings& settings) {
+  const std::size_t n = net.triangles.size();
+  m_order.resize(n);
+  m_triangle_box.resize(n);
+  m_triangle_normal.resize(n);
+  m_slot_begin.assign(n + 1, 0);
+  m_stamp.assign(n, 0);
+  m_pairs.resize(kPairsPerParticle * std::size_t(net.dynamic_count) + 64);
+  m_sorted_pairs.resize(m_pairs.size());
+  m_exclusion = exclusion_of(settings);
+  m_initialized = true;
+  build_tree(net);
+  mark_pieces(net);
+  build_exclusions(net);
+}
+
+// Top-down median splits of the rest triangles' centres along their box's longest axis.
+void SelfCollision::build_tree(const SpringNetwork& net) {
+  const std::size_t n = net.triangles.size();
+  m_nodes.clear();
+  if (n == 0) return;
+  std::vector<Vec3> centre(n);
+  for (std::size_t t = 0; t < n; ++t) {
+    const Triangle& tri = net.triangles[t];
+    centre[t] = (net.rest_positions[tri.v[0]] + net.rest_positions[tri.v[1]] + net.rest_positions[tri.v[2]]) / 3;
+    m_order[t] = static_cast<std::uint32_t>(t);
+  }
+  m_nodes.reserve(2 * (n / kLeafSize + 1));
+  struct Pending {
+    std::uint32_t node, first, count;
+  };
+  std::vector<Pending> pending;
+  m_nodes.emplace_back();
+  pending.push_back({0, 0, static_cast<std::uint32_t>(n)});
+  while (!pending.empty()) {
+    const Pending job = pending.back();
+    pending.pop_back();
+    m_nodes[job.node].slot_begin = job.first;
+    m_nodes[job.node].slot_end = job.first + job.count;
+    if (job.count <= kLeafSize) {
+      m_nodes[job.node].first = job.first;
+      m_nodes[job.node].count = job.count;
+      continue;
+    }
+    Vec3 lo = centre[m_order[job.first]], hi = lo;
+    for (std::uint32_t k = job.first; k < job.first + job.count; ++k) {
+      lo = lo.cwiseMin(centre[m_order[k]]);
+      hi = hi.cwiseMax(centre[m_order[k]]);
+    }
+    Eigen::Index axis = 0;
+    (hi - lo).maxCoeff(&axis);
+    const auto begin = m_order.begin() + job.first, middle = begin + job.count / 2, end = begin + job.count;
+    std::nth_element(begin, middle, end, [&](std::uint32_t a, std::uint32_t b) {
+      return centre[a][axis] != centre[b][axis] ? centre[a][axis] < centre[b][axis] : a < b;
+    });
+    const auto left = static_cast<std::uint32_t>(m_nodes.size());
+    m_nodes.emplace_back();
+    m_nodes.emplace_back();
+    m_nodes[job.node].first = left;
+    m_nodes[job.node].right = left + 1;
+    pending.push_back({left + 1, job.first + job.count / 2, job.count - job.count / 2});
+    pending.push_back({left, job.first, job.count / 2});
+  }
+}
+
+// Per dynamic particle, the slots of the triangles it is never tested against: those around it
+// and around its neighbours (two rings: cloth bends there, it does not collide), and those
+// within the rest exclusion of it in the rest shape (cloth authored touching itself, or a mesh
+// finer than the thickness). Listing them once keeps the common pair, a particle and the cloth
+// around it, out of every substep.
+void SelfCollision::build_exclusions(const SpringNetwork& net) {
+  const std::uint32_t n = net.dynamic_count;
+  const std::size_t particles = net.particle_count();
+  std::vector<std::uint32_t> slot(m_order.size());
+  for (std::size_t k = 0; k < m_order.size(); ++k) slot[m_order[k]] = static_cast<std::uint32_t>(k);
+  std::vector<std::vector<std::uint32_t>> around(particles);  // slots of the triangles at each particle
+  for (std::size_t t = 0; t < net.triangles.size(); ++t)
+    for (std::uint32_t c : net.triangles[t].v) around[c].push_back(slot[t]);
+  // The rest shape's tree, every box grown by the exclusion distance.
+  std::vector<SVec3> rest(particles);
+  for (std::size_t p = 0; p < particles; ++p) rest[p] = net.rest_positions[p].cast<SReal>();
+  if (!m_nodes.empty()) refit(net, rest.data(), rest.data(), m_exclusion);
+  m_excluded_begin.assign(n + 1, 0);
+  m_excluded.clear();
+  m_home.assign(n, std::numeric_limits<std::uint32_t>::max());
+  for (std::uint32_t p = 0; p < n; ++p)
+    if (!around[p].empty()) m_home[p] = around[p][0];
+  std::vector<std::uint32_t> list, stack;
+  for (std::uint32_t p = 0; p < n; ++p) {
+    list.clear();
+    for (std::uint32_t k : around[p])
+      for (std::uint32_t c : net.triangles[m_order[k]].v) list.insert(list.end(), around[c].begin(), around[c].end());
+    const Box at{rest[p], rest[p]};
+    stack.assign(1, 0);
+    while (!stack.empty() && !m_nodes.empty()) {
+      const Node& node = m_nodes[stack.back()];
+      stack.pop_back();
+      if (!node.box.overlaps(at)) continue;
+      if (node.count == 0) {
+        stack.push_back(node.right);
+        stack.push_back(node.first);
+        continue;
+      }
+      for (std::uint32_t k = node.first; k < node.first + node.count; ++k) {
+        const Triangle& t = net.triangles[m_order[k]];
+        SVec3 bary;
+        const SVec3 q = closest_point_on_triangle(rest[p], rest[t.v[0]], rest[t.v[1]], rest[t.v[2]], bary);
+        if ((rest[p] - q).squaredNorm() < m_exclusion * m_exclusion) list.push_back(k);
+      }
+    }
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+    m_excluded.insert(m_excluded.end(), list.begin(), list.end());
+    m_excluded_begin[p + 1] = static_cast<std::uint32_t>(m_excluded.size());
+  }
+}
+
+// A node is one piece when its children are and share a corner (leaves: when their
+// triangles chain together). Two separate sheets lying flat on each other share a normal
+// cone; only a connected patch may skip itself.
+void SelfCollision::mark_pieces(const SpringNetwork& net) {
+  std::vector<std::uint32_t> seen(net.particle_count(), std::numeric_limits<std::uint32_t>::max());
+  const auto touches = [&](std::uint32_t mark, std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t k = begin; k < end; ++k)
+      for (std::uint32_t c : net.triangles[m_order[k]].v)
+        if (seen[c] == mark) return true;
+    return false;
+  };
+  const auto mark = [&](std::uint32_t id, std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t k = begin; k < end; ++k)
+      for (std::uint32_t c : net.triangles[m_order[k]].v) seen[c] = id;
+  };
+  for (std::size_t i = m_nodes.size(); i-- > 0;) {
+    Node& node = m_nodes[i];
+    const auto id = static_cast<std::uint32_t>(i);
+    if (node.count > 0) {  // each triangle after the first must touch the ones before it
+      node.one_piece = true;
+      mark(id, node.first, node.first + 1);
+      for (std::uint32_t k = node.first + 1; k < node.first + node.count; ++k) {
+        node.one_piece = node.one_piece && touches(id, k, k + 1);
+        mark(id, k, k + 1);
+      }
+      continue;
+    }
+    const Node& l = m_nodes[node.first];
+    const Node& r = m_nodes[node.right];
+    mark(id, l.slot_begin, l.slot_end);
+    node.one_piece = l.one_piece && r.one_piece && touches(id, r.slot_begin, r.slot_end);
+  }
+}
+
+// Each triangle's box over its corners at the substep's start and now, grown by `margin`; the
+// nodes' boxes from their children's, children first (they come after their parent).
+void SelfCollision::refit(const SpringNetwork& net, const SVec3* x, const SVec3* x_start, SReal margin) {
+  for (std::size_t k = 0; k < m_order.size(); ++k) {
+    const Triangle& t = net.triangles[m_order[k]];
+    Box& b = m_triangle_box[k];
+    b.lo = x[t.v[0]].cwiseMin(x_start[t.v[0]]);
+    b.hi = x[t.v[0]].cwiseMax(x_start[t.v[0]]);
+    for (int c = 1; c < 3; ++c) {
+      b.lo = b.lo.cwiseMin(x[t.v[c]]).cwiseMin(x_start[t.v[c]]);
+      b.hi = b.hi.cwiseMax(x[t.v[c]]).cwiseMax(x_start[t.v[c]]);
+    }
+    b.lo.array() -= margin;
+    b.hi.array() += margin;
+    const SVec3 normal = (x[t.v[1]] - x[t.v[0]]).cross(x[t.v[2]] - x[t.v[0]]);
+    const SReal length = normal.norm();
+    m_triangle_normal[k] = length > SReal(1e-20) ? SVec3(normal / length) : SVec3::Zero();
+  }
+  for (std::size_t i = m_nodes.size(); i-- > 0;) {
+    Node& node = m_nodes[i];
+    if (node.count > 0) {
+      node.box = m_triangle_box[node.first];
+      node.axis = SVec3::Zero();
+      for (std::uint32_t k = node.first; k < node.first + node.count; ++k) {
+        node.box.lo = node.box.lo.cwiseMin(m_triangle_box[k].lo);
+        node.box.hi = node.box.hi.cwiseMax(m_triangle_box[k].hi);
+        node.axis += m_triangle_normal[k];
+      }
+      node.cone_cos = cone_cos(node.axis, m_triangle_normal.data() + node.first, node.count);
+    } else {
+      const Node& l = m_nodes[node.first];
+      const Node& r = m_nodes[node.right];
+      node.box = Box{l.box.lo.cwiseMin(r.box.lo), l.box.hi.cwiseMax(r.box.hi)};
+      node.axis = l.axis + r.axis;
+      const SReal length = node.axis.norm();
+      node.cone_cos = -1;
+      if (length > SReal(1e-12) && l.cone_cos > -1 && r.cone_cos > -1) {
+        node.axis /= length;
+        node.cone_cos = std::min(widened_cos(node.axis, l.axis, l.cone_cos), widened_cos(node.axis, r.axis, r.cone_cos));
+      }
+    }
+  }
+}
+
+std::uint32_t SelfCollision::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const SVec3* x_start, SReal h,
+                                     const SelfCollisionSettings& settings) {
+  const std::uint32_t n = net.dynamic_count;
+  if (n == 0 || m_nodes.empty()) return 0;
+  const SReal thickness = settings.thickness;
+  refit(net, x, x_start, thickness);
+  const SReal inv_h = 1 / h;
+  std::uint32_t contacts = 0;
+  std::size_t pairs = 0;
+  const auto flush = [&] {
+    contacts += resolve_pairs(net, pairs, x, v, x_start, inv_h, thickness, SReal(settings.friction));
+    pairs = 0;
+  };
+  std::uint32_t stack[kMaxDepth];
+  for (std::uint32_t p = 0; p < n; ++p) {
+    // The particle's path this substep against the triangles' swept boxes (grown by the thickness).
+    const Box path{x[p].cwiseMin(x_start[p]), x[p].cwiseMax(x_start[p])};
+    for (std::uint32_t e = m_excluded_begin[p]; e < m_excluded_begin[p + 1]; ++e) m_stamp[m_excluded[e]] = p + 1;
+    const std::uint32_t home = m_home[p];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const Node& node = m_nodes[stack[--top]];
+      if (!node.box.overlaps(path)) continue;
+      if (node.one_piece && node.cone_cos > kFlatCos && home >= node.slot_begin && home < node.slot_end) continue;  // its own flat patch
+      if (node.count == 0) {
+        if (top + 2 > kMaxDepth) continue;  // deeper than a median split of 2^32 triangles can go
+        stack[top++] = node.right;
+        stack[top++] = node.first;
+        continue;
+      }
+      for (std::uint32_t k = node.first; k < node.first + node.count; ++k) {
+        if (m_stamp[k] == p + 1 || !m_triangle_box[k].overlaps(path)) continue;
+        if (pairs == m_pairs.size()) flush();
+        m_pairs[pairs++] = Pair{k, p};
+      }
+    }
+  }
+  flush();
+  return contacts;
+}
+
+// The pairs found, resolved triangle by triangle (a counting sort by slot, particles in order
+// within one): each triangle settles the particles near it at once. Resolved particle by
+// particle instead, a particle pushed clear of its triangles is then carried through them by
+// its neighbours' later corrections, and the s4-pile ends with more crossings than without
+// self-collision.
+std::uint32_t SelfCollision::resolve_pairs(const SpringNetwork& net, std::size_t count, SVec3* x, SVec3* v, const SVec3* x_start,
+                                           SReal inv_h, SReal thickness, SReal friction) {
+  std::fill(m_slot_begin.begin(), m_slot_begin.end(), 0u);
+  for (std::size_t i = 0; i < count; ++i) ++m_slot_begin[m_pairs[i].slot];
+  const std::size_t slots = m_slot_begin.size() - 1;
+  for (std::size_t k = 1; k < slots; ++k) m_slot_begin[k] += m_slot_begin[k - 1];  // each slot's end
+  m_slot_begin[slots] = static_cast<std::uint32_t>(count);
+  for (std::size_t i = count; i-- > 0;) m_sorted_pairs[--m_slot_begin[m_pairs[i].slot]] = m_pairs[i];  // now each one's start
+  std::uint32_t contacts = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const Pair& pair = m_sorted_pairs[i];
+    if (resolve(net, pair.particle, net.triangles[m_order[pair.slot]], x, v, x_start, inv_h, thickness, friction)) ++contacts;
+  }
+  return contacts;
+}
+
+// Particle p against triangle t: pushed to `thickness` on the side it started on, along the
+// face normal over the face (or when it crossed it), away from the nearest edge or corner
+// beside it; the correction shared by inverse mass with the triangle's corners, by their
+// barycentric weights (the generalised inverse mass of a point–triangle constraint).
+bool SelfCollision::resolve(const SpringNetwork& net, std::uint32_t p, const Triangle& t, SVec3* x, SVec3* v,
+                            const SVec3* x_start, SReal inv_h, SReal thickness, SReal friction) const {
+  const Face face(t, x, x_start);
+  if (!face.valid) return false;
+  // Signed distances to the plane now and at the start: clear of it and on the side it started
+  // is the common case, settled without the closest point.
+  const SReal s1 = (x[p] - face.t1[0]).dot(face.n1), s0 = (x_start[p] - face.t0[0]).dot(face.n0);
+  if (std::abs(s1) >= thickness && s0 * s1 > 0) return false;
+  const SVec3* t0 = face.t0;
+  const SVec3* t1 = face.t1;
+  SVec3 bary;
+  const SVec3 q = closest_point_on_triangle(x[p], t1[0], t1[1], t1[2], bary);
+  const SVec3 d = x[p] - q;
+  const SReal dist2 = d.squaredNorm();
+  const SReal side = s0 != 0 ? (s0 > 0 ? 1 : -1) : (s1 >= 0 ? 1 : -1);
+  SVec3 push = side * face.n1;  // the direction the particle must be clear along
+  SReal gap = 0;               // its distance along `push` from the triangle now (negative: through)
+  if (s1 * side < 0 && crossed_face(x_start[p], x[p], t0, t1, s0, s1)) {
+    gap = s1 * side;
+  } else if (dist2 < thickness * thickness) {
+    const SReal dist = std::sqrt(dist2);
+    if (bary.minCoeff() <= 0 && dist > SReal(1e-12)) push = d / dist;  // beside the face: away from its edge
+    gap = d.dot(push);
+  } else {
+    return false;
+  }
+  if (gap >= thickness) return false;
+  const std::vector<Real>& w = net.inv_mass;
+  const SReal wp = w[p];
+  SReal weight = wp;
+  for (int k = 0; k < 3; ++k) weight += bary[k] * bary[k] * SReal(w[t.v[k]]);
+  if (!(weight > 0)) return false;
+  const SReal depth = thickness - gap;
+  SVec3 correction = depth * push;  // what the particle must move relative to the triangle's point
+  // Friction: the sliding between the two this substep, removed up to friction × the push-out.
+  SVec3 slide = x[p] - x_start[p];
+  for (int k = 0; k < 3; ++k) slide -= bary[k] * (t1[k] - t0[k]);
+  slide -= slide.dot(push) * push;
+  const SReal slide_norm = slide.norm();
+  if (slide_norm > 0) correction -= slide * std::min(SReal(1), friction * depth / slide_norm);
+  const SVec3 dp = (wp / weight) * correction;
+  x[p] += dp;
+  v[p] += dp * inv_h;
+  for (int k = 0; k < 3; ++k) {
+    const std::uint32_t c = t.v[k];
+    if (c >= net.dynamic_count) continue;
+    const SVec3 dc = -(SReal(w[c]) * bary[k] / weight) * correction;
+    x[c] += dc;
+    v[c] += dc * inv_h;
+  }
+  return true;
+}
+
+}  // namespace clothsim::detail

@@ -1,0 +1,81 @@
+// SPDX-License-Identifier: MIT
+//
+// Self-collision stage (internal): loose particles against the garment's own loose triangles.
+// A bounding-volume hierarchy over the triangles is built once from the rest shape (cloth that
+// folds keeps its neighbours on its surface, so the tree stays tight) and refitted every substep
+// to the triangles' swept boxes; each particle queries it with its own swept box, so a fast
+// particle costs its own path and a still one almost nothing. Contacts are position projections
+// with friction, after the body's contacts.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "clothsim/settings.h"
+#include "clothsim/spring_network.h"
+#include "detail/scalar.h"
+
+namespace clothsim::detail {
+
+class SelfCollision {
+ public:
+  /// Builds the tree over the network's triangles and, per particle, the triangles it is never
+  /// tested against (its own, its neighbours', and those within the settings' rest exclusion in
+  /// the rest shape): a step allocates nothing.
+  void init(const SpringNetwork& net, const SelfCollisionSettings& settings);
+  /// Whether init() has run for these settings' rest exclusion.
+  bool ready(const SelfCollisionSettings& settings) const { return m_initialized && m_exclusion == exclusion_of(settings); }
+
+  /// One substep: keeps every dynamic particle `settings.thickness` from the triangles that do
+  /// not contain it, on the side of each it was on at the substep's start (`x_start`), and
+  /// changes its velocity by the correction / h as the other projections do. Returns the
+  /// contacts resolved.
+  std::uint32_t collide(const SpringNetwork& net, SVec3* x, SVec3* v, const SVec3* x_start, SReal h,
+                        const SelfCollisionSettings& settings);
+
+ private:
+  struct Box {
+    SVec3 lo, hi;
+    bool overlaps(const Box& o) const {  // written out: Eigen's array form costs twice the instructions here
+      return lo.x() <= o.hi.x() && o.lo.x() <= hi.x() && lo.y() <= o.hi.y() && o.lo.y() <= hi.y() && lo.z() <= o.hi.z() &&
+             o.lo.z() <= hi.z();
+    }
+  };
+  struct Node {
+    Box box;
+    std::uint32_t first = 0;  // leaf: its first slot in m_order; inner node: its left child
+    std::uint32_t count = 0;  // leaf: triangle count; 0 for an inner node
+    std::uint32_t right = 0;  // inner node: its right child
+    std::uint32_t slot_begin = 0, slot_end = 0;  // the slots of its whole subtree (contiguous)
+    SVec3 axis = SVec3::Zero();  // its triangles' normal cone this substep: axis and cos(half-angle)
+    SReal cone_cos = -1;
+    bool one_piece = false;  // its triangles are connected in the mesh (a patch, not two layers)
+  };
+  struct Face;
+  static SReal exclusion_of(const SelfCollisionSettings& s) { return s.rest_exclusion > 0 ? SReal(s.rest_exclusion) : 2 * SReal(s.thickness); }
+  void build_tree(const SpringNetwork& net);
+  void mark_pieces(const SpringNetwork& net);
+  void build_exclusions(const SpringNetwork& net);
+  void refit(const SpringNetwork& net, const SVec3* x, const SVec3* x_start, SReal margin);
+  struct Pair {
+    std::uint32_t slot, particle;
+  };
+  std::uint32_t resolve_pairs(const SpringNetwork& net, std::size_t count, SVec3* x, SVec3* v, const SVec3* x_start, SReal inv_h,
+                              SReal thickness, SReal friction);
+  bool resolve(const SpringNetwork& net, std::uint32_t p, const Triangle& t, SVec3* x, SVec3* v, const SVec3* x_start,
+               SReal inv_h, SReal thickness, SReal friction) const;
+
+  bool m_initialized = false;
+  SReal m_exclusion = 0;
+  std::vector<std::uint32_t> m_excluded_begin, m_excluded;  // per dynamic particle: slots it is not tested against
+  std::vector<std::uint32_t> m_stamp;  // per slot: 1 + the particle whose exclusions are marked
+  std::vector<std::uint32_t> m_home;   // per dynamic particle: the slot of one of its triangles
+  std::vector<Node> m_nodes;           // depth first: every child after its parent
+  std::vector<std::uint32_t> m_order;  // triangles, leaf by leaf
+  std::vector<Box> m_triangle_box;     // per slot of m_order, this substep
+  std::vector<SVec3> m_triangle_normal;  // per slot, unit (zero when degenerate), this substep
+  std::vector<Pair> m_pairs, m_sorted_pairs;
+  std::vector<std::uint32_t> m_slot_begin;
+};
+
+}  // namespace clothsim::detail
