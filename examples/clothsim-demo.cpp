@@ -132,11 +132,6 @@ int main(int argc, char** argv) {
   app.add_option("--iterations", iterations, "constraint passes / CG cap / local-global iterations")->check(CLI::Range(1, 100000));
   app.add_option("--wind", wind_text, "wind velocity X,Y,Z in m/s");
   app.add_option("--seed", seed, "seed of the wind's gusts and turbulence");
-  bool self_collision_on = false, self_collision_off = false;
-  Real self_thickness = 0;
-  app.add_flag("--self-collision", self_collision_on, "cloth self-collision on (GarmentSettings::self_collision)");
-  app.add_flag("--no-self-collision", self_collision_off, "cloth self-collision off (s4-pile has it on)");
-  app.add_option("--self-thickness", self_thickness, "self-collision thickness in m (default 0.004)")->check(CLI::PositiveNumber);
   app.add_option("--stats-json", stats_json, "write statistics to this JSON file");
   app.add_flag("--quiet", quiet, "no progress bar or summary table");
   app.add_option("--threads", threads, "threads in all, the caller included, that share each step (a garment built with --solver-parts > 1)")
@@ -180,10 +175,6 @@ int main(int argc, char** argv) {
     settings.wind.gust_amplitude = 0.3f;
     settings.wind.turbulence = 0.2f;
   }
-  if (self_collision_on && self_collision_off) return fail("--self-collision and --no-self-collision contradict each other");
-  if (self_collision_on) settings.self_collision.enabled = true;
-  if (self_collision_off) settings.self_collision.enabled = false;
-  if (self_thickness > 0) settings.self_collision.thickness = self_thickness;
   if (frames < 0) frames = scene.frames;
 
   if (!fitted_out.empty())

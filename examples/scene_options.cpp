@@ -294,9 +294,14 @@ void add_scene_options(CLI::App& app, SceneOptions& o) {
   app.add_option("--solver-parts", o.solver_parts, "XPBD's pass in this many parts that threads share (SpringNetworkSettings::solver_parts)")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
+  app.add_flag("--self-collision", o.self_collision, "cloth self-collision on (GarmentSettings::self_collision)");
+  app.add_flag("--no-self-collision", o.no_self_collision, "cloth self-collision off (s4-pile has it on)");
+  app.add_option("--self-thickness", o.self_thickness, "self-collision thickness in m (default 0.004)")->check(CLI::PositiveNumber);
 }
 
-Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
+namespace {
+
+Result<Scene> make_scene_of_flags(const CLI::App& app, const SceneOptions& o) {
   if (Status s = check_flags(app, o); !s) return s.error();
   SceneOverrides overrides;
   overrides.stiffness = static_cast<Real>(o.stiffness);
@@ -318,6 +323,19 @@ Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
     const Pose rest = bind_pose(scene->body->skeleton);
     scene->pose_at = [rest](double, Pose& pose) { pose = rest; };
   }
+  return scene;
+}
+
+}  // namespace
+
+Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
+  if (o.self_collision && o.no_self_collision)
+    return make_error(ErrorCode::kInvalidArgument, "--self-collision and --no-self-collision contradict each other");
+  Result<Scene> scene = make_scene_of_flags(app, o);
+  if (!scene) return scene;
+  SelfCollisionSettings& self = scene->settings.self_collision;
+  if (o.self_collision || o.no_self_collision) self.enabled = o.self_collision;
+  if (o.self_thickness > 0) self.thickness = static_cast<Real>(o.self_thickness);
   return scene;
 }
 

@@ -34,6 +34,9 @@ struct SceneOptions {
   int sim_vertices = 0;  ///< Simulate a coarse mesh of about this many vertices, draw the given one (0: off).
   double stiffness = 0, density = 0;
   int solver_parts = 1;  ///< SpringNetworkSettings::solver_parts (threads share a big garment's pass).
+  /// GarmentSettings::self_collision turned on or off in the scene's settings (neither: the scene's own).
+  bool self_collision = false, no_self_collision = false;
+  double self_thickness = 0;  ///< m; 0 keeps the settings' own.
 };
 
 /// Adds the flags to `app`; they fill `options` when it parses.

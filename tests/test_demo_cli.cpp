@@ -48,6 +48,19 @@ std::filesystem::path write(const std::string& name, const std::string& bytes) {
   return p;
 }
 
+// The value of a top-level field of --stats-json as it is written ("name": value), or "" if absent.
+std::string json_value(const std::string& json, const std::string& field) {
+  const std::size_t at = json.find("\"" + field + "\":");
+  if (at == std::string::npos) return "";
+  const std::size_t from = json.find_first_not_of(' ', at + field.size() + 3);
+  return json.substr(from, json.find_first_of(",\n}", from) - from);
+}
+
+double number(const std::string& json, const std::string& field) {
+  const std::string v = json_value(json, field);
+  return v.empty() ? -1.0 : std::stod(v);
+}
+
 void expect_bad_input(const ProgramRun& r, const std::string& what) {
   EXPECT_EQ(r.code, 2) << what << "\n" << r.err;
   std::string reason = r.err;
@@ -123,16 +136,28 @@ TEST(DemoCli, SimVerticesSimulatesACoarseMeshAndDrawsTheGivenOne) {
   ASSERT_EQ(demo("--garment tshirt --frames 3 --quiet --stats-json '" + fine.string() + "'").code, 0);
   const ProgramRun r = demo("--garment tshirt --sim-vertices 400 --frames 3 --quiet --stats-json '" + coarse.string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto number = [](const std::string& json, const std::string& field) {
-    const std::size_t at = json.find("\"" + field + "\":");
-    return at == std::string::npos ? -1.0 : std::stod(json.substr(at + field.size() + 3));
-  };
   const std::string f = slurp(fine), c = slurp(coarse);
   EXPECT_EQ(number(c, "render_vertices"), number(f, "vertices"));
   EXPECT_EQ(number(f, "render_vertices"), number(f, "vertices"));
   EXPECT_NEAR(number(c, "vertices"), 400, 40);
   expect_bad_input(demo("--scene s1-flag-32 --sim-vertices 100"), "--sim-vertices without a body");
   expect_bad_input(demo("--garment tshirt --sim-vertices 3"), "--sim-vertices 3");
+}
+
+// s4-pile has self-collision on; --no-self-collision turns it off, --self-collision on for any
+// scene; both counts of crossing triangle pairs land in --stats-json.
+TEST(DemoCli, SelfCollisionFlagsReachTheSettingsAndTheStats) {
+  const std::filesystem::path on = scratch() / "pile-on.json", off = scratch() / "pile-off.json";
+  ASSERT_EQ(demo("--scene s4-pile --frames 40 --quiet --stats-json '" + on.string() + "'").code, 0);
+  ASSERT_EQ(demo("--scene s4-pile --frames 40 --quiet --no-self-collision --stats-json '" + off.string() + "'").code, 0);
+  const std::string a = slurp(on), b = slurp(off);
+  EXPECT_EQ(json_value(a, "self_collision"), "true") << a;
+  EXPECT_EQ(json_value(b, "self_collision"), "false") << b;
+  EXPECT_GT(number(b, "self_intersections_max"), 100);
+  EXPECT_LT(number(a, "self_intersections_max") * 4, number(b, "self_intersections_max"));
+  EXPECT_GE(number(a, "self_intersections_last"), 0);
+  expect_bad_input(demo("--scene s4-pile --self-collision --no-self-collision"), "contradictory self-collision flags");
+  expect_bad_input(demo("--self-thickness -1"), "a negative self-collision thickness");
 }
 
 TEST(DemoCli, StatsJsonHasTheContractedFields) {
@@ -143,7 +168,8 @@ TEST(DemoCli, StatsJsonHasTheContractedFields) {
   for (const char* field : {"scene", "frames", "vertices", "tight_vertices", "loose_vertices", "control_points",
                             "sleeve_vertices", "springs", "proxies", "integrator", "substeps", "iterations",
                             "ms_per_frame_median", "ms_per_frame_p95", "max_strain", "peak_strain", "mean_strain",
-                            "max_penetration_m", "rms_velocity_last_frame", "nan", "warnings"})
+                            "max_penetration_m", "rms_velocity_last_frame", "nan", "warnings", "self_collision",
+                            "self_intersections_max", "self_intersections_last"})
     EXPECT_NE(text.find(std::string("\"") + field + "\""), std::string::npos) << field;
 }
 
