@@ -183,6 +183,57 @@ BENCHMARK_CAPTURE(BM_CollisionStage, drape_edges, "s2-drape", CollisionPath::kCl
 BENCHMARK_CAPTURE(BM_CollisionStage, legs_edges, "s3-legs", CollisionPath::kClosedForm, 0, true)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_CollisionStage, character_edges, "character", CollisionPath::kClosedForm, 0, true)->Unit(benchmark::kMicrosecond);
 
+// --- world colliders: s2-drape settled onto a floor of each kind, and 50 out of its reach -------
+
+enum class Floor { kNone, kPlane, kBox, kHeightField, kMesh, kFarBoxes };
+
+WorldColliders floor_of(Floor kind) {
+  WorldColliders world;
+  const auto at = [](Real x, Real y, Real z) { return Transform(Eigen::Translation<Real, 3>(x, y, z)); };
+  const auto check = [](const Result<WorldColliders::Id>& added) {
+    if (!added) std::abort();
+  };
+  switch (kind) {
+    case Floor::kNone: break;
+    case Floor::kPlane: check(world.add_shape(ColliderShape::plane(), at(0, -0.1f, 0))); break;
+    case Floor::kBox: check(world.add_shape(ColliderShape::box(Vec3(1, 0.05f, 1)), at(0, -0.15f, 0))); break;
+    case Floor::kHeightField:  // flat, 41 x 41 samples over 2 m
+      check(world.add_height_field(HeightField{41, 41, 0.05f, std::vector<Real>(41 * 41, 0)}, at(-1, -0.1f, -1)));
+      break;
+    case Floor::kMesh: check(world.add_mesh(scenes::make_grid(41, 41, Vec3(-1, 0, 1), Vec3(2, 0, 0), Vec3(0, 0, -2)), at(0, -0.1f, 0))); break;
+    case Floor::kFarBoxes:
+      for (int i = 0; i < 50; ++i) check(world.add_shape(ColliderShape::box(Vec3::Constant(0.2f)), at(5.0f + Real(i), 0, 0)));
+      break;
+  }
+  return world;
+}
+
+void BM_WorldColliders(benchmark::State& state, Floor kind) {
+  auto scene = scenes::make_scene("s2-drape");
+  const WorldColliders world = floor_of(kind);
+  Garment g = Garment::create(scene->asset, scene->settings).value();
+  g.set_world_colliders(&world);
+  Pose pose;
+  for (int f = 0; f < 120; ++f) (void)g.step(pose, 1 / 60.f);  // settled on the floor
+  double collide_us = 0, tests = 0, contacts = 0;
+  for (auto _ : state) {
+    (void)g.step(pose, 1 / 60.f);
+    collide_us += g.timings().collide_us;
+    tests += double(g.stats().world_tests);
+    contacts += double(g.stats().world_contacts);
+  }
+  const double n = double(state.iterations());
+  state.counters["collide_us"] = collide_us / n;
+  state.counters["world_tests_per_step"] = tests / n;
+  state.counters["world_contacts_per_step"] = contacts / n;
+}
+BENCHMARK_CAPTURE(BM_WorldColliders, none, Floor::kNone)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_WorldColliders, plane, Floor::kPlane)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_WorldColliders, box, Floor::kBox)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_WorldColliders, height_field_41x41, Floor::kHeightField)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_WorldColliders, mesh_3200_triangles, Floor::kMesh)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_WorldColliders, boxes_50_out_of_reach, Floor::kFarBoxes)->Unit(benchmark::kMicrosecond);
+
 // --- bind time: classification + skin transfer, garments of 1k–100k on bodies of 5k–100k -------
 
 // A vertical cylinder body with about `vertices` vertices on a 3-joint chain.

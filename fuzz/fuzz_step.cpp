@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 //
 // Fuzz target: bytes → a small cloth (vertices, triangles, pins, proxies), build settings, garment
-// settings and ten poses / time steps → build_cloth + Garment::create + 10 steps. Any input must
+// settings, world colliders and ten poses / time steps → build_cloth + Garment::create + 10 steps. Any input must
 // give an error or finite output: a NaN or infinity reaching the positions is a failure.
 #include <fuzzer/FuzzedDataProvider.h>
 
@@ -98,6 +98,27 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   s.self_collision.friction = positive(in, 0, 2);
   Result<Garment> garment = Garment::create(asset.value(), s);
   if (!garment) return 0;
+  // World colliders, some of them removed or moved between steps.
+  WorldColliders world;
+  const int nworld = in.ConsumeIntegralInRange<int>(0, 3);
+  for (int i = 0; i < nworld; ++i) {
+    const Transform at(Eigen::Translation<Real, 3>(any_real(in), in.ConsumeFloatingPointInRange<Real>(-1, 1), 0));
+    switch (in.ConsumeIntegralInRange<int>(0, 3)) {
+      case 0: (void)world.add_shape(ColliderShape::box(Vec3::Constant(positive(in, Real(0.001), 1))), at); break;
+      case 1: (void)world.add_shape(ColliderShape::capsule(positive(in, Real(0.001), 1), positive(in, 0, 1)), at); break;
+      case 2: {
+        HeightField f;
+        f.columns = in.ConsumeIntegralInRange<std::uint32_t>(1, 5);
+        f.rows = in.ConsumeIntegralInRange<std::uint32_t>(1, 5);
+        f.spacing = positive(in, Real(0.01), 1);
+        for (std::uint32_t k = 0; k < f.columns * f.rows; ++k) f.heights.push_back(in.ConsumeBool() ? any_real(in) : Real(0));
+        (void)world.add_height_field(f, at);
+        break;
+      }
+      default: (void)world.add_mesh(mesh, at, in.ConsumeBool() ? MeshSides::kOutside : MeshSides::kTwoSided); break;
+    }
+  }
+  garment->set_world_colliders(&world);
 
   const std::size_t joints = asset.value()->joint_count;
   for (int f = 0; f < 10; ++f) {
@@ -110,6 +131,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (in.ConsumeIntegralInRange<int>(0, 10) == 0) pose.world = Transform(Eigen::Translation<Real, 3>(any_real(in), 0, 0));
     const Real dt = in.ConsumeIntegralInRange<int>(0, 6) == 0 ? any_real(in) : in.ConsumeFloatingPointInRange<Real>(Real(1e-4), Real(0.2));
     if (in.ConsumeIntegralInRange<int>(0, 15) == 0) (void)garment->teleport(pose);
+    if (!world.empty() && in.ConsumeIntegralInRange<int>(0, 8) == 0) (void)world.remove(world.colliders()[0].id);
+    if (!world.empty() && in.ConsumeIntegralInRange<int>(0, 8) == 0)
+      (void)world.set_placement(world.colliders()[0].id, Transform(Eigen::Translation<Real, 3>(0, any_real(in), 0)));
     (void)garment->step(pose, dt);
     for (const Vec3& p : garment->positions())
       if (!p.allFinite()) __builtin_trap();

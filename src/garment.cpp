@@ -154,6 +154,9 @@ Status Garment::set_world_proxy(std::size_t proxy, const Transform& shape_to_wor
   return {};
 }
 
+void Garment::set_world_colliders(const WorldColliders* world) { m_impl->world = world; }
+const WorldColliders* Garment::world_colliders() const { return m_impl->world; }
+
 Status Garment::save_state(std::vector<std::uint8_t>& out) const { return detail::save_state(*m_impl, out); }
 Status Garment::restore_state(Span<const std::uint8_t> data) { return detail::restore_state(*m_impl, data); }
 

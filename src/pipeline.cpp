@@ -47,7 +47,7 @@ FramePlan plan_frame(Real dt, const GarmentSettings& s, std::uint32_t& warnings)
 IndexRange all(std::size_t n) { return IndexRange{0, n}; }
 
 // The substeps of one frame; returns the collide stage's time (µs).
-double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, std::uint32_t& warnings) {
+double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, bool world_collide, std::uint32_t& warnings) {
   const StageInput in = m.input();
   const GarmentSettings& s = m.settings;
   const SpringNetwork& net = m.asset->network;
@@ -99,6 +99,12 @@ double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, st
       m.collision.place_substep(a0, a1);
       m.collision.collide(net, st.x.data(), st.v.data(), scratch.x_start.data(), h, s, scratch.held, st.contact_normals,
                           m.stats, warnings);
+      collide_us += micros(tc, Clock::now());
+    }
+    if (world_collide) {
+      const ProfileZone world_zone("clothsim.world_collide");
+      const auto tc = Clock::now();
+      m.stats.world_contacts += m.world_contacts.collide(net, st.x.data(), st.v.data(), scratch.x_start.data(), h, s.collision, m.stats);
       collide_us += micros(tc, Clock::now());
     }
     if (self_collide) {
@@ -231,13 +237,15 @@ StepResult advance(Simulation& m, const Pose& pose, Real dt) {
     m.collision.carry_start(carry);
   }
   if (collide) m.collision.broadphase(net, st.x.data(), st.v.data(), plan.dt, s, warnings);
+  const bool world_collide = s.collision.enabled && m.world != nullptr && !m.world->empty() && net.dynamic_count > 0 &&
+                             m.world_contacts.begin_frame(*m.world, st.origin, net, st.x.data(), st.v.data(), plan.dt, s);
   const auto t_proxies = Clock::now();
   zone_end("clothsim.proxies");
 
   const int substeps = s.substeps * plan.splits;
   if (integrator_info(s.integrator)->conditionally_stable && plan.dt / Real(substeps) > m.stable_step)
     warnings |= kWarnExplicitUnstable;
-  const double collide_us = run_substeps(m, plan.dt, substeps, collide, warnings);
+  const double collide_us = run_substeps(m, plan.dt, substeps, collide, world_collide, warnings);
   m.stats.substeps = static_cast<std::uint32_t>(substeps);
   if (!state_finite(in, st)) warnings |= kWarnUnstableReset;
   if (warnings & kWarnUnstableReset) reset(m, pose);

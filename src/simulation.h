@@ -10,6 +10,7 @@
 #include "clothsim/garment.h"
 #include "collision/collision_stage.h"
 #include "collision/self_collision.h"
+#include "collision/world_contacts.h"
 #include "simulation_asset.h"
 #include "simulation_state.h"
 #include "solvers/solver.h"
@@ -27,6 +28,8 @@ struct Simulation {
   std::unique_ptr<Solver> solver;
   CollisionStage collision;
   SelfCollision self_collision;
+  const WorldColliders* world = nullptr;  ///< The caller's (Garment::set_world_colliders).
+  WorldContacts world_contacts;
   WindField wind;
   Real stable_step = 0;  ///< Explicit integrators' stable substep at the settings' stiffness (s).
   StageTimings timings;

@@ -43,6 +43,7 @@ clothsim_test(test_skinning)
 clothsim_test(test_solvers)
 clothsim_test(test_spring_network)
 clothsim_test(test_state)
+clothsim_test(test_world_colliders)
 
 # The examples run as tests.
 if(TARGET hello_clothsim)

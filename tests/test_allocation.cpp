@@ -171,6 +171,41 @@ TEST(Allocation, SelfCollisionAllocatesNothing) {
   EXPECT_EQ(allocations_in_steps("s4-pile", Integrator::kImplicitEuler, 20), 0);
 }
 
+// The world colliders' lists are sized for the most colliders a garment has seen: a set that
+// changes without growing past that (a collider removed, one moved) allocates nothing.
+TEST(Allocation, WorldCollidersAllocateNothingUnlessTheSetGrows) {
+  auto scene = scenes::make_scene("s1-flag-32");
+  ASSERT_TRUE(scene.ok()) << scene.message();
+  WorldColliders world;
+  const auto box = world.add_shape(ColliderShape::box(Vec3(0.2f, 0.2f, 0.2f)), Transform(Eigen::Translation<Real, 3>(0.3f, 0.1f, 0.15f)));
+  ASSERT_TRUE(box.ok()) << box.message();
+  ASSERT_TRUE(world.add_height_field(HeightField{2, 2, 2, {0, 0, 0, 0}}, Transform(Eigen::Translation<Real, 3>(-1, -0.9f, -1))).ok());
+  auto g = Garment::create(scene->asset, scene->settings);
+  ASSERT_TRUE(g.ok()) << g.message();
+  g->set_world_colliders(&world);
+  Pose pose;
+  long counted = 0;
+  for (int f = 0; f < 60; ++f) {
+    if (f == 30) {
+      ASSERT_TRUE(world.set_placement(box.value(), Transform(Eigen::Translation<Real, 3>(0.2f, 0.1f, 0.15f))).ok());
+    }
+    if (f == 45) {
+      ASSERT_TRUE(world.remove(box.value()).ok());
+    }
+    scene->pose_at(f / scene->fps, pose);
+    g_allocations = 0;
+    g_counting = f >= 2;
+    const StepResult r = g->step(pose, 1 / scene->fps);
+    g_counting = false;
+    counted += g_allocations.load();
+    EXPECT_TRUE(r.ok());
+    if (f == 40) {
+      EXPECT_GT(g->stats().world_contacts, 0u);
+    }
+  }
+  EXPECT_EQ(counted, 0);
+}
+
 // Their contact handling (implicit Euler's CG filter, fast mass-spring's held solve) fills
 // lists sized at creation; the character touches its body from frame 6 on.
 TEST(Allocation, ImplicitSolversWithContactsAllocateNothing) {

@@ -78,6 +78,12 @@ TEST(Determinism, GarmentsSharingAnAssetOnTwoThreadsMatchOneThread) {
 
 TEST(Extremes, WithCollisionsNoNaNEverReachesTheOutput) {
   const TriangleMesh m = scenes::make_grid(8, 8, Vec3(-0.2f, 0.5f, -0.2f), Vec3(0.4f, 0, 0), Vec3(0, 0, 0.4f));
+  WorldColliders world;  // a thin box, a bumpy height field and a mesh of the cloth's own shape, in its way
+  ASSERT_TRUE(world.add_shape(ColliderShape::box(Vec3(0.1f, 0.002f, 0.1f)), Transform(Eigen::Translation<Real, 3>(0, 0.4f, 0))).ok());
+  ASSERT_TRUE(world.add_height_field(HeightField{3, 3, 0.3f, {0.3f, 0.2f, 0.3f, 0.2f, 0.25f, 0.2f, 0.3f, 0.2f, 0.3f}},
+                                     Transform(Eigen::Translation<Real, 3>(-0.3f, 0, -0.3f)))
+                  .ok());
+  ASSERT_TRUE(world.add_mesh(m, Transform(Eigen::Translation<Real, 3>(0, -0.15f, 0))).ok());
   for (Real stiffness : {1.0f, 1e4f, 1e9f})
     for (Real mass : {1e-6f, 1e-2f, 10.0f}) {
       BuildSettings b;
@@ -110,6 +116,7 @@ TEST(Extremes, WithCollisionsNoNaNEverReachesTheOutput) {
             s.collision.path = path;
             s.self_collision.enabled = corner && path == CollisionPath::kClosedForm;  // the corners once with it on
             auto g = Garment::create(asset.value(), s);
+            if (corner) g->set_world_colliders(&world);  // the corners once with the world's too
             const Pose pose;
             for (int f = 0; f < 30; ++f) {
               const StepResult r = g->step(pose, dt);

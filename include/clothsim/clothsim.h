@@ -35,5 +35,6 @@
 #include "clothsim/skinning.h"
 #include "clothsim/spatial_index.h"
 #include "clothsim/winding_number.h"
+#include "clothsim/world_colliders.h"
 #include "clothsim/spring_network.h"
 #include "clothsim/types.h"

@@ -21,6 +21,7 @@
 #include "clothsim/pose.h"
 #include "clothsim/result.h"
 #include "clothsim/settings.h"
+#include "clothsim/world_colliders.h"
 
 namespace clothsim {
 
@@ -82,6 +83,8 @@ struct StepStats {
   std::uint64_t proxy_tests = 0;        ///< Particle–proxy tests run.
   std::uint32_t contacts = 0;           ///< Particle–proxy contacts resolved (all substeps).
   std::uint32_t self_contacts = 0;      ///< Particle–triangle self-collision contacts resolved (all substeps).
+  std::uint64_t world_tests = 0;        ///< Particle–world-collider tests run (set_world_colliders).
+  std::uint32_t world_contacts = 0;     ///< Particle–world-collider contacts resolved (all substeps).
   std::uint32_t solver_iterations = 0;  ///< CG or local/global iterations actually run.
   std::uint32_t refactors = 0;          ///< Numeric refactorisations (fast mass-spring, when h or the stiffness changed).
 };
@@ -152,6 +155,11 @@ class Garment {
   /// Places proxy `proxy` of the asset, one in the world (joint = kWorldJoint), for the next step,
   /// relative to origin(); the garment carries it when a later pose moves the origin.
   Status set_world_proxy(std::size_t proxy, const Transform& shape_to_world);
+  /// The scene's world colliders this garment collides with from its next step (null: none).
+  /// Not owned: `world` must outlive the garment or be replaced first, and must not change
+  /// while the garment steps. Any number of garments may share one set.
+  void set_world_colliders(const WorldColliders* world);
+  const WorldColliders* world_colliders() const;
   /// Shape → world transform of each proxy at the last step.
   Span<const Transform> proxy_transforms() const;
 

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "collision/contact_response.h"
+
 namespace clothsim::detail {
 
 namespace {
@@ -412,23 +414,7 @@ void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const
         // Motion of the proxy surface at the contact point over this substep.
         const Vec3 surface_start = s.t_start * (s.inv_end * target);
         const Vec3 surface_motion = target - surface_start;
-        // Coulomb friction on the displacement relative to the surface (Macklin et al. 2014).
-        const Real depth = std::max(Real(0), (target - x1).dot(n)) + held.depth[p];
-        const Vec3 rel = (target - x0) - surface_motion;
-        const Vec3 rel_t = rel - rel.dot(n) * n;
-        const Real t_len = rel_t.norm();
-        Vec3 friction = Vec3::Zero();
-        if (t_len > 0)
-          friction = t_len <= mu_s * depth ? Vec3(-rel_t) : Vec3(-rel_t * std::min(Real(1), mu_k * depth / t_len));
-        const Vec3 corrected = target + friction;
-        const SVec3 correction = (corrected - x1).cast<SReal>();
-        v[p] += correction * SReal(inv_h);
-        // No velocity left into the surface.
-        const SVec3 nd = n.cast<SReal>();
-        const SReal vn = (v[p] - (surface_motion * inv_h).cast<SReal>()).dot(nd);
-        if (vn < 0) v[p] -= vn * nd;
-        x[p] += correction;
-        x1 = corrected;
+        x1 = respond_to_contact(x[p], v[p], x0, x1, target, n, surface_motion, held.depth[p], mu_s, mu_k, inv_h);
       }
     }
   }

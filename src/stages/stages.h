@@ -2,7 +2,8 @@
 //
 // The stages of a step (internal), in the order pipeline.cpp runs them:
 //   skin → proxies (placement, inertia carry, broadphase) → per substep [prepare → forces →
-//   integrate (solvers/) → limits → collide (collision/)] → output.
+//   integrate (solvers/) → limits → collide with the proxies, the world colliders and itself
+//   (collision/)] → output.
 // Each is a function over (asset, settings, state, scratch); the loops run over index ranges so
 // that they can be split across threads. No stage allocates.
 #pragma once

@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: MIT
+//
+// What a particle does once a contact is found (internal), shared by the proxies' and the world
+// colliders' stages: it moves to the contact target less Coulomb friction on its displacement
+// relative to the surface (Macklin et al. 2014), its velocity changes by the correction / h, and
+// no velocity is left into the surface.
+#pragma once
+
+#include <algorithm>
+
+#include "clothsim/types.h"
+#include "detail/scalar.h"
+
+namespace clothsim::detail {
+
+/// x0: the particle at the substep's start; x1: now (x[p] as float); target and n: the contact;
+/// surface_motion: how far the surface at the target moved this substep; depth_held: a depth the
+/// solver held off this substep, counted as pressed in. Returns the corrected position (x[p]).
+inline Vec3 respond_to_contact(SVec3& x, SVec3& v, const Vec3& x0, const Vec3& x1, const Vec3& target, const Vec3& n,
+                               const Vec3& surface_motion, Real depth_held, Real mu_s, Real mu_k, Real inv_h) {
+  const Real depth = std::max(Real(0), (target - x1).dot(n)) + depth_held;
+  const Vec3 rel = (target - x0) - surface_motion;
+  const Vec3 rel_t = rel - rel.dot(n) * n;
+  const Real t_len = rel_t.norm();
+  Vec3 friction = Vec3::Zero();
+  if (t_len > 0) friction = t_len <= mu_s * depth ? Vec3(-rel_t) : Vec3(-rel_t * std::min(Real(1), mu_k * depth / t_len));
+  const Vec3 corrected = target + friction;
+  const SVec3 correction = (corrected - x1).cast<SReal>();
+  v += correction * SReal(inv_h);
+  const SVec3 nd = n.cast<SReal>();
+  const SReal vn = (v - (surface_motion * inv_h).cast<SReal>()).dot(nd);
+  if (vn < 0) v -= vn * nd;
+  x += correction;
+  return corrected;
+}
+
+}  // namespace clothsim::detail
