@@ -199,6 +199,8 @@ int main(int argc, char** argv) {
   StageTimings stage_sum;
   Real peak_strain = 0, max_penetration = 0;
   std::size_t self_intersections_max = 0, self_intersections_last = 0;  // measured for --stats-json only: it costs
+  Real max_body_penetration = 0;  // the same: the body skinned and indexed every frame
+  std::vector<Vec3> body_positions;
   bool nan = false;
   std::uint32_t all_warnings = 0;
   demo::Recording recording;
@@ -237,6 +239,11 @@ int main(int argc, char** argv) {
     if (!stats_json.empty()) {
       self_intersections_last = clothsim::self_intersections(garment);
       if (f >= 10) self_intersections_max = std::max(self_intersections_max, self_intersections_last);
+      if (f >= 10 && scene.body) {
+        skin_mesh(scene.body->skin, scene.body->skeleton, pose, SkinningMethod::kLinearBlend, body_positions);
+        max_body_penetration =
+            std::max(max_body_penetration, clothsim::max_body_penetration(garment, body_positions, scene.body->skin.mesh.triangles));
+      }
     }
     if (tty && (f % 10 == 9 || f + 1 == frames)) progress(f + 1, frames);
     if (!export_target.empty()) {
@@ -315,6 +322,7 @@ int main(int argc, char** argv) {
     j["peak_strain"] = peak_strain;
     j["mean_strain"] = last.mean;
     j["max_penetration_m"] = max_penetration;
+    j["max_body_penetration_m"] = scene.body ? nlohmann::json(max_body_penetration) : nlohmann::json(nullptr);
     j["self_collision"] = settings.self_collision.enabled;
     j["self_intersections_max"] = self_intersections_max;
     j["self_intersections_last"] = self_intersections_last;

@@ -7,6 +7,9 @@
 #include <tuple>
 #include <vector>
 
+#include "clothsim/spatial_index.h"
+#include "clothsim/winding_number.h"
+
 namespace clothsim {
 
 StrainStats structural_strain(const GarmentAsset& asset, Span<const Vec3> positions) {
@@ -183,6 +186,20 @@ std::size_t self_intersections(Span<const Vec3> positions, Span<const Triangle> 
 
 std::size_t self_intersections(const Garment& garment) {
   return self_intersections(garment.positions(), garment.asset().mesh.triangles);
+}
+
+Real max_body_penetration(const Garment& garment, Span<const Vec3> body_positions, Span<const Triangle> body_triangles) {
+  if (body_triangles.empty()) return 0;
+  const WindingNumber inside(body_positions, body_triangles);
+  const TriangleBvh nearest(body_positions, body_triangles);
+  const SpringNetwork& net = garment.asset().network;
+  const Span<const Vec3> x = garment.positions();
+  Real deepest = 0;
+  for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
+    const Vec3& q = x[net.particle_vertex[p]];
+    if (inside.at(q) > Real(0.5)) deepest = std::max(deepest, nearest.closest_point(q).distance);
+  }
+  return deepest;
 }
 
 }  // namespace clothsim

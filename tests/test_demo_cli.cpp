@@ -168,9 +168,20 @@ TEST(DemoCli, StatsJsonHasTheContractedFields) {
   for (const char* field : {"scene", "frames", "vertices", "tight_vertices", "loose_vertices", "control_points",
                             "sleeve_vertices", "springs", "proxies", "integrator", "substeps", "iterations",
                             "ms_per_frame_median", "ms_per_frame_p95", "max_strain", "peak_strain", "mean_strain",
-                            "max_penetration_m", "rms_velocity_last_frame", "nan", "warnings", "self_collision",
+                            "max_penetration_m", "max_body_penetration_m", "rms_velocity_last_frame", "nan", "warnings", "self_collision",
                             "self_intersections_max", "self_intersections_last"})
     EXPECT_NE(text.find(std::string("\"") + field + "\""), std::string::npos) << field;
+  EXPECT_EQ(json_value(text, "max_body_penetration_m"), "null");  // s3-legs has proxies, no body
+}
+
+// The skirt in a 3 m/s wind on the character: the hand goes through it (README picture
+// character-wind-3.png), which the proxies do not see and the body mesh does.
+TEST(DemoCli, BodyPenetrationIsMeasuredAgainstTheBodyMesh) {
+  const std::filesystem::path json = scratch() / "wind.json";
+  ASSERT_EQ(demo("--wind 3,0,0 --frames 150 --quiet --stats-json '" + json.string() + "'").code, 0);
+  const std::string text = slurp(json);
+  EXPECT_GT(number(text, "max_body_penetration_m"), 0.005) << text;
+  EXPECT_LT(number(text, "max_body_penetration_m"), 0.2) << text;
 }
 
 TEST(DemoCli, MalformedFilesExitTwoWithAOneLineReason) {

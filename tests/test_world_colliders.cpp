@@ -3,7 +3,7 @@
 // World colliders that change while stepping: their distances against FCL and closed forms, a
 // cloth on a box that falls when the box is removed, a height field and meshes that hold a
 // dropped cloth for every integrator, no cost and no change where nothing can be reached, one
-// set shared by garments far apart, and bad input.
+// set shared by garments far apart, and bad input; the body-penetration metric on a closed box.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -339,4 +339,20 @@ TEST(WorldColliders, OneSetSharedByGarmentsFarApart) {
   Garment third = make_garment(asset, &out_there);
   for (int f = 0; f < 60; ++f) ASSERT_TRUE(third.step(far_pose, kDt).ok());
   EXPECT_EQ(hash_positions(third.positions()), hash_positions(near_garment.positions()));
+}
+
+// The body-penetration metric on a closed box "body": a sheet inside it is as deep as its
+// vertices' distance to the nearest face; one outside, or partly out, counts only what is in.
+TEST(BodyPenetration, IsTheDeepestParticleInsideAClosedSurface) {
+  const TriangleMesh body = box_mesh(Vec3::Constant(0.5f));
+  const Pose pose;
+  const auto deepest_at = [&](Real y) {
+    Garment g = make_garment(sheet(y), nullptr);
+    EXPECT_TRUE(g.reset(pose).ok());
+    return max_body_penetration(g, body.positions, body.triangles);
+  };
+  EXPECT_NEAR(deepest_at(0.2f), 0.3f, 1e-5);   // every vertex 0.3 below the top face
+  EXPECT_NEAR(deepest_at(-0.4f), 0.1f, 1e-5);  // 0.1 above the bottom face
+  EXPECT_EQ(deepest_at(0.6f), 0);              // above the box
+  EXPECT_EQ(max_body_penetration(make_garment(sheet(0), nullptr), body.positions, {}), 0);
 }

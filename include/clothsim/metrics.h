@@ -36,6 +36,12 @@ std::size_t self_intersections(Span<const Vec3> positions, Span<const Triangle> 
 /// The same over the garment's whole mesh as last stepped (positions()).
 std::size_t self_intersections(const Garment& garment);
 
+/// Deepest dynamic particle inside a body's own surface (m, >= 0): the particles where the
+/// generalised winding number of `body_triangles` (winding_number.h) is above 0.5, at their
+/// distance to the nearest triangle. The body as skinned at the garment's last pose, in the
+/// frame of its positions(). Indexes the body on every call: a metric, not a collider.
+Real max_body_penetration(const Garment& garment, Span<const Vec3> body_positions, Span<const Triangle> body_triangles);
+
 /// 64-bit FNV-1a over the bit patterns of the positions (determinism checks).
 std::uint64_t hash_positions(Span<const Vec3> positions);
 
