@@ -41,7 +41,9 @@ Status validate_height_field(const HeightField& field);
 /// How a triangle mesh collider keeps particles out.
 enum class MeshSides : std::uint8_t {
   kTwoSided,  ///< A thin surface (a table top, a sheet): a particle stays on the side it started its substep on.
-  kOutside,   ///< A closed mesh wound counter-clockwise seen from outside: particles are kept outside.
+  /// A closed mesh wound counter-clockwise seen from outside: particles are kept outside (one
+  /// found deeper inside than the thickness plus its substep's travel is not seen).
+  kOutside,
 };
 
 /// A triangle mesh collider in its own frame: the closest-point index and the face normals.

@@ -129,18 +129,7 @@ void CollisionStage::broadphase(const SpringNetwork& net, const SVec3* x, const 
   }
   // Cluster bounds now, grown by how far its particles can travel this frame.
   const Real g = settings.gravity.norm();
-  for (std::size_t c = 0; c < nc; ++c) {
-    Aabb box;
-    Real vmax2 = 0;
-    for (std::uint32_t p = net.cluster_begin[c]; p < net.cluster_begin[c + 1]; ++p) {
-      box.grow(x[p].cast<Real>());
-      vmax2 = std::max(vmax2, static_cast<Real>(v[p].squaredNorm()));
-    }
-    const Real margin = Real(1.5) * std::sqrt(vmax2) * dt + g * dt * dt + thickness + Real(0.01);
-    box.min.array() -= margin;
-    box.max.array() += margin;
-    m_cluster_boxes[c] = box;
-  }
+  for (std::size_t c = 0; c < nc; ++c) m_cluster_boxes[c] = cluster_bounds(net, c, x, v, dt, g, thickness);
   if (!m_fcl.overlapping_pairs(m_proxy_boxes, m_cluster_boxes, m_pairs)) warnings |= kWarnCollisionBackend;
   // Planes: any cluster whose box reaches below the plane (plus thickness).
   std::fill(m_active.begin(), m_active.end(), std::uint8_t{0});

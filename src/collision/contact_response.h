@@ -1,17 +1,36 @@
 // SPDX-License-Identifier: MIT
 //
-// What a particle does once a contact is found (internal), shared by the proxies' and the world
-// colliders' stages: it moves to the contact target less Coulomb friction on its displacement
-// relative to the surface (Macklin et al. 2014), its velocity changes by the correction / h, and
-// no velocity is left into the surface.
+// What the proxies' and the world colliders' stages share (internal): the bounds of a particle
+// cluster over a frame, and what a particle does once a contact is found: it moves to the
+// contact target less Coulomb friction on its displacement relative to the surface (Macklin et
+// al. 2014), its velocity changes by the correction / h, and no velocity is left into the surface.
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 
+#include "clothsim/mesh.h"
+#include "clothsim/spring_network.h"
 #include "clothsim/types.h"
 #include "detail/scalar.h"
 
 namespace clothsim::detail {
+
+/// Cluster c's particles now, grown by how far they can travel in dt (1.5× the fastest one's
+/// speed, plus a free fall from rest under gravity `g`) and by `thickness` and 1 cm.
+inline Aabb cluster_bounds(const SpringNetwork& net, std::size_t c, const SVec3* x, const SVec3* v, Real dt, Real g,
+                           Real thickness) {
+  Aabb box;
+  Real vmax2 = 0;
+  for (std::uint32_t p = net.cluster_begin[c]; p < net.cluster_begin[c + 1]; ++p) {
+    box.grow(x[p].cast<Real>());
+    vmax2 = std::max(vmax2, static_cast<Real>(v[p].squaredNorm()));
+  }
+  const Real margin = Real(1.5) * std::sqrt(vmax2) * dt + g * dt * dt + thickness + Real(0.01);
+  box.min.array() -= margin;
+  box.max.array() += margin;
+  return box;
+}
 
 /// x0: the particle at the substep's start; x1: now (x[p] as float); target and n: the contact;
 /// surface_motion: how far the surface at the target moved this substep; depth_held: a depth the

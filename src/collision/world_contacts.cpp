@@ -156,18 +156,10 @@ bool WorldContacts::begin_frame(const WorldColliders& world, const DVec3& origin
       c.box.max.array() += thickness;
     }
   }
-  // Cluster bounds now, grown by how far its particles can travel this frame (as the proxies' broadphase).
+  // Per cluster, the colliders its bounds over the frame reach.
   const Real g = settings.gravity.norm();
   for (std::size_t k = 0; k < nc; ++k) {
-    Aabb box;
-    Real vmax2 = 0;
-    for (std::uint32_t p = net.cluster_begin[k]; p < net.cluster_begin[k + 1]; ++p) {
-      box.grow(x[p].cast<Real>());
-      vmax2 = std::max(vmax2, static_cast<Real>(v[p].squaredNorm()));
-    }
-    const Real margin = Real(1.5) * std::sqrt(vmax2) * dt + g * dt * dt + Real(0.01);
-    box.min.array() -= margin;
-    box.max.array() += margin;
+    const Aabb box = cluster_bounds(net, k, x, v, dt, g, 0);  // the colliders' boxes carry the thickness
     m_cluster_boxes[k] = box;
     m_candidate_begin[k] = static_cast<std::uint32_t>(m_candidates.size());
     for (std::size_t i = 0; i < n; ++i) {
