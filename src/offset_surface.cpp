@@ -6,6 +6,7 @@
 #include <limits>
 #include <unordered_map>
 
+#include "clothsim/winding_number.h"
 #include "detail/union_find.h"
 #include "remesh.h"
 
@@ -21,11 +22,9 @@ std::uint8_t dominant_arm(const Body& body, const OffsetSurfaceSpec& spec, std::
   return w.joints[d] < spec.arm_side.size() ? spec.arm_side[w.joints[d]] : 0;
 }
 
-// The skin the garment is offset from (without the arms when the spec ignores them), with the
-// body's smooth normals, which sign the distance.
+// The skin the garment is offset from (without the arms when the spec ignores them).
 struct SkinField {
   std::vector<Triangle> triangles;
-  std::vector<Vec3> normals;
   TriangleBvh bvh;
 
   SkinField(const Body& body, const OffsetSurfaceSpec& spec) {
@@ -33,7 +32,6 @@ struct SkinField {
     for (const Triangle& t : mesh.triangles)
       if (!spec.ignore_arms || !dominant_arm(body, spec, t.v[0]) || !dominant_arm(body, spec, t.v[1]) || !dominant_arm(body, spec, t.v[2]))
         triangles.push_back(t);
-    compute_vertex_normals(mesh.positions, mesh.triangles, normals);
     bvh = TriangleBvh(mesh.positions, triangles);
   }
 };
@@ -51,22 +49,28 @@ struct Grid {
 };
 
 // f = signed distance to the skin − wanted offset at every node (the search stops a few cells
-// out). Signed by the skin's smooth normal at the closest point: with an unsigned distance a
-// tight offset thinner than a cell would let the outside leak into the body between nodes.
+// out), signed: with an unsigned distance a tight offset thinner than a cell would let the
+// outside leak into the body between nodes. The sign is the skin's winding number, not the
+// smooth normal at the closest point: on a body of overlapping parts the closest point inside
+// one part is often a buried face of another, whose normal says "outside" and grew an inner
+// sheet (on the mannequin, 289 of the t-shirt's 1430 vertices inside the body, 97 mm deep; 13
+// and 9 mm with the winding number, at about twice the t-shirt's bind time).
 std::vector<Real> sample(const Grid& g, const SkinField& skin, const OffsetSurfaceSpec& spec) {
   const Real far = spec.max_offset + 3 * g.h;
   std::vector<Real> f(g.nodes(), far);
+  const WindingNumber winding(skin.bvh.positions(), skin.triangles);
   std::uint32_t hint = kNone;
   for (int k = 0; k < g.n[2]; ++k)
     for (int j = 0; j < g.n[1]; ++j)
       for (int i = 0; i < g.n[0]; ++i) {
         const Vec3 p = g.at(i, j, k);
         const ClosestPoint cp = skin.bvh.closest_point(p, far, hint);
-        if (!cp.found()) continue;
+        const bool inside = winding.at(p) > Real(0.5);
+        if (!cp.found()) {
+          if (inside) f[g.node(i, j, k)] = -far;
+          continue;
+        }
         hint = cp.triangle;
-        const Triangle& t = skin.triangles[cp.triangle];
-        const Vec3 n = interpolate(skin.normals, t, cp.barycentric);
-        const bool inside = (p - cp.point).dot(n) < 0;
         f[g.node(i, j, k)] = inside ? -cp.distance - spec.offset(p) : cp.distance - spec.offset(p);
       }
   return f;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 //
-// The scene library builds the scenes of benchmark-scenes.md with their exact sizes and motion.
+// The scene library builds the scenes of benchmark-scenes.md with their exact sizes and motion;
+// the built-in offset garments lie outside the mannequin.
 #include <gtest/gtest.h>
 
 #include "clothsim/clothsim.h"
@@ -191,4 +192,26 @@ TEST(Origin, TheOutputIsRelativeToTheLastPosesOrigin) {
   Garment other = Garment::create(scene.asset, scene.settings).value();
   ASSERT_TRUE(other.restore_state(saved).ok());
   EXPECT_EQ(other.origin(), pose.origin);
+}
+
+// The t-shirt and the trousers are offset surfaces of the skin; on a body of overlapping parts
+// (the mannequin's) a sign taken from the nearest face's normal grew a sheet inside the body:
+// 20 % of their vertices, up to 97 mm deep. By the skin's winding number, almost none.
+TEST(BuiltinGarments, OffsetGarmentsLieOutsideTheMannequin) {
+  const std::shared_ptr<const Body> body = scenes::mannequin();
+  const WindingNumber inside(body->skin.mesh.positions, body->skin.mesh.triangles);
+  const TriangleBvh skin(body->skin.mesh.positions, body->skin.mesh.triangles);
+  for (const char* name : {"tshirt", "trousers"}) {
+    Result<TriangleMesh> garment = make_builtin_garment(*body, name);
+    ASSERT_TRUE(garment.ok()) << garment.message();
+    std::size_t count = 0;
+    Real deepest = 0;
+    for (const Vec3& p : garment->positions)
+      if (inside.at(p) > 0.5f) {
+        ++count;
+        deepest = std::max(deepest, skin.closest_point(p).distance);
+      }
+    EXPECT_LT(count * 50, garment->positions.size()) << name << ": " << count << " vertices inside";
+    EXPECT_LT(deepest, 0.015f) << name;
+  }
 }
