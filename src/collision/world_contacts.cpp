@@ -127,7 +127,6 @@ bool WorldContacts::begin_frame(const WorldColliders& world, const DVec3& origin
   const Real thickness = settings.collision.thickness;
   // Sized for the most colliders seen: a step allocates only when the set grows past that.
   m_placed.resize(n);
-  m_cluster_boxes.resize(nc);
   m_candidate_begin.resize(nc + 1);
   if (m_candidates.capacity() < n * nc) m_candidates.reserve(n * nc);
   m_candidates.clear();
@@ -160,7 +159,6 @@ bool WorldContacts::begin_frame(const WorldColliders& world, const DVec3& origin
   const Real g = settings.gravity.norm();
   for (std::size_t k = 0; k < nc; ++k) {
     const Aabb box = cluster_bounds(net, k, x, v, dt, g, 0);  // the colliders' boxes carry the thickness
-    m_cluster_boxes[k] = box;
     m_candidate_begin[k] = static_cast<std::uint32_t>(m_candidates.size());
     for (std::size_t i = 0; i < n; ++i) {
       const Placed& c = m_placed[i];
@@ -201,7 +199,7 @@ std::uint32_t WorldContacts::collide(const SpringNetwork& net, SVec3* x, SVec3* 
   const Real thickness = settings.thickness, mu_s = settings.static_friction, mu_k = settings.kinetic_friction;
   const Real inv_h = 1 / h;
   std::uint32_t contacts = 0;
-  const std::size_t nc = m_cluster_boxes.size();
+  const std::size_t nc = m_candidate_begin.size() - 1;  // begin_frame ran: at least one entry
   for (std::size_t k = 0; k < nc; ++k) {
     const std::uint32_t first = m_candidate_begin[k], last = m_candidate_begin[k + 1];
     if (first == last) continue;

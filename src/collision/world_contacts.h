@@ -53,7 +53,6 @@ class WorldContacts {
   bool contact(const Placed& c, const Vec3& p0, const Vec3& p1, Real thickness, Vec3& target, Vec3& normal) const;
 
   std::vector<Placed> m_placed;
-  std::vector<Aabb> m_cluster_boxes;
   std::vector<std::uint32_t> m_candidate_begin, m_candidates;  // per cluster, indices into m_placed
 };
 
