@@ -4,9 +4,11 @@
 #include "clothsim/debug_draw.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "clothsim/colliders.h"
+#include "clothsim/metrics.h"
 #include "simulation.h"
 
 namespace clothsim {
@@ -134,6 +136,12 @@ void debug_draw(const Simulation& m, DebugRenderer& r, const DebugDrawSettings& 
                                       asset.regions.vertex_class[t.v[2]]});  // kTight < kControl < kLoose
       r.draw_triangle(x[t.v[0]], x[t.v[1]], x[t.v[2]], region_color(c));
     }
+  if (what.self_intersections)
+    for (const std::array<std::uint32_t, 2>& pair : self_intersecting_pairs(x, asset.mesh.triangles))
+      for (std::uint32_t t : pair) {
+        const Triangle& tri = asset.mesh.triangles[t];
+        for (int k = 0; k < 3; ++k) r.draw_line(x[tri.v[k]], x[tri.v[(k + 1) % 3]], debug_colors::kSelfIntersection);
+      }
 }
 
 }  // namespace detail

@@ -134,20 +134,21 @@ bool share_vertex(const Triangle& a, const Triangle& b) {
 }  // namespace
 
 // A uniform grid of the triangles' boxes (cell = their mean size); each pair is tested in the
-// one cell that holds the low corner of its boxes' overlap, so it is counted once.
-std::size_t self_intersections(Span<const Vec3> positions, Span<const Triangle> triangles) {
+// one cell that holds the low corner of its boxes' overlap, so it is found once.
+std::vector<std::array<std::uint32_t, 2>> self_intersecting_pairs(Span<const Vec3> positions, Span<const Triangle> triangles) {
+  std::vector<std::array<std::uint32_t, 2>> pairs;
   const std::size_t n = triangles.size();
-  if (n < 2) return 0;
+  if (n < 2) return pairs;
   std::vector<Aabb> boxes(n);
   double size = 0;
   for (std::size_t t = 0; t < n; ++t) {
     for (std::uint32_t v : triangles[t].v) {
-      if (v >= positions.size() || !positions[v].allFinite()) return 0;
+      if (v >= positions.size() || !positions[v].allFinite()) return pairs;
       boxes[t].grow(positions[v]);
     }
     size += double(boxes[t].extent().maxCoeff()) / double(n);
   }
-  if (!(size > 0)) return 0;
+  if (!(size > 0)) return pairs;
   const double inv = 1 / size;
   const auto cell = [inv](Real x) { return static_cast<std::int64_t>(std::floor(double(x) * inv)); };
   struct Entry {
@@ -163,7 +164,6 @@ std::size_t self_intersections(Span<const Vec3> positions, Span<const Triangle> 
         for (std::int64_t k = cell(b.min.z()); k <= cell(b.max.z()); ++k) entries.push_back({i, j, k, static_cast<std::uint32_t>(t)});
   }
   std::sort(entries.begin(), entries.end());
-  std::size_t count = 0;
   for (std::size_t first = 0, last = 0; first < entries.size(); first = last) {
     const Entry& e = entries[first];
     for (last = first; last < entries.size() && entries[last].i == e.i && entries[last].j == e.j && entries[last].k == e.k;) ++last;
@@ -178,10 +178,14 @@ std::size_t self_intersections(Span<const Vec3> positions, Span<const Triangle> 
           s[k] = positions[triangles[a].v[k]].cast<double>();
           t[k] = positions[triangles[b].v[k]].cast<double>();
         }
-        if (triangles_cross(s, t)) ++count;
+        if (triangles_cross(s, t)) pairs.push_back({std::min(a, b), std::max(a, b)});
       }
   }
-  return count;
+  return pairs;
+}
+
+std::size_t self_intersections(Span<const Vec3> positions, Span<const Triangle> triangles) {
+  return self_intersecting_pairs(positions, triangles).size();
 }
 
 std::size_t self_intersections(const Garment& garment) {

@@ -19,7 +19,7 @@ bool same(DebugColor a, DebugColor b) { return a.r == b.r && a.g == b.g && a.b =
 // Counts what it is handed; lines by colour. Round shapes are counted and then drawn by the
 // library's wire defaults (so their lines are counted too).
 struct CountingRenderer : DebugRenderer {
-  std::size_t lines = 0, spring_lines = 0, contact_lines = 0, proxy_lines = 0, triangles = 0;
+  std::size_t lines = 0, spring_lines = 0, contact_lines = 0, proxy_lines = 0, crossing_lines = 0, triangles = 0;
   std::size_t spheres = 0, capsules = 0, cylinders = 0;
   std::array<std::size_t, 3> region_triangles{};  // tight, control, loose
   Real longest_contact = 0, shortest_contact = 1e9f;
@@ -27,6 +27,7 @@ struct CountingRenderer : DebugRenderer {
     ++lines;
     if (same(c, debug_colors::kSpring)) ++spring_lines;
     if (same(c, debug_colors::kProxy) || same(c, debug_colors::kWorldProxy)) ++proxy_lines;
+    if (same(c, debug_colors::kSelfIntersection)) ++crossing_lines;
     if (same(c, debug_colors::kContact)) {
       ++contact_lines;
       longest_contact = std::max(longest_contact, (b - a).norm());
@@ -123,6 +124,29 @@ TEST(DebugDraw, RegionsColourEveryTriangleByItsLoosestVertex) {
   EXPECT_EQ(r.region_triangles, expected);
   EXPECT_GT(expected[0], 0u);
   EXPECT_GT(expected[2], 0u);
+}
+
+// s4-pile without self-collision passes through itself: each crossing pair is drawn as its two
+// triangles' six edges, and nothing else; the character's skirt, which does not cross itself,
+// draws none.
+TEST(DebugDraw, SelfIntersectionsAreTheCrossingPairsEdges) {
+  Result<scenes::Scene> pile = scenes::make_scene("s4-pile");
+  ASSERT_TRUE(pile.ok()) << pile.message();
+  GarmentSettings s = pile->settings;
+  s.self_collision.enabled = false;
+  Garment g = Garment::create(pile->asset, s).value();
+  const Pose pose;
+  for (int f = 0; f < 120; ++f) ASSERT_TRUE(g.step(pose, 1 / pile->fps).ok());
+  const std::size_t crossing = self_intersections(g);
+  ASSERT_GT(crossing, 100u);
+  CountingRenderer r;
+  g.debug_draw(r, only(&DebugDrawSettings::self_intersections));
+  EXPECT_EQ(r.crossing_lines, 6 * crossing);
+  EXPECT_EQ(r.lines, r.crossing_lines);
+  Stepped flat = step_character(2);
+  CountingRenderer none;
+  flat.garment.debug_draw(none, only(&DebugDrawSettings::self_intersections));
+  EXPECT_EQ(none.lines, 0u);
 }
 
 TEST(DebugDraw, ContactsAreTheLastSubstepsContactsAtTheirLength) {

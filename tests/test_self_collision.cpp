@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <limits>
 
 #include "clothsim/clothsim.h"
@@ -76,6 +77,9 @@ TEST(SelfIntersections, CountsCrossingPairsOnly) {
                                {1, 0, 0}, {1, 1, 0}, {1, 0, 1}};    // 3: touches 0 at (1, 0, 0)
   const std::vector<Triangle> crossing = {{{0, 1, 2}}, {{3, 4, 5}}};
   EXPECT_EQ(self_intersections(x, crossing), 1u);
+  const std::vector<std::array<std::uint32_t, 2>> pairs = self_intersecting_pairs(x, crossing);
+  ASSERT_EQ(pairs.size(), 1u);
+  EXPECT_EQ(pairs[0], (std::array<std::uint32_t, 2>{0, 1}));
   const std::vector<Triangle> apart = {{{0, 1, 2}}, {{6, 7, 8}}};
   EXPECT_EQ(self_intersections(x, apart), 0u);
   const std::vector<Triangle> touching = {{{0, 1, 2}}, {{9, 10, 11}}};

@@ -2,7 +2,7 @@
 //
 // clothsim-viewer: plays a scene in real time (GLFW + OpenGL 3.3 + Dear ImGui). Orbit camera (drag
 // to turn, scroll to zoom), sliders for wind, stiffness, substeps and the integrator, overlays for
-// regions (tight / control / loose), proxies, springs and contacts (drawn through the library's
+// regions (tight / control / loose), proxies, springs, contacts and self-crossing triangles (drawn through the library's
 // DebugRenderer), and a per-stage timing panel. The camera frames the character, whatever its size.
 // --screenshot FILE.png --frames N renders offscreen after N frames and exits; --record DIR
 // --frames N writes every frame as DIR/frame_NNNN.png (both work under Xvfb with Mesa's software
@@ -189,8 +189,8 @@ int main(int argc, char** argv) {
   app.add_option("--wind", wind_text, "initial wind X,Y,Z (m/s)");
   std::string integrator_name;
   std::vector<std::string> show;
-  app.add_option("--show", show, "overlays to start with: regions, proxies, springs, contacts (the DebugRenderer's)")
-      ->check(CLI::IsMember({"regions", "proxies", "springs", "contacts"}))
+  app.add_option("--show", show, "overlays to start with: regions, proxies, springs, contacts, self-intersections (the DebugRenderer's)")
+      ->check(CLI::IsMember({"regions", "proxies", "springs", "contacts", "self-intersections"}))
       ->delimiter(',');
   int substeps = 0, iterations = 0;
   app.add_option("--integrator", integrator_name, "integrator (the demo's names)");
@@ -279,7 +279,7 @@ int main(int argc, char** argv) {
   }
   const auto shown = [&](const char* overlay) { return std::find(show.begin(), show.end(), overlay) != show.end(); };
   bool show_regions = shown("regions"), show_proxies = shown("proxies"), show_springs = shown("springs"),
-       show_contacts = shown("contacts"), paused = false;
+       show_contacts = shown("contacts"), show_crossings = shown("self-intersections"), paused = false;
   // The integrators as the library lists them (its registry).
   std::vector<const char*> integrator_names;
   int integrator = 0;
@@ -348,6 +348,7 @@ int main(int argc, char** argv) {
     overlay.springs = show_springs;
     overlay.contacts = show_contacts;
     overlay.regions = show_regions;
+    overlay.self_intersections = show_crossings;
     debug.clear();
     garment.debug_draw(debug, overlay);
     if (show_regions) {  // the cloth itself, coloured by region
@@ -417,6 +418,8 @@ int main(int argc, char** argv) {
     ImGui::Checkbox("springs", &show_springs);
     ImGui::SameLine();
     ImGui::Checkbox("contacts", &show_contacts);
+    ImGui::SameLine();
+    ImGui::Checkbox("crossings", &show_crossings);
     ImGui::Checkbox("pause", &paused);
     const StageTimings& t = garment.timings();
     ImGui::Separator();

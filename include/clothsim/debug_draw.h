@@ -37,6 +37,9 @@ struct DebugDrawSettings {
   bool springs = false;    ///< The structural springs, one line each.
   bool contacts = false;   ///< Each particle in contact at the last substep: a line along the contact normal.
   bool regions = false;    ///< Each garment triangle, coloured by its loosest vertex: tight, control, loose.
+  /// The edges of each pair of garment triangles that cross each other (self_intersections in
+  /// metrics.h; found when drawn, O(n log n)).
+  bool self_intersections = false;
   Real contact_length = Real(0.03);  ///< Length of a contact's normal line (m).
 };
 
@@ -48,6 +51,7 @@ constexpr DebugColor kContact{220, 20, 60, 255};
 constexpr DebugColor kTight{50, 100, 230, 255};
 constexpr DebugColor kControl{240, 205, 25, 255};
 constexpr DebugColor kLoose{50, 190, 75, 255};
+constexpr DebugColor kSelfIntersection{235, 0, 235, 255};
 }  // namespace debug_colors
 
 }  // namespace clothsim

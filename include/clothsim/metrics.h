@@ -4,7 +4,9 @@
 // determinism hash. Shared by tests, the demo and the benchmarks.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <vector>
 
 #include "clothsim/garment.h"
 #include "clothsim/types.h"
@@ -33,6 +35,8 @@ double mechanical_energy(const Garment& garment);
 /// other, tested exactly in double): cloth that has passed through itself. Triangles that only
 /// touch, or overlap in one plane, are not counted.
 std::size_t self_intersections(Span<const Vec3> positions, Span<const Triangle> triangles);
+/// The pairs self_intersections counts, as triangle indices (the lower first), in no set order.
+std::vector<std::array<std::uint32_t, 2>> self_intersecting_pairs(Span<const Vec3> positions, Span<const Triangle> triangles);
 /// The same over the garment's whole mesh as last stepped (positions()).
 std::size_t self_intersections(const Garment& garment);
 
