@@ -234,6 +234,38 @@ BENCHMARK_CAPTURE(BM_WorldColliders, height_field_41x41, Floor::kHeightField)->U
 BENCHMARK_CAPTURE(BM_WorldColliders, mesh_3200_triangles, Floor::kMesh)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_WorldColliders, boxes_50_out_of_reach, Floor::kFarBoxes)->Unit(benchmark::kMicrosecond);
 
+// --- the body's own surface as the collider: the character walking in a 3 m/s wind ------------
+
+enum class BodyContact { kProxies, kMesh, kBoth };
+
+void BM_BodyCollider(benchmark::State& state, BodyContact kind) {
+  auto scene = scenes::make_scene("character");
+  GarmentSettings s = scene->settings;
+  s.wind.velocity = Vec3(3, 0, 0);
+  s.wind.gust_amplitude = 0.3f;
+  s.wind.turbulence = 0.2f;
+  s.collision.proxies = kind != BodyContact::kMesh;
+  Garment g = Garment::create(scene->asset, s).value();
+  if (kind != BodyContact::kProxies && !g.set_body_collider(make_body_collider(*scene->body).value()).ok()) std::abort();
+  Pose pose;
+  int frame = 0;
+  double collide_us = 0, proxies_us = 0, tests = 0;
+  for (auto _ : state) {
+    scene->pose_at(double(++frame) / 60, pose);
+    (void)g.step(pose, 1 / 60.f);
+    collide_us += g.timings().collide_us;
+    proxies_us += g.timings().proxies_us;
+    tests += double(g.stats().body_tests);
+  }
+  const double n = double(state.iterations());
+  state.counters["collide_us"] = collide_us / n;
+  state.counters["proxies_and_body_skin_us"] = proxies_us / n;
+  state.counters["body_tests_per_step"] = tests / n;
+}
+BENCHMARK_CAPTURE(BM_BodyCollider, proxies, BodyContact::kProxies)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_BodyCollider, mesh, BodyContact::kMesh)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_BodyCollider, both, BodyContact::kBoth)->Unit(benchmark::kMicrosecond);
+
 // --- bind time: classification + skin transfer, garments of 1k–100k on bodies of 5k–100k -------
 
 // A vertical cylinder body with about `vertices` vertices on a 3-joint chain.

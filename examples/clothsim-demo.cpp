@@ -187,6 +187,7 @@ int main(int argc, char** argv) {
   Result<Garment> created = Garment::create(scene.asset, settings);
   if (!created) return fail(created.message());
   Garment& garment = created.value();
+  if (Status s = garment.set_body_collider(scene.body_collider); !s) return fail(s.message());
   if (const std::string why = scenes::resolve_job_system(job_system); !why.empty()) return fail(why);
   const std::unique_ptr<JobSystem> jobs = threads > 1 ? scenes::make_job_system(job_system, threads) : nullptr;
   const GarmentAsset& asset = *scene.asset;
@@ -324,6 +325,7 @@ int main(int argc, char** argv) {
     j["max_penetration_m"] = max_penetration;
     j["max_body_penetration_m"] = scene.body ? nlohmann::json(max_body_penetration) : nlohmann::json(nullptr);
     j["self_collision"] = settings.self_collision.enabled;
+    j["body_collider"] = scene_options.body_collider;
     j["self_intersections_max"] = self_intersections_max;
     j["self_intersections_last"] = self_intersections_last;
     j["rms_velocity_last_frame"] = rms_velocity(garment);

@@ -297,6 +297,9 @@ void add_scene_options(CLI::App& app, SceneOptions& o) {
   app.add_flag("--self-collision", o.self_collision, "cloth self-collision on (GarmentSettings::self_collision)");
   app.add_flag("--no-self-collision", o.no_self_collision, "cloth self-collision off (s4-pile has it on)");
   app.add_option("--self-thickness", o.self_thickness, "self-collision thickness in m (default 0.004)")->check(CLI::PositiveNumber);
+  app.add_option("--body-collider", o.body_collider,
+                 "what keeps the cloth out of the body: proxies (its capsules), mesh (its skinned surface) or both")
+      ->check(CLI::IsMember({"proxies", "mesh", "both"}));
 }
 
 namespace {
@@ -336,6 +339,13 @@ Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
   SelfCollisionSettings& self = scene->settings.self_collision;
   if (o.self_collision || o.no_self_collision) self.enabled = o.self_collision;
   if (o.self_thickness > 0) self.thickness = static_cast<Real>(o.self_thickness);
+  if (o.body_collider != "proxies") {
+    if (!scene->body) return make_error(ErrorCode::kInvalidArgument, "--body-collider " + o.body_collider + ": scene '" + scene->name + "' has no body");
+    Result<std::shared_ptr<const BodyColliderMesh>> mesh = make_body_collider(*scene->body);
+    if (!mesh) return mesh.error();
+    scene->body_collider = std::move(mesh.value());
+    scene->settings.collision.proxies = o.body_collider == "both";
+  }
   return scene;
 }
 

@@ -96,6 +96,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   s.self_collision.enabled = in.ConsumeBool();
   s.self_collision.thickness = positive(in, 0, Real(0.05));  // 0 is refused by create()
   s.self_collision.friction = positive(in, 0, 2);
+  s.collision.proxies = in.ConsumeBool();
   Result<Garment> garment = Garment::create(asset.value(), s);
   if (!garment) return 0;
   // World colliders, some of them removed or moved between steps.
@@ -121,6 +122,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   garment->set_world_colliders(&world);
 
   const std::size_t joints = asset.value()->joint_count;
+  // The body's surface: the cloth's own mesh moved off it, bound to a joint that may not exist.
+  if (in.ConsumeBool()) {
+    auto body = std::make_shared<BodyColliderMesh>();
+    body->positions = mesh.positions;
+    const Vec3 by(0, in.ConsumeFloatingPointInRange<Real>(-1, 1), 0);
+    for (Vec3& p : body->positions) p += by;
+    body->triangles = mesh.triangles;
+    body->joint_count = joints;
+    body->weights.assign(mesh.positions.size(), SkinWeights::rigid(in.ConsumeIntegralInRange<std::uint16_t>(0, 3)));
+    (void)garment->set_body_collider(std::move(body));
+  }
   for (int f = 0; f < 10; ++f) {
     Pose pose;
     pose.joints.assign(joints, Transform::Identity());

@@ -157,6 +157,19 @@ Status Garment::set_world_proxy(std::size_t proxy, const Transform& shape_to_wor
 void Garment::set_world_colliders(const WorldColliders* world) { m_impl->world = world; }
 const WorldColliders* Garment::world_colliders() const { return m_impl->world; }
 
+Status Garment::set_body_collider(std::shared_ptr<const BodyColliderMesh> body) {
+  if (body) {
+    if (Status s = validate_body_collider(*body); !s) return s;
+    if (body->joint_count != m_impl->asset->joint_count)
+      return make_error(ErrorCode::kInvalidArgument, "set_body_collider: made for " + std::to_string(body->joint_count) +
+                                                         " joints, the garment's skeleton has " +
+                                                         std::to_string(m_impl->asset->joint_count));
+  }
+  m_impl->body_contacts.init(std::move(body));
+  return {};
+}
+const std::shared_ptr<const BodyColliderMesh>& Garment::body_collider() const { return m_impl->body_contacts.mesh(); }
+
 Status Garment::save_state(std::vector<std::uint8_t>& out) const { return detail::save_state(*m_impl, out); }
 Status Garment::restore_state(Span<const std::uint8_t> data) { return detail::restore_state(*m_impl, data); }
 

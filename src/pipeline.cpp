@@ -47,7 +47,8 @@ FramePlan plan_frame(Real dt, const GarmentSettings& s, std::uint32_t& warnings)
 IndexRange all(std::size_t n) { return IndexRange{0, n}; }
 
 // The substeps of one frame; returns the collide stage's time (µs).
-double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, bool world_collide, std::uint32_t& warnings) {
+double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, bool body_collide, bool world_collide,
+                    std::uint32_t& warnings) {
   const StageInput in = m.input();
   const GarmentSettings& s = m.settings;
   const SpringNetwork& net = m.asset->network;
@@ -99,6 +100,12 @@ double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, bo
       m.collision.place_substep(a0, a1);
       m.collision.collide(net, st.x.data(), st.v.data(), scratch.x_start.data(), h, s, scratch.held, st.contact_normals,
                           m.stats, warnings);
+      collide_us += micros(tc, Clock::now());
+    }
+    if (body_collide) {
+      const ProfileZone body_zone("clothsim.body_collide");
+      const auto tc = Clock::now();
+      m.stats.body_contacts += m.body_contacts.collide(net, st.x.data(), st.v.data(), scratch.x_start.data(), a0, a1, h, s.collision, m.stats);
       collide_us += micros(tc, Clock::now());
     }
     if (world_collide) {
@@ -227,7 +234,7 @@ StepResult advance(Simulation& m, const Pose& pose, Real dt) {
   // Proxies move from where they were to where the pose puts them; inertia scaling carries a
   // share (1 − scale) of the character's world motion at once (particles, targets, proxies' start).
   zone_begin("clothsim.proxies");
-  const bool collide = s.collision.enabled && !m.collision.idle();
+  const bool collide = s.collision.enabled && s.collision.proxies && !m.collision.idle();
   m.collision.begin_frame(st.proxy_world);
   place_proxies(in, pose, st);
   m.collision.end_frame(st.proxy_world);
@@ -235,17 +242,22 @@ StepResult advance(Simulation& m, const Pose& pose, Real dt) {
     const Transform carry = interpolate_transform(Transform::Identity(), pose.world * st.world_prev.inverse(), 1 - s.inertia_scale);
     carry_world_motion(in, carry, st);
     m.collision.carry_start(carry);
+    m.body_contacts.carry_start(carry);
   }
   if (collide) m.collision.broadphase(net, st.x.data(), st.v.data(), plan.dt, s, warnings);
   const bool world_collide = s.collision.enabled && m.world != nullptr && !m.world->empty() && net.dynamic_count > 0 &&
                              m.world_contacts.begin_frame(*m.world, st.origin, net, st.x.data(), st.v.data(), plan.dt, s);
+  if (after_reset || first_step) m.body_contacts.forget_motion();
+  const bool body_collide = s.collision.enabled && m.body_contacts.active() && net.dynamic_count > 0 &&
+                            m.body_contacts.begin_frame(Span<const Transform>(m.scratch.skin.data(), m.asset->joint_count), net,
+                                                        st.x.data(), st.v.data(), plan.dt, s);
   const auto t_proxies = Clock::now();
   zone_end("clothsim.proxies");
 
   const int substeps = s.substeps * plan.splits;
   if (integrator_info(s.integrator)->conditionally_stable && plan.dt / Real(substeps) > m.stable_step)
     warnings |= kWarnExplicitUnstable;
-  const double collide_us = run_substeps(m, plan.dt, substeps, collide, world_collide, warnings);
+  const double collide_us = run_substeps(m, plan.dt, substeps, collide, body_collide, world_collide, warnings);
   m.stats.substeps = static_cast<std::uint32_t>(substeps);
   if (!state_finite(in, st)) warnings |= kWarnUnstableReset;
   if (warnings & kWarnUnstableReset) reset(m, pose);
@@ -348,6 +360,7 @@ void move_origin(Simulation& m, const DVec3& origin) {
     for (Transform& t : *placements) t.pretranslate(by_float);
   st.world_prev.pretranslate(by_float);
   st.origin = origin;
+  m.body_contacts.forget_motion();
 }
 
 void teleport(Simulation& m, const Pose& pose) {
@@ -372,6 +385,7 @@ void teleport(Simulation& m, const Pose& pose) {
   place_proxies(in, pose, st);
   std::fill(st.contact_normals.begin(), st.contact_normals.end(), Vec3::Zero());
   m.scratch.held.clear();
+  m.body_contacts.forget_motion();
   st.world_prev = pose.world;
   output(m, 0);
 }

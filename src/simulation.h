@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "clothsim/garment.h"
+#include "collision/body_contacts.h"
 #include "collision/collision_stage.h"
 #include "collision/self_collision.h"
 #include "collision/world_contacts.h"
@@ -27,6 +28,7 @@ struct Simulation {
   StepScratch scratch;
   std::unique_ptr<Solver> solver;
   CollisionStage collision;
+  BodyContacts body_contacts;  ///< The body's own surface (Garment::set_body_collider).
   SelfCollision self_collision;
   const WorldColliders* world = nullptr;  ///< The caller's (Garment::set_world_colliders).
   WorldContacts world_contacts;

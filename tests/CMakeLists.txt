@@ -44,6 +44,7 @@ clothsim_test(test_solvers)
 clothsim_test(test_spring_network)
 clothsim_test(test_state)
 clothsim_test(test_world_colliders)
+clothsim_test(test_body_collider)
 
 # The examples run as tests.
 if(TARGET hello_clothsim)

@@ -184,6 +184,17 @@ TEST(DemoCli, BodyPenetrationIsMeasuredAgainstTheBodyMesh) {
   EXPECT_LT(number(text, "max_body_penetration_m"), 0.2) << text;
 }
 
+// The same run with the body's own surface as the collider: nothing inside the body mesh.
+TEST(DemoCli, TheBodyColliderKeepsTheSkirtOutOfTheBodyMesh) {
+  const std::filesystem::path json = scratch() / "wind-mesh.json";
+  ASSERT_EQ(demo("--wind 3,0,0 --frames 150 --body-collider both --quiet --stats-json '" + json.string() + "'").code, 0);
+  const std::string text = slurp(json);
+  EXPECT_LE(number(text, "max_body_penetration_m"), 0.001) << text;
+  EXPECT_EQ(json_value(text, "body_collider"), "\"both\"") << text;
+  expect_bad_input(demo("--scene s1-flag-32 --body-collider mesh"), "--body-collider without a body");
+  expect_bad_input(demo("--body-collider capsules"), "an unknown --body-collider");
+}
+
 TEST(DemoCli, MalformedFilesExitTwoWithAOneLineReason) {
   std::mt19937 rng(11);
   std::string random(2048, '\0');

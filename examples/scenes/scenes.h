@@ -60,6 +60,9 @@ struct Scene {
   /// The garment as given, drawn on the simulated one (`--sim-vertices`: the asset is a coarser
   /// mesh made from it).
   std::optional<TriangleMesh> render_mesh;
+  /// The body's skinned surface as a collider (`--body-collider mesh|both`): handed to
+  /// Garment::set_body_collider.
+  std::shared_ptr<const BodyColliderMesh> body_collider;
 };
 
 const std::vector<std::string>& scene_names();

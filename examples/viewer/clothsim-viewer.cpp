@@ -234,6 +234,8 @@ int main(int argc, char** argv) {
   Result<Garment> created = Garment::create(scene.asset, settings);
   if (!created) return std::fprintf(stderr, "clothsim-viewer: %s\n", created.message().c_str()), kExitBadInput;
   Garment& garment = created.value();
+  if (Status s = garment.set_body_collider(scene.body_collider); !s)
+    return std::fprintf(stderr, "clothsim-viewer: %s\n", s.message().c_str()), kExitBadInput;
 
   if (!glfwInit()) return std::fprintf(stderr, "clothsim-viewer: no display (try xvfb-run)\n"), kExitBadInput;
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);

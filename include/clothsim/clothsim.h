@@ -6,6 +6,7 @@
 #include "clothsim/animation.h"
 #include "clothsim/assert.h"
 #include "clothsim/body.h"
+#include "clothsim/body_collider.h"
 #include "clothsim/builtin_garments.h"
 #include "clothsim/colliders.h"
 #include "clothsim/config.h"

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "clothsim/asset.h"
+#include "clothsim/body_collider.h"
 #include "clothsim/debug_draw.h"
 #include "clothsim/job_system.h"
 #include "clothsim/pose.h"
@@ -85,6 +86,8 @@ struct StepStats {
   std::uint32_t self_contacts = 0;      ///< Particle–triangle self-collision contacts resolved (all substeps).
   std::uint64_t world_tests = 0;        ///< Particle–world-collider tests run (set_world_colliders).
   std::uint32_t world_contacts = 0;     ///< Particle–world-collider contacts resolved (all substeps).
+  std::uint64_t body_tests = 0;         ///< Particle–body-triangle tests run (set_body_collider).
+  std::uint32_t body_contacts = 0;      ///< Particle–body-surface contacts resolved (all substeps).
   std::uint32_t solver_iterations = 0;  ///< CG or local/global iterations actually run.
   std::uint32_t refactors = 0;          ///< Numeric refactorisations (fast mass-spring, when h or the stiffness changed).
 };
@@ -160,6 +163,13 @@ class Garment {
   /// while the garment steps. Any number of garments may share one set.
   void set_world_colliders(const WorldColliders* world);
   const WorldColliders* world_colliders() const;
+  /// The body's own skinned surface as a collider from the next step (null: none;
+  /// body_collider.h), beside the proxies or, with collision.proxies off, instead of them. It is
+  /// skinned with each step's pose; its motion over the first step after a reset, a teleport, a
+  /// restored state or a moved origin is not swept. Fails when it was made for a skeleton with
+  /// another joint count than the asset's.
+  Status set_body_collider(std::shared_ptr<const BodyColliderMesh> body);
+  const std::shared_ptr<const BodyColliderMesh>& body_collider() const;
   /// Shape → world transform of each proxy at the last step.
   Span<const Transform> proxy_transforms() const;
 

@@ -80,7 +80,10 @@ struct FastMassSpringSettings {
 
 /// Collisions of the loose particles with the asset's proxies.
 struct CollisionSettings {
-  bool enabled = true;
+  bool enabled = true;  ///< Off: no contacts of any kind (proxies, body surface, world colliders).
+  /// The asset's proxies. Off with a body collider (Garment::set_body_collider) to keep the cloth
+  /// out of the skin alone.
+  bool proxies = true;
   CollisionPath path = CollisionPath::kClosedForm;
   bool continuous = true;  ///< Swept tests against moving proxies (no tunnelling).
   /// Also push structural and shear edges out of spheres and (tapered) capsules, so that an edge

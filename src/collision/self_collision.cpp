@@ -9,25 +9,6 @@
 
 namespace clothsim::detail {
 
-namespace {
-
-SVec3 lerp(const SVec3& a, const SVec3& b, SReal t) { return a + t * (b - a); }
-
-// Whether the particle's straight path from p0 to p1 went through the face of the triangle
-// moving from t0 to t1, tested where it crossed the plane: at the fraction τ where the signed
-// distances s0 (start) and s1 (end) interpolate to zero, against the triangle at τ. Exact for a
-// triangle that does not turn during the substep; close enough for one that turns a little.
-bool crossed_face(const SVec3& p0, const SVec3& p1, const SVec3* t0, const SVec3* t1, SReal s0, SReal s1) {
-  const SReal tau = s0 / (s0 - s1);
-  if (!(tau >= 0 && tau <= 1)) return false;
-  const SVec3 a = lerp(t0[0], t1[0], tau), b = lerp(t0[1], t1[1], tau), c = lerp(t0[2], t1[2], tau);
-  SVec3 bary;
-  closest_point_on_triangle(lerp(p0, p1, tau), a, b, c, bary);
-  return bary.minCoeff() > 0;
-}
-
-}  // namespace
-
 // A triangle at the substep's start (t0) and now (t1), with unit normals (n0 = n1 when the
 // start is degenerate); `valid` is false for a zero-area triangle now.
 struct SelfCollision::Face {

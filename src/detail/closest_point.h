@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 //
-// The closest point of a triangle to a point (Ericson, Real-Time Collision Detection 5.1.5), for
-// float (the body's BVH) and double (the particle state) alike.
+// The closest point of a triangle to a point (Ericson, Real-Time Collision Detection 5.1.5) and
+// whether a path went through a moving triangle, for float (the body's surface) and double (the
+// particle state) alike.
 #pragma once
 
 #include <cmath>
@@ -67,6 +68,26 @@ V closest_point_on_triangle(const V& p, const V& a, const V& b, const V& c, V& b
   const Real v = vb * inv, w = vc * inv;
   bary = V(1 - v - w, v, w);
   return a + ab * v + ac * w;
+}
+
+template <typename V>
+V lerp(const V& a, const V& b, typename V::Scalar t) {
+  return a + t * (b - a);
+}
+
+/// Whether a point's straight path from p0 to p1 went through the face of the triangle moving
+/// from t0 to t1, tested where it crossed the plane: at the fraction τ where the signed
+/// distances s0 (start) and s1 (end) interpolate to zero, against the triangle at τ. Exact for a
+/// triangle that does not turn during the substep; close enough for one that turns a little.
+template <typename V>
+bool crossed_face(const V& p0, const V& p1, const V* t0, const V* t1, typename V::Scalar s0, typename V::Scalar s1) {
+  using Real = typename V::Scalar;
+  const Real tau = s0 / (s0 - s1);
+  if (!(tau >= 0 && tau <= 1)) return false;
+  const V a = lerp(t0[0], t1[0], tau), b = lerp(t0[1], t1[1], tau), c = lerp(t0[2], t1[2], tau);
+  V bary;
+  closest_point_on_triangle(lerp(p0, p1, tau), a, b, c, bary);
+  return bary.minCoeff() > 0;
 }
 
 }  // namespace clothsim::detail
