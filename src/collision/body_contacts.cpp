@@ -16,7 +16,7 @@ namespace {
 
 constexpr std::uint32_t kLeafSize = 4;
 // How deep inside the skin a particle is still seen and pushed out (m, beyond the thickness).
-constexpr Real kDepth = Real(0.005);
+constexpr Real kDepth = Real(0.002);
 constexpr int kMaxDepth = 64;
 
 // A body triangle at one instant: corners, unit normal (valid false when it has no area).
