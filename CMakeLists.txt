@@ -89,12 +89,13 @@ add_library(clothsim
   src/winding_number.cpp
   src/world_colliders.cpp
   src/body_collider.cpp
+  src/outfit.cpp
   src/spring_network.cpp
   src/state_io.cpp
   src/collision/collision_stage.cpp
   src/collision/self_collision.cpp
   src/collision/world_contacts.cpp
-  src/collision/body_contacts.cpp
+  src/collision/surface_contacts.cpp
   src/collision/fcl_backend.cpp
   src/collision/fitting.cpp
   src/collision/shapes.cpp

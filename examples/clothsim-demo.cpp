@@ -186,8 +186,19 @@ int main(int argc, char** argv) {
 
   Result<Garment> created = Garment::create(scene.asset, settings);
   if (!created) return fail(created.message());
-  Garment& garment = created.value();
-  if (Status s = garment.set_body_collider(scene.body_collider); !s) return fail(s.message());
+  // One garment, or an outfit (--garment given several times): the scene's garment innermost.
+  Outfit outfit;
+  if (Status s = outfit.add(std::move(created.value())); !s) return fail(s.message());
+  for (std::size_t i = 0; i < scene.outer_layers.size(); ++i) {
+    Result<Garment> layer = Garment::create(scene.outer_layers[i], settings);
+    if (!layer) return fail("--garment " + scene.outer_layer_names[i] + ": " + layer.message());
+    if (Status s = outfit.add(std::move(layer.value())); !s) return fail(s.message());
+  }
+  for (std::size_t i = 0; i < outfit.size(); ++i)
+    if (Status s = outfit.layer(i).set_body_collider(scene.body_collider); !s) return fail(s.message());
+  if (outfit.size() > 1 && (threads > 1 || !export_target.empty()))
+    return fail(std::string(threads > 1 ? "--threads" : "--export") + " applies to one garment, not to an outfit");
+  Garment& garment = outfit.layer(0);
   if (const std::string why = scenes::resolve_job_system(job_system); !why.empty()) return fail(why);
   const std::unique_ptr<JobSystem> jobs = threads > 1 ? scenes::make_job_system(job_system, threads) : nullptr;
   const GarmentAsset& asset = *scene.asset;
@@ -201,6 +212,8 @@ int main(int argc, char** argv) {
   Real peak_strain = 0, max_penetration = 0;
   std::size_t self_intersections_max = 0, self_intersections_last = 0;  // measured for --stats-json only: it costs
   Real max_body_penetration = 0;  // the same: the body skinned and indexed every frame
+  std::size_t layer_penetrations_max = 0;  // an outfit's: outer vertices under inner garments
+  std::vector<Real> layer_peak_strain(outfit.size(), 0), layer_body_penetration(outfit.size(), 0);
   std::vector<Vec3> body_positions;
   bool nan = false;
   std::uint32_t all_warnings = 0;
@@ -219,31 +232,43 @@ int main(int argc, char** argv) {
   for (int f = 0; f < frames; ++f) {
     scene.pose_at(double(f + 1) / fps, pose);
     const auto t0 = std::chrono::steady_clock::now();
-    const StepResult r = jobs ? garment.step(pose, dt, *jobs) : garment.step(pose, dt);
+    const StepResult r = jobs ? garment.step(pose, dt, *jobs) : outfit.size() > 1 ? outfit.step(pose, dt) : garment.step(pose, dt);
     if (render && r.ok())
       if (Status s = render->update(garment); !s) return fail(s.message());
     const auto t1 = std::chrono::steady_clock::now();
     if (!r.ok()) return fail(std::string("step failed: ") + r.message);
     all_warnings |= r.warnings;
     frame_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    const StageTimings& st = garment.timings();
-    stage_sum.skin_us += st.skin_us;
-    stage_sum.proxies_us += st.proxies_us;
-    stage_sum.solve_us += st.solve_us;
-    stage_sum.collide_us += st.collide_us;
-    stage_sum.normals_us += st.normals_us;
-    stage_sum.total_us += st.total_us;
-    for (const Vec3& p : garment.positions()) nan |= !p.allFinite();
-    const StrainStats strain = structural_strain(asset, garment.positions());
-    peak_strain = std::max(peak_strain, strain.max);
+    for (std::size_t i = 0; i < outfit.size(); ++i) {  // an outfit's stages: every layer's together
+      const Garment& layer = outfit.layer(i);
+      const StageTimings& st = layer.timings();
+      stage_sum.skin_us += st.skin_us;
+      stage_sum.proxies_us += st.proxies_us;
+      stage_sum.solve_us += st.solve_us;
+      stage_sum.collide_us += st.collide_us;
+      stage_sum.normals_us += st.normals_us;
+      stage_sum.total_us += st.total_us;
+      for (const Vec3& p : layer.positions()) nan |= !p.allFinite();
+      layer_peak_strain[i] = std::max(layer_peak_strain[i], structural_strain(layer.asset(), layer.positions()).max);
+    }
+    peak_strain = layer_peak_strain[0];
     if (f >= 10) max_penetration = std::max(max_penetration, clothsim::max_penetration(garment));
     if (!stats_json.empty()) {
       self_intersections_last = clothsim::self_intersections(garment);
       if (f >= 10) self_intersections_max = std::max(self_intersections_max, self_intersections_last);
       if (f >= 10 && scene.body) {
         skin_mesh(scene.body->skin, scene.body->skeleton, pose, SkinningMethod::kLinearBlend, body_positions);
-        max_body_penetration =
-            std::max(max_body_penetration, clothsim::max_body_penetration(garment, body_positions, scene.body->skin.mesh.triangles));
+        for (std::size_t i = 0; i < outfit.size(); ++i)
+          layer_body_penetration[i] = std::max(layer_body_penetration[i], clothsim::max_body_penetration(outfit.layer(i), body_positions,
+                                                                                                         scene.body->skin.mesh.triangles));
+        max_body_penetration = *std::max_element(layer_body_penetration.begin(), layer_body_penetration.end());
+      }
+      if (f >= 10) {
+        std::size_t under = 0;
+        for (std::size_t o = 1; o < outfit.size(); ++o)
+          for (std::size_t i = 0; i < o; ++i)
+            under += clothsim::layer_penetrations(outfit.layer(o), outfit.layer(i), settings.collision.thickness);
+        layer_penetrations_max = std::max(layer_penetrations_max, under);
       }
     }
     if (tty && (f % 10 == 9 || f + 1 == frames)) progress(f + 1, frames);
@@ -326,6 +351,17 @@ int main(int argc, char** argv) {
     j["max_body_penetration_m"] = scene.body ? nlohmann::json(max_body_penetration) : nlohmann::json(nullptr);
     j["self_collision"] = settings.self_collision.enabled;
     j["body_collider"] = scene_options.body_collider;
+    j["layer_penetrations_max"] = layer_penetrations_max;
+    nlohmann::json layers = nlohmann::json::array();
+    for (std::size_t i = 0; i < outfit.size(); ++i) {
+      const Garment& g = outfit.layer(i);
+      layers.push_back({{"name", i == 0 ? (scene_options.garments.empty() ? scene.name : scene_options.garments[0]) : scene.outer_layer_names[i - 1]},
+                        {"vertices", g.asset().vertex_count()},
+                        {"max_strain", structural_strain(g.asset(), g.positions()).max},
+                        {"peak_strain", layer_peak_strain[i]},
+                        {"max_body_penetration_m", scene.body ? nlohmann::json(layer_body_penetration[i]) : nlohmann::json(nullptr)}});
+    }
+    j["garments"] = layers;
     j["self_intersections_max"] = self_intersections_max;
     j["self_intersections_last"] = self_intersections_last;
     j["rms_velocity_last_frame"] = rms_velocity(garment);

@@ -186,8 +186,7 @@ Status check_flags(const CLI::App& app, const SceneOptions& o) {
   if (!o.clip_reference.empty() && !looks_like_file(o.clip))
     return refuse("--clip-reference applies to a clip from a file (--clip FILE) only");
   if (!from_file && looks_like_file(o.clip)) return refuse("--clip FILE retargets onto a body file: it needs --body");
-  if (o.garments.size() > 1)
-    return refuse("several --garment (an outfit) need layered garments, which this version does not simulate yet");
+  if (o.garments.size() > 1 && o.sim_vertices > 0) return refuse("--sim-vertices applies to one garment, not to an outfit");
   const bool garment_file = !o.garments.empty() && !is_builtin_garment(o.garments[0]);
   if (!garment_file)
     for (const char* flag : {"--garment-units", "--garment-up", "--garment-mesh"})
@@ -339,6 +338,24 @@ Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
   SelfCollisionSettings& self = scene->settings.self_collision;
   if (o.self_collision || o.no_self_collision) self.enabled = o.self_collision;
   if (o.self_thickness > 0) self.thickness = static_cast<Real>(o.self_thickness);
+  // An outfit: the garments after the first, built on the same body, over it in order.
+  for (std::size_t i = 1; i < o.garments.size(); ++i) {
+    const std::string& name = o.garments[i];
+    if (ends_with(name, ".mhclo"))
+      return refuse("--garment " + name + ": an outfit's outer layers are built-ins or garment files (a .mhclo goes first)");
+    SceneOptions plain = o;
+    plain.fit = false;
+    Result<GarmentArg> layer = load_garment_arg(*scene->body, name, plain, nullptr, nullptr);
+    if (!layer) return make_error(layer.error().code, "--garment " + name + ": " + layer.message());
+    BuildSettings build;
+    if (o.stiffness > 0) build.springs.structural_stiffness = static_cast<Real>(o.stiffness);
+    if (o.density > 0) build.springs.density = static_cast<Real>(o.density);
+    build.springs.solver_parts = o.solver_parts;
+    Result<std::shared_ptr<const GarmentAsset>> asset = build_garment(*scene->body, layer->mesh, build);
+    if (!asset) return make_error(asset.error().code, "--garment " + name + ": " + asset.message());
+    scene->outer_layers.push_back(asset.value());
+    scene->outer_layer_names.push_back(name);
+  }
   if (o.body_collider != "proxies") {
     if (!scene->body) return make_error(ErrorCode::kInvalidArgument, "--body-collider " + o.body_collider + ": scene '" + scene->name + "' has no body");
     Result<std::shared_ptr<const BodyColliderMesh>> mesh = make_body_collider(*scene->body);

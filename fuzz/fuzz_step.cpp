@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "clothsim/clothsim.h"
@@ -133,6 +134,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     body->weights.assign(mesh.positions.size(), SkinWeights::rigid(in.ConsumeIntegralInRange<std::uint16_t>(0, 3)));
     (void)garment->set_body_collider(std::move(body));
   }
+  // An outfit of two: the same cloth under itself, stepped first.
+  std::optional<Garment> under;
+  if (in.ConsumeBool()) {
+    Result<Garment> inner = Garment::create(asset.value(), s);
+    if (inner) {
+      under.emplace(std::move(inner.value()));
+      const Garment* layers[] = {&*under};
+      (void)garment->set_inner_layers(Span<const Garment* const>(layers, 1));
+    }
+  }
   for (int f = 0; f < 10; ++f) {
     Pose pose;
     pose.joints.assign(joints, Transform::Identity());
@@ -146,6 +157,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!world.empty() && in.ConsumeIntegralInRange<int>(0, 8) == 0) (void)world.remove(world.colliders()[0].id);
     if (!world.empty() && in.ConsumeIntegralInRange<int>(0, 8) == 0)
       (void)world.set_placement(world.colliders()[0].id, Transform(Eigen::Translation<Real, 3>(0, any_real(in), 0)));
+    if (under) (void)under->step(pose, dt);
     (void)garment->step(pose, dt);
     for (const Vec3& p : garment->positions())
       if (!p.allFinite()) __builtin_trap();

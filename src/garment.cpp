@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "detail/copy_strided.h"
+#include "detail/mesh_boundary.h"
 #include "simulation.h"
 
 namespace clothsim {
@@ -165,10 +166,35 @@ Status Garment::set_body_collider(std::shared_ptr<const BodyColliderMesh> body) 
                                                          " joints, the garment's skeleton has " +
                                                          std::to_string(m_impl->asset->joint_count));
   }
-  m_impl->body_contacts.init(std::move(body));
+  // 2 mm beyond the thickness: the crossing test keeps particles out, and more depth costs
+  // (benchmarks/results/2026-12-24-body-collider.md).
+  if (body) m_impl->body_surface.init(body->positions, body->triangles, false, Real(0.002));
+  m_impl->body_mesh = std::move(body);
   return {};
 }
-const std::shared_ptr<const BodyColliderMesh>& Garment::body_collider() const { return m_impl->body_contacts.mesh(); }
+const std::shared_ptr<const BodyColliderMesh>& Garment::body_collider() const { return m_impl->body_mesh; }
+
+Status Garment::set_inner_layers(Span<const Garment* const> inner) {
+  for (std::size_t i = 0; i < inner.size(); ++i) {
+    if (inner[i] == nullptr) return make_error(ErrorCode::kInvalidArgument, "set_inner_layers: layer " + std::to_string(i) + " is null");
+    if (inner[i] == this) return make_error(ErrorCode::kInvalidArgument, "set_inner_layers: a garment cannot be under itself");
+    for (std::size_t j = 0; j < i; ++j)
+      if (inner[j] == inner[i])
+        return make_error(ErrorCode::kInvalidArgument, "set_inner_layers: layer " + std::to_string(i) + " is listed twice");
+  }
+  m_impl->inner_layers.clear();
+  m_impl->inner_layers.resize(inner.size());
+  for (std::size_t i = 0; i < inner.size(); ++i) {
+    detail::Simulation::InnerLayer& layer = m_impl->inner_layers[i];
+    layer.garment = inner[i]->m_impl.get();
+    const GarmentAsset& a = *layer.garment->asset;
+    // 5 cm: a particle can come under an inner garment without crossing it, through its hem as
+    // the hem moves over it; anything behind its cloth is under it, and is put back out (at 2
+    // and 3 cm a cape still ended 1-2 vertices under a tube on the walking mannequin).
+    layer.surface.init(a.mesh.positions, detail::wound_away_from_body(a), true, Real(0.05));
+  }
+  return {};
+}
 
 Status Garment::save_state(std::vector<std::uint8_t>& out) const { return detail::save_state(*m_impl, out); }
 Status Garment::restore_state(Span<const std::uint8_t> data) { return detail::restore_state(*m_impl, data); }

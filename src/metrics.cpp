@@ -9,6 +9,7 @@
 
 #include "clothsim/spatial_index.h"
 #include "clothsim/winding_number.h"
+#include "detail/mesh_boundary.h"
 
 namespace clothsim {
 
@@ -204,6 +205,36 @@ Real max_body_penetration(const Garment& garment, Span<const Vec3> body_position
     if (inside.at(q) > Real(0.5)) deepest = std::max(deepest, nearest.closest_point(q).distance);
   }
   return deepest;
+}
+
+std::size_t layer_penetrations(const Garment& outer, const Garment& inner, Real thickness) {
+  const GarmentAsset& a = inner.asset();
+  const Span<const Vec3> x = inner.positions();
+  const std::vector<Triangle> outward = detail::wound_away_from_body(a);
+  if (outward.empty()) return 0;
+  const std::vector<std::uint8_t> boundary = detail::boundary_bits(outward, x.size());
+  const TriangleBvh nearest(x, outward);
+  // The side is taken along the surface's normal at the nearest point, interpolated from its
+  // corners' (each the sum of the faces' around it): at an edge of a sharp fold one face's
+  // normal says "behind" for a point just outside the other.
+  std::vector<Vec3> vertex_normal(x.size(), Vec3::Zero());
+  for (const Triangle& t : outward) {
+    const Vec3 n = (x[t.v[1]] - x[t.v[0]]).cross(x[t.v[2]] - x[t.v[0]]).normalized();
+    if (!n.allFinite()) continue;
+    for (std::uint32_t c : t.v) vertex_normal[c] += n;
+  }
+  const Vec3 shift = (inner.origin() - outer.origin()).cast<Real>();
+  std::size_t count = 0;
+  for (const Vec3& p : outer.positions()) {
+    const Vec3 q = p - shift;  // in inner's frame
+    const ClosestPoint cp = nearest.closest_point(q);
+    if (!cp.found() || detail::on_boundary(boundary[cp.triangle], cp.barycentric)) continue;
+    const Triangle& t = outward[cp.triangle];
+    const Vec3 n = interpolate(vertex_normal, t, cp.barycentric);
+    const Real length = n.norm();
+    if (length > 0 && (q - cp.point).dot(n) / length < -thickness) ++count;
+  }
+  return count;
 }
 
 }  // namespace clothsim

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "clothsim/skinning.h"
 #include "detail/profile_zone.h"
 #include "simulation.h"
 
@@ -46,9 +47,24 @@ FramePlan plan_frame(Real dt, const GarmentSettings& s, std::uint32_t& warnings)
 
 IndexRange all(std::size_t n) { return IndexRange{0, n}; }
 
+// The loose particles' bounds over a frame: where they are, grown as cluster_bounds grows a
+// cluster's (1.5× the fastest one's travel, a free fall, 1 cm).
+Aabb cloth_reach(const SpringNetwork& net, const SVec3* x, const SVec3* v, Real dt, const GarmentSettings& s) {
+  Aabb box;
+  Real vmax2 = 0;
+  for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
+    box.grow(x[p].cast<Real>());
+    vmax2 = std::max(vmax2, static_cast<Real>(v[p].squaredNorm()));
+  }
+  const Real margin = Real(1.5) * std::sqrt(vmax2) * dt + s.gravity.norm() * dt * dt + Real(0.01);
+  box.min.array() -= margin;
+  box.max.array() += margin;
+  return box;
+}
+
 // The substeps of one frame; returns the collide stage's time (µs).
-double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, bool body_collide, bool world_collide,
-                    std::uint32_t& warnings) {
+double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, bool body_collide, bool layers_collide,
+                    bool world_collide, std::uint32_t& warnings) {
   const StageInput in = m.input();
   const GarmentSettings& s = m.settings;
   const SpringNetwork& net = m.asset->network;
@@ -105,7 +121,17 @@ double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, bo
     if (body_collide) {
       const ProfileZone body_zone("clothsim.body_collide");
       const auto tc = Clock::now();
-      m.stats.body_contacts += m.body_contacts.collide(net, st.x.data(), st.v.data(), scratch.x_start.data(), a0, a1, h, s.collision, m.stats);
+      m.stats.body_contacts +=
+          m.body_surface.collide(net, st.x.data(), st.v.data(), scratch.x_start.data(), a0, a1, h, s.collision, m.stats.body_tests);
+      collide_us += micros(tc, Clock::now());
+    }
+    if (layers_collide) {
+      const ProfileZone layers_zone("clothsim.layers_collide");
+      const auto tc = Clock::now();
+      for (const Simulation::InnerLayer& layer : m.inner_layers)
+        if (layer.active)
+          m.stats.layer_contacts += layer.surface.collide(net, st.x.data(), st.v.data(), scratch.x_start.data(), a0, a1, h,
+                                                          s.collision, m.stats.layer_tests);
       collide_us += micros(tc, Clock::now());
     }
     if (world_collide) {
@@ -242,22 +268,38 @@ StepResult advance(Simulation& m, const Pose& pose, Real dt) {
     const Transform carry = interpolate_transform(Transform::Identity(), pose.world * st.world_prev.inverse(), 1 - s.inertia_scale);
     carry_world_motion(in, carry, st);
     m.collision.carry_start(carry);
-    m.body_contacts.carry_start(carry);
+    m.body_surface.carry_start(carry);
+    for (Simulation::InnerLayer& layer : m.inner_layers) layer.surface.carry_start(carry);
   }
   if (collide) m.collision.broadphase(net, st.x.data(), st.v.data(), plan.dt, s, warnings);
   const bool world_collide = s.collision.enabled && m.world != nullptr && !m.world->empty() && net.dynamic_count > 0 &&
                              m.world_contacts.begin_frame(*m.world, st.origin, net, st.x.data(), st.v.data(), plan.dt, s);
-  if (after_reset || first_step) m.body_contacts.forget_motion();
-  const bool body_collide = s.collision.enabled && m.body_contacts.active() && net.dynamic_count > 0 &&
-                            m.body_contacts.begin_frame(Span<const Transform>(m.scratch.skin.data(), m.asset->joint_count), net,
-                                                        st.x.data(), st.v.data(), plan.dt, s);
+  if (after_reset || first_step) forget_surface_motion(m);
+  bool body_collide = false, layers_collide = false;
+  if (s.collision.enabled && net.dynamic_count > 0 && (m.body_mesh || !m.inner_layers.empty())) {
+    const Aabb cloth = cloth_reach(net, st.x.data(), st.v.data(), plan.dt, s);
+    if (m.body_mesh) {
+      skin_linear_blend(Span<const Transform>(m.scratch.skin.data(), m.asset->joint_count), m.body_mesh->weights,
+                        m.body_mesh->positions, {}, m.body_surface.start_frame(), {});
+      body_collide = m.body_surface.finish_frame(s.collision.thickness, cloth);
+    }
+    for (Simulation::InnerLayer& layer : m.inner_layers) {
+      // Its output now (it stepped first), seen from this garment's origin.
+      const Vec3 shift = (layer.garment->state.origin - st.origin).cast<Real>();
+      const std::vector<Vec3>& from = layer.garment->state.positions;
+      std::vector<Vec3>& to = layer.surface.start_frame();
+      for (std::size_t i = 0; i < to.size(); ++i) to[i] = from[i] + shift;
+      layer.active = layer.surface.finish_frame(s.collision.thickness, cloth);
+      layers_collide = layers_collide || layer.active;
+    }
+  }
   const auto t_proxies = Clock::now();
   zone_end("clothsim.proxies");
 
   const int substeps = s.substeps * plan.splits;
   if (integrator_info(s.integrator)->conditionally_stable && plan.dt / Real(substeps) > m.stable_step)
     warnings |= kWarnExplicitUnstable;
-  const double collide_us = run_substeps(m, plan.dt, substeps, collide, body_collide, world_collide, warnings);
+  const double collide_us = run_substeps(m, plan.dt, substeps, collide, body_collide, layers_collide, world_collide, warnings);
   m.stats.substeps = static_cast<std::uint32_t>(substeps);
   if (!state_finite(in, st)) warnings |= kWarnUnstableReset;
   if (warnings & kWarnUnstableReset) reset(m, pose);
@@ -360,7 +402,12 @@ void move_origin(Simulation& m, const DVec3& origin) {
     for (Transform& t : *placements) t.pretranslate(by_float);
   st.world_prev.pretranslate(by_float);
   st.origin = origin;
-  m.body_contacts.forget_motion();
+  forget_surface_motion(m);
+}
+
+void forget_surface_motion(Simulation& m) {
+  m.body_surface.forget_motion();
+  for (Simulation::InnerLayer& layer : m.inner_layers) layer.surface.forget_motion();
 }
 
 void teleport(Simulation& m, const Pose& pose) {
@@ -385,7 +432,7 @@ void teleport(Simulation& m, const Pose& pose) {
   place_proxies(in, pose, st);
   std::fill(st.contact_normals.begin(), st.contact_normals.end(), Vec3::Zero());
   m.scratch.held.clear();
-  m.body_contacts.forget_motion();
+  forget_surface_motion(m);
   st.world_prev = pose.world;
   output(m, 0);
 }

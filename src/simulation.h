@@ -8,9 +8,9 @@
 #include <memory>
 
 #include "clothsim/garment.h"
-#include "collision/body_contacts.h"
 #include "collision/collision_stage.h"
 #include "collision/self_collision.h"
+#include "collision/surface_contacts.h"
 #include "collision/world_contacts.h"
 #include "simulation_asset.h"
 #include "simulation_state.h"
@@ -28,7 +28,15 @@ struct Simulation {
   StepScratch scratch;
   std::unique_ptr<Solver> solver;
   CollisionStage collision;
-  BodyContacts body_contacts;  ///< The body's own surface (Garment::set_body_collider).
+  std::shared_ptr<const BodyColliderMesh> body_mesh;  ///< Garment::set_body_collider (null: none).
+  SurfaceContacts body_surface;
+  /// A garment under this one in an outfit (Garment::set_inner_layers), inner first.
+  struct InnerLayer {
+    const Simulation* garment = nullptr;
+    SurfaceContacts surface;
+    bool active = false;  // this frame: within reach of the cloth
+  };
+  std::vector<InnerLayer> inner_layers;
   SelfCollision self_collision;
   const WorldColliders* world = nullptr;  ///< The caller's (Garment::set_world_colliders).
   WorldContacts world_contacts;
@@ -63,6 +71,8 @@ std::uint32_t ease_in(Simulation& sim);
 void teleport(Simulation& sim, const Pose& pose);
 /// Re-expresses the state relative to a new Pose::origin (no physical change).
 void move_origin(Simulation& sim, const DVec3& origin);
+/// The body's and the inner layers' motion over the next frame is not swept (see SurfaceContacts).
+void forget_surface_motion(Simulation& sim);
 
 /// The state as bytes (state_io.cpp), and back: an error leaves the simulation untouched.
 Status save_state(const Simulation& sim, std::vector<std::uint8_t>& out);

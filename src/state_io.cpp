@@ -159,7 +159,7 @@ Status restore_state(Simulation& m, Span<const std::uint8_t> data) {
   const std::vector<Vec3> velocities = in.velocities;
   m.state = std::move(in);
   m.scratch.held.clear();
-  m.body_contacts.forget_motion();  // where the body was is not saved: its first frame back is not swept
+  forget_surface_motion(m);  // where the body and the inner layers were is not saved: their first frame back is not swept
   const StageInput input = m.input();
   write_output(input, {0, nv}, 0, m.state);
   m.state.velocities = velocities;

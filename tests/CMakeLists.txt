@@ -45,6 +45,7 @@ clothsim_test(test_spring_network)
 clothsim_test(test_state)
 clothsim_test(test_world_colliders)
 clothsim_test(test_body_collider)
+clothsim_test(test_outfit)
 
 # The examples run as tests.
 if(TARGET hello_clothsim)

@@ -101,7 +101,7 @@ TEST(DemoCli, TheCharacterWearsTheGarmentAskedForAndOtherScenesRefuseOne) {
   expect_bad_input(demo("--scene s3-legs --density 2"), "--density without a body");
   expect_bad_input(demo("--garment tube --garment-units cm"), "--garment-units of a built-in");
   expect_bad_input(demo("--scene s2-drape --body x.glb"), "--scene and --body");
-  expect_bad_input(demo("--garment skirt --garment cape"), "an outfit");
+  expect_bad_input(demo("--garment skirt --garment missing.obj --frames 5"), "an outfit's missing layer");
   expect_bad_input(demo("--body-rig rig.json --body-weights w.json"), "--body-rig without --body");
   expect_bad_input(demo("--body x.obj --body-rig rig.json"), "--body-rig without --body-weights");
   expect_bad_input(demo("--garment-skin binding"), "--garment-skin binding without a .mhclo");
@@ -193,6 +193,17 @@ TEST(DemoCli, TheBodyColliderKeepsTheSkirtOutOfTheBodyMesh) {
   EXPECT_EQ(json_value(text, "body_collider"), "\"both\"") << text;
   expect_bad_input(demo("--scene s1-flag-32 --body-collider mesh"), "--body-collider without a body");
   expect_bad_input(demo("--body-collider capsules"), "an unknown --body-collider");
+}
+
+// An outfit: the cape over the tube, nothing of the cape under the tube (300 frames: test_outfit).
+TEST(DemoCli, AnOutfitKeepsTheCapeOverTheTube) {
+  const std::filesystem::path json = scratch() / "outfit.json";
+  ASSERT_EQ(demo("--garment tube --garment cape --frames 120 --quiet --stats-json '" + json.string() + "'").code, 0);
+  const std::string text = slurp(json);
+  EXPECT_EQ(number(text, "layer_penetrations_max"), 0.0) << text;
+  EXPECT_NE(text.find("\"name\": \"cape\""), std::string::npos) << text;
+  EXPECT_NE(text.find("\"name\": \"tube\""), std::string::npos) << text;
+  expect_bad_input(demo("--garment tube --garment cape --sim-vertices 300"), "--sim-vertices with an outfit");
 }
 
 TEST(DemoCli, MalformedFilesExitTwoWithAOneLineReason) {

@@ -63,6 +63,10 @@ struct Scene {
   /// The body's skinned surface as a collider (`--body-collider mesh|both`): handed to
   /// Garment::set_body_collider.
   std::shared_ptr<const BodyColliderMesh> body_collider;
+  /// An outfit (`--garment` given more than once): the garments over `asset`, inner first,
+  /// built on the same body, and their names.
+  std::vector<std::shared_ptr<const GarmentAsset>> outer_layers;
+  std::vector<std::string> outer_layer_names;
 };
 
 const std::vector<std::string>& scene_names();

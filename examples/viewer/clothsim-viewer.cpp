@@ -218,6 +218,9 @@ int main(int argc, char** argv) {
   Result<scenes::Scene> made = scenes::make_scene(app, scene_options);
   if (!made) return std::fprintf(stderr, "clothsim-viewer: %s\n", made.message().c_str()), kExitBadInput;
   scenes::Scene& scene = made.value();
+  if (!scene.outer_layers.empty())
+    return std::fprintf(stderr, "clothsim-viewer: several --garment: the viewer shows one garment (clothsim-demo simulates outfits)\n"),
+           kExitBadInput;
   GarmentSettings settings = scene.settings;
   if (!integrator_name.empty() && !integrator_from_string(integrator_name, settings.integrator))
     return std::fprintf(stderr, "clothsim-viewer: unknown integrator '%s'\n", integrator_name.c_str()), kExitBadInput;

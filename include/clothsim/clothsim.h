@@ -23,6 +23,7 @@
 #include "clothsim/mannequin.h"
 #include "clothsim/mesh.h"
 #include "clothsim/metrics.h"
+#include "clothsim/outfit.h"
 #include "clothsim/pose.h"
 #include "clothsim/profiler.h"
 #include "clothsim/regions.h"

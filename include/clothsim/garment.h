@@ -88,6 +88,8 @@ struct StepStats {
   std::uint32_t world_contacts = 0;     ///< Particle–world-collider contacts resolved (all substeps).
   std::uint64_t body_tests = 0;         ///< Particle–body-triangle tests run (set_body_collider).
   std::uint32_t body_contacts = 0;      ///< Particle–body-surface contacts resolved (all substeps).
+  std::uint64_t layer_tests = 0;        ///< Particle–inner-layer-triangle tests run (set_inner_layers).
+  std::uint32_t layer_contacts = 0;     ///< Particle–inner-layer contacts resolved (all substeps).
   std::uint32_t solver_iterations = 0;  ///< CG or local/global iterations actually run.
   std::uint32_t refactors = 0;          ///< Numeric refactorisations (fast mass-spring, when h or the stiffness changed).
 };
@@ -170,6 +172,13 @@ class Garment {
   /// another joint count than the asset's.
   Status set_body_collider(std::shared_ptr<const BodyColliderMesh> body);
   const std::shared_ptr<const BodyColliderMesh>& body_collider() const;
+  /// The garments under this one in an outfit, inner first (outfit.h steps them for you): from
+  /// its next step this garment's loose particles stay collision.thickness outside their
+  /// current triangles, whose motion since the last step is swept; one way, they are not pushed.
+  /// Each inner garment's outside is the side away from the body it was built on. They must
+  /// outlive this garment (or be replaced first), be stepped before it every frame, and none is
+  /// this garment. An empty span removes them all.
+  Status set_inner_layers(Span<const Garment* const> inner);
   /// Shape → world transform of each proxy at the last step.
   Span<const Transform> proxy_transforms() const;
 

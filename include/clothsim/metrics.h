@@ -46,6 +46,13 @@ std::size_t self_intersections(const Garment& garment);
 /// frame of its positions(). Indexes the body on every call: a metric, not a collider.
 Real max_body_penetration(const Garment& garment, Span<const Vec3> body_positions, Span<const Triangle> body_triangles);
 
+/// Vertices of `outer` more than `thickness` behind `inner`'s surface: on the body side of the
+/// nearest point of `inner`, along its normal there (interpolated from the corners', the faces
+/// turned away from the body by the body normals at their corners' bound points, in the bind
+/// pose), unless that point is on `inner`'s boundary (a point below a hem is not under it).
+/// Both at their last step; `outer` seen from `inner`'s origin. Indexes `inner` on every call.
+std::size_t layer_penetrations(const Garment& outer, const Garment& inner, Real thickness);
+
 /// 64-bit FNV-1a over the bit patterns of the positions (determinism checks).
 std::uint64_t hash_positions(Span<const Vec3> positions);
 
