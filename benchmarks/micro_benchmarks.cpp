@@ -266,6 +266,32 @@ BENCHMARK_CAPTURE(BM_BodyCollider, proxies, BodyContact::kProxies)->Unit(benchma
 BENCHMARK_CAPTURE(BM_BodyCollider, mesh, BodyContact::kMesh)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_BodyCollider, both, BodyContact::kBoth)->Unit(benchmark::kMicrosecond);
 
+// --- an outfit: the built-in cape over the built-in tube on the walking character -------------
+
+void BM_Outfit(benchmark::State& state, bool layered) {
+  auto scene = scenes::make_scene("character");
+  const Body& body = *scene->body;
+  Outfit outfit;
+  for (const char* name : {"tube", "cape"})
+    if (!outfit.add(Garment::create(build_garment(body, make_builtin_garment(body, name).value()).value(), scene->settings).value()).ok())
+      std::abort();
+  if (!layered && !outfit.layer(1).set_inner_layers({}).ok()) std::abort();
+  Pose pose;
+  int frame = 0;
+  double tests = 0, contacts = 0;
+  for (auto _ : state) {
+    scene->pose_at(double(++frame) / 60, pose);
+    (void)outfit.step(pose, 1 / 60.f);
+    tests += double(outfit.layer(1).stats().layer_tests);
+    contacts += double(outfit.layer(1).stats().layer_contacts);
+  }
+  const double n = double(state.iterations());
+  state.counters["layer_tests_per_step"] = tests / n;
+  state.counters["layer_contacts_per_step"] = contacts / n;
+}
+BENCHMARK_CAPTURE(BM_Outfit, tube_and_cape_apart, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Outfit, cape_over_tube, true)->Unit(benchmark::kMicrosecond);
+
 // --- bind time: classification + skin transfer, garments of 1k–100k on bodies of 5k–100k -------
 
 // A vertical cylinder body with about `vertices` vertices on a 3-joint chain.

@@ -343,8 +343,8 @@ Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
     const std::string& name = o.garments[i];
     if (ends_with(name, ".mhclo"))
       return refuse("--garment " + name + ": an outfit's outer layers are built-ins or garment files (a .mhclo goes first)");
-    SceneOptions plain = o;
-    plain.fit = false;
+    SceneOptions plain = o;  // --fit fits every garment file; its landmarks are the first garment's
+    plain.fit_landmarks.clear();
     Result<GarmentArg> layer = load_garment_arg(*scene->body, name, plain, nullptr, nullptr);
     if (!layer) return make_error(layer.error().code, "--garment " + name + ": " + layer.message());
     BuildSettings build;

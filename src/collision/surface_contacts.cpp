@@ -16,6 +16,7 @@ namespace {
 
 constexpr std::uint32_t kLeafSize = 4;
 constexpr int kMaxDepth = 64;
+constexpr Real kShallowDepth = Real(0.002);
 
 // A surface triangle at one instant: corners, unit normal (valid false when it has no area).
 struct Face {
@@ -30,6 +31,12 @@ struct Face {
     if (valid) n /= length;
   }
 };
+
+// Squared distance from p to the box (0 inside it).
+Real squared_distance(const Aabb& b, const Vec3& p) {
+  const Vec3 d = (b.min - p).cwiseMax(p - b.max).cwiseMax(Vec3::Zero());
+  return d.squaredNorm();
+}
 
 // Written out: Eigen's array form (Aabb::overlaps) costs twice the instructions in the traversal.
 bool overlap(const Aabb& a, const Aabb& b) {
@@ -150,15 +157,28 @@ bool SurfaceContacts::finish_frame(Real thickness, const Aabb& cloth) {
 // Particle p against the surface at this substep, once; true when it was moved.
 bool SurfaceContacts::resolve(std::uint32_t p, SVec3* x, SVec3* v, const SVec3* x_start, Real a0, Real a1, Real inv_h,
                               const CollisionSettings& settings, std::uint64_t& tests) const {
-  const Real thickness = settings.thickness, reach = thickness + m_depth;
+  // The full depth on the frame's last substep, whose result is the output; 2 mm before it (the
+  // crossing test keeps particles out between, and the full depth costs its reach's triangles).
+  const Real depth = a1 >= 1 ? m_depth : std::min(m_depth, kShallowDepth);
+  const Real thickness = settings.thickness, reach = thickness + depth;
   std::uint32_t stack[kMaxDepth];
   const Vec3 x0 = x_start[p].cast<Real>(), x1 = x[p].cast<Real>();
-  // Its path this substep, grown by how deep it is still seen, against the triangles' boxes over
-  // the frame (grown by the thickness).
+  // Candidates: the triangles whose boxes over the frame (grown by the thickness) its path this
+  // substep reaches, grown by 2 mm (what it can cross, or be near), and those that may hold a
+  // point nearer to it than `reach` and than the nearest so far (what it can be under): a
+  // best-first walk, the nearer child first.
   Aabb path;
-  path.min = x0.cwiseMin(x1).array() - m_depth;
-  path.max = x0.cwiseMax(x1).array() + m_depth;
-  // The face its path went through first, and the nearest point of the skin now.
+  const Real shallow = std::min(depth, kShallowDepth);
+  path.min = x0.cwiseMin(x1).array() - shallow;
+  path.max = x0.cwiseMax(x1).array() + shallow;
+  const bool deep = depth > shallow;  // else the path's boxes are all it needs
+  const auto wanted = [&](const Aabb& box, Real nearest_so_far) {
+    if (overlap(box, path)) return true;
+    if (!deep) return false;
+    const Real bound = std::min(nearest_so_far, reach);
+    return squared_distance(box, x1) < bound * bound;
+  };
+  // The face its path went through first, and the nearest point of the surface now.
   Real cross_tau = 2, cross_s1 = 0, nearest = std::numeric_limits<Real>::infinity();
   Vec3 cross_n = Vec3::Zero(), cross_motion = Vec3::Zero(), near_point = Vec3::Zero(), near_n = Vec3::Zero(),
        near_motion = Vec3::Zero();
@@ -167,15 +187,17 @@ bool SurfaceContacts::resolve(std::uint32_t p, SVec3* x, SVec3* v, const SVec3* 
   stack[top++] = 0;
   while (top > 0) {
     const Node& node = m_nodes[stack[--top]];
-    if (!overlap(node.box, path)) continue;
+    if (!wanted(node.box, nearest)) continue;
     if (node.count == 0) {
       if (top + 2 > kMaxDepth) continue;  // deeper than a median split of 2^32 triangles goes
-      stack[top++] = node.right;
-      stack[top++] = node.first;
+      const bool left_first =
+          !deep || squared_distance(m_nodes[node.first].box, x1) <= squared_distance(m_nodes[node.right].box, x1);
+      stack[top++] = left_first ? node.right : node.first;
+      stack[top++] = left_first ? node.first : node.right;
       continue;
     }
     for (std::uint32_t k = node.first; k < node.first + node.count; ++k) {
-      if (!overlap(m_triangle_box[k], path)) continue;
+      if (!wanted(m_triangle_box[k], nearest)) continue;
       ++tests;
       const std::uint32_t triangle = m_order[k];
       const Triangle& t = m_triangles[triangle];
@@ -239,8 +261,9 @@ bool SurfaceContacts::resolve(std::uint32_t p, SVec3* x, SVec3* v, const SVec3* 
   return true;
 }
 
-// Each particle resolved, and once more when it was moved: pushed out along one face's normal
-// at a crease, it can still be behind the next face (a frame later it was out; the metric saw it in).
+// Each particle resolved; on an open surface once more when it was moved: pushed out along one
+// face's normal at a crease of a garment, it can still be behind the next face (a frame later it
+// was out, but layer_penetrations saw it in).
 std::uint32_t SurfaceContacts::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const SVec3* x_start, Real a0, Real a1,
                                        Real h, const CollisionSettings& settings, std::uint64_t& tests) const {
   const Real inv_h = 1 / h;
@@ -248,7 +271,7 @@ std::uint32_t SurfaceContacts::collide(const SpringNetwork& net, SVec3* x, SVec3
   for (std::uint32_t p = 0; p < net.dynamic_count; ++p)
     if (resolve(p, x, v, x_start, a0, a1, inv_h, settings, tests)) {
       ++contacts;
-      (void)resolve(p, x, v, x_start, a0, a1, inv_h, settings, tests);
+      if (m_open) (void)resolve(p, x, v, x_start, a0, a1, inv_h, settings, tests);
     }
   return contacts;
 }

@@ -25,7 +25,8 @@ class SurfaceContacts {
  public:
   /// Builds the hierarchy over `triangles` at `rest` (wound outwards); `open` marks its boundary.
   /// A particle up to `depth` (m) beyond the thickness behind the surface is still seen and
-  /// pushed out; a deeper one is not (each substep's tests reach that far around its path).
+  /// pushed out on the frame's last substep (its tests reach that far around its path; the
+  /// substeps before it reach 2 mm at most); a deeper one is not.
   void init(Span<const Vec3> rest, Span<const Triangle> triangles, bool open, Real depth);
   bool empty() const { return m_nodes.empty(); }
 
