@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "detail/closest_point.h"
+#include "detail/median_split_tree.h"
 
 namespace clothsim::detail {
 
@@ -81,50 +82,15 @@ void SelfCollision::init(const SpringNetwork& net, const SelfCollisionSettings& 
 // Top-down median splits of the rest triangles' centres along their box's longest axis.
 void SelfCollision::build_tree(const SpringNetwork& net) {
   const std::size_t n = net.triangles.size();
-  m_nodes.clear();
-  if (n == 0) return;
   std::vector<Vec3> centre(n);
   for (std::size_t t = 0; t < n; ++t) {
     const Triangle& tri = net.triangles[t];
     centre[t] = (net.rest_positions[tri.v[0]] + net.rest_positions[tri.v[1]] + net.rest_positions[tri.v[2]]) / 3;
-    m_order[t] = static_cast<std::uint32_t>(t);
   }
-  m_nodes.reserve(2 * (n / kLeafSize + 1));
-  struct Pending {
-    std::uint32_t node, first, count;
-  };
-  std::vector<Pending> pending;
-  m_nodes.emplace_back();
-  pending.push_back({0, 0, static_cast<std::uint32_t>(n)});
-  while (!pending.empty()) {
-    const Pending job = pending.back();
-    pending.pop_back();
-    m_nodes[job.node].slot_begin = job.first;
-    m_nodes[job.node].slot_end = job.first + job.count;
-    if (job.count <= kLeafSize) {
-      m_nodes[job.node].first = job.first;
-      m_nodes[job.node].count = job.count;
-      continue;
-    }
-    Vec3 lo = centre[m_order[job.first]], hi = lo;
-    for (std::uint32_t k = job.first; k < job.first + job.count; ++k) {
-      lo = lo.cwiseMin(centre[m_order[k]]);
-      hi = hi.cwiseMax(centre[m_order[k]]);
-    }
-    Eigen::Index axis = 0;
-    (hi - lo).maxCoeff(&axis);
-    const auto begin = m_order.begin() + job.first, middle = begin + job.count / 2, end = begin + job.count;
-    std::nth_element(begin, middle, end, [&](std::uint32_t a, std::uint32_t b) {
-      return centre[a][axis] != centre[b][axis] ? centre[a][axis] < centre[b][axis] : a < b;
-    });
-    const auto left = static_cast<std::uint32_t>(m_nodes.size());
-    m_nodes.emplace_back();
-    m_nodes.emplace_back();
-    m_nodes[job.node].first = left;
-    m_nodes[job.node].right = left + 1;
-    pending.push_back({left + 1, job.first + job.count / 2, job.count - job.count / 2});
-    pending.push_back({left, job.first, job.count / 2});
-  }
+  build_median_split_tree(centre, kLeafSize, m_order, m_nodes, [](Node& node, std::uint32_t first, std::uint32_t count) {
+    node.slot_begin = first;
+    node.slot_end = first + count;
+  });
 }
 
 // Per dynamic particle, the slots of the triangles it is never tested against: those around it

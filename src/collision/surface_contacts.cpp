@@ -8,6 +8,7 @@
 
 #include "collision/contact_response.h"
 #include "detail/closest_point.h"
+#include "detail/median_split_tree.h"
 #include "detail/mesh_boundary.h"
 
 namespace clothsim::detail {
@@ -67,38 +68,8 @@ void SurfaceContacts::init(Span<const Vec3> rest, Span<const Triangle> triangles
   for (std::size_t t = 0; t < n; ++t) {
     const Triangle& tri = m_triangles[t];
     centre[t] = (rest[tri.v[0]] + rest[tri.v[1]] + rest[tri.v[2]]) / 3;
-    m_order[t] = static_cast<std::uint32_t>(t);
   }
-  struct Pending {
-    std::uint32_t node, first, count;
-  };
-  std::vector<Pending> pending{{0, 0, static_cast<std::uint32_t>(n)}};
-  m_nodes.reserve(2 * (n / kLeafSize + 1));
-  m_nodes.emplace_back();
-  while (!pending.empty()) {
-    const Pending job = pending.back();
-    pending.pop_back();
-    if (job.count <= kLeafSize) {
-      m_nodes[job.node].first = job.first;
-      m_nodes[job.node].count = job.count;
-      continue;
-    }
-    Aabb box;
-    for (std::uint32_t k = job.first; k < job.first + job.count; ++k) box.grow(centre[m_order[k]]);
-    Eigen::Index axis = 0;
-    box.extent().maxCoeff(&axis);
-    const auto begin = m_order.begin() + job.first, middle = begin + job.count / 2, end = begin + job.count;
-    std::nth_element(begin, middle, end, [&](std::uint32_t a, std::uint32_t b) {
-      return centre[a][axis] != centre[b][axis] ? centre[a][axis] < centre[b][axis] : a < b;
-    });
-    const auto left = static_cast<std::uint32_t>(m_nodes.size());
-    m_nodes.emplace_back();
-    m_nodes.emplace_back();
-    m_nodes[job.node].first = left;
-    m_nodes[job.node].right = left + 1;
-    pending.push_back({left + 1, job.first + job.count / 2, job.count - job.count / 2});
-    pending.push_back({left, job.first, job.count / 2});
-  }
+  build_median_split_tree(centre, kLeafSize, m_order, m_nodes, [](Node&, std::uint32_t, std::uint32_t) {});
 }
 
 void SurfaceContacts::carry_start(const Transform& carry) {
