@@ -284,9 +284,11 @@ StepResult advance(Simulation& m, const Pose& pose, Real dt) {
       body_collide = m.body_surface.finish_frame(s.collision.thickness, cloth);
     }
     for (Simulation::InnerLayer& layer : m.inner_layers) {
-      // Its output now (it stepped first), seen from this garment's origin.
-      const Vec3 shift = (layer.garment->state.origin - st.origin).cast<Real>();
-      const std::vector<Vec3>& from = layer.garment->state.positions;
+      // Its output now (it stepped first; its rest shape before its first step), seen from this
+      // garment's origin (the difference in double).
+      const SimulationState& under = layer.garment->state;
+      const Vec3 shift = (under.origin - st.origin).cast<Real>();
+      const std::vector<Vec3>& from = under.initialized ? under.positions : layer.garment->asset->mesh.positions;
       std::vector<Vec3>& to = layer.surface.start_frame();
       for (std::size_t i = 0; i < to.size(); ++i) to[i] = from[i] + shift;
       layer.active = layer.surface.finish_frame(s.collision.thickness, cloth);

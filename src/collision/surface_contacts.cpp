@@ -52,6 +52,7 @@ bool overlap(const Aabb& a, const Aabb& b) {
 void SurfaceContacts::init(Span<const Vec3> rest, Span<const Triangle> triangles, bool open, Real depth) {
   m_triangles.assign(triangles.begin(), triangles.end());
   m_depth = depth;
+  m_open = open;
   m_nodes.clear();
   m_have_start = false;
   const std::size_t n = m_triangles.size();
@@ -61,7 +62,6 @@ void SurfaceContacts::init(Span<const Vec3> rest, Span<const Triangle> triangles
   m_triangle_box.resize(n);
   m_boundary.assign(n, 0);
   if (n == 0) return;
-  m_open = open;
   m_vertex_normal.assign(open ? rest.size() : 0, Vec3::Zero());
   if (open) m_boundary = boundary_bits(m_triangles, rest.size());
   std::vector<Vec3> centre(n);
@@ -113,7 +113,7 @@ bool SurfaceContacts::finish_frame(Real thickness, const Aabb& cloth) {
   m_have_start = true;
   if (m_nodes.empty()) return false;
   refit(thickness);
-  if (!m_boundary.empty() && m_open) {  // each corner's normal: the sum of its faces' now
+  if (m_open) {  // each corner's normal: the sum of its faces' now
     std::fill(m_vertex_normal.begin(), m_vertex_normal.end(), Vec3::Zero());
     for (const Triangle& t : m_triangles) {
       const Vec3 n = (m_end[t.v[1]] - m_end[t.v[0]]).cross(m_end[t.v[2]] - m_end[t.v[0]]);
