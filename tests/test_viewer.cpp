@@ -17,7 +17,7 @@ namespace {
 
 struct Screenshot {
   int width = 0, height = 0;
-  int garment = 0, body = 0;  ///< Pixels of each.
+  int garment = 0, body = 0, outer = 0;  ///< Pixels of each (outer: an outfit's blue garment).
   int top = -1, bottom = -1;  ///< First and last row that is not background.
   double figure_height() const { return top < 0 ? 0 : double(bottom - top + 1) / height; }
 };
@@ -44,6 +44,7 @@ bool read_screenshot(const std::filesystem::path& png, Screenshot& out) {
       const unsigned char* p = pixels + 3 * (y * out.width + x);
       const int r = p[0], g = p[1], b = p[2];
       if (r > 100 && g < 90 && b < 90) ++out.garment;                                      // the red cloth
+      if (b > 100 && b > r + 50 && b > g + 20) ++out.outer;                               // an outfit's blue layer
       if (std::abs(r - g) < 12 && std::abs(g - b) < 16 && r > 40 && r < 170) ++out.body;  // the grey body
       if (std::abs(r - 237) > 24 || std::abs(g - 240) > 24 || std::abs(b - 245) > 24) {  // not the background
         if (out.top < 0) out.top = y;
@@ -77,6 +78,15 @@ TEST(Viewer, ScreenshotUnderXvfbShowsTheCharacterAndTheGarment) {
 }
 
 // A 1.5 m glTF character and a 4.5-unit one are both framed to fill most of the frame's height.
+// An outfit: the skirt drawn red, the t-shirt over it blue.
+TEST(Viewer, AnOutfitDrawsEveryGarment) {
+  const Screenshot one = screenshot("--garment skirt --frames 30", "skirt");
+  const Screenshot both = screenshot("--garment skirt --garment tshirt --frames 30", "outfit");
+  EXPECT_GT(both.garment, 500) << "skirt pixels";
+  EXPECT_EQ(one.outer, 0) << "blue pixels without the t-shirt";
+  EXPECT_GT(both.outer, 1000) << "t-shirt pixels";
+}
+
 TEST(Viewer, RealCharactersOfAnySizeFillTheFrame) {
   const std::filesystem::path cesium = clothsim::test::data_file("khronos-gltf/CesiumMan/CesiumMan.glb");
   const std::filesystem::path robot = clothsim::test::data_file("raylib/robot.glb");

@@ -218,9 +218,6 @@ int main(int argc, char** argv) {
   Result<scenes::Scene> made = scenes::make_scene(app, scene_options);
   if (!made) return std::fprintf(stderr, "clothsim-viewer: %s\n", made.message().c_str()), kExitBadInput;
   scenes::Scene& scene = made.value();
-  if (!scene.outer_layers.empty())
-    return std::fprintf(stderr, "clothsim-viewer: several --garment: the viewer shows one garment (clothsim-demo simulates outfits)\n"),
-           kExitBadInput;
   GarmentSettings settings = scene.settings;
   if (!integrator_name.empty() && !integrator_from_string(integrator_name, settings.integrator))
     return std::fprintf(stderr, "clothsim-viewer: unknown integrator '%s'\n", integrator_name.c_str()), kExitBadInput;
@@ -234,11 +231,16 @@ int main(int argc, char** argv) {
     settings.wind.gust_amplitude = 0.3f;
     settings.wind.turbulence = 0.2f;
   }
-  Result<Garment> created = Garment::create(scene.asset, settings);
-  if (!created) return std::fprintf(stderr, "clothsim-viewer: %s\n", created.message().c_str()), kExitBadInput;
-  Garment& garment = created.value();
-  if (Status s = garment.set_body_collider(scene.body_collider); !s)
-    return std::fprintf(stderr, "clothsim-viewer: %s\n", s.message().c_str()), kExitBadInput;
+  // One garment, or an outfit (--garment given several times), the scene's garment innermost.
+  Outfit outfit;
+  for (std::size_t i = 0; i <= scene.outer_layers.size(); ++i) {
+    Result<Garment> created = Garment::create(i == 0 ? scene.asset : scene.outer_layers[i - 1], settings);
+    if (!created) return std::fprintf(stderr, "clothsim-viewer: %s\n", created.message().c_str()), kExitBadInput;
+    Status s = outfit.add(std::move(created.value()));
+    if (s) s = outfit.layer(i).set_body_collider(scene.body_collider);
+    if (!s) return std::fprintf(stderr, "clothsim-viewer: %s\n", s.message().c_str()), kExitBadInput;
+  }
+  Garment& garment = outfit.layer(0);
 
   if (!glfwInit()) return std::fprintf(stderr, "clothsim-viewer: no display (try xvfb-run)\n"), kExitBadInput;
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
@@ -264,6 +266,12 @@ int main(int argc, char** argv) {
   glLinkProgram(program);
   DrawBuffer body_draw, cloth_draw, lines_draw, triangles_draw;
   for (DrawBuffer* b : {&body_draw, &cloth_draw, &lines_draw, &triangles_draw}) b->create();
+  std::vector<DrawBuffer> layer_draw(outfit.size() - 1);  // an outfit's outer garments
+  std::vector<std::vector<std::uint32_t>> layer_idx(layer_draw.size());
+  for (std::size_t i = 0; i < layer_draw.size(); ++i) {
+    layer_draw[i].create();
+    for (const Triangle& t : outfit.layer(i + 1).asset().mesh.triangles) layer_idx[i].insert(layer_idx[i].end(), {t.v[0], t.v[1], t.v[2]});
+  }
 
   const GarmentAsset& asset = *scene.asset;
   // --sim-vertices: the given garment is drawn, on the simulated coarse one.
@@ -308,7 +316,7 @@ int main(int argc, char** argv) {
     if (!paused) {
       sim_time += double(dt);
       scene.pose_at(sim_time, pose);
-      (void)garment.step(pose, dt);
+      (void)outfit.step(pose, dt);
       ++frame;
     }
     // Orbit camera following the cloth.
@@ -326,6 +334,7 @@ int main(int argc, char** argv) {
     if (scene.body) skin_mesh(scene.body->skin, scene.body->skeleton, pose, SkinningMethod::kLinearBlend, body_x, &body_n);
     // The camera looks at the character (the body, else the cloth) and is fitted to its size once.
     Aabb box = compute_bounds(garment.positions());
+    for (std::size_t i = 1; i < outfit.size(); ++i) box.grow(compute_bounds(outfit.layer(i).positions()));
     if (scene.body) box.grow(compute_bounds(body_x));
     int fw, fh;
     glfwGetFramebufferSize(window, &fw, &fh);
@@ -366,6 +375,13 @@ int main(int argc, char** argv) {
       colours.assign(x.size(), Vec3(0.80f, 0.22f, 0.25f));
       cloth_draw.upload({x.begin(), x.end()}, {n.begin(), n.end()}, colours, cloth_idx);
       cloth_draw.draw(GL_TRIANGLES);
+    }
+    for (std::size_t i = 0; i < layer_draw.size(); ++i) {  // outer garments: blue, then green
+      const Garment& layer = outfit.layer(i + 1);
+      const Span<const Vec3> x = layer.positions(), n = layer.normals();
+      colours.assign(x.size(), i % 2 == 0 ? Vec3(0.22f, 0.42f, 0.80f) : Vec3(0.30f, 0.68f, 0.35f));
+      layer_draw[i].upload({x.begin(), x.end()}, {n.begin(), n.end()}, colours, layer_idx[i]);
+      layer_draw[i].draw(GL_TRIANGLES);
     }
     if (!debug.line_idx.empty()) {
       glUniform1i(glGetUniformLocation(program, "lit"), 0);
@@ -414,7 +430,7 @@ int main(int argc, char** argv) {
     if (changed) {
       settings.integrator = integrators()[static_cast<std::size_t>(integrator)].integrator;
       set_iterations(settings, iterations_slider);
-      (void)garment.set_settings(settings);
+      for (std::size_t i = 0; i < outfit.size(); ++i) (void)outfit.layer(i).set_settings(settings);
     }
     ImGui::Checkbox("regions", &show_regions);
     ImGui::SameLine();
