@@ -29,7 +29,8 @@ struct BodyColliderMesh {
 
 /// From the body's skin and skeleton (validate_body's checks). The skin should be closed, as a
 /// character's usually is: a particle is inside when it is behind the nearest triangle, and one
-/// found deeper than the thickness plus 1 cm and its frame's travel is not seen.
+/// deeper than the thickness plus 2 mm and its substep's travel is not seen (the sweep keeps
+/// particles from getting there).
 Result<std::shared_ptr<const BodyColliderMesh>> make_body_collider(const Body& body);
 
 /// Checks a mesh made by hand: one weight set per position, triangles and joints in range,

@@ -80,7 +80,7 @@ struct FastMassSpringSettings {
 
 /// Collisions of the loose particles with the asset's proxies.
 struct CollisionSettings {
-  bool enabled = true;  ///< Off: no contacts of any kind (proxies, body surface, world colliders).
+  bool enabled = true;  ///< Off: no contacts of any kind (proxies, body surface, inner layers, world colliders).
   /// The asset's proxies. Off with a body collider (Garment::set_body_collider) to keep the cloth
   /// out of the skin alone.
   bool proxies = true;
