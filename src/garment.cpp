@@ -165,10 +165,10 @@ Status Garment::set_body_collider(std::shared_ptr<const BodyColliderMesh> body) 
       return make_error(ErrorCode::kInvalidArgument, "set_body_collider: made for " + std::to_string(body->joint_count) +
                                                          " joints, the garment's skeleton has " +
                                                          std::to_string(m_impl->asset->joint_count));
+    // 2 mm beyond the thickness: the crossing test keeps particles out, and more depth costs
+    // (benchmarks/results/2026-12-24-body-collider.md).
+    m_impl->body_surface.init(body->positions, body->triangles, false, Real(0.002));
   }
-  // 2 mm beyond the thickness: the crossing test keeps particles out, and more depth costs
-  // (benchmarks/results/2026-12-24-body-collider.md).
-  if (body) m_impl->body_surface.init(body->positions, body->triangles, false, Real(0.002));
   m_impl->body_mesh = std::move(body);
   return {};
 }

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "clothsim/skinning.h"
+#include "collision/contact_response.h"
 #include "detail/profile_zone.h"
 #include "simulation.h"
 
@@ -47,19 +48,30 @@ FramePlan plan_frame(Real dt, const GarmentSettings& s, std::uint32_t& warnings)
 
 IndexRange all(std::size_t n) { return IndexRange{0, n}; }
 
-// The loose particles' bounds over a frame: where they are, grown as cluster_bounds grows a
-// cluster's (1.5× the fastest one's travel, a free fall, 1 cm).
-Aabb cloth_reach(const SpringNetwork& net, const SVec3* x, const SVec3* v, Real dt, const GarmentSettings& s) {
-  Aabb box;
-  Real vmax2 = 0;
-  for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
-    box.grow(x[p].cast<Real>());
-    vmax2 = std::max(vmax2, static_cast<Real>(v[p].squaredNorm()));
+// Once a frame, the moving surfaces the loose cloth keeps out of: the body's skin skinned with
+// this step's matrices, and each inner garment's output now (it stepped first; its rest shape
+// before its first step) seen from this garment's origin. Sets which of them the cloth can reach.
+void begin_surfaces(Simulation& m, Real dt, bool& body_collide, bool& layers_collide) {
+  const SpringNetwork& net = m.asset->network;
+  const GarmentSettings& s = m.settings;
+  SimulationState& st = m.state;
+  body_collide = layers_collide = false;
+  if (!s.collision.enabled || net.dynamic_count == 0 || (!m.body_mesh && m.inner_layers.empty())) return;
+  const Aabb cloth = particle_bounds(0, net.dynamic_count, st.x.data(), st.v.data(), dt, s.gravity.norm(), 0);
+  if (m.body_mesh) {
+    skin_linear_blend(Span<const Transform>(m.scratch.skin.data(), m.asset->joint_count), m.body_mesh->weights,
+                      m.body_mesh->positions, {}, m.body_surface.start_frame(), {});
+    body_collide = m.body_surface.finish_frame(s.collision.thickness, cloth);
   }
-  const Real margin = Real(1.5) * std::sqrt(vmax2) * dt + s.gravity.norm() * dt * dt + Real(0.01);
-  box.min.array() -= margin;
-  box.max.array() += margin;
-  return box;
+  for (Simulation::InnerLayer& layer : m.inner_layers) {
+    const SimulationState& under = layer.garment->state;
+    const Vec3 shift = (under.origin - st.origin).cast<Real>();  // the difference in double
+    const std::vector<Vec3>& from = under.initialized ? under.positions : layer.garment->asset->mesh.positions;
+    std::vector<Vec3>& to = layer.surface.start_frame();
+    for (std::size_t i = 0; i < to.size(); ++i) to[i] = from[i] + shift;
+    layer.active = layer.surface.finish_frame(s.collision.thickness, cloth);
+    layers_collide = layers_collide || layer.active;
+  }
 }
 
 // The substeps of one frame; returns the collide stage's time (µs).
@@ -276,25 +288,7 @@ StepResult advance(Simulation& m, const Pose& pose, Real dt) {
                              m.world_contacts.begin_frame(*m.world, st.origin, net, st.x.data(), st.v.data(), plan.dt, s);
   if (after_reset || first_step) forget_surface_motion(m);
   bool body_collide = false, layers_collide = false;
-  if (s.collision.enabled && net.dynamic_count > 0 && (m.body_mesh || !m.inner_layers.empty())) {
-    const Aabb cloth = cloth_reach(net, st.x.data(), st.v.data(), plan.dt, s);
-    if (m.body_mesh) {
-      skin_linear_blend(Span<const Transform>(m.scratch.skin.data(), m.asset->joint_count), m.body_mesh->weights,
-                        m.body_mesh->positions, {}, m.body_surface.start_frame(), {});
-      body_collide = m.body_surface.finish_frame(s.collision.thickness, cloth);
-    }
-    for (Simulation::InnerLayer& layer : m.inner_layers) {
-      // Its output now (it stepped first; its rest shape before its first step), seen from this
-      // garment's origin (the difference in double).
-      const SimulationState& under = layer.garment->state;
-      const Vec3 shift = (under.origin - st.origin).cast<Real>();
-      const std::vector<Vec3>& from = under.initialized ? under.positions : layer.garment->asset->mesh.positions;
-      std::vector<Vec3>& to = layer.surface.start_frame();
-      for (std::size_t i = 0; i < to.size(); ++i) to[i] = from[i] + shift;
-      layer.active = layer.surface.finish_frame(s.collision.thickness, cloth);
-      layers_collide = layers_collide || layer.active;
-    }
-  }
+  begin_surfaces(m, plan.dt, body_collide, layers_collide);
   const auto t_proxies = Clock::now();
   zone_end("clothsim.proxies");
 

@@ -206,6 +206,36 @@ TEST(Allocation, WorldCollidersAllocateNothingUnlessTheSetGrows) {
   EXPECT_EQ(counted, 0);
 }
 
+// The body's skin as the collider, and a cape over a tube: their trees, skinned positions and
+// normals are sized when they are set.
+TEST(Allocation, BodyColliderAndOutfitAllocateNothing) {
+  auto scene = scenes::make_scene("character");
+  ASSERT_TRUE(scene.ok()) << scene.message();
+  const Body& body = *scene->body;
+  Outfit outfit;
+  for (const char* name : {"tube", "cape"}) {
+    auto asset = build_garment(body, make_builtin_garment(body, name).value());
+    ASSERT_TRUE(asset.ok()) << asset.message();
+    ASSERT_TRUE(outfit.add(Garment::create(asset.value(), scene->settings).value()).ok());
+  }
+  ASSERT_TRUE(outfit.layer(0).set_body_collider(make_body_collider(body).value()).ok());
+  Pose pose;
+  long counted = 0;
+  std::uint64_t contacts = 0;
+  for (int f = 0; f < 40; ++f) {
+    scene->pose_at((f + 1) / scene->fps, pose);
+    g_allocations = 0;
+    g_counting = f >= 2;
+    const StepResult r = outfit.step(pose, 1 / scene->fps);
+    g_counting = false;
+    counted += g_allocations.load();
+    EXPECT_TRUE(r.ok());
+    contacts += outfit.layer(0).stats().body_contacts + outfit.layer(1).stats().layer_contacts;
+  }
+  EXPECT_GT(contacts, 0u);
+  EXPECT_EQ(counted, 0);
+}
+
 // Their contact handling (implicit Euler's CG filter, fast mass-spring's held solve) fills
 // lists sized at creation; the character touches its body from frame 6 on.
 TEST(Allocation, ImplicitSolversWithContactsAllocateNothing) {

@@ -16,13 +16,13 @@
 
 namespace clothsim::detail {
 
-/// Cluster c's particles now, grown by how far they can travel in dt (1.5× the fastest one's
+/// Particles [first, last) now, grown by how far they can travel in dt (1.5× the fastest one's
 /// speed, plus a free fall from rest under gravity `g`) and by `thickness` and 1 cm.
-inline Aabb cluster_bounds(const SpringNetwork& net, std::size_t c, const SVec3* x, const SVec3* v, Real dt, Real g,
-                           Real thickness) {
+inline Aabb particle_bounds(std::uint32_t first, std::uint32_t last, const SVec3* x, const SVec3* v, Real dt, Real g,
+                            Real thickness) {
   Aabb box;
   Real vmax2 = 0;
-  for (std::uint32_t p = net.cluster_begin[c]; p < net.cluster_begin[c + 1]; ++p) {
+  for (std::uint32_t p = first; p < last; ++p) {
     box.grow(x[p].cast<Real>());
     vmax2 = std::max(vmax2, static_cast<Real>(v[p].squaredNorm()));
   }
@@ -30,6 +30,12 @@ inline Aabb cluster_bounds(const SpringNetwork& net, std::size_t c, const SVec3*
   box.min.array() -= margin;
   box.max.array() += margin;
   return box;
+}
+
+/// Cluster c's particles, as particle_bounds grows them.
+inline Aabb cluster_bounds(const SpringNetwork& net, std::size_t c, const SVec3* x, const SVec3* v, Real dt, Real g,
+                           Real thickness) {
+  return particle_bounds(net.cluster_begin[c], net.cluster_begin[c + 1], x, v, dt, g, thickness);
 }
 
 /// x0: the particle at the substep's start; x1: now (x[p] as float); target and n: the contact;

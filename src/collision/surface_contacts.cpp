@@ -196,7 +196,7 @@ bool SurfaceContacts::resolve(std::uint32_t p, SVec3* x, SVec3* v, const SVec3* 
         nearest = d;
         near_point = q;
         near_n = f1.n;
-        if (!m_vertex_normal.empty()) {  // an open surface: the side by its smooth normal there
+        if (m_open) {  // an open surface: the side by its smooth normal there
           const Vec3 smooth = bary[0] * m_vertex_normal[t.v[0]] + bary[1] * m_vertex_normal[t.v[1]] + bary[2] * m_vertex_normal[t.v[2]];
           const Real length = smooth.norm();
           if (length > Real(1e-6)) near_n = smooth / length;
