@@ -51,6 +51,14 @@ SReal cone_cos(SVec3& axis, const SVec3* normals, std::uint32_t count) {
   return lowest;
 }
 
+// Whether a cone (cosine `cone` of its half-angle) around an axis at cosine `c` from `axis`
+// lies within kFlatCos of `axis`: angle + half-angle < 60°, i.e. c·cone − sin·sin > 1/2, squared
+// so that no square root is taken (both sides are then non-negative).
+bool within_flat(SReal c, SReal cone) {
+  const SReal lhs = c * cone - kFlatCos;
+  return cone > kFlatCos && lhs > 0 && lhs * lhs > (1 - c * c) * (1 - cone * cone);
+}
+
 // cos(angle(axis, child axis) + child half-angle), or -1 past a half-turn.
 SReal widened_cos(const SVec3& axis, const SVec3& child_axis, SReal child_cos) {
   const SReal c = std::clamp(axis.dot(child_axis), SReal(-1), SReal(1));
@@ -69,7 +77,6 @@ void SelfCollision::init(const SpringNetwork& net, const SelfCollisionSettings& 
   m_triangle_box.resize(n);
   m_triangle_normal.resize(n);
   m_slot_begin.assign(n + 1, 0);
-  m_stamp.assign(n, 0);
   m_pairs.resize(kPairsPerParticle * std::size_t(net.dynamic_count) + 64);
   m_sorted_pairs.resize(m_pairs.size());
   m_exclusion = exclusion_of(settings);
@@ -112,9 +119,7 @@ void SelfCollision::build_exclusions(const SpringNetwork& net) {
   if (!m_nodes.empty()) refit(net, rest.data(), rest.data(), m_exclusion);
   m_excluded_begin.assign(n + 1, 0);
   m_excluded.clear();
-  m_home.assign(n, std::numeric_limits<std::uint32_t>::max());
-  for (std::uint32_t p = 0; p < n; ++p)
-    if (!around[p].empty()) m_home[p] = around[p][0];
+  assign_owners(net, around);
   std::vector<std::uint32_t> list, stack;
   for (std::uint32_t p = 0; p < n; ++p) {
     list.clear();
@@ -142,6 +147,57 @@ void SelfCollision::build_exclusions(const SpringNetwork& net) {
     list.erase(std::unique(list.begin(), list.end()), list.end());
     m_excluded.insert(m_excluded.end(), list.begin(), list.end());
     m_excluded_begin[p + 1] = static_cast<std::uint32_t>(m_excluded.size());
+  }
+}
+
+// Each dynamic particle is owned by the leaf that holds its first triangle (the pair walk
+// tests a leaf's particles against the triangles of the leaves near it), and each leaf lists
+// the leaves that share a corner with it (whether two nodes are connected), leaves ranked in
+// slot order so that a node's leaves are one run of ranks.
+void SelfCollision::assign_owners(const SpringNetwork& net, const std::vector<std::vector<std::uint32_t>>& around) {
+  std::vector<std::uint32_t> leaf_of(m_order.size(), 0);
+  for (std::size_t i = 0; i < m_nodes.size(); ++i)
+    for (std::uint32_t k = m_nodes[i].first; m_nodes[i].count > 0 && k < m_nodes[i].first + m_nodes[i].count; ++k)
+      leaf_of[k] = static_cast<std::uint32_t>(i);
+  std::vector<std::uint32_t> owners(m_nodes.size() + 1, 0);
+  for (std::uint32_t p = 0; p < net.dynamic_count; ++p)
+    if (!around[p].empty()) ++owners[leaf_of[around[p][0]] + 1];
+  for (std::size_t i = 1; i < owners.size(); ++i) owners[i] += owners[i - 1];
+  m_owned.assign(owners.back(), 0);
+  m_path_box.resize(m_owned.size());
+  for (std::size_t i = 0; i < m_nodes.size(); ++i) {
+    m_nodes[i].owned_begin = owners[i];
+    m_nodes[i].owned_end = owners[i];
+  }
+  for (std::uint32_t p = 0; p < net.dynamic_count; ++p)
+    if (!around[p].empty()) m_owned[m_nodes[leaf_of[around[p][0]]].owned_end++] = p;
+  std::vector<std::uint32_t> rank_of_slot(m_order.size(), 0);
+  std::uint32_t leaves = 0;
+  std::vector<std::uint32_t> by_slot;
+  for (std::size_t i = 0; i < m_nodes.size(); ++i)
+    if (m_nodes[i].count > 0) by_slot.push_back(static_cast<std::uint32_t>(i));
+  std::sort(by_slot.begin(), by_slot.end(), [&](std::uint32_t l, std::uint32_t r) { return m_nodes[l].first < m_nodes[r].first; });
+  for (std::uint32_t i : by_slot) {
+    for (std::uint32_t k = m_nodes[i].first; k < m_nodes[i].first + m_nodes[i].count; ++k) rank_of_slot[k] = leaves;
+    ++leaves;
+  }
+  for (Node& node : m_nodes) {
+    node.leaf_begin = rank_of_slot[node.slot_begin];
+    node.leaf_end = rank_of_slot[node.slot_end - 1] + 1;
+  }
+  m_touching_begin.assign(leaves + 1, 0);
+  m_touching.clear();
+  std::vector<std::uint32_t> list;
+  for (std::uint32_t r = 0; r < leaves; ++r) {
+    const Node& leaf = m_nodes[by_slot[r]];
+    list.clear();
+    for (std::uint32_t k = leaf.first; k < leaf.first + leaf.count; ++k)
+      for (std::uint32_t c : net.triangles[m_order[k]].v)
+        for (std::uint32_t j : around[c]) list.push_back(rank_of_slot[j]);
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+    m_touching.insert(m_touching.end(), list.begin(), list.end());
+    m_touching_begin[r + 1] = static_cast<std::uint32_t>(m_touching.size());
   }
 }
 
@@ -212,15 +268,46 @@ void SelfCollision::refit(const SpringNetwork& net, const SVec3* x, const SVec3*
       const Node& l = m_nodes[node.first];
       const Node& r = m_nodes[node.right];
       node.box = Box{l.box.lo.cwiseMin(r.box.lo), l.box.hi.cwiseMax(r.box.hi)};
+      node.cone_cos = -1;
+      // Cones only ever decide flatness: a node over a child that is not flat is not flat.
+      if (l.cone_cos <= kFlatCos || r.cone_cos <= kFlatCos) continue;
       node.axis = l.axis + r.axis;
       const SReal length = node.axis.norm();
-      node.cone_cos = -1;
-      if (length > SReal(1e-12) && l.cone_cos > -1 && r.cone_cos > -1) {
+      if (length > SReal(1e-12)) {
         node.axis /= length;
         node.cone_cos = std::min(widened_cos(node.axis, l.axis, l.cone_cos), widened_cos(node.axis, r.axis, r.cone_cos));
       }
     }
   }
+}
+
+// Whether the union of two nodes' triangles has its normals within the flat cone around one
+// axis: each node's own, or the bisector of the two.
+bool SelfCollision::flat_union(const Node& a, const Node& b) {
+  if (a.cone_cos <= kFlatCos || b.cone_cos <= kFlatCos) return false;
+  const SReal c = a.axis.dot(b.axis);
+  if (within_flat(c, b.cone_cos) || within_flat(c, a.cone_cos)) return true;  // around one node's axis
+  // Around the bisector of the two axes, at cos(half their angle) from each.
+  const SReal half = std::sqrt(std::max(SReal(0), (1 + c) / 2));
+  return within_flat(half, a.cone_cos) && within_flat(half, b.cone_cos);
+}
+
+// Whether a triangle of one node shares a corner with a triangle of the other: the smaller
+// node's leaves looked up in the sorted lists of the leaves they touch.
+bool SelfCollision::connected(const Node& a, const Node& b) const {
+  const bool a_smaller = a.leaf_end - a.leaf_begin <= b.leaf_end - b.leaf_begin;
+  const Node& small = a_smaller ? a : b;
+  const Node& large = a_smaller ? b : a;
+  for (std::uint32_t r = small.leaf_begin; r < small.leaf_end; ++r) {
+    const auto begin = m_touching.begin() + m_touching_begin[r], end = m_touching.begin() + m_touching_begin[r + 1];
+    const auto at = std::lower_bound(begin, end, large.leaf_begin);
+    if (at != end && *at < large.leaf_end) return true;
+  }
+  return false;
+}
+
+bool SelfCollision::excluded(std::uint32_t p, std::uint32_t slot) const {
+  return std::binary_search(m_excluded.begin() + m_excluded_begin[p], m_excluded.begin() + m_excluded_begin[p + 1], slot);
 }
 
 std::uint32_t SelfCollision::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const SVec3* x_start, SReal h,
@@ -229,6 +316,22 @@ std::uint32_t SelfCollision::collide(const SpringNetwork& net, SVec3* x, SVec3* 
   if (n == 0 || m_nodes.empty()) return 0;
   const SReal thickness = settings.thickness;
   refit(net, x, x_start, thickness);
+  // Every owned particle's path this substep, and per node the box of its particles' paths.
+  for (std::size_t i = m_nodes.size(); i-- > 0;) {
+    Node& node = m_nodes[i];
+    if (node.count == 0) {
+      node.owned_box = Box{m_nodes[node.first].owned_box.lo.cwiseMin(m_nodes[node.right].owned_box.lo),
+                           m_nodes[node.first].owned_box.hi.cwiseMax(m_nodes[node.right].owned_box.hi)};
+      continue;
+    }
+    node.owned_box = Box{SVec3::Constant(std::numeric_limits<SReal>::infinity()), SVec3::Constant(-std::numeric_limits<SReal>::infinity())};
+    for (std::uint32_t k = node.owned_begin; k < node.owned_end; ++k) {
+      const std::uint32_t p = m_owned[k];
+      m_path_box[k] = Box{x[p].cwiseMin(x_start[p]), x[p].cwiseMax(x_start[p])};
+      node.owned_box.lo = node.owned_box.lo.cwiseMin(m_path_box[k].lo);
+      node.owned_box.hi = node.owned_box.hi.cwiseMax(m_path_box[k].hi);
+    }
+  }
   const SReal inv_h = 1 / h;
   std::uint32_t contacts = 0;
   std::size_t pairs = 0;
@@ -236,29 +339,60 @@ std::uint32_t SelfCollision::collide(const SpringNetwork& net, SVec3* x, SVec3* 
     contacts += resolve_pairs(net, pairs, x, v, x_start, inv_h, thickness, SReal(settings.friction));
     pairs = 0;
   };
-  std::uint32_t stack[kMaxDepth];
-  for (std::uint32_t p = 0; p < n; ++p) {
-    // The particle's path this substep against the triangles' swept boxes (grown by the thickness).
-    const Box path{x[p].cwiseMin(x_start[p]), x[p].cwiseMax(x_start[p])};
-    for (std::uint32_t e = m_excluded_begin[p]; e < m_excluded_begin[p + 1]; ++e) m_stamp[m_excluded[e]] = p + 1;
-    const std::uint32_t home = m_home[p];
-    int top = 0;
-    stack[top++] = 0;
-    while (top > 0) {
-      const Node& node = m_nodes[stack[--top]];
-      if (!node.box.overlaps(path)) continue;
-      if (node.one_piece && node.cone_cos > kFlatCos && home >= node.slot_begin && home < node.slot_end) continue;  // its own flat patch
-      if (node.count == 0) {
-        if (top + 2 > kMaxDepth) continue;  // deeper than a median split of 2^32 triangles can go
-        stack[top++] = node.right;
-        stack[top++] = node.first;
-        continue;
-      }
-      for (std::uint32_t k = node.first; k < node.first + node.count; ++k) {
-        if (m_stamp[k] == p + 1 || !m_triangle_box[k].overlaps(path)) continue;
+  // The particles a leaf owns (those whose home triangle it holds) against another leaf's
+  // triangles, by the particle's path this substep and the triangle's grown swept box.
+  const auto test = [&](const Node& owner, const Node& triangles) {
+    if (!owner.owned_box.overlaps(triangles.box)) return;
+    for (std::uint32_t i = owner.owned_begin; i < owner.owned_end; ++i) {
+      const std::uint32_t p = m_owned[i];
+      const Box& path = m_path_box[i];
+      if (!triangles.box.overlaps(path)) continue;
+      for (std::uint32_t k = triangles.first; k < triangles.first + triangles.count; ++k) {
+        if (!m_triangle_box[k].overlaps(path) || excluded(p, k)) continue;
         if (pairs == m_pairs.size()) flush();
         m_pairs[pairs++] = Pair{k, p};
       }
+    }
+  };
+  // The tree against itself, node pair by node pair (a == b: a node against itself). A pair is
+  // left when its boxes are apart, or when together its triangles are one flat piece of cloth
+  // (a height field cannot come within the thickness of itself); on a smooth garment the walk
+  // ends high in the tree, where walking it once per particle went down to every leaf.
+  struct NodePair {
+    std::uint32_t a, b;
+  };
+  NodePair stack[3 * kMaxDepth];
+  int top = 0;
+  stack[top++] = {0, 0};
+  while (top > 0) {
+    const NodePair job = stack[--top];
+    const Node& a = m_nodes[job.a];
+    if (top + 3 > 3 * kMaxDepth) continue;  // deeper than a median split of 2^32 triangles can go
+    if (job.a == job.b) {
+      if (a.one_piece && a.cone_cos > kFlatCos) continue;
+      if (a.count > 0) {
+        test(a, a);
+        continue;
+      }
+      stack[top++] = {a.first, a.right};
+      stack[top++] = {a.right, a.right};
+      stack[top++] = {a.first, a.first};
+      continue;
+    }
+    const Node& b = m_nodes[job.b];
+    if (!a.owned_box.overlaps(b.box) && !b.owned_box.overlaps(a.box)) continue;  // no particle of one reaches the other
+    if (a.one_piece && b.one_piece && a.cone_cos > kFlatCos && b.cone_cos > kFlatCos && flat_union(a, b) && connected(a, b)) continue;
+    if (a.count > 0 && b.count > 0) {
+      test(a, b);
+      test(b, a);
+      continue;
+    }
+    if (b.count > 0 || (a.count == 0 && a.slot_end - a.slot_begin >= b.slot_end - b.slot_begin)) {
+      stack[top++] = {a.right, job.b};
+      stack[top++] = {a.first, job.b};
+    } else {
+      stack[top++] = {job.a, b.right};
+      stack[top++] = {job.a, b.first};
     }
   }
   flush();

@@ -3,9 +3,10 @@
 // Self-collision stage (internal): loose particles against the garment's own loose triangles.
 // A bounding-volume hierarchy over the triangles is built once from the rest shape (cloth that
 // folds keeps its neighbours on its surface, so the tree stays tight) and refitted every substep
-// to the triangles' swept boxes; each particle queries it with its own swept box, so a fast
-// particle costs its own path and a still one almost nothing. Contacts are position projections
-// with friction, after the body's contacts.
+// to the triangles' swept boxes and normal cones. Each particle is owned by one leaf; the tree
+// is walked against itself, node pair by node pair, and a pair whose triangles are together one
+// flat piece of cloth is left whole, so a smooth garment costs little. Contacts are position
+// projections with friction, after the body's contacts.
 #pragma once
 
 #include <cstdint>
@@ -50,11 +51,18 @@ class SelfCollision {
     SVec3 axis = SVec3::Zero();  // its triangles' normal cone this substep: axis and cos(half-angle)
     SReal cone_cos = -1;
     bool one_piece = false;  // its triangles are connected in the mesh (a patch, not two layers)
+    std::uint32_t owned_begin = 0, owned_end = 0;  // leaf: the particles it owns, in m_owned
+    std::uint32_t leaf_begin = 0, leaf_end = 0;    // the ranks of its subtree's leaves (by slot)
+    Box owned_box;  // the paths of its subtree's owned particles this substep
   };
   struct Face;
   static SReal exclusion_of(const SelfCollisionSettings& s) { return s.rest_exclusion > 0 ? SReal(s.rest_exclusion) : 2 * SReal(s.thickness); }
   void build_tree(const SpringNetwork& net);
   void mark_pieces(const SpringNetwork& net);
+  void assign_owners(const SpringNetwork& net, const std::vector<std::vector<std::uint32_t>>& around);
+  static bool flat_union(const Node& a, const Node& b);
+  bool connected(const Node& a, const Node& b) const;
+  bool excluded(std::uint32_t p, std::uint32_t slot) const;
   void build_exclusions(const SpringNetwork& net);
   void refit(const SpringNetwork& net, const SVec3* x, const SVec3* x_start, SReal margin);
   struct Pair {
@@ -67,9 +75,10 @@ class SelfCollision {
 
   bool m_initialized = false;
   SReal m_exclusion = 0;
-  std::vector<std::uint32_t> m_excluded_begin, m_excluded;  // per dynamic particle: slots it is not tested against
-  std::vector<std::uint32_t> m_stamp;  // per slot: 1 + the particle whose exclusions are marked
-  std::vector<std::uint32_t> m_home;   // per dynamic particle: the slot of one of its triangles
+  std::vector<std::uint32_t> m_excluded_begin, m_excluded;  // per dynamic particle: slots it is not tested against (sorted)
+  std::vector<std::uint32_t> m_owned;  // dynamic particles, leaf by leaf (Node::owned_begin)
+  std::vector<Box> m_path_box;         // per entry of m_owned: the particle's path this substep
+  std::vector<std::uint32_t> m_touching_begin, m_touching;  // per leaf rank: the ranks of the leaves sharing a corner with it
   std::vector<Node> m_nodes;           // depth first: every child after its parent
   std::vector<std::uint32_t> m_order;  // triangles, leaf by leaf
   std::vector<Box> m_triangle_box;     // per slot of m_order, this substep
