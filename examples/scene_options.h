@@ -37,6 +37,7 @@ struct SceneOptions {
   /// GarmentSettings::self_collision turned on or off in the scene's settings (neither: the scene's own).
   bool self_collision = false, no_self_collision = false;
   double self_thickness = 0;  ///< m; 0 keeps the settings' own.
+  int self_interval = 0;      ///< SelfCollisionSettings::substep_interval; 0 keeps the settings' own.
   /// What keeps the cloth out of the body: proxies (its capsules), mesh (its skinned surface:
   /// Garment::set_body_collider) or both.
   std::string body_collider = "proxies";

@@ -87,6 +87,10 @@ double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, bo
   const SReal h_sim = SReal(frame_dt) / SReal(substeps);
   const bool windy = s.wind.active() && nd > 0;
   const bool self_collide = s.self_collision.enabled && nd > 0;
+  // Self-collision every `interval` substeps tests the paths since it last ran (the step's start).
+  const int self_interval = s.self_collision.substep_interval;
+  if (self_collide && self_interval > 1) std::copy(st.x.begin(), st.x.end(), scratch.self_start.begin());
+  int self_ran = 0;  // substeps done when it last ran
   SubstepContext ctx;
   ctx.network = &net;
   ctx.cooked = m.cooked.get();
@@ -152,10 +156,14 @@ double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, bo
       m.stats.world_contacts += m.world_contacts.collide(net, st.x.data(), st.v.data(), scratch.x_start.data(), h, s.collision, m.stats);
       collide_us += micros(tc, Clock::now());
     }
-    if (self_collide) {
+    if (self_collide && ((k + 1) % self_interval == 0 || k + 1 == substeps)) {
       const ProfileZone self_zone("clothsim.self_collide");
       const auto tc = Clock::now();
-      m.stats.self_contacts += m.self_collision.collide(net, st.x.data(), st.v.data(), scratch.x_start.data(), h_sim, s.self_collision);
+      const SVec3* path_start = self_interval > 1 ? scratch.self_start.data() : scratch.x_start.data();
+      const SReal path_h = h_sim * SReal(k + 1 - self_ran);  // the substeps since it last ran
+      m.stats.self_contacts += m.self_collision.collide(net, st.x.data(), st.v.data(), path_start, path_h, s.self_collision);
+      self_ran = k + 1;
+      if (self_interval > 1) std::copy(st.x.begin(), st.x.end(), scratch.self_start.begin());
       collide_us += micros(tc, Clock::now());
     }
   }

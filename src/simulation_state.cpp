@@ -22,6 +22,7 @@ void allocate(const GarmentAsset& a, const SimulationAsset& cooked, SimulationSt
 
   // Scratch is written before it is read: sized, not filled (its pages are first touched by a step).
   scratch.x_start.resize(np);
+  scratch.self_start.resize(np);
   scratch.acceleration.resize(nd);
   scratch.kinematic_end.resize(np - nd);
   scratch.kinematic_velocity.resize(np - nd);

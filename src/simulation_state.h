@@ -61,6 +61,7 @@ struct HeldContacts {
 
 struct StepScratch {
   std::vector<SVec3> x_start;             ///< Particles at the substep's start.
+  std::vector<SVec3> self_start;          ///< Particles where self-collision last ran (self_collision.substep_interval > 1).
   std::vector<SVec3> acceleration;        ///< Per dynamic particle: gravity + wind (only with wind).
   std::vector<SVec3> kinematic_end;       ///< Per kinematic particle: target at the substep's end.
   std::vector<SVec3> kinematic_velocity;  ///< Per kinematic particle: velocity over the substep.

@@ -47,11 +47,13 @@ struct DropResult {
 
 // Steps the sheets for `frames`; the gap is measured between the sheets' centres (the upper's
 // lowest vertex near the middle minus the lower's height there).
-DropResult drop(const std::shared_ptr<const GarmentAsset>& asset, bool self_collision, int frames, Integrator integrator) {
+DropResult drop(const std::shared_ptr<const GarmentAsset>& asset, bool self_collision, int frames, Integrator integrator,
+                int interval = 1) {
   GarmentSettings s;
   s.integrator = integrator;
   s.substeps = 4;
   s.self_collision.enabled = self_collision;
+  s.self_collision.substep_interval = interval;
   Result<Garment> g = Garment::create(asset, s);
   EXPECT_TRUE(g.ok()) << g.message();
   Pose pose;
@@ -100,6 +102,33 @@ TEST(SelfCollision, ASheetDroppedOnAnotherStaysAboveItForEveryIntegrator) {
     EXPECT_EQ(on.worst_intersections, 0u) << to_string(i);
     EXPECT_GT(on.lowest_gap, Real(0.5) * Real(0.004)) << to_string(i) << ": it should rest on the lower sheet, a thickness above";
   }
+}
+
+// Self-collision every 2nd or 3rd substep, or once a step, tests the paths since it last ran:
+// the falling sheet (about 1 cm a step at the end of its fall, a few thicknesses) is still
+// caught, and a state saved between steps continues bit for bit.
+TEST(SelfCollision, EveryFewSubstepsTheDroppedSheetStillStaysAboveTheOther) {
+  const auto asset = two_sheets(0.03f);
+  for (int interval : {2, 3, 4, 100}) {
+    const DropResult on = drop(asset, true, 60, Integrator::kXpbd, interval);
+    EXPECT_EQ(on.worst_intersections, 0u) << interval;
+    EXPECT_GT(on.lowest_gap, Real(0.5) * Real(0.004)) << interval;
+  }
+  GarmentSettings s;
+  s.self_collision.enabled = true;
+  s.self_collision.substep_interval = 3;
+  Result<Garment> a = Garment::create(asset, s);
+  ASSERT_TRUE(a.ok());
+  Pose pose;
+  for (int f = 0; f < 20; ++f) ASSERT_TRUE(a->step(pose, Real(1) / 60).ok());
+  std::vector<std::uint8_t> saved;
+  ASSERT_TRUE(a->save_state(saved).ok());
+  for (int f = 0; f < 15; ++f) ASSERT_TRUE(a->step(pose, Real(1) / 60).ok());
+  Result<Garment> b = Garment::create(asset, s);
+  ASSERT_TRUE(b.ok());
+  ASSERT_TRUE(b->restore_state(saved).ok());
+  for (int f = 0; f < 15; ++f) ASSERT_TRUE(b->step(pose, Real(1) / 60).ok());
+  EXPECT_EQ(hash_positions(a->positions()), hash_positions(b->positions()));
 }
 
 // A flag never comes near itself: the rest-shape exclusion keeps its neighbours out of it, so
@@ -172,4 +201,11 @@ TEST(SelfCollision, BadSettingsAreRefused) {
   s = scene->settings;
   s.self_collision.friction = nan;
   EXPECT_FALSE(g->set_settings(s).ok());
+  for (int interval : {0, -3}) {
+    s = scene->settings;
+    s.self_collision.substep_interval = interval;
+    const Status st = g->set_settings(s);
+    EXPECT_FALSE(st.ok()) << interval;
+    EXPECT_NE(st.message().find("self_collision.substep_interval"), std::string::npos) << st.message();
+  }
 }

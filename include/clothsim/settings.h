@@ -110,6 +110,11 @@ struct SelfCollisionSettings {
   /// Between layers of the cloth: the share of the sliding motion a contact removes, up to this
   /// multiple of its push-out (position-based Coulomb friction). >= 0.
   Real friction = Real(0.3);
+  /// Runs on every this-many-th substep and on the step's last, each time over the particles'
+  /// paths since it last ran (the tests are continuous, so a crossing in between is still
+  /// found). 1 = every substep; the step's substep count = once a step, at a quarter of the cost
+  /// with 4 substeps (docs/self-collision.md measures what each costs and crosses). >= 1.
+  int substep_interval = 1;
 };
 
 struct GarmentSettings {
