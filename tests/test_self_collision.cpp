@@ -104,6 +104,41 @@ TEST(SelfCollision, ASheetDroppedOnAnotherStaysAboveItForEveryIntegrator) {
   }
 }
 
+// Two 2 mm wide, 40 cm long strips of two triangles each, crossed: the lower one held at its
+// corners, the upper one dropped from 3 cm onto it. No corner of one ever comes near the face of
+// the other, so only the edge-edge test keeps them apart.
+TEST(SelfCollision, TwoCrossedStripsMeetEdgeOnEdge) {
+  TriangleMesh mesh;
+  mesh.positions = {{-0.2f, 0, -0.001f}, {0.2f, 0, -0.001f}, {0.2f, 0, 0.001f}, {-0.2f, 0, 0.001f},
+                    {-0.001f, 0.03f, -0.2f}, {0.001f, 0.03f, -0.2f}, {0.001f, 0.03f, 0.2f}, {-0.001f, 0.03f, 0.2f}};
+  mesh.triangles = {{{0, 1, 2}}, {{0, 2, 3}}, {{4, 6, 5}}, {{4, 7, 6}}};
+  BuildSettings b;
+  b.springs.total_mass = 0.01f;
+  Result<std::shared_ptr<const GarmentAsset>> asset =
+      build_cloth(mesh, {Pin{0, kWorldJoint}, Pin{1, kWorldJoint}, Pin{2, kWorldJoint}, Pin{3, kWorldJoint}}, b);
+  ASSERT_TRUE(asset.ok()) << asset.message();
+  for (bool edges : {false, true}) {
+    GarmentSettings s;
+    s.self_collision.enabled = true;
+    s.self_collision.edges = edges;
+    Result<Garment> g = Garment::create(asset.value(), s);
+    ASSERT_TRUE(g.ok()) << g.message();
+    Pose pose;
+    Real lowest = std::numeric_limits<Real>::infinity();
+    for (int f = 0; f < 40; ++f) {
+      ASSERT_TRUE(g->step(pose, Real(1) / 60).ok());
+      const Span<const Vec3> x = g->positions();
+      lowest = std::min(lowest, Real(0.5) * (x[4].y() + x[6].y()));  // the upper strip's middle, at the crossing
+    }
+    if (edges) {
+      EXPECT_EQ(self_intersections(*g), 0u);
+      EXPECT_GT(lowest, Real(0.5) * s.self_collision.thickness) << "it should rest a thickness above the lower strip";
+    } else {
+      EXPECT_LT(lowest, Real(-0.01)) << "without the edge test the strips pass through each other";
+    }
+  }
+}
+
 // Self-collision every 2nd or 3rd substep, or once a step, tests the paths since it last ran:
 // the falling sheet (about 1 cm a step at the end of its fall, a few thicknesses) is still
 // caught, and a state saved between steps continues bit for bit.

@@ -110,6 +110,9 @@ struct SelfCollisionSettings {
   /// Between layers of the cloth: the share of the sliding motion a contact removes, up to this
   /// multiple of its push-out (position-based Coulomb friction). >= 0.
   Real friction = Real(0.3);
+  /// Edges against edges too (two edges can pass through each other with no corner crossing a
+  /// face): the closest points of two edges kept the thickness apart, swept.
+  bool edges = true;
   /// Runs on every this-many-th substep and on the step's last, each time over the particles'
   /// paths since it last ran (the tests are continuous, so a crossing in between is still
   /// found). 1 = every substep; the step's substep count = once a step, at a quarter of the cost

@@ -165,6 +165,7 @@ void SelfCollision::assign_owners(const SpringNetwork& net, const std::vector<st
   for (std::size_t i = 1; i < owners.size(); ++i) owners[i] += owners[i - 1];
   m_owned.assign(owners.back(), 0);
   m_path_box.resize(m_owned.size());
+  assign_edges(net, leaf_of);
   for (std::size_t i = 0; i < m_nodes.size(); ++i) {
     m_nodes[i].owned_begin = owners[i];
     m_nodes[i].owned_end = owners[i];
@@ -199,6 +200,45 @@ void SelfCollision::assign_owners(const SpringNetwork& net, const std::vector<st
     m_touching.insert(m_touching.end(), list.begin(), list.end());
     m_touching_begin[r + 1] = static_cast<std::uint32_t>(m_touching.size());
   }
+}
+
+// Each edge of the triangles is owned by the leaf of the first slot that has it.
+void SelfCollision::assign_edges(const SpringNetwork& net, const std::vector<std::uint32_t>& leaf_of) {
+  struct Owned {
+    std::uint32_t a, b, slot;
+  };
+  std::vector<Owned> all;
+  all.reserve(3 * m_order.size());
+  for (std::uint32_t k = 0; k < m_order.size(); ++k) {
+    const Triangle& t = net.triangles[m_order[k]];
+    for (int c = 0; c < 3; ++c) {
+      const std::uint32_t a = t.v[c], b = t.v[(c + 1) % 3];
+      all.push_back({std::min(a, b), std::max(a, b), k});
+    }
+  }
+  std::sort(all.begin(), all.end(), [](const Owned& l, const Owned& r) {
+    return l.a != r.a ? l.a < r.a : l.b != r.b ? l.b < r.b : l.slot < r.slot;
+  });
+  all.erase(std::unique(all.begin(), all.end(), [](const Owned& l, const Owned& r) { return l.a == r.a && l.b == r.b; }), all.end());
+  std::stable_sort(all.begin(), all.end(), [&](const Owned& l, const Owned& r) { return leaf_of[l.slot] < leaf_of[r.slot]; });
+  m_edges.resize(all.size());
+  m_edge_box.resize(all.size());
+  m_edge_pairs.resize(kPairsPerParticle * all.size() + 64);
+  for (Node& node : m_nodes) node.edges_begin = node.edges_end = 0;
+  for (std::uint32_t i = 0; i < all.size(); ++i) {
+    m_edges[i] = Edge{{all[i].a, all[i].b}};
+    Node& leaf = m_nodes[leaf_of[all[i].slot]];
+    if (leaf.edges_end == 0) leaf.edges_begin = i;
+    leaf.edges_end = i + 1;
+  }
+}
+
+bool SelfCollision::Edge::rest_close(const Edge& o, const SpringNetwork& net, SReal distance) const {
+  const SVec3 p0 = net.rest_positions[v[0]].cast<SReal>(), p1 = net.rest_positions[v[1]].cast<SReal>();
+  const SVec3 q0 = net.rest_positions[o.v[0]].cast<SReal>(), q1 = net.rest_positions[o.v[1]].cast<SReal>();
+  SReal s = 0, t = 0;
+  closest_points_on_segments(p0, p1, q0, q1, s, t);
+  return (lerp(p0, p1, s) - lerp(q0, q1, t)).squaredNorm() < distance * distance;
 }
 
 // A node is one piece when its children are and share a corner (leaves: when their
@@ -316,28 +356,61 @@ std::uint32_t SelfCollision::collide(const SpringNetwork& net, SVec3* x, SVec3* 
   if (n == 0 || m_nodes.empty()) return 0;
   const SReal thickness = settings.thickness;
   refit(net, x, x_start, thickness);
-  // Every owned particle's path this substep, and per node the box of its particles' paths.
+  // Every owned particle's path this substep and every owned edge's swept box (grown by half the
+  // thickness: two edges within it overlap), and per node the box of each.
+  const bool edges = settings.edges;
+  const SReal half = thickness / 2;
+  const Box empty{SVec3::Constant(std::numeric_limits<SReal>::infinity()), SVec3::Constant(-std::numeric_limits<SReal>::infinity())};
   for (std::size_t i = m_nodes.size(); i-- > 0;) {
     Node& node = m_nodes[i];
     if (node.count == 0) {
-      node.owned_box = Box{m_nodes[node.first].owned_box.lo.cwiseMin(m_nodes[node.right].owned_box.lo),
-                           m_nodes[node.first].owned_box.hi.cwiseMax(m_nodes[node.right].owned_box.hi)};
+      const Node& l = m_nodes[node.first];
+      const Node& r = m_nodes[node.right];
+      node.owned_box = Box{l.owned_box.lo.cwiseMin(r.owned_box.lo), l.owned_box.hi.cwiseMax(r.owned_box.hi)};
+      node.edge_box = Box{l.edge_box.lo.cwiseMin(r.edge_box.lo), l.edge_box.hi.cwiseMax(r.edge_box.hi)};
       continue;
     }
-    node.owned_box = Box{SVec3::Constant(std::numeric_limits<SReal>::infinity()), SVec3::Constant(-std::numeric_limits<SReal>::infinity())};
+    node.owned_box = empty;
     for (std::uint32_t k = node.owned_begin; k < node.owned_end; ++k) {
       const std::uint32_t p = m_owned[k];
       m_path_box[k] = Box{x[p].cwiseMin(x_start[p]), x[p].cwiseMax(x_start[p])};
       node.owned_box.lo = node.owned_box.lo.cwiseMin(m_path_box[k].lo);
       node.owned_box.hi = node.owned_box.hi.cwiseMax(m_path_box[k].hi);
     }
+    node.edge_box = empty;
+    for (std::uint32_t k = node.edges_begin; edges && k < node.edges_end; ++k) {
+      const std::uint32_t a = m_edges[k].v[0], b = m_edges[k].v[1];
+      Box& box = m_edge_box[k];
+      box.lo = x[a].cwiseMin(x_start[a]).cwiseMin(x[b]).cwiseMin(x_start[b]).array() - half;
+      box.hi = x[a].cwiseMax(x_start[a]).cwiseMax(x[b]).cwiseMax(x_start[b]).array() + half;
+      node.edge_box.lo = node.edge_box.lo.cwiseMin(box.lo);
+      node.edge_box.hi = node.edge_box.hi.cwiseMax(box.hi);
+    }
   }
   const SReal inv_h = 1 / h;
   std::uint32_t contacts = 0;
   std::size_t pairs = 0;
+  std::size_t edge_pairs = 0;
   const auto flush = [&] {
     contacts += resolve_pairs(net, pairs, x, v, x_start, inv_h, thickness, SReal(settings.friction));
-    pairs = 0;
+    for (std::size_t i = 0; i < edge_pairs; ++i)
+      if (resolve_edges(net, m_edges[m_edge_pairs[i].slot], m_edges[m_edge_pairs[i].particle], x, v, x_start, inv_h, thickness)) ++contacts;
+    pairs = edge_pairs = 0;
+  };
+  // One leaf's owned edges against another's (or, a == b, against its own later ones): those
+  // whose swept boxes overlap, that share no corner and that were not within the rest
+  // exclusion of each other in the rest shape.
+  const auto test_edges = [&](const Node& a, const Node& b) {
+    if (!edges || !a.edge_box.overlaps(b.edge_box)) return;
+    for (std::uint32_t i = a.edges_begin; i < a.edges_end; ++i) {
+      if (!m_edge_box[i].overlaps(b.edge_box)) continue;
+      for (std::uint32_t j = &a == &b ? i + 1 : b.edges_begin; j < b.edges_end; ++j) {
+        if (!m_edge_box[i].overlaps(m_edge_box[j]) || m_edges[i].shares_corner(m_edges[j]) || m_edges[i].rest_close(m_edges[j], net, m_exclusion))
+          continue;
+        if (edge_pairs == m_edge_pairs.size()) flush();
+        m_edge_pairs[edge_pairs++] = Pair{i, j};
+      }
+    }
   };
   // The particles a leaf owns (those whose home triangle it holds) against another leaf's
   // triangles, by the particle's path this substep and the triangle's grown swept box.
@@ -372,6 +445,7 @@ std::uint32_t SelfCollision::collide(const SpringNetwork& net, SVec3* x, SVec3* 
       if (a.one_piece && a.cone_cos > kFlatCos) continue;
       if (a.count > 0) {
         test(a, a);
+        test_edges(a, a);
         continue;
       }
       stack[top++] = {a.first, a.right};
@@ -380,11 +454,13 @@ std::uint32_t SelfCollision::collide(const SpringNetwork& net, SVec3* x, SVec3* 
       continue;
     }
     const Node& b = m_nodes[job.b];
-    if (!a.owned_box.overlaps(b.box) && !b.owned_box.overlaps(a.box)) continue;  // no particle of one reaches the other
+    if (!a.owned_box.overlaps(b.box) && !b.owned_box.overlaps(a.box) && !(edges && a.edge_box.overlaps(b.edge_box)))
+      continue;  // no particle or edge of one reaches the other
     if (a.one_piece && b.one_piece && a.cone_cos > kFlatCos && b.cone_cos > kFlatCos && flat_union(a, b) && connected(a, b)) continue;
     if (a.count > 0 && b.count > 0) {
       test(a, b);
       test(b, a);
+      test_edges(a, b);
       continue;
     }
     if (b.count > 0 || (a.count == 0 && a.slot_end - a.slot_begin >= b.slot_end - b.slot_begin)) {
@@ -473,6 +549,50 @@ bool SelfCollision::resolve(const SpringNetwork& net, std::uint32_t p, const Tri
     const SVec3 dc = -(SReal(w[c]) * bary[k] / weight) * correction;
     x[c] += dc;
     v[c] += dc * inv_h;
+  }
+  return true;
+}
+
+// Edge e against edge f: their closest points now pushed `thickness` apart, along the line
+// between them, or, when the two passed through each other during the substep, back to the side
+// they started on. Shared by inverse mass between the four corners by their weights on the points.
+bool SelfCollision::resolve_edges(const SpringNetwork& net, const Edge& e, const Edge& f, SVec3* x, SVec3* v, const SVec3* x_start,
+                                  SReal inv_h, SReal thickness) {
+  const std::uint32_t c[4] = {e.v[0], e.v[1], f.v[0], f.v[1]};
+  SReal s = 0, t = 0;
+  closest_points_on_segments(x[c[0]], x[c[1]], x[c[2]], x[c[3]], s, t);
+  const SVec3 now = lerp(x[c[0]], x[c[1]], s) - lerp(x[c[2]], x[c[3]], t);
+  const SVec3 before = lerp(x_start[c[0]], x_start[c[1]], s) - lerp(x_start[c[2]], x_start[c[3]], t);
+  const SReal dist2 = now.squaredNorm();
+  // Through each other: the four corners were coplanar in between (their signed volume changed
+  // sign), and the line between the points turned round with both inside their edges.
+  const auto volume = [&](const SVec3* y) { return (y[c[1]] - y[c[0]]).cross(y[c[3]] - y[c[2]]).dot(y[c[2]] - y[c[0]]); };
+  const bool crossed = now.dot(before) < 0 && s > 0 && s < 1 && t > 0 && t < 1 && volume(x) * volume(x_start) < 0;
+  if (!crossed && dist2 >= thickness * thickness) return false;
+  SVec3 push;   // the direction e's point must be clear of f's along
+  SReal gap;    // its distance along `push` now (negative: through)
+  if (crossed) {
+    const SReal length = before.norm();
+    if (!(length > SReal(1e-12))) return false;
+    push = before / length;
+    gap = now.dot(push);
+  } else {
+    const SReal dist = std::sqrt(dist2);
+    if (!(dist > SReal(1e-12))) return false;
+    push = now / dist;
+    gap = dist;
+  }
+  const SReal k[4] = {1 - s, s, -(1 - t), -t};  // each corner's share of its point, f's negated
+  const std::vector<Real>& w = net.inv_mass;
+  SReal weight = 0;
+  for (int i = 0; i < 4; ++i) weight += k[i] * k[i] * SReal(w[c[i]]);
+  if (!(weight > 0)) return false;
+  const SVec3 correction = (thickness - gap) * push;
+  for (int i = 0; i < 4; ++i) {
+    if (c[i] >= net.dynamic_count) continue;
+    const SVec3 d = (SReal(w[c[i]]) * k[i] / weight) * correction;
+    x[c[i]] += d;
+    v[c[i]] += d * inv_h;
   }
   return true;
 }

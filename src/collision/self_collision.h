@@ -54,12 +54,20 @@ class SelfCollision {
     std::uint32_t owned_begin = 0, owned_end = 0;  // leaf: the particles it owns, in m_owned
     std::uint32_t leaf_begin = 0, leaf_end = 0;    // the ranks of its subtree's leaves (by slot)
     Box owned_box;  // the paths of its subtree's owned particles this substep
+    std::uint32_t edges_begin = 0, edges_end = 0;  // leaf: the edges it owns, in m_edges
+    Box edge_box;   // its subtree's owned edges' swept boxes this substep
+  };
+  struct Edge {
+    std::uint32_t v[2];
+    bool shares_corner(const Edge& o) const { return v[0] == o.v[0] || v[0] == o.v[1] || v[1] == o.v[0] || v[1] == o.v[1]; }
+    bool rest_close(const Edge& o, const SpringNetwork& net, SReal distance) const;
   };
   struct Face;
   static SReal exclusion_of(const SelfCollisionSettings& s) { return s.rest_exclusion > 0 ? SReal(s.rest_exclusion) : 2 * SReal(s.thickness); }
   void build_tree(const SpringNetwork& net);
   void mark_pieces(const SpringNetwork& net);
   void assign_owners(const SpringNetwork& net, const std::vector<std::vector<std::uint32_t>>& around);
+  void assign_edges(const SpringNetwork& net, const std::vector<std::uint32_t>& leaf_of);
   static bool flat_union(const Node& a, const Node& b);
   bool connected(const Node& a, const Node& b) const;
   bool excluded(std::uint32_t p, std::uint32_t slot) const;
@@ -72,12 +80,17 @@ class SelfCollision {
                               SReal thickness, SReal friction);
   bool resolve(const SpringNetwork& net, std::uint32_t p, const Triangle& t, SVec3* x, SVec3* v, const SVec3* x_start,
                SReal inv_h, SReal thickness, SReal friction) const;
+  static bool resolve_edges(const SpringNetwork& net, const Edge& e, const Edge& f, SVec3* x, SVec3* v, const SVec3* x_start,
+                            SReal inv_h, SReal thickness);
 
   bool m_initialized = false;
   SReal m_exclusion = 0;
   std::vector<std::uint32_t> m_excluded_begin, m_excluded;  // per dynamic particle: slots it is not tested against (sorted)
   std::vector<std::uint32_t> m_owned;  // dynamic particles, leaf by leaf (Node::owned_begin)
   std::vector<Box> m_path_box;         // per entry of m_owned: the particle's path this substep
+  std::vector<Edge> m_edges;           // the triangles' edges, leaf by leaf (Node::edges_begin)
+  std::vector<Box> m_edge_box;         // per edge, this substep
+  std::vector<Pair> m_edge_pairs;      // candidate edge pairs (indices into m_edges) held before they are resolved
   std::vector<std::uint32_t> m_touching_begin, m_touching;  // per leaf rank: the ranks of the leaves sharing a corner with it
   std::vector<Node> m_nodes;           // depth first: every child after its parent
   std::vector<std::uint32_t> m_order;  // triangles, leaf by leaf

@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: MIT
 //
-// The closest point of a triangle to a point (Ericson, Real-Time Collision Detection 5.1.5) and
-// whether a path went through a moving triangle, for float (the body's surface) and double (the
-// particle state) alike.
+// The closest point of a triangle to a point (Ericson, Real-Time Collision Detection 5.1.5), the
+// closest points of two segments (5.1.9) and whether a path went through a moving triangle, for
+// float (the body's surface) and double (the particle state) alike.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 namespace clothsim::detail {
@@ -73,6 +74,43 @@ V closest_point_on_triangle(const V& p, const V& a, const V& b, const V& c, V& b
 template <typename V>
 V lerp(const V& a, const V& b, typename V::Scalar t) {
   return a + t * (b - a);
+}
+
+/// The closest points of segments p0–p1 and q0–q1, as their parameters s and t in [0, 1]
+/// (p0 + s (p1 − p0), q0 + t (q1 − q0)). Parallel or degenerate segments get one of the
+/// closest pairs.
+template <typename V>
+void closest_points_on_segments(const V& p0, const V& p1, const V& q0, const V& q1, typename V::Scalar& s,
+                                typename V::Scalar& t) {
+  using Real = typename V::Scalar;
+  const V d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const Real a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  const Real tiny = Real(1e-30);
+  if (a <= tiny && e <= tiny) {
+    s = t = 0;
+    return;
+  }
+  if (a <= tiny) {
+    s = 0;
+    t = std::clamp(f / e, Real(0), Real(1));
+    return;
+  }
+  const Real c = d1.dot(r);
+  if (e <= tiny) {
+    t = 0;
+    s = std::clamp(-c / a, Real(0), Real(1));
+    return;
+  }
+  const Real b = d1.dot(d2), denom = a * e - b * b;  // >= 0; 0 when parallel
+  s = denom > tiny * a * e ? std::clamp((b * f - c * e) / denom, Real(0), Real(1)) : Real(0);
+  t = (b * s + f) / e;
+  if (t < 0) {
+    t = 0;
+    s = std::clamp(-c / a, Real(0), Real(1));
+  } else if (t > 1) {
+    t = 1;
+    s = std::clamp((b - c) / a, Real(0), Real(1));
+  }
 }
 
 /// Whether a point's straight path from p0 to p1 went through the face of the triangle moving
