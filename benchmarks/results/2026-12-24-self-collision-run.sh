@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Self-collision, two builds side by side: BASE (95eed1c, the tree walked once per particle) and
-# NEW (the pair walk, and --self-interval), three alternating rounds on core 1 with address-space
-# randomisation off; the character scene off / on / on every 2nd and 4th substep, in a 10 m/s
-# wind, and s4-pile. Prints the Markdown table of 2026-12-24-self-collision.md.
+# NEW (the pair walk, the edge-edge test, --self-interval), three alternating rounds on core 1 with
+# address-space randomisation off: the character scene off / on / with the edge test / every 4th
+# substep / in a 10 m/s wind, the cape in that wind with and without the edge test, and s4-pile at
+# 4 and 8 substeps with and without it. Prints the Markdown table of 2026-12-24-self-collision.md.
 # Usage: BASE=/path/to/base/build NEW=build 2026-12-24-self-collision-run.sh
 set -euo pipefail
 out=$(mktemp -d)
@@ -10,12 +11,15 @@ trap 'rm -rf "$out"' EXIT
 runs=(
   "character-off|--scene character --frames 300 --no-self-collision"
   "character|--scene character --frames 300 --self-collision"
-  "character-interval-2|--scene character --frames 300 --self-collision --self-interval 2"
+  "character-edges|--scene character --frames 300 --self-collision --self-edges"
   "character-interval-4|--scene character --frames 300 --self-collision --self-interval 4"
   "character-wind-10|--scene character --frames 300 --wind 10,0,0 --self-collision"
-  "character-wind-10-interval-4|--scene character --frames 300 --wind 10,0,0 --self-collision --self-interval 4"
+  "cape-wind-10|--scene character --garment cape --frames 300 --wind 10,0,0 --self-collision"
+  "cape-wind-10-edges|--scene character --garment cape --frames 300 --wind 10,0,0 --self-collision --self-edges"
   "s4-pile|--scene s4-pile --frames 240"
-  "s4-pile-interval-2|--scene s4-pile --frames 240 --self-interval 2"
+  "s4-pile-edges|--scene s4-pile --frames 240 --self-edges"
+  "s4-pile-8-substeps|--scene s4-pile --frames 240 --substeps 8"
+  "s4-pile-8-substeps-edges|--scene s4-pile --frames 240 --substeps 8 --self-edges"
 )
 for round in 1 2 3; do
   for build in base new; do
@@ -24,7 +28,7 @@ for round in 1 2 3; do
     for entry in "${runs[@]}"; do
       name=${entry%%|*}
       read -r -a args <<< "${entry#*|}"
-      [ "$build" = base ] && [[ "$name" == *interval* ]] && continue  # the base has no --self-interval
+      [ "$build" = base ] && [[ "$name" == *interval* || "$name" == *edges* ]] && continue  # flags the base lacks
       setarch x86_64 -R taskset -c 1 "$demo" "${args[@]}" --quiet --stats-json "$out/$build-$name-$round.json" > /dev/null
     done
   done

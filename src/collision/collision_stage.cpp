@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "collision/contact_response.h"
+#include "detail/closest_point.h"
 
 namespace clothsim::detail {
 
@@ -273,42 +274,6 @@ bool CollisionStage::contact_fcl(std::size_t k, const Vec3& x0, const Vec3& x1, 
   return false;
 }
 
-namespace {
-
-// Closest points of segments p0 + s·(p1 − p0) and q0 + t·(q1 − q0), s, t in [0, 1] (Ericson, RTCD 5.1.9).
-void closest_segment_points(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1, Real& s, Real& t) {
-  const Vec3 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
-  const Real a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
-  const Real eps = Real(1e-12);
-  if (a <= eps && e <= eps) {
-    s = t = 0;
-    return;
-  }
-  if (a <= eps) {
-    s = 0;
-    t = std::clamp(f / e, Real(0), Real(1));
-    return;
-  }
-  const Real c = d1.dot(r);
-  if (e <= eps) {
-    t = 0;
-    s = std::clamp(-c / a, Real(0), Real(1));
-    return;
-  }
-  const Real b = d1.dot(d2), denom = a * e - b * b;
-  s = denom > eps ? std::clamp((b * f - c * e) / denom, Real(0), Real(1)) : Real(0);
-  t = (b * s + f) / e;
-  if (t < 0) {
-    t = 0;
-    s = std::clamp(-c / a, Real(0), Real(1));
-  } else if (t > 1) {
-    t = 1;
-    s = std::clamp((b - c) / a, Real(0), Real(1));
-  }
-}
-
-}  // namespace
-
 // Particle tests alone let an edge pass through a round proxy and leave its two particles on
 // either side, each pushed back out on its own side while the spring pulls it in. Each
 // structural and shear edge is therefore also pushed out of the spheres and (tapered) capsules near it,
@@ -335,7 +300,7 @@ void CollisionStage::collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v,
         const Real reach = sub.round_radius + thickness + half;
         if ((mid - shape.bottom - along * axis).squaredNorm() > reach * reach) continue;
         Real s = 0, t = 0;
-        closest_segment_points(xa, xb, shape.bottom, shape.top, s, t);
+        closest_points_on_segments(xa, xb, shape.bottom, shape.top, Real(1e-12), s, t);
         if (s <= 0 || s >= 1) continue;  // an end point: the particle test's case
         const Vec3 p = xa + s * (xb - xa), q = shape.bottom + t * axis;
         const Real radius = (shape.type == ShapeType::kTaperedCapsule ? shape.radius + t * (shape.radius_top - shape.radius) : shape.radius) + thickness;

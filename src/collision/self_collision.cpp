@@ -67,6 +67,9 @@ SReal widened_cos(const SVec3& axis, const SVec3& child_axis, SReal child_cos) {
 }
 // Candidate pairs held before they are resolved; more in one substep are resolved in batches.
 constexpr std::size_t kPairsPerParticle = 16;
+// Edges shorter than 1e-10 m are points, and two within about 1e-6 rad of parallel (on 1 cm
+// edges) are parallel: closest_points_on_segments' threshold, in m⁴.
+constexpr SReal kSegmentEps = SReal(1e-20);
 constexpr int kMaxDepth = 64;
 
 }  // namespace
@@ -237,7 +240,7 @@ bool SelfCollision::Edge::rest_close(const Edge& o, const SpringNetwork& net, SR
   const SVec3 p0 = net.rest_positions[v[0]].cast<SReal>(), p1 = net.rest_positions[v[1]].cast<SReal>();
   const SVec3 q0 = net.rest_positions[o.v[0]].cast<SReal>(), q1 = net.rest_positions[o.v[1]].cast<SReal>();
   SReal s = 0, t = 0;
-  closest_points_on_segments(p0, p1, q0, q1, s, t);
+  closest_points_on_segments(p0, p1, q0, q1, kSegmentEps, s, t);
   return (lerp(p0, p1, s) - lerp(q0, q1, t)).squaredNorm() < distance * distance;
 }
 
@@ -394,7 +397,7 @@ std::uint32_t SelfCollision::collide(const SpringNetwork& net, SVec3* x, SVec3* 
   const auto flush = [&] {
     contacts += resolve_pairs(net, pairs, x, v, x_start, inv_h, thickness, SReal(settings.friction));
     for (std::size_t i = 0; i < edge_pairs; ++i)
-      if (resolve_edges(net, m_edges[m_edge_pairs[i].slot], m_edges[m_edge_pairs[i].particle], x, v, x_start, inv_h, thickness)) ++contacts;
+      if (resolve_edges(net, m_edges[m_edge_pairs[i].e], m_edges[m_edge_pairs[i].f], x, v, x_start, inv_h, thickness)) ++contacts;
     pairs = edge_pairs = 0;
   };
   // One leaf's owned edges against another's (or, a == b, against its own later ones): those
@@ -408,7 +411,7 @@ std::uint32_t SelfCollision::collide(const SpringNetwork& net, SVec3* x, SVec3* 
         if (!m_edge_box[i].overlaps(m_edge_box[j]) || m_edges[i].shares_corner(m_edges[j]) || m_edges[i].rest_close(m_edges[j], net, m_exclusion))
           continue;
         if (edge_pairs == m_edge_pairs.size()) flush();
-        m_edge_pairs[edge_pairs++] = Pair{i, j};
+        m_edge_pairs[edge_pairs++] = EdgePair{i, j};
       }
     }
   };
@@ -560,7 +563,7 @@ bool SelfCollision::resolve_edges(const SpringNetwork& net, const Edge& e, const
                                   SReal inv_h, SReal thickness) {
   const std::uint32_t c[4] = {e.v[0], e.v[1], f.v[0], f.v[1]};
   SReal s = 0, t = 0;
-  closest_points_on_segments(x[c[0]], x[c[1]], x[c[2]], x[c[3]], s, t);
+  closest_points_on_segments(x[c[0]], x[c[1]], x[c[2]], x[c[3]], kSegmentEps, s, t);
   const SVec3 now = lerp(x[c[0]], x[c[1]], s) - lerp(x[c[2]], x[c[3]], t);
   const SVec3 before = lerp(x_start[c[0]], x_start[c[1]], s) - lerp(x_start[c[2]], x_start[c[3]], t);
   const SReal dist2 = now.squaredNorm();

@@ -90,7 +90,10 @@ class SelfCollision {
   std::vector<Box> m_path_box;         // per entry of m_owned: the particle's path this substep
   std::vector<Edge> m_edges;           // the triangles' edges, leaf by leaf (Node::edges_begin)
   std::vector<Box> m_edge_box;         // per edge, this substep
-  std::vector<Pair> m_edge_pairs;      // candidate edge pairs (indices into m_edges) held before they are resolved
+  struct EdgePair {
+    std::uint32_t e, f;  // indices into m_edges
+  };
+  std::vector<EdgePair> m_edge_pairs;  // candidate edge pairs held before they are resolved
   std::vector<std::uint32_t> m_touching_begin, m_touching;  // per leaf rank: the ranks of the leaves sharing a corner with it
   std::vector<Node> m_nodes;           // depth first: every child after its parent
   std::vector<std::uint32_t> m_order;  // triangles, leaf by leaf

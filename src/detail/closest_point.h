@@ -77,32 +77,32 @@ V lerp(const V& a, const V& b, typename V::Scalar t) {
 }
 
 /// The closest points of segments p0–p1 and q0–q1, as their parameters s and t in [0, 1]
-/// (p0 + s (p1 − p0), q0 + t (q1 − q0)). Parallel or degenerate segments get one of the
-/// closest pairs.
+/// (p0 + s (p1 − p0), q0 + t (q1 − q0)). A segment whose squared length is at most `eps` is a
+/// point; two whose a·e − b² (the squared sine of their angle times both squared lengths) is at
+/// most `eps` are parallel, and get one of their closest pairs.
 template <typename V>
-void closest_points_on_segments(const V& p0, const V& p1, const V& q0, const V& q1, typename V::Scalar& s,
-                                typename V::Scalar& t) {
+void closest_points_on_segments(const V& p0, const V& p1, const V& q0, const V& q1, typename V::Scalar eps,
+                                typename V::Scalar& s, typename V::Scalar& t) {
   using Real = typename V::Scalar;
   const V d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
   const Real a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
-  const Real tiny = Real(1e-30);
-  if (a <= tiny && e <= tiny) {
+  if (a <= eps && e <= eps) {
     s = t = 0;
     return;
   }
-  if (a <= tiny) {
+  if (a <= eps) {
     s = 0;
     t = std::clamp(f / e, Real(0), Real(1));
     return;
   }
   const Real c = d1.dot(r);
-  if (e <= tiny) {
+  if (e <= eps) {
     t = 0;
     s = std::clamp(-c / a, Real(0), Real(1));
     return;
   }
-  const Real b = d1.dot(d2), denom = a * e - b * b;  // >= 0; 0 when parallel
-  s = denom > tiny * a * e ? std::clamp((b * f - c * e) / denom, Real(0), Real(1)) : Real(0);
+  const Real b = d1.dot(d2), denom = a * e - b * b;
+  s = denom > eps ? std::clamp((b * f - c * e) / denom, Real(0), Real(1)) : Real(0);
   t = (b * s + f) / e;
   if (t < 0) {
     t = 0;
