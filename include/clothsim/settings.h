@@ -116,8 +116,9 @@ struct SelfCollisionSettings {
   bool edges = false;
   /// Runs on every this-many-th substep and on the step's last, each time over the particles'
   /// paths since it last ran (the tests are continuous, so a crossing in between is still
-  /// found). 1 = every substep; the step's substep count = once a step, at a quarter of the cost
-  /// with 4 substeps (docs/self-collision.md measures what each costs and crosses). >= 1.
+  /// found). 1 = every substep; the step's substep count = once a step (on the walking character
+  /// at 4 substeps, a third of the stage's cost and still no crossing; a pile needs every
+  /// substep: docs/self-collision.md measures what each costs and crosses). >= 1.
   int substep_interval = 1;
 };
 

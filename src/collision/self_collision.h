@@ -27,9 +27,10 @@ class SelfCollision {
   /// Whether init() has run for these settings' rest exclusion.
   bool ready(const SelfCollisionSettings& settings) const { return m_initialized && m_exclusion == exclusion_of(settings); }
 
-  /// One substep: keeps every dynamic particle `settings.thickness` from the triangles that do
-  /// not contain it, on the side of each it was on at the substep's start (`x_start`), and
-  /// changes its velocity by the correction / h as the other projections do. Returns the
+  /// Keeps every dynamic particle `settings.thickness` from the triangles that do not contain it
+  /// (and, with settings.edges, every edge from the others), on the side of each it was on at
+  /// `x_start` (the substep's start, or where the stage last ran), and changes its velocity by
+  /// the correction / h, h the time since `x_start`, as the other projections do. Returns the
   /// contacts resolved.
   std::uint32_t collide(const SpringNetwork& net, SVec3* x, SVec3* v, const SVec3* x_start, SReal h,
                         const SelfCollisionSettings& settings);
