@@ -107,11 +107,12 @@ Real frame_time(FrameTimes kind, int frame, Real fixed, std::uint32_t& seed) {
 }
 
 long allocations_in_steps(const std::string& scene_name, Integrator integrator, int frames,
-                          FrameTimes times = FrameTimes::kFixed) {
+                          FrameTimes times = FrameTimes::kFixed, void (*edit)(GarmentSettings&) = nullptr) {
   auto scene = scenes::make_scene(scene_name);
   EXPECT_TRUE(scene.ok()) << scene.message();
   GarmentSettings s = scene->settings;
   s.integrator = integrator;
+  if (edit) edit(s);
   set_iterations(s, integrator == Integrator::kImplicitEuler ? 10 : 2);
   auto g = Garment::create(scene->asset, s);
   EXPECT_TRUE(g.ok()) << g.message();
@@ -169,6 +170,14 @@ TEST(Allocation, ClosedFormCollisionPathAllocatesNothing) {
 TEST(Allocation, SelfCollisionAllocatesNothing) {
   EXPECT_EQ(allocations_in_steps("s4-pile", Integrator::kXpbd, 40), 0);
   EXPECT_EQ(allocations_in_steps("s4-pile", Integrator::kImplicitEuler, 20), 0);
+  // The edge test's pairs are held and resolved in batches too; every 3rd substep, the paths'
+  // starts are a buffer sized at create().
+  EXPECT_EQ(allocations_in_steps("s4-pile", Integrator::kXpbd, 40, FrameTimes::kFixed,
+                                 [](GarmentSettings& s) {
+                                   s.self_collision.edges = true;
+                                   s.self_collision.substep_interval = 3;
+                                 }),
+            0);
 }
 
 // The world colliders' lists are sized for the most colliders a garment has seen: a set that
