@@ -117,12 +117,15 @@ TEST(SelfCollision, TwoCrossedStripsMeetEdgeOnEdge) {
   Result<std::shared_ptr<const GarmentAsset>> asset =
       build_cloth(mesh, {Pin{0, kWorldJoint}, Pin{1, kWorldJoint}, Pin{2, kWorldJoint}, Pin{3, kWorldJoint}}, b);
   ASSERT_TRUE(asset.ok()) << asset.message();
-  for (bool edges : {false, true}) {
+  for (int run = 0; run < 3; ++run) {
+    const bool edges = run > 0;
     GarmentSettings s;
     s.self_collision.enabled = true;
-    s.self_collision.edges = edges;
+    s.self_collision.edges = edges && run == 1;
     Result<Garment> g = Garment::create(asset.value(), s);
     ASSERT_TRUE(g.ok()) << g.message();
+    s.self_collision.edges = edges;
+    ASSERT_TRUE(g->set_settings(s).ok());  // run 2: turned on after create()
     Pose pose;
     Real lowest = std::numeric_limits<Real>::infinity();
     for (int f = 0; f < 40; ++f) {
@@ -131,8 +134,8 @@ TEST(SelfCollision, TwoCrossedStripsMeetEdgeOnEdge) {
       lowest = std::min(lowest, Real(0.5) * (x[4].y() + x[6].y()));  // the upper strip's middle, at the crossing
     }
     if (edges) {
-      EXPECT_EQ(self_intersections(*g), 0u);
-      EXPECT_GT(lowest, Real(0.5) * s.self_collision.thickness) << "it should rest a thickness above the lower strip";
+      EXPECT_EQ(self_intersections(*g), 0u) << run;
+      EXPECT_GT(lowest, Real(0.5) * s.self_collision.thickness) << run << ": it should rest a thickness above the lower strip";
     } else {
       EXPECT_LT(lowest, Real(-0.01)) << "without the edge test the strips pass through each other";
     }

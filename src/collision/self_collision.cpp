@@ -87,6 +87,8 @@ void SelfCollision::init(const SpringNetwork& net, const SelfCollisionSettings& 
   build_tree(net);
   mark_pieces(net);
   build_exclusions(net);
+  // The edge pairs' store only for the edge test: without it, it costs nothing.
+  m_edge_pairs.assign(settings.edges ? kPairsPerParticle * m_edges.size() + 64 : 0, EdgePair{});
 }
 
 // Top-down median splits of the rest triangles' centres along their box's longest axis.
@@ -226,7 +228,6 @@ void SelfCollision::assign_edges(const SpringNetwork& net, const std::vector<std
   std::stable_sort(all.begin(), all.end(), [&](const Owned& l, const Owned& r) { return leaf_of[l.slot] < leaf_of[r.slot]; });
   m_edges.resize(all.size());
   m_edge_box.resize(all.size());
-  m_edge_pairs.resize(kPairsPerParticle * all.size() + 64);
   for (Node& node : m_nodes) node.edges_begin = node.edges_end = 0;
   for (std::uint32_t i = 0; i < all.size(); ++i) {
     m_edges[i] = Edge{{all[i].a, all[i].b}};

@@ -22,10 +22,12 @@ class SelfCollision {
  public:
   /// Builds the tree over the network's triangles and, per particle, the triangles it is never
   /// tested against (its own, its neighbours', and those within the settings' rest exclusion in
-  /// the rest shape): a step allocates nothing.
+  /// the rest shape), and the edge pairs' store when settings.edges: a step allocates nothing.
   void init(const SpringNetwork& net, const SelfCollisionSettings& settings);
-  /// Whether init() has run for these settings' rest exclusion.
-  bool ready(const SelfCollisionSettings& settings) const { return m_initialized && m_exclusion == exclusion_of(settings); }
+  /// Whether init() has run for these settings' rest exclusion (and edge test).
+  bool ready(const SelfCollisionSettings& settings) const {
+    return m_initialized && m_exclusion == exclusion_of(settings) && (!settings.edges || !m_edge_pairs.empty());
+  }
 
   /// Keeps every dynamic particle `settings.thickness` from the triangles that do not contain it
   /// (and, with settings.edges, every edge from the others), on the side of each it was on at
