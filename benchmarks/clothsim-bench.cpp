@@ -136,6 +136,7 @@ std::string apply_setting(const std::string& kv, scenes::Scene& scene) {
   else if (key == "self_collision") s.self_collision.enabled = v != 0;
   else if (key == "self_thickness") s.self_collision.thickness = Real(v);
   else if (key == "self_interval") s.self_collision.substep_interval = static_cast<int>(v);
+  else if (key == "self_clear_interval") s.self_collision.clear_interval = static_cast<int>(v);
   else if (key == "self_edges") s.self_collision.edges = v != 0;
   else if (key == "tethers") {
     if (v != 0) return "--set tethers: only 0 (remove the asset's tethers) is supported";
@@ -145,7 +146,7 @@ std::string apply_setting(const std::string& kv, scenes::Scene& scene) {
     scene.asset = edited;
   } else {
     return "--set: unknown key '" + key + "' (static_friction, kinetic_friction, friction, thickness, continuous, edges, collision, "
-           "linear_damping, max_speed, overstretch_limit, ease_in, self_collision, self_thickness, self_interval, self_edges, tethers)";
+           "linear_damping, max_speed, overstretch_limit, ease_in, self_collision, self_thickness, self_interval, self_clear_interval, self_edges, tethers)";
   }
   return "";
 }

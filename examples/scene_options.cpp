@@ -299,6 +299,9 @@ void add_scene_options(CLI::App& app, SceneOptions& o) {
   app.add_option("--self-interval", o.self_interval,
                  "self-collision on every N-th substep and the step's last, over the paths since it last ran (default 1)")
       ->check(CLI::Range(1, 1000));
+  app.add_option("--self-clear-interval", o.self_clear_interval,
+                 "while the cloth is clear of itself, self-collision on every N-th substep only (default 4; 1: every substep)")
+      ->check(CLI::Range(1, 1000));
   app.add_flag("--self-edges", o.self_edges, "self-collision with edge-edge tests too (SelfCollisionSettings::edges)");
   app.add_option("--body-collider", o.body_collider,
                  "what keeps the cloth out of the body: proxies (its capsules), mesh (its skinned surface) or both")
@@ -343,6 +346,7 @@ Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
   if (o.self_collision || o.no_self_collision) self.enabled = o.self_collision;
   if (o.self_thickness > 0) self.thickness = static_cast<Real>(o.self_thickness);
   if (o.self_interval > 0) self.substep_interval = o.self_interval;
+  if (o.self_clear_interval > 0) self.clear_interval = o.self_clear_interval;
   if (o.self_edges) self.edges = true;
   // An outfit: the garments after the first, built on the same body, over it in order.
   for (std::size_t i = 1; i < o.garments.size(); ++i) {

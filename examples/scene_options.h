@@ -38,6 +38,7 @@ struct SceneOptions {
   bool self_collision = false, no_self_collision = false;
   double self_thickness = 0;  ///< m; 0 keeps the settings' own.
   int self_interval = 0;      ///< SelfCollisionSettings::substep_interval; 0 keeps the settings' own.
+  int self_clear_interval = 0;  ///< SelfCollisionSettings::clear_interval; 0 keeps the settings' own.
   bool self_edges = false;  ///< SelfCollisionSettings::edges on.
   /// What keeps the cloth out of the body: proxies (its capsules), mesh (its skinned surface:
   /// Garment::set_body_collider) or both.

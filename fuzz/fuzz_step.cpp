@@ -100,6 +100,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   s.collision.proxies = in.ConsumeBool();
   s.self_collision.substep_interval = in.ConsumeIntegralInRange<int>(0, 5);  // 0 is refused by create()
   s.self_collision.edges = in.ConsumeBool();
+  s.self_collision.clear_interval = in.ConsumeIntegralInRange<int>(0, 5);  // 0 is refused by create()
   Result<Garment> garment = Garment::create(asset.value(), s);
   if (!garment) return 0;
   // World colliders, some of them removed or moved between steps.

@@ -87,9 +87,10 @@ double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, bo
   const SReal h_sim = SReal(frame_dt) / SReal(substeps);
   const bool windy = s.wind.active() && nd > 0;
   const bool self_collide = s.self_collision.enabled && nd > 0;
-  // Self-collision every `interval` substeps tests the paths since it last ran (the step's start).
-  const int self_interval = s.self_collision.substep_interval;
-  if (self_collide && self_interval > 1) std::copy(st.x.begin(), st.x.end(), scratch.self_start.begin());
+  // Self-collision that skips substeps tests the paths since it last ran (at first the step's start).
+  const SelfCollisionSettings& self = s.self_collision;
+  const bool self_skips = std::max(self.substep_interval, self.clear_interval) > 1;
+  if (self_collide && self_skips) std::copy(st.x.begin(), st.x.end(), scratch.self_start.begin());
   int self_ran = 0;  // substeps done when it last ran
   SubstepContext ctx;
   ctx.network = &net;
@@ -156,14 +157,18 @@ double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, bo
       m.stats.world_contacts += m.world_contacts.collide(net, st.x.data(), st.v.data(), scratch.x_start.data(), h, s.collision, m.stats);
       collide_us += micros(tc, Clock::now());
     }
-    if (self_collide && ((k + 1) % self_interval == 0 || k + 1 == substeps)) {
+    const int self_interval = st.self_touching ? self.substep_interval : std::max(self.substep_interval, self.clear_interval);
+    if (self_collide && (k + 1 - self_ran >= self_interval || k + 1 == substeps)) {
       const ProfileZone self_zone("clothsim.self_collide");
       const auto tc = Clock::now();
-      const SVec3* path_start = self_interval > 1 ? scratch.self_start.data() : scratch.x_start.data();
+      const SVec3* path_start = self_skips ? scratch.self_start.data() : scratch.x_start.data();
       const SReal path_h = h_sim * SReal(k + 1 - self_ran);  // the substeps since it last ran
-      m.stats.self_contacts += m.self_collision.collide(net, st.x.data(), st.v.data(), path_start, path_h, s.self_collision);
+      const std::uint32_t contacts = m.self_collision.collide(net, st.x.data(), st.v.data(), path_start, path_h, self);
+      m.stats.self_contacts += contacts;
+      ++m.stats.self_runs;
+      st.self_touching = contacts > 0;
       self_ran = k + 1;
-      if (self_interval > 1) std::copy(st.x.begin(), st.x.end(), scratch.self_start.begin());
+      if (self_skips) std::copy(st.x.begin(), st.x.end(), scratch.self_start.begin());
       collide_us += micros(tc, Clock::now());
     }
   }
@@ -387,6 +392,7 @@ void reset(Simulation& m, const Pose& pose) {
   st.initialized = true;
   st.just_reset = true;
   st.velocity_is_physical = true;
+  st.self_touching = true;
   st.overstretched_steps = st.overstretch_countdown = 0;
   write_output(in, all(m.asset->vertex_count()), 0, st);
 }

@@ -32,6 +32,7 @@ struct SimulationState {
   bool initialized = false;      ///< False until the first step (or reset) has placed the cloth.
   bool just_reset = false;       ///< The next step starts the particles with their targets' velocity.
   bool velocity_is_physical = true;  ///< Velocities set from outside since the last substep (Verlet's half step).
+  bool self_touching = true;     ///< Self-collision's last run resolved a contact (or none has run since a reset).
   std::uint32_t overstretched_steps = 0;   ///< Steps in a row with a strain above overstretch_limit.
   std::uint32_t overstretch_countdown = 0; ///< Steps until the next strain check.
 
@@ -61,7 +62,7 @@ struct HeldContacts {
 
 struct StepScratch {
   std::vector<SVec3> x_start;             ///< Particles at the substep's start.
-  std::vector<SVec3> self_start;          ///< Particles where self-collision last ran (self_collision.substep_interval > 1).
+  std::vector<SVec3> self_start;          ///< Particles where self-collision last ran (when it may skip substeps).
   std::vector<SVec3> acceleration;        ///< Per dynamic particle: gravity + wind (only with wind).
   std::vector<SVec3> kinematic_end;       ///< Per kinematic particle: target at the substep's end.
   std::vector<SVec3> kinematic_velocity;  ///< Per kinematic particle: velocity over the substep.

@@ -14,7 +14,7 @@ namespace clothsim::detail {
 namespace {
 
 constexpr std::uint32_t kStateMagic = make_tag("CLST");
-constexpr std::uint32_t kStateVersion = 3;  // 2: the overstretched-step count; 3: the origin
+constexpr std::uint32_t kStateVersion = 4;  // 2: the overstretched-step count; 3: the origin; 4: self-collision's touching flag
 const std::uint32_t kSections[] = {make_tag("ASST"), make_tag("PART"), make_tag("TARG"),
                                    make_tag("PROX"), make_tag("CONT"), make_tag("CLCK")};
 constexpr int kSectionCount = 6;
@@ -106,6 +106,7 @@ Status save_state(const Simulation& m, std::vector<std::uint8_t>& out) {
   w.u8(st.initialized ? 1 : 0);
   w.u8(st.just_reset ? 1 : 0);
   w.u8(st.velocity_is_physical ? 1 : 0);
+  w.u8(st.self_touching ? 1 : 0);
   w.u32(st.overstretched_steps);
   w.u32(st.overstretch_countdown);
   for (int i = 0; i < 3; ++i) w.f64(st.origin[i]);
@@ -121,7 +122,7 @@ Status restore_state(Simulation& m, Span<const std::uint8_t> data) {
   const std::size_t nv = a.vertex_count(), np = a.network.particle_count(), nproxy = a.proxies.size();
   SimulationState in = m.state;  // filled section by section, committed at the end
   std::vector<Transform> world_prev;
-  std::uint8_t flags[3] = {0, 0, 0};
+  std::uint8_t flags[4] = {0, 0, 0, 0};
   // Each section exactly once, the asset's first.
   unsigned seen = 0;
   std::uint32_t tag = 0;
@@ -156,6 +157,7 @@ Status restore_state(Simulation& m, Span<const std::uint8_t> data) {
   in.initialized = flags[0] != 0;
   in.just_reset = flags[1] != 0;
   in.velocity_is_physical = flags[2] != 0;
+  in.self_touching = flags[3] != 0;
   const std::vector<Vec3> velocities = in.velocities;
   m.state = std::move(in);
   m.scratch.held.clear();

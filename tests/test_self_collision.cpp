@@ -43,23 +43,26 @@ struct DropResult {
   std::size_t worst_intersections = 0;
   Real lowest_gap = std::numeric_limits<Real>::infinity();  // upper sheet's lowest vertex above the lower's highest below it
   std::uint64_t hash = 0;
+  std::uint32_t runs = 0;  // substeps self-collision ran on
 };
 
 // Steps the sheets for `frames`; the gap is measured between the sheets' centres (the upper's
 // lowest vertex near the middle minus the lower's height there).
 DropResult drop(const std::shared_ptr<const GarmentAsset>& asset, bool self_collision, int frames, Integrator integrator,
-                int interval = 1) {
+                int interval = 1, int clear_interval = 4) {
   GarmentSettings s;
   s.integrator = integrator;
   s.substeps = 4;
   s.self_collision.enabled = self_collision;
   s.self_collision.substep_interval = interval;
+  s.self_collision.clear_interval = clear_interval;
   Result<Garment> g = Garment::create(asset, s);
   EXPECT_TRUE(g.ok()) << g.message();
   Pose pose;
   DropResult out;
   for (int f = 0; f < frames; ++f) {
     EXPECT_TRUE(g->step(pose, Real(1) / 60).ok());
+    out.runs += g->stats().self_runs;
     out.worst_intersections = std::max(out.worst_intersections, self_intersections(*g));
     const Span<const Vec3> x = g->positions();
     // Vertex (5, 5) of each sheet: a centre vertex of both grids.
@@ -169,6 +172,22 @@ TEST(SelfCollision, EveryFewSubstepsTheDroppedSheetStillStaysAboveTheOther) {
   EXPECT_EQ(hash_positions(a->positions()), hash_positions(b->positions()));
 }
 
+// While the cloth is clear of itself the stage skips substeps; once the falling sheet touches
+// the other, every substep counts again: the sheet is caught whatever the clear interval, and
+// the stage skips substeps only in the fall (223 runs of 240 here).
+TEST(SelfCollision, WhileClearItSkipsSubstepsAndStillCatchesTheSheet) {
+  const auto asset = two_sheets(0.03f);
+  const DropResult every = drop(asset, true, 60, Integrator::kXpbd, 1, 1);
+  EXPECT_EQ(every.runs, 60u * 4u);
+  for (int clear : {4, 1000}) {
+    const DropResult on = drop(asset, true, 60, Integrator::kXpbd, 1, clear);
+    EXPECT_EQ(on.worst_intersections, 0u) << clear;
+    EXPECT_GT(on.lowest_gap, Real(0.5) * Real(0.004)) << clear;
+    EXPECT_LT(on.runs, every.runs) << clear << ": it should skip substeps in the fall";
+    EXPECT_GT(on.runs, 60u * 3u) << clear << ": resting on the other sheet, it should run on every substep";
+  }
+}
+
 // A flag never comes near itself: the rest-shape exclusion keeps its neighbours out of it, so
 // the run is the same bits as without self-collision.
 TEST(SelfCollision, AClothThatNeverTouchesItselfIsUnchanged) {
@@ -245,5 +264,10 @@ TEST(SelfCollision, BadSettingsAreRefused) {
     const Status st = g->set_settings(s);
     EXPECT_FALSE(st.ok()) << interval;
     EXPECT_NE(st.message().find("self_collision.substep_interval"), std::string::npos) << st.message();
+    s.self_collision.substep_interval = 1;
+    s.self_collision.clear_interval = interval;
+    const Status clear = g->set_settings(s);
+    EXPECT_FALSE(clear.ok()) << interval;
+    EXPECT_NE(clear.message().find("self_collision.clear_interval"), std::string::npos) << clear.message();
   }
 }

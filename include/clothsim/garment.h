@@ -84,6 +84,7 @@ struct StepStats {
   std::uint64_t proxy_tests = 0;        ///< Particle–proxy tests run.
   std::uint32_t contacts = 0;           ///< Particle–proxy contacts resolved (all substeps).
   std::uint32_t self_contacts = 0;      ///< Particle–triangle self-collision contacts resolved (all substeps).
+  std::uint32_t self_runs = 0;          ///< Substeps self-collision ran on (SelfCollisionSettings::clear_interval skips some).
   std::uint64_t world_tests = 0;        ///< Particle–world-collider tests run (set_world_colliders).
   std::uint32_t world_contacts = 0;     ///< Particle–world-collider contacts resolved (all substeps).
   std::uint64_t body_tests = 0;         ///< Particle–body-triangle tests run (set_body_collider).

@@ -116,10 +116,15 @@ struct SelfCollisionSettings {
   bool edges = false;
   /// Runs on every this-many-th substep and on the step's last, each time over the particles'
   /// paths since it last ran (the tests are continuous, so a crossing in between is still
-  /// found). 1 = every substep; the step's substep count = once a step (on the walking character
-  /// at 4 substeps, a third of the stage's cost and still no crossing; a pile needs every
+  /// found). 1 = every substep; the step's substep count = once a step (a pile needs every
   /// substep: docs/self-collision.md measures what each costs and crosses). >= 1.
   int substep_interval = 1;
+  /// While the cloth is clear of itself (the stage's last run resolved no contact), it runs on
+  /// every this-many-th substep instead (and the step's last), until a run finds a contact. The
+  /// walking character's skirt touches itself in 1 % of its runs: at 4 substeps it then costs
+  /// about a third, and still never crosses itself; a pile or a cape folding in the wind touches
+  /// itself in nearly every run and keeps `substep_interval`. 1 = never skip. >= 1.
+  int clear_interval = 4;
 };
 
 struct GarmentSettings {
