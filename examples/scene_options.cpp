@@ -222,10 +222,7 @@ Result<Scene> make_file_scene(const SceneOptions& o, const SceneOverrides& overr
   Result<GarmentArg> garment = load_garment_arg(*body, garment_name, o, rigged ? &*rigged : nullptr, &facts);
   if (!garment) return garment.error();
   if (Status s = make_coarse(*garment, o); !s) return s.error();
-  BuildSettings build;
-  if (overrides.stiffness > 0) build.springs.structural_stiffness = overrides.stiffness;
-  if (overrides.density > 0) build.springs.density = overrides.density;
-  build.springs.solver_parts = overrides.solver_parts;
+  const BuildSettings build = garment_build(*body, garment_name, overrides);
   const WrapMode wrap = o.clip_wrap == "loop"
                             ? WrapMode::kLoop
                             : (o.clip_wrap == "clamp" || clip_file ? WrapMode::kClamp : WrapMode::kLoop);
@@ -357,11 +354,11 @@ Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
     plain.fit_landmarks.clear();
     Result<GarmentArg> layer = load_garment_arg(*scene->body, name, plain, nullptr, nullptr);
     if (!layer) return make_error(layer.error().code, "--garment " + name + ": " + layer.message());
-    BuildSettings build;
-    if (o.stiffness > 0) build.springs.structural_stiffness = static_cast<Real>(o.stiffness);
-    if (o.density > 0) build.springs.density = static_cast<Real>(o.density);
-    build.springs.solver_parts = o.solver_parts;
-    Result<std::shared_ptr<const GarmentAsset>> asset = build_garment(*scene->body, layer->mesh, build);
+    SceneOverrides springs;
+    springs.stiffness = static_cast<Real>(o.stiffness);
+    springs.density = static_cast<Real>(o.density);
+    springs.solver_parts = o.solver_parts;
+    Result<std::shared_ptr<const GarmentAsset>> asset = build_garment(*scene->body, layer->mesh, garment_build(*scene->body, name, springs));
     if (!asset) return make_error(asset.error().code, "--garment " + name + ": " + asset.message());
     scene->outer_layers.push_back(asset.value());
     scene->outer_layer_names.push_back(name);

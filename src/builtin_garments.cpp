@@ -172,7 +172,7 @@ Result<TriangleMesh> make_torso_tube(const Body& body, const SectionGarmentOptio
 Result<TriangleMesh> make_cape(const Body& body, const SectionGarmentOptions& o) {
   const Result<BodyLandmarks> lm = section_landmarks(body, o);
   if (!lm) return lm.error();
-  const int around = 2 * o.around;  // finer bins: the cape spans a third of the turn
+  const int around = o.around;
   const BodySections sections(body, lm.value(), around);
   // Across the back (the −Z side, glTF's back), from the shoulder blades down to the knees.
   const Real y_top = sections.hip.y() + 0.27f * sections.height;
@@ -180,9 +180,10 @@ Result<TriangleMesh> make_cape(const Body& body, const SectionGarmentOptions& o)
   const std::vector<Real> top = sections.at(y_top);
   if (!(mean(top) > 0)) return make_error(ErrorCode::kInvalidArgument, "cape: found no body surface at the shoulders");
   const int first = around / 12, columns = around / 3 + 1;  // angles −150° … −30°
+  const int rings = 2 * o.rings - 1;
   TriangleMesh m;
-  for (int i = 0; i < o.rings; ++i) {
-    const Real s = Real(i) / Real(o.rings - 1);
+  for (int i = 0; i < rings; ++i) {
+    const Real s = Real(i) / Real(rings - 1);
     const Real y = y_top + s * (y_bottom - y_top);
     const std::vector<Real> ring = sections.at(y);
     for (int c = 0; c < columns; ++c) {
@@ -192,7 +193,7 @@ Result<TriangleMesh> make_cape(const Body& body, const SectionGarmentOptions& o)
       m.positions.push_back(sections.point(k, r, y));
     }
   }
-  close_band(m, o.rings, columns, false);
+  close_band(m, rings, columns, false);
   return m;
 }
 
@@ -289,6 +290,18 @@ const std::vector<std::string>& builtin_garment_names() {
 bool is_builtin_garment(const std::string& name) {
   const std::vector<std::string>& names = builtin_garment_names();
   return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+Result<BuildSettings> builtin_build_settings(const Body& body, const std::string& name) {
+  if (!is_builtin_garment(name)) return make_error(ErrorCode::kInvalidArgument, "unknown built-in garment '" + name + "'");
+  BuildSettings settings;
+  if (name == "tshirt") return settings;  // its sleeves follow the arms
+  const Result<BodyLandmarks> lm = find_landmarks(body);
+  if (!lm) return lm.error();
+  settings.transfer.follow_joints.resize(body.skeleton.joint_count());
+  for (std::size_t j = 0; j < settings.transfer.follow_joints.size(); ++j)
+    settings.transfer.follow_joints[j] = lm->arm_side[j] == 0 ? 1 : 0;
+  return settings;
 }
 
 Result<TriangleMesh> make_builtin_garment(const Body& body, const std::string& name) {

@@ -76,6 +76,27 @@ void smooth_weights(const TriangleMesh& garment, const SkinTransferSettings& set
   }
 }
 
+// Every weight on a joint the garment may not follow moved to the joint's nearest allowed
+// ancestor (merged with a weight already there); a joint with no allowed ancestor keeps its own.
+void follow_allowed_joints(const Skeleton& skeleton, const std::vector<std::uint8_t>& allowed, std::vector<SkinWeights>& weights) {
+  std::vector<std::uint16_t> target(allowed.size());
+  for (std::size_t j = 0; j < allowed.size(); ++j) {
+    std::int32_t a = static_cast<std::int32_t>(j);
+    while (a >= 0 && !allowed[static_cast<std::size_t>(a)]) a = skeleton.parents[static_cast<std::size_t>(a)];
+    target[j] = static_cast<std::uint16_t>(a >= 0 ? a : static_cast<std::int32_t>(j));
+  }
+  for (SkinWeights& w : weights) {
+    std::uint16_t joints[kMaxInfluences];
+    bool moved = false;
+    for (int k = 0; k < kMaxInfluences; ++k) {
+      const std::uint16_t j = w.joints[static_cast<std::size_t>(k)];
+      joints[k] = j < target.size() ? target[j] : j;
+      moved = moved || (joints[k] != j && w.weights[static_cast<std::size_t>(k)] > 0);
+    }
+    if (moved) w = make_skin_weights(joints, w.weights.data(), kMaxInfluences, joints[0]);  // the others keep their bits
+  }
+}
+
 }  // namespace
 
 std::vector<std::uint32_t> nearest_vertices_brute_force(Span<const Vec3> body, Span<const Vec3> garment) {
@@ -106,6 +127,10 @@ Result<SkinTransfer> transfer_skin_weights(const BodySurface& surface, const Tri
     return make_error(ErrorCode::kInvalidArgument, "skin transfer smoothing must be >= 0 passes with strength in [0, 1]");
   if (closest != nullptr && closest->size() != garment.positions.size())
     return make_error(ErrorCode::kInvalidArgument, "precomputed closest points do not match the garment");
+  const std::size_t joints = body.skeleton.joint_count();
+  if (!settings.follow_joints.empty() && settings.follow_joints.size() != joints)
+    return make_error(ErrorCode::kInvalidArgument, "skin transfer follow_joints has " + std::to_string(settings.follow_joints.size()) +
+                                                       " entries for a body of " + std::to_string(joints) + " joints");
 
   const std::size_t n = garment.positions.size();
   SkinTransfer out;
@@ -158,6 +183,7 @@ Result<SkinTransfer> transfer_skin_weights(const BodySurface& surface, const Tri
                           " such vertices); " + units_hint(compute_bounds(garment.positions).extent().maxCoeff(), body_size) +
                           "move the garment onto the body or raise transfer.search_radius");
 
+  if (!settings.follow_joints.empty()) follow_allowed_joints(body.skeleton, settings.follow_joints, out.weights);
   if (settings.smoothing_passes > 0) smooth_weights(garment, settings, out.weights);
   return out;
 }

@@ -26,8 +26,10 @@ TubeAndCape tube_and_cape() {
   Result<scenes::Scene> scene = scenes::make_scene("character");
   EXPECT_TRUE(scene.ok()) << scene.message();
   const Body& body = *scene->body;
-  Result<std::shared_ptr<const GarmentAsset>> tube = build_garment(body, make_builtin_garment(body, "tube").value());
-  Result<std::shared_ptr<const GarmentAsset>> cape = build_garment(body, make_builtin_garment(body, "cape").value());
+  Result<std::shared_ptr<const GarmentAsset>> tube =
+      build_garment(body, make_builtin_garment(body, "tube").value(), builtin_build_settings(body, "tube").value());
+  Result<std::shared_ptr<const GarmentAsset>> cape =
+      build_garment(body, make_builtin_garment(body, "cape").value(), builtin_build_settings(body, "cape").value());
   EXPECT_TRUE(tube.ok() && cape.ok());
   return TubeAndCape{std::move(scene.value()), tube.value(), cape.value()};
 }

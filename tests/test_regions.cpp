@@ -124,6 +124,50 @@ TEST(SkinTransfer, TheMannequinsOwnSurfaceGetsItsOwnWeights) {
   EXPECT_GT(double(close) / double(garment.vertex_count()), 0.95);
 }
 
+// The mannequin's own surface with its arms not followed: every weight an arm joint had is on the
+// arm's nearest allowed ancestor (the chest side), the torso's weights keep their bits, and a mask
+// of the wrong size is refused.
+TEST(SkinTransfer, AJointMaskMovesWeightsToTheNearestAllowedAncestor) {
+  const Body body = make_mannequin();
+  const TriangleMesh garment = offset_surface(body, 0.001f);
+  const BodySurface index(body);
+  const BodyLandmarks lm = find_landmarks(body).value();
+  SkinTransferSettings masked;
+  masked.follow_joints.resize(body.skeleton.joint_count());
+  for (std::size_t j = 0; j < masked.follow_joints.size(); ++j) masked.follow_joints[j] = lm.arm_side[j] == 0;
+  auto all = transfer_skin_weights(index, garment, SkinTransferSettings{});
+  auto torso = transfer_skin_weights(index, garment, masked);
+  ASSERT_TRUE(all.ok() && torso.ok());
+  expect_valid_weights(torso->weights, body.skeleton.joint_count());
+  std::size_t moved = 0;
+  for (std::size_t v = 0; v < garment.vertex_count(); ++v) {
+    Real arm = 0;
+    for (std::uint16_t j = 0; j < body.skeleton.joint_count(); ++j) {
+      EXPECT_TRUE(lm.arm_side[j] == 0 || weight_of(torso->weights[v], j) == 0) << v;
+      arm += lm.arm_side[j] != 0 ? weight_of(all->weights[v], j) : 0;
+    }
+    if (arm == 0) {
+      EXPECT_EQ(torso->weights[v].joints, all->weights[v].joints) << v;
+      EXPECT_EQ(torso->weights[v].weights, all->weights[v].weights) << v;
+      continue;
+    }
+    ++moved;
+    // Each arm's weight is now on the joint its chain hangs from.
+    std::vector<Real> expected(body.skeleton.joint_count(), 0);
+    for (std::uint16_t j = 0; j < body.skeleton.joint_count(); ++j) {
+      const int side = lm.arm_side[j];
+      const std::int32_t to = side == 0 ? j : body.skeleton.parents[static_cast<std::size_t>(lm.arm_root[static_cast<std::size_t>(side - 1)])];
+      expected[static_cast<std::size_t>(to)] += weight_of(all->weights[v], j);
+    }
+    for (std::uint16_t j = 0; j < body.skeleton.joint_count(); ++j) EXPECT_NEAR(weight_of(torso->weights[v], j), expected[j], 1e-5f) << v;
+  }
+  EXPECT_GT(moved, garment.vertex_count() / 10) << "the arms are a good part of the mannequin";
+  masked.follow_joints.pop_back();
+  auto bad = transfer_skin_weights(index, garment, masked);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("follow_joints"), std::string::npos) << bad.message();
+}
+
 TEST(SkinTransfer, AFarVertexIsReportedNotBound) {
   const Body body = test::make_cylinder_body(2, 0.1f);
   TriangleMesh garment = offset_surface(body, 0.01f);

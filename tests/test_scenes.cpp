@@ -215,3 +215,30 @@ TEST(BuiltinGarments, OffsetGarmentsLieOutsideTheMannequin) {
     EXPECT_LT(deepest, 0.015f) << name;
   }
 }
+
+// The tube's top lies against the mannequin's hanging arms: skinned from the body surface it lies
+// on, 784 of its 1008 vertices followed an arm and the walk stretched it ×3.7. With its build
+// settings (no arm joint followed) it stays within the cloth's own stretch.
+TEST(BuiltinGarments, TheTubeDoesNotFollowTheArmsItLiesAgainst) {
+  Result<scenes::Scene> scene = scenes::make_scene("character");
+  ASSERT_TRUE(scene.ok());
+  const Body& body = *scene->body;
+  const TriangleMesh tube = make_builtin_garment(body, "tube").value();
+  Real peak[2] = {0, 0};
+  for (int own = 0; own < 2; ++own) {
+    const BuildSettings build = own ? builtin_build_settings(body, "tube").value() : BuildSettings{};
+    Result<std::shared_ptr<const GarmentAsset>> asset = build_garment(body, tube, build);
+    ASSERT_TRUE(asset.ok()) << asset.message();
+    Garment g = Garment::create(asset.value(), scene->settings).value();
+    Pose pose;
+    for (int f = 0; f < 40; ++f) {
+      scene->pose_at(double(f + 1) / 60, pose);
+      ASSERT_TRUE(g.step(pose, Real(1) / 60).ok());
+      peak[own] = std::max(peak[own], structural_strain(*asset.value(), g.positions()).max);
+    }
+  }
+  EXPECT_GT(peak[0], 1.5f) << "following the arms should tear it";
+  EXPECT_LT(peak[1], 0.5f);
+  EXPECT_TRUE(builtin_build_settings(body, "tshirt")->transfer.follow_joints.empty()) << "the sleeves follow the arms";
+  EXPECT_FALSE(builtin_build_settings(body, "scarf").ok());
+}

@@ -145,21 +145,23 @@ Result<Scene> make_pile(const SceneOverrides& o) {
   return scene;
 }
 
-BuildSettings body_build(const SceneOverrides& o) {
+}  // namespace
+
+BuildSettings garment_build(const Body& body, const std::string& garment_name, const SceneOverrides& o) {
   BuildSettings b;
+  if (is_builtin_garment(garment_name))
+    if (Result<BuildSettings> own = builtin_build_settings(body, garment_name)) b = std::move(own.value());
   if (o.stiffness > 0) b.springs.structural_stiffness = o.stiffness;
   if (o.density > 0) b.springs.density = o.density;
   b.springs.solver_parts = o.solver_parts;
   return b;
 }
 
-}  // namespace
-
 std::shared_ptr<const Body> mannequin() { return std::make_shared<const Body>(make_mannequin()); }
 
 Result<Scene> make_character_scene(const TriangleMesh& garment, const std::string& garment_name, const SceneOverrides& o) {
   const std::shared_ptr<const Body> body = mannequin();
-  Result<Scene> scene = make_body_scene("character", body, garment, 0, body_build(o));
+  Result<Scene> scene = make_body_scene("character", body, garment, 0, garment_build(*body, garment_name, o));
   if (!scene) return scene;
   scene->description = "procedural mannequin walking in a " + garment_name + (garment_name == "skirt" ? " (the seed's scene)" : "");
   scene->frames = 180;

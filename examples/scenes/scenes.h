@@ -79,6 +79,10 @@ std::shared_ptr<const Body> mannequin();
 Result<Scene> make_character_scene(const TriangleMesh& garment, const std::string& garment_name,
                                    const SceneOverrides& overrides = {});
 
+/// The build settings for a garment on `body`: a built-in's own (builtin_build_settings) or the
+/// defaults, with the overrides' springs.
+BuildSettings garment_build(const Body& body, const std::string& garment_name, const SceneOverrides& overrides = {});
+
 /// Wraps any body + garment into a scene that plays `clip` (index into body.clips; -1 = rest pose).
 Result<Scene> make_body_scene(std::string name, std::shared_ptr<const Body> body, const TriangleMesh& garment,
                               int clip, const BuildSettings& build, WrapMode wrap = WrapMode::kLoop);

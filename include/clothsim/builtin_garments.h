@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "clothsim/asset.h"
 #include "clothsim/body.h"
 #include "clothsim/mesh.h"
 #include "clothsim/result.h"
@@ -50,5 +51,9 @@ const std::vector<std::string>& builtin_garment_names();
 bool is_builtin_garment(const std::string& name);
 /// The named built-in with its default options, fitted to `body` in its bind pose.
 Result<TriangleMesh> make_builtin_garment(const Body& body, const std::string& name);
+/// The build settings for the named built-in on `body` (give them to build_garment): the
+/// defaults, with the garments that do not cover the arms (all but the t-shirt) following no arm
+/// joint, since they lie against hanging arms and hands (SkinTransferSettings::follow_joints).
+Result<BuildSettings> builtin_build_settings(const Body& body, const std::string& name);
 
 }  // namespace clothsim

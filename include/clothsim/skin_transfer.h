@@ -34,6 +34,11 @@ struct SkinTransferSettings {
   /// false keeps the body-surface weights.
   bool loose_from_control_points = true;
   Real loose_blend_distance = Real(0.1);
+  /// Per body joint, non-zero where garment vertices may follow it; empty = every joint. A weight
+  /// on another joint goes to its nearest allowed ancestor (one with none keeps it), so a garment
+  /// lying against a limb it does not cover follows the torso: a tube top under hanging arms, a
+  /// waistband beside the hands (builtin_build_settings sets it for the built-ins).
+  std::vector<std::uint8_t> follow_joints;
 };
 
 struct SkinTransfer {
