@@ -180,6 +180,8 @@ Result<TriangleMesh> make_cape(const Body& body, const SectionGarmentOptions& o)
   const std::vector<Real> top = sections.at(y_top);
   if (!(mean(top) > 0)) return make_error(ErrorCode::kInvalidArgument, "cape: found no body surface at the shoulders");
   const int first = around / 12, columns = around / 3 + 1;  // angles −150° … −30°
+  // About twice the skirt's length: twice its rows keep the cells about square (1 × 5 cm slivers,
+  // from finer columns and the skirt's rows, pleated within a column and crossed themselves).
   const int rings = 2 * o.rings - 1;
   TriangleMesh m;
   for (int i = 0; i < rings; ++i) {
@@ -295,7 +297,8 @@ bool is_builtin_garment(const std::string& name) {
 Result<BuildSettings> builtin_build_settings(const Body& body, const std::string& name) {
   if (!is_builtin_garment(name)) return make_error(ErrorCode::kInvalidArgument, "unknown built-in garment '" + name + "'");
   BuildSettings settings;
-  if (name == "tshirt") return settings;  // its sleeves follow the arms
+  // The t-shirt's sleeves follow the arms, and the cape's top the shoulders under it.
+  if (name == "tshirt" || name == "cape") return settings;
   const Result<BodyLandmarks> lm = find_landmarks(body);
   if (!lm) return lm.error();
   settings.transfer.follow_joints.resize(body.skeleton.joint_count());

@@ -240,5 +240,6 @@ TEST(BuiltinGarments, TheTubeDoesNotFollowTheArmsItLiesAgainst) {
   EXPECT_GT(peak[0], 1.5f) << "following the arms should tear it";
   EXPECT_LT(peak[1], 0.5f);
   EXPECT_TRUE(builtin_build_settings(body, "tshirt")->transfer.follow_joints.empty()) << "the sleeves follow the arms";
+  EXPECT_TRUE(builtin_build_settings(body, "cape")->transfer.follow_joints.empty()) << "its top follows the shoulders";
   EXPECT_FALSE(builtin_build_settings(body, "scarf").ok());
 }

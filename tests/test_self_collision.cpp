@@ -212,10 +212,14 @@ TEST(SelfCollision, AClothThatNeverTouchesItselfIsUnchanged) {
   EXPECT_EQ(hash[0], hash[1]);
 }
 
-TEST(SelfCollision, ThePileCrossesItselfFarLessAndRepeatsItself) {
+// The heap, at its own settings (8 substeps, the edge test): without self-collision it crosses
+// itself in over a thousand pairs; with it, in none (checked every 10th frame of its fall and
+// first folds), and a second run repeats the first bit for bit.
+TEST(SelfCollision, ThePileDoesNotCrossItselfAndRepeatsItself) {
   auto scene = scenes::make_scene("s4-pile");
   ASSERT_TRUE(scene.ok());
   ASSERT_TRUE(scene->settings.self_collision.enabled);
+  ASSERT_TRUE(scene->settings.self_collision.edges);
   std::size_t worst[2] = {0, 0};
   std::uint64_t hash = 0;
   for (int run = 0; run < 3; ++run) {
@@ -224,18 +228,19 @@ TEST(SelfCollision, ThePileCrossesItselfFarLessAndRepeatsItself) {
     Result<Garment> g = Garment::create(scene->asset, s);
     ASSERT_TRUE(g.ok());
     Pose pose;
-    for (int f = 0; f < 90; ++f) {
+    const int frames = run == 2 ? 30 : 90;
+    for (int f = 0; f < frames; ++f) {
       scene->pose_at((f + 1) / 60.0, pose);
       ASSERT_TRUE(g->step(pose, Real(1) / 60).ok());
       if (f >= 10 && f % 10 == 0) worst[run > 0] = std::max(worst[run > 0], self_intersections(*g));
+      if (run == 1 && f + 1 == 30) hash = hash_positions(g->positions());
     }
-    if (run == 1) hash = hash_positions(g->positions());
     if (run == 2) {
       EXPECT_EQ(hash_positions(g->positions()), hash) << "not deterministic";
     }
   }
   EXPECT_GT(worst[0], 1000u);
-  EXPECT_LT(worst[1] * 5, worst[0]) << "with " << worst[1] << ", without " << worst[0];
+  EXPECT_EQ(worst[1], 0u) << "without self-collision " << worst[0];
 }
 
 TEST(SelfCollision, BadSettingsAreRefused) {

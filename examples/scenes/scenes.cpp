@@ -119,8 +119,9 @@ Result<Scene> make_legs(const SceneOverrides& o) {
 // edge 0.05 m above a ground plane (y = 0), released at t = 0: it falls and piles onto itself.
 // A 1 cm ripple in z along its height (wavelength 0.2 m) makes it buckle into folds, where a
 // flat sheet would fall within its own plane.
-// Self-collision is on in its settings (the scene is there to measure it); 4 substeps, as a
-// falling cloth moves several times the thickness in a frame.
+// Self-collision is on in its settings (the scene is there to measure it), with the edge test and
+// 8 substeps: the least that keeps the heap from crossing itself (4 substeps without the edge
+// test: 848 crossing pairs at worst; with it, 550; 6 with it, 7; docs/self-collision.md).
 Result<Scene> make_pile(const SceneOverrides& o) {
   Scene scene;
   scene.name = "s4-pile";
@@ -135,8 +136,9 @@ Result<Scene> make_pile(const SceneOverrides& o) {
   Result<std::shared_ptr<const GarmentAsset>> asset = build_cloth(mesh, {}, b);
   if (!asset) return asset.error();
   scene.asset = asset.value();
-  scene.settings = benchmark_settings(4);
+  scene.settings = benchmark_settings(8);
   scene.settings.self_collision.enabled = true;
+  scene.settings.self_collision.edges = true;
   scene.frames = 240;
   scene.pose_at = [](double, Pose& pose) {
     pose.joints.clear();

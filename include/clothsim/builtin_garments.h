@@ -28,7 +28,7 @@ struct SectionGarmentOptions {
 Result<TriangleMesh> make_skirt(const Body& body, const SectionGarmentOptions& options = {});
 /// A tube around the torso from the chest to below the hips, hugging the chest.
 Result<TriangleMesh> make_torso_tube(const Body& body, const SectionGarmentOptions& options = {});
-/// A cape across the back (the body's −Z side) from the shoulder blades to the knees.
+/// A cape across the back (the body's −Z side) from the shoulder blades to the knees, `2 × rings − 1` rows.
 Result<TriangleMesh> make_cape(const Body& body, const SectionGarmentOptions& options = {});
 
 /// T-shirt and trousers: the skin's offset surface, tight (skinned) where `tight_offset` holds
@@ -52,8 +52,9 @@ bool is_builtin_garment(const std::string& name);
 /// The named built-in with its default options, fitted to `body` in its bind pose.
 Result<TriangleMesh> make_builtin_garment(const Body& body, const std::string& name);
 /// The build settings for the named built-in on `body` (give them to build_garment): the
-/// defaults, with the garments that do not cover the arms (all but the t-shirt) following no arm
-/// joint, since they lie against hanging arms and hands (SkinTransferSettings::follow_joints).
+/// defaults, with the skirt, tube and trousers following no arm joint, since hanging arms and
+/// hands lie against them (SkinTransferSettings::follow_joints); the t-shirt's sleeves and the
+/// cape's top over the shoulders follow the arm chains.
 Result<BuildSettings> builtin_build_settings(const Body& body, const std::string& name);
 
 }  // namespace clothsim
