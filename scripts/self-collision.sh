@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
 # Self-collision on and off, side by side, three alternating rounds on core 1: the s4-pile
-# (240 frames), the character scene (300 frames), the character in a 10 m/s wind and the character
-# with self-collision on every 4th substep only (--self-interval 4), as a
-# Markdown table: the most crossing triangle pairs in a frame after the first 10 and in the
+# (240 frames, its own 8 substeps and edge test), the character scene (300 frames), the character
+# in a 10 m/s wind, and the cape in that wind with the edge test, as a Markdown table: the most crossing triangle pairs in a frame after the first 10 and in the
 # last frame, the median frame time of the rounds, the peak strain. Procedural scenes only.
 # Usage: scripts/self-collision.sh [build-dir]
 set -euo pipefail
@@ -15,7 +14,7 @@ runs=(
   "s4-pile|--scene s4-pile --frames 240"
   "character|--scene character --frames 300"
   "character-wind-10|--scene character --frames 300 --wind 10,0,0"
-  "character-interval-4|--scene character --frames 300 --self-interval 4"
+  "cape-wind-10-edges|--scene character --garment cape --frames 300 --wind 10,0,0 --self-edges"
 )
 for round in 1 2 3; do
   for entry in "${runs[@]}"; do

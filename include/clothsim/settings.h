@@ -123,7 +123,8 @@ struct SelfCollisionSettings {
   /// every this-many-th substep instead (and the step's last), until a run finds a contact. The
   /// walking character's skirt touches itself in 1 % of its runs: at 4 substeps it then costs
   /// about a third, and still never crosses itself; a pile or a cape folding in the wind touches
-  /// itself in nearly every run and keeps `substep_interval`. 1 = never skip. >= 1.
+  /// itself in nearly every run and keeps `substep_interval`. Cloth that flaps in and out of
+  /// contact crosses itself more (docs/self-collision.md): 1 = never skip. >= 1.
   int clear_interval = 4;
 };
 
