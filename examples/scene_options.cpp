@@ -71,8 +71,9 @@ Status make_coarse(GarmentArg& garment, const SceneOptions& o) {
   return {};
 }
 
+// `inner`: with --fit, the garments already on the body (an outfit's layers under this one).
 Result<GarmentArg> load_garment_arg(const Body& body, const std::string& arg, const SceneOptions& o,
-                                    const io::RiggedBody* rigged, Scene* facts) {
+                                    const io::RiggedBody* rigged, Scene* facts, Span<const TriangleMesh> inner = {}) {
   GarmentArg out;
   if (is_builtin_garment(arg)) {
     Result<TriangleMesh> mesh = make_builtin_garment(body, arg);
@@ -113,7 +114,7 @@ Result<GarmentArg> load_garment_arg(const Body& body, const std::string& arg, co
       const double* l = &o.fit_landmarks[i];
       fit.landmarks.push_back({Vec3(Real(l[0]), Real(l[1]), Real(l[2])), Vec3(Real(l[3]), Real(l[4]), Real(l[5]))});
     }
-    Result<FittedGarment> fitted = fit_garment(body, out.mesh, fit);
+    Result<FittedGarment> fitted = fit_garment(body, out.mesh, inner, fit);
     if (!fitted) return make_error(fitted.error().code, "--fit: '" + arg + "': " + fitted.message());
     out.mesh = std::move(fitted->mesh);
     out.fit = std::move(fitted->report);
@@ -350,9 +351,12 @@ Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
     const std::string& name = o.garments[i];
     if (ends_with(name, ".mhclo"))
       return refuse("--garment " + name + ": an outfit's outer layers are built-ins or garment files (a .mhclo goes first)");
-    SceneOptions plain = o;  // --fit fits every garment file; its landmarks are the first garment's
+    SceneOptions plain = o;  // --fit fits every garment file over those under it; its landmarks are the first garment's
     plain.fit_landmarks.clear();
-    Result<GarmentArg> layer = load_garment_arg(*scene->body, name, plain, nullptr, nullptr);
+    std::vector<TriangleMesh> under = {scene->asset->mesh};
+    for (const auto& inner : scene->outer_layers) under.push_back(inner->mesh);
+    Result<GarmentArg> layer =
+        load_garment_arg(*scene->body, name, plain, nullptr, nullptr, Span<const TriangleMesh>(under.data(), under.size()));
     if (!layer) return make_error(layer.error().code, "--garment " + name + ": " + layer.message());
     SceneOverrides springs;
     springs.stiffness = static_cast<Real>(o.stiffness);

@@ -430,7 +430,7 @@ const char* units_name(int k) {
 }
 
 Result<FittedGarment> fit_one(const Body& body, const TriangleMesh& garment, const FitSettings& settings,
-                              const std::vector<TriangleMesh>& inner) {
+                              Span<const TriangleMesh> inner) {
   const auto start = Clock::now();
   if (Status s = validate_mesh(garment); !s) return make_error(s.error().code, "fit: garment: " + s.message());
   if (body.skin.mesh.triangles.empty()) return make_error(ErrorCode::kInvalidArgument, "fit: the body has no skin triangles");
@@ -644,11 +644,16 @@ Result<FittedGarment> fit_garment(const Body& body, const TriangleMesh& garment,
   return fit_one(body, garment, settings, {});
 }
 
+Result<FittedGarment> fit_garment(const Body& body, const TriangleMesh& garment, Span<const TriangleMesh> inner,
+                                  const FitSettings& settings) {
+  return fit_one(body, garment, settings, inner);
+}
+
 Result<std::vector<FittedGarment>> fit_outfit(const Body& body, Span<const TriangleMesh> garments, const FitSettings& settings) {
   std::vector<FittedGarment> out;
   std::vector<TriangleMesh> inner;
   for (std::size_t i = 0; i < garments.size(); ++i) {
-    Result<FittedGarment> fitted = fit_one(body, garments[i], settings, inner);
+    Result<FittedGarment> fitted = fit_one(body, garments[i], settings, Span<const TriangleMesh>(inner.data(), inner.size()));
     if (!fitted) return make_error(fitted.error().code, "garment " + std::to_string(i) + " of the outfit: " + fitted.message());
     inner.push_back(fitted->mesh);
     out.push_back(std::move(fitted.value()));

@@ -206,6 +206,20 @@ TEST(DemoCli, AnOutfitKeepsTheCapeOverTheTube) {
   expect_bad_input(demo("--garment tube --garment cape --sim-vertices 300"), "--sim-vertices with an outfit");
 }
 
+// --fit on an outfit fits each garment file over the ones under it: the mannequin's tube and
+// cape written out and fitted back start with nothing of the cape under the tube.
+TEST(DemoCli, FittingAnOutfitFitsEachLayerOverTheOnesUnderIt) {
+  const std::filesystem::path tube = scratch() / "fit-tube.obj", cape = scratch() / "fit-cape.obj", json = scratch() / "fit-outfit.json";
+  ASSERT_EQ(demo("--garment tube --frames 1 --quiet --fitted-out '" + tube.string() + "'").code, 0);
+  ASSERT_EQ(demo("--garment cape --frames 1 --quiet --fitted-out '" + cape.string() + "'").code, 0);
+  ASSERT_EQ(demo("--garment '" + tube.string() + "' --garment '" + cape.string() + "' --fit --frames 12 --quiet --stats-json '" +
+                 json.string() + "'")
+                .code,
+            0);
+  const std::string text = slurp(json);
+  EXPECT_EQ(number(text, "layer_penetrations_max"), 0.0) << text;
+}
+
 TEST(DemoCli, MalformedFilesExitTwoWithAOneLineReason) {
   std::mt19937 rng(11);
   std::string random(2048, '\0');

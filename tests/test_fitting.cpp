@@ -142,6 +142,10 @@ TEST(Fitting, OutfitKeepsTheOuterGarmentOutsideTheInner) {
   const Real inner_faces = inner_radius * std::cos(kPi / 32);
   for (const Vec3& p : (*fitted)[1].mesh.positions)
     EXPECT_GT(std::hypot(p.x(), p.z()), inner_faces + settings.clearance * Real(0.9));
+  // One layer at a time over the garments already fitted: the same bits as fit_outfit.
+  Result<FittedGarment> over = fit_garment(body, outfit[1], Span<const TriangleMesh>(&(*fitted)[0].mesh, 1), settings);
+  ASSERT_TRUE(over) << over.message();
+  EXPECT_EQ(over->mesh.positions, (*fitted)[1].mesh.positions);
   // Without the inner garment it would stay where it is, inside the inner one.
   Result<FittedGarment> outer_alone = fit_garment(body, outfit[1], settings);
   ASSERT_TRUE(outer_alone);

@@ -92,6 +92,12 @@ struct FittedGarment {
 /// or placement given); a garment still inside the body after fitting (too small: allow grading).
 Result<FittedGarment> fit_garment(const Body& body, const TriangleMesh& garment, const FitSettings& settings = {});
 
+/// The same, kept the clearance outside `inner` too: garments already fitted to this body, inner
+/// first (their surfaces, normals away from the body), as fit_outfit fits each garment after the
+/// first; the report counts the vertices left under them (FitReport::under_inner_vertices).
+Result<FittedGarment> fit_garment(const Body& body, const TriangleMesh& garment, Span<const TriangleMesh> inner,
+                                  const FitSettings& settings = {});
+
 /// Fits an outfit, inner garment first: each is fitted against the body and kept the clearance
 /// outside the garments fitted before it (their surfaces, normals away from the body). Errors
 /// name the garment that could not be fitted.
