@@ -80,6 +80,7 @@ void SelfCollision::init(const SpringNetwork& net, const SelfCollisionSettings& 
   m_triangle_box.resize(n);
   m_triangle_normal.resize(n);
   m_slot_begin.assign(n + 1, 0);
+  m_path.resize(net.particle_count());
   m_pairs.resize(kPairsPerParticle * std::size_t(net.dynamic_count) + 64);
   m_sorted_pairs.resize(m_pairs.size());
   m_exclusion = exclusion_of(settings);
@@ -169,7 +170,6 @@ void SelfCollision::assign_owners(const SpringNetwork& net, const std::vector<st
     if (!around[p].empty()) ++owners[leaf_of[around[p][0]] + 1];
   for (std::size_t i = 1; i < owners.size(); ++i) owners[i] += owners[i - 1];
   m_owned.assign(owners.back(), 0);
-  m_path_box.resize(m_owned.size());
   assign_edges(net, leaf_of);
   for (std::size_t i = 0; i < m_nodes.size(); ++i) {
     m_nodes[i].owned_begin = owners[i];
@@ -279,23 +279,20 @@ void SelfCollision::mark_pieces(const SpringNetwork& net) {
   }
 }
 
-// Each triangle's box over its corners at the substep's start and now, grown by `margin`; the
-// nodes' boxes from their children's, children first (they come after their parent).
+// Each particle's path (its box between the substep's start and now), each triangle's box over
+// its corners' paths grown by `margin`; the nodes' boxes from their children's, children first
+// (they come after their parent).
 void SelfCollision::refit(const SpringNetwork& net, const SVec3* x, const SVec3* x_start, SReal margin) {
+  for (std::size_t p = 0; p < m_path.size(); ++p) m_path[p] = Box{x[p].cwiseMin(x_start[p]), x[p].cwiseMax(x_start[p])};
   for (std::size_t k = 0; k < m_order.size(); ++k) {
     const Triangle& t = net.triangles[m_order[k]];
-    Box& b = m_triangle_box[k];
-    b.lo = x[t.v[0]].cwiseMin(x_start[t.v[0]]);
-    b.hi = x[t.v[0]].cwiseMax(x_start[t.v[0]]);
-    for (int c = 1; c < 3; ++c) {
-      b.lo = b.lo.cwiseMin(x[t.v[c]]).cwiseMin(x_start[t.v[c]]);
-      b.hi = b.hi.cwiseMax(x[t.v[c]]).cwiseMax(x_start[t.v[c]]);
-    }
-    b.lo.array() -= margin;
-    b.hi.array() += margin;
+    const Box& a = m_path[t.v[0]];
+    const Box& b = m_path[t.v[1]];
+    const Box& c = m_path[t.v[2]];
+    m_triangle_box[k] = Box{a.lo.cwiseMin(b.lo).cwiseMin(c.lo).array() - margin, a.hi.cwiseMax(b.hi).cwiseMax(c.hi).array() + margin};
     const SVec3 normal = (x[t.v[1]] - x[t.v[0]]).cross(x[t.v[2]] - x[t.v[0]]);
     const SReal length = normal.norm();
-    m_triangle_normal[k] = length > SReal(1e-20) ? SVec3(normal / length) : SVec3::Zero();
+    m_triangle_normal[k] = length > SReal(1e-20) ? SVec3(normal * (1 / length)) : SVec3::Zero();
   }
   for (std::size_t i = m_nodes.size(); i-- > 0;) {
     Node& node = m_nodes[i];
@@ -376,17 +373,17 @@ std::uint32_t SelfCollision::collide(const SpringNetwork& net, SVec3* x, SVec3* 
     }
     node.owned_box = empty;
     for (std::uint32_t k = node.owned_begin; k < node.owned_end; ++k) {
-      const std::uint32_t p = m_owned[k];
-      m_path_box[k] = Box{x[p].cwiseMin(x_start[p]), x[p].cwiseMax(x_start[p])};
-      node.owned_box.lo = node.owned_box.lo.cwiseMin(m_path_box[k].lo);
-      node.owned_box.hi = node.owned_box.hi.cwiseMax(m_path_box[k].hi);
+      const Box& path = m_path[m_owned[k]];
+      node.owned_box.lo = node.owned_box.lo.cwiseMin(path.lo);
+      node.owned_box.hi = node.owned_box.hi.cwiseMax(path.hi);
     }
     node.edge_box = empty;
     for (std::uint32_t k = node.edges_begin; edges && k < node.edges_end; ++k) {
-      const std::uint32_t a = m_edges[k].v[0], b = m_edges[k].v[1];
+      const Box& a = m_path[m_edges[k].v[0]];
+      const Box& b = m_path[m_edges[k].v[1]];
       Box& box = m_edge_box[k];
-      box.lo = x[a].cwiseMin(x_start[a]).cwiseMin(x[b]).cwiseMin(x_start[b]).array() - half;
-      box.hi = x[a].cwiseMax(x_start[a]).cwiseMax(x[b]).cwiseMax(x_start[b]).array() + half;
+      box.lo = a.lo.cwiseMin(b.lo).array() - half;
+      box.hi = a.hi.cwiseMax(b.hi).array() + half;
       node.edge_box.lo = node.edge_box.lo.cwiseMin(box.lo);
       node.edge_box.hi = node.edge_box.hi.cwiseMax(box.hi);
     }
@@ -422,7 +419,7 @@ std::uint32_t SelfCollision::collide(const SpringNetwork& net, SVec3* x, SVec3* 
     if (!owner.owned_box.overlaps(triangles.box)) return;
     for (std::uint32_t i = owner.owned_begin; i < owner.owned_end; ++i) {
       const std::uint32_t p = m_owned[i];
-      const Box& path = m_path_box[i];
+      const Box& path = m_path[p];
       if (!triangles.box.overlaps(path)) continue;
       for (std::uint32_t k = triangles.first; k < triangles.first + triangles.count; ++k) {
         if (!m_triangle_box[k].overlaps(path) || excluded(p, k)) continue;

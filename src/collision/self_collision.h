@@ -90,7 +90,7 @@ class SelfCollision {
   SReal m_exclusion = 0;
   std::vector<std::uint32_t> m_excluded_begin, m_excluded;  // per dynamic particle: slots it is not tested against (sorted)
   std::vector<std::uint32_t> m_owned;  // dynamic particles, leaf by leaf (Node::owned_begin)
-  std::vector<Box> m_path_box;         // per entry of m_owned: the particle's path this substep
+  std::vector<Box> m_path;             // per particle: its path this substep (refit)
   std::vector<Edge> m_edges;           // the triangles' edges, leaf by leaf (Node::edges_begin)
   std::vector<Box> m_edge_box;         // per edge, this substep
   struct EdgePair {
