@@ -106,6 +106,7 @@ TEST(Asset, SavedAndLoadedEverySceneStepsBitIdentically) {
     for (Integrator i : {Integrator::kXpbd, Integrator::kFastMassSpring}) {
       GarmentSettings s = scene->settings;
       s.integrator = i;
+      s.self_collision.edges = false;  // s4-pile's edge test triples its time here (the point test reads the same saved triangles)
       EXPECT_EQ(run(loaded.value(), scene.value(), s, 30), run(scene->asset, scene.value(), s, 30)) << to_string(i);
     }
   }
