@@ -112,7 +112,7 @@ struct SelfCollisionSettings {
   Real friction = Real(0.3);
   /// Edges against edges too (two edges can pass through each other with no corner crossing a
   /// face): the closest points of two edges kept the thickness apart, swept. For piles and
-  /// cloth folding in wind; it costs 1.8× the stage on the walking character, 2.7× on s4-pile.
+  /// cloth folding in wind; it costs 1.7× the stage on the walking character, 2.7× on s4-pile.
   bool edges = false;
   /// Runs on every this-many-th substep and on the step's last, each time over the particles'
   /// paths since it last ran (the tests are continuous, so a crossing in between is still
