@@ -2,9 +2,10 @@
 //
 // Self-collision stage (internal): loose particles against the garment's own loose triangles.
 // A bounding-volume hierarchy over the triangles is built once from the rest shape (cloth that
-// folds keeps its neighbours on its surface, so the tree stays tight) and refitted every substep
-// to the triangles' swept boxes and normal cones. Each particle is owned by one leaf; the tree
-// is walked against itself, node pair by node pair, and a pair whose triangles are together one
+// folds keeps its neighbours on its surface, so the tree stays tight) and refitted each time the
+// stage runs (every substep while the cloth touches itself; the pipeline decides) to the
+// triangles' swept boxes and normal cones. Each particle is owned by one leaf; the tree is
+// walked against itself, node pair by node pair, and a pair whose triangles are together one
 // flat piece of cloth is left whole, so a smooth garment costs little. Contacts are position
 // projections with friction, after the body's contacts.
 #pragma once
