@@ -158,6 +158,8 @@ TEST(DemoCli, SelfCollisionFlagsReachTheSettingsAndTheStats) {
   EXPECT_GE(number(a, "self_intersections_last"), 0);
   expect_bad_input(demo("--scene s4-pile --self-collision --no-self-collision"), "contradictory self-collision flags");
   expect_bad_input(demo("--self-thickness -1"), "a negative self-collision thickness");
+  expect_bad_input(demo("--self-interval 0"), "a zero self-collision interval");
+  expect_bad_input(demo("--self-clear-interval 0"), "a zero self-collision clear interval");
 }
 
 TEST(DemoCli, StatsJsonHasTheContractedFields) {
