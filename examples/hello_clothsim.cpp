@@ -20,8 +20,11 @@ int main() {
   if (!skirt) return std::fprintf(stderr, "skirt: %s\n", skirt.message().c_str()), 1;
 
   // 3. Bind once: regions (tight / control / loose), skin transfer, springs, collider proxies.
-  //    The asset is immutable and can be shared by many instances.
-  Result<std::shared_ptr<const GarmentAsset>> asset = build_garment(body, skirt.value());
+  //    The asset is immutable and can be shared by many instances. A built-in comes with its
+  //    build settings (the skirt follows no arm joint: the hands hang beside it).
+  Result<BuildSettings> build = builtin_build_settings(body, "skirt");
+  if (!build) return std::fprintf(stderr, "settings: %s\n", build.message().c_str()), 1;
+  Result<std::shared_ptr<const GarmentAsset>> asset = build_garment(body, skirt.value(), build.value());
   if (!asset) return std::fprintf(stderr, "build: %s\n", asset.message().c_str()), 1;
 
   // 4. One instance with its run-time settings (integrator, substeps, wind, ...).
