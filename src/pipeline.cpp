@@ -87,10 +87,12 @@ double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, bo
   const SReal h_sim = SReal(frame_dt) / SReal(substeps);
   const bool windy = s.wind.active() && nd > 0;
   const bool self_collide = s.self_collision.enabled && nd > 0;
-  // Self-collision that skips substeps tests the paths since it last ran (at first the step's start).
+  // Self-collision tests the paths since it last ran (at first the step's start): from the
+  // substep's start when that was on the substep before, else from where it kept them, which it
+  // copies only when its next run may skip substeps.
   const SelfCollisionSettings& self = s.self_collision;
-  const bool self_skips = std::max(self.substep_interval, self.clear_interval) > 1;
-  if (self_collide && self_skips) std::copy(st.x.begin(), st.x.end(), scratch.self_start.begin());
+  const auto self_interval = [&] { return st.self_touching ? self.substep_interval : std::max(self.substep_interval, self.clear_interval); };
+  if (self_collide && self_interval() > 1) std::copy(st.x.begin(), st.x.end(), scratch.self_start.begin());
   int self_ran = 0;  // substeps done when it last ran
   SubstepContext ctx;
   ctx.network = &net;
@@ -157,18 +159,17 @@ double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, bo
       m.stats.world_contacts += m.world_contacts.collide(net, st.x.data(), st.v.data(), scratch.x_start.data(), h, s.collision, m.stats);
       collide_us += micros(tc, Clock::now());
     }
-    const int self_interval = st.self_touching ? self.substep_interval : std::max(self.substep_interval, self.clear_interval);
-    if (self_collide && (k + 1 - self_ran >= self_interval || k + 1 == substeps)) {
+    if (self_collide && (k + 1 - self_ran >= self_interval() || k + 1 == substeps)) {
       const ProfileZone self_zone("clothsim.self_collide");
       const auto tc = Clock::now();
-      const SVec3* path_start = self_skips ? scratch.self_start.data() : scratch.x_start.data();
+      const SVec3* path_start = self_ran == k ? scratch.x_start.data() : scratch.self_start.data();
       const SReal path_h = h_sim * SReal(k + 1 - self_ran);  // the substeps since it last ran
       const std::uint32_t contacts = m.self_collision.collide(net, st.x.data(), st.v.data(), path_start, path_h, self);
       m.stats.self_contacts += contacts;
       ++m.stats.self_runs;
       st.self_touching = contacts > 0;
       self_ran = k + 1;
-      if (self_skips) std::copy(st.x.begin(), st.x.end(), scratch.self_start.begin());
+      if (self_interval() > 1 && k + 1 < substeps) std::copy(st.x.begin(), st.x.end(), scratch.self_start.begin());
       collide_us += micros(tc, Clock::now());
     }
   }
