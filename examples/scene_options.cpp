@@ -59,6 +59,15 @@ void hand_over(GarmentArg& garment, Scene& scene) {
   if (scene.fit) scene.warnings.insert(scene.warnings.end(), scene.fit->warnings.begin(), scene.fit->warnings.end());
 }
 
+// The springs' flags as the scenes take them.
+SceneOverrides overrides_of(const SceneOptions& o) {
+  SceneOverrides overrides;
+  overrides.stiffness = static_cast<Real>(o.stiffness);
+  overrides.density = static_cast<Real>(o.density);
+  overrides.solver_parts = o.solver_parts;
+  return overrides;
+}
+
 // --sim-vertices N: the garment simulated as a coarser mesh made from it, the given one drawn.
 Status make_coarse(GarmentArg& garment, const SceneOptions& o) {
   if (o.sim_vertices <= 0) return {};
@@ -310,10 +319,7 @@ namespace {
 
 Result<Scene> make_scene_of_flags(const CLI::App& app, const SceneOptions& o) {
   if (Status s = check_flags(app, o); !s) return s.error();
-  SceneOverrides overrides;
-  overrides.stiffness = static_cast<Real>(o.stiffness);
-  overrides.density = static_cast<Real>(o.density);
-  overrides.solver_parts = o.solver_parts;
+  const SceneOverrides overrides = overrides_of(o);
   if (!o.body_file.empty()) return make_file_scene(o, overrides);
   if (o.scene != "character" || (o.garments.empty() && o.clip.empty() && o.sim_vertices == 0))
     return make_scene(o.scene, overrides);
@@ -358,11 +364,8 @@ Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
     Result<GarmentArg> layer =
         load_garment_arg(*scene->body, name, plain, nullptr, nullptr, Span<const TriangleMesh>(under.data(), under.size()));
     if (!layer) return make_error(layer.error().code, "--garment " + name + ": " + layer.message());
-    SceneOverrides springs;
-    springs.stiffness = static_cast<Real>(o.stiffness);
-    springs.density = static_cast<Real>(o.density);
-    springs.solver_parts = o.solver_parts;
-    Result<std::shared_ptr<const GarmentAsset>> asset = build_garment(*scene->body, layer->mesh, garment_build(*scene->body, name, springs));
+    Result<std::shared_ptr<const GarmentAsset>> asset =
+        build_garment(*scene->body, layer->mesh, garment_build(*scene->body, name, overrides_of(o)));
     if (!asset) return make_error(asset.error().code, "--garment " + name + ": " + asset.message());
     scene->outer_layers.push_back(asset.value());
     scene->outer_layer_names.push_back(name);
