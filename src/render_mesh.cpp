@@ -1,14 +1,16 @@
 // SPDX-License-Identifier: MIT
 #include "clothsim/render_mesh.h"
 
+#include <cmath>
 #include <string>
 
 #include "clothsim/spatial_index.h"
 #include "detail/copy_strided.h"
+#include "detail/embedded_points.h"
 
 namespace clothsim {
 
-Result<RenderEmbedding> embed_render_mesh(const GarmentAsset& asset, const TriangleMesh& render, const RenderMeshSettings& settings) {
+Result<std::vector<EmbeddedPoint>> embed_render_mesh(const GarmentAsset& asset, const TriangleMesh& render, const RenderMeshSettings& settings) {
   if (Status s = validate_mesh(render); !s) return make_error(s.error().code, "render mesh: " + s.message());
   const TriangleMesh& sim = asset.mesh;
   if (sim.triangles.empty()) return make_error(ErrorCode::kInvalidArgument, "render mesh: the asset has no triangles to embed it in");
@@ -17,11 +19,8 @@ Result<RenderEmbedding> embed_render_mesh(const GarmentAsset& asset, const Trian
   std::vector<Vec3> normals;
   compute_vertex_normals(sim.positions, sim.triangles, normals);
   const TriangleBvh bvh(sim.positions, sim.triangles);
-  RenderEmbedding out;
   const std::size_t n = render.positions.size();
-  out.triangle.resize(n);
-  out.barycentric.resize(n);
-  out.offset.resize(n);
+  std::vector<EmbeddedPoint> out(n);
   std::uint32_t hint = std::numeric_limits<std::uint32_t>::max();
   for (std::size_t v = 0; v < n; ++v) {
     const Vec3& p = render.positions[v];
@@ -33,21 +32,57 @@ Result<RenderEmbedding> embed_render_mesh(const GarmentAsset& asset, const Trian
     const Triangle& t = sim.triangles[cp.triangle];
     const Vec3 nrm = interpolate(normals, t, cp.barycentric);
     const Real len = nrm.norm();
-    out.triangle[v] = cp.triangle;
-    out.barycentric[v] = cp.barycentric;
-    out.offset[v] = len > 0 ? (p - cp.point).dot(nrm) / len : Real(0);
+    out[v] = {{t.v[0], t.v[1], t.v[2]},
+              {cp.barycentric[0], cp.barycentric[1], cp.barycentric[2]},
+              len > 0 ? (p - cp.point).dot(nrm) / len : Real(0)};
   }
   return out;
 }
 
+namespace detail {
+
+void interpolate_embedded(Span<const EmbeddedPoint> points, Span<const Vec3> x, Span<const Vec3> n, Span<Vec3> positions,
+                          Span<Vec3> normals) {
+  // Plain float arithmetic on packed records: this runs over every render vertex each frame.
+  const Real* xs = x.data()->data();
+  const Real* ns = n.data()->data();
+  Real* out_x = positions.data()->data();
+  Real* out_n = normals.data()->data();
+  for (std::size_t v = 0; v < points.size(); ++v) {
+    const EmbeddedPoint& e = points[v];
+    const std::size_t i0 = 3 * std::size_t(e.corner[0]), i1 = 3 * std::size_t(e.corner[1]), i2 = 3 * std::size_t(e.corner[2]);
+    const Real w0 = e.weight[0], w1 = e.weight[1], w2 = e.weight[2];
+    Real nrm[3], len2 = 0;
+    for (int k = 0; k < 3; ++k) {
+      nrm[k] = w0 * ns[i0 + k] + w1 * ns[i1 + k] + w2 * ns[i2 + k];
+      len2 += nrm[k] * nrm[k];
+    }
+    const Real scale = len2 > 0 ? Real(1) / std::sqrt(len2) : Real(0);
+    for (int k = 0; k < 3; ++k) {
+      nrm[k] *= scale;
+      out_x[3 * v + k] = w0 * xs[i0 + k] + w1 * xs[i1 + k] + w2 * xs[i2 + k] + e.offset * nrm[k];
+      out_n[3 * v + k] = nrm[k];
+    }
+  }
+}
+
+void interpolate_embedded_values(Span<const EmbeddedPoint> points, Span<const Vec3> values, Span<Vec3> out) {
+  for (std::size_t v = 0; v < points.size(); ++v) {
+    const EmbeddedPoint& e = points[v];
+    out[v] = e.weight[0] * values[e.corner[0]] + e.weight[1] * values[e.corner[1]] + e.weight[2] * values[e.corner[2]];
+  }
+}
+
+}  // namespace detail
+
 Result<RenderMesh> RenderMesh::create(std::shared_ptr<const GarmentAsset> asset, const TriangleMesh& render,
                                       const RenderMeshSettings& settings) {
   if (!asset) return make_error(ErrorCode::kInvalidArgument, "render mesh: no asset");
-  Result<RenderEmbedding> embedding = embed_render_mesh(*asset, render, settings);
+  Result<std::vector<EmbeddedPoint>> embedding = embed_render_mesh(*asset, render, settings);
   if (!embedding) return embedding.error();
   RenderMesh m;
   m.m_asset = std::move(asset);
-  m.m_embedding = std::move(embedding.value());
+  m.m_points = std::move(embedding.value());
   m.m_positions = render.positions;
   compute_vertex_normals(render.positions, render.triangles, m.m_normals);
   return m;
@@ -55,15 +90,8 @@ Result<RenderMesh> RenderMesh::create(std::shared_ptr<const GarmentAsset> asset,
 
 Status RenderMesh::update(const Garment& garment) {
   if (&garment.asset() != m_asset.get()) return make_error(ErrorCode::kInvalidArgument, "render mesh: the garment is of another asset");
-  const Span<const Vec3> x = garment.positions(), n = garment.normals();
-  const std::vector<Triangle>& tris = m_asset->mesh.triangles;
-  for (std::size_t v = 0; v < m_positions.size(); ++v) {
-    const Triangle& t = tris[m_embedding.triangle[v]];
-    const Vec3& b = m_embedding.barycentric[v];
-    const Vec3 normal = (b[0] * n[t.v[0]] + b[1] * n[t.v[1]] + b[2] * n[t.v[2]]).normalized();
-    m_positions[v] = b[0] * x[t.v[0]] + b[1] * x[t.v[1]] + b[2] * x[t.v[2]] + m_embedding.offset[v] * normal;
-    m_normals[v] = normal;
-  }
+  detail::interpolate_embedded(Span<const EmbeddedPoint>(m_points), garment.positions(), garment.normals(),
+                               Span<Vec3>(m_positions), Span<Vec3>(m_normals));
   return {};
 }
 

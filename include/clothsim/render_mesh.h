@@ -25,17 +25,18 @@ struct RenderMeshSettings {
   Real max_distance = 0;
 };
 
-/// Where each render vertex sits on the simulated rest mesh (asset.mesh).
-struct RenderEmbedding {
-  std::vector<std::uint32_t> triangle;  ///< Per render vertex: a triangle of the simulated mesh.
-  std::vector<Vec3> barycentric;        ///< Its weights of that triangle's vertices.
-  std::vector<Real> offset;             ///< m along the interpolated smooth normal.
+/// Where one render vertex sits on the simulated rest mesh (asset.mesh): the corners of its
+/// closest triangle, their barycentric weights, and an offset along the interpolated smooth normal.
+struct EmbeddedPoint {
+  std::uint32_t corner[3];
+  Real weight[3];
+  Real offset;
 };
 
 /// Embeds `render` (in the asset's bind frame and units) in the asset's rest mesh.
 /// Errors: an invalid render mesh; a vertex beyond settings.max_distance (named, with how far).
-Result<RenderEmbedding> embed_render_mesh(const GarmentAsset& asset, const TriangleMesh& render,
-                                          const RenderMeshSettings& settings = {});
+Result<std::vector<EmbeddedPoint>> embed_render_mesh(const GarmentAsset& asset, const TriangleMesh& render,
+                                                      const RenderMeshSettings& settings = {});
 
 /// A render mesh that follows one Garment. update() costs a skinning-like pass over the render
 /// vertices and allocates nothing.
@@ -57,12 +58,12 @@ class RenderMesh {
   Status copy_positions(void* dst, std::size_t stride_bytes, std::size_t capacity_bytes) const;
   Status copy_normals(void* dst, std::size_t stride_bytes, std::size_t capacity_bytes) const;
 
-  const RenderEmbedding& embedding() const { return m_embedding; }
+  Span<const EmbeddedPoint> embedding() const { return Span<const EmbeddedPoint>(m_points); }
   std::size_t vertex_count() const { return m_positions.size(); }
 
  private:
   std::shared_ptr<const GarmentAsset> m_asset;
-  RenderEmbedding m_embedding;
+  std::vector<EmbeddedPoint> m_points;
   std::vector<Vec3> m_positions, m_normals;
 };
 
