@@ -69,6 +69,7 @@ add_library(clothsim
   src/job_system.cpp
   src/fitting.cpp
   src/landmarks.cpp
+  src/lod.cpp
   src/mannequin.cpp
   src/mesh.cpp
   src/metrics.cpp

@@ -145,6 +145,28 @@ Status Garment::set_velocities(Span<const Vec3> velocities) {
   return {};
 }
 
+Status Garment::set_positions(Span<const Vec3> positions) {
+  detail::SimulationState& st = m_impl->state;
+  if (!st.initialized)
+    return make_error(ErrorCode::kInvalidArgument, "set_positions: the garment has not stepped or been reset yet (the first step "
+                                                   "places every particle, which would overwrite them)");
+  if (positions.size() != st.positions.size())
+    return make_error(ErrorCode::kInvalidArgument, "set_positions needs one position per garment vertex");
+  for (const Vec3& x : positions)
+    if (!x.allFinite()) return make_error(ErrorCode::kInvalidArgument, "set_positions: non-finite position");
+  const SpringNetwork& net = m_impl->asset->network;
+  for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
+    const std::uint32_t vtx = net.particle_vertex[p];
+    st.x[p] = positions[vtx].cast<detail::SReal>();
+    st.positions[vtx] = positions[vtx];
+  }
+  st.self_touching = true;  // the cloth moved outside the solver: self-collision looks again at once
+  const detail::StageInput in = m_impl->input();
+  detail::face_normals(in, {0, m_impl->asset->mesh.triangles.size()}, st, m_impl->scratch);
+  detail::vertex_normals(in, {0, st.positions.size()}, m_impl->scratch, st);
+  return {};
+}
+
 Status Garment::set_world_proxy(std::size_t proxy, const Transform& shape_to_world) {
   const GarmentAsset& a = *m_impl->asset;
   if (proxy >= a.proxies.size()) return make_error(ErrorCode::kInvalidArgument, "no such proxy");

@@ -245,6 +245,36 @@ TEST(Allocation, BodyColliderAndOutfitAllocateNothing) {
   EXPECT_EQ(counted, 0);
 }
 
+// A level-of-detail switch (and the blend after it) allocates nothing once both levels have
+// been stepped to, nor do the steps around it.
+TEST(Allocation, LevelOfDetailSwitchesAllocateNothing) {
+  auto scene = scenes::make_scene("character");
+  ASSERT_TRUE(scene.ok()) << scene.message();
+  const Body& body = *scene->body;
+  const TriangleMesh skirt = make_builtin_garment(body, "skirt").value();
+  SimplifySettings half;
+  half.target_vertices = skirt.positions.size() / 2;
+  LodSettings settings;
+  settings.garment = scene->settings;
+  GarmentLod lod = GarmentLod::create({build_garment(body, skirt).value(), build_garment(body, simplify_mesh(skirt, half).value()).value()},
+                                      skirt, settings)
+                       .value();
+  Pose pose;
+  long counted = 0;
+  for (int f = 0; f < 40; ++f) {
+    scene->pose_at((f + 1) / scene->fps, pose);
+    g_allocations = 0;
+    g_counting = f >= 12;  // each level has stepped twice after its first switch
+    const Status switched = f % 5 == 0 ? lod.set_level(1 - lod.level()) : Status{};
+    const StepResult r = lod.step(pose, 1 / scene->fps);
+    g_counting = false;
+    counted += g_allocations.load();
+    EXPECT_TRUE(switched);
+    EXPECT_TRUE(r.ok());
+  }
+  EXPECT_EQ(counted, 0);
+}
+
 // Their contact handling (implicit Euler's CG filter, fast mass-spring's held solve) fills
 // lists sized at creation; the character touches its body from frame 6 on.
 TEST(Allocation, ImplicitSolversWithContactsAllocateNothing) {

@@ -3,6 +3,8 @@
 // A render mesh driven by the simulated one (render_mesh.h).
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "clothsim/clothsim.h"
 #include "scenes.h"
 
@@ -126,4 +128,129 @@ TEST(Simplify, AFlatSheetBecomesAboutTheAskedVerticesStaysFlatAndKeepsItsOutline
   EXPECT_FALSE(simplify_mesh(fine, bad));
   settings.target_vertices = 5000;
   EXPECT_EQ(simplify_mesh(fine, settings)->positions.size(), fine.positions.size());
+}
+
+// GarmentLod: one garment at several resolutions, switched while it moves (lod.h).
+namespace {
+
+// The mannequin's walk with the built-in skirt at its own resolution (level 0) and simplified to
+// about half (level 1), the full skirt drawn on both.
+struct WalkingSkirt {
+  scenes::Scene scene = scenes::make_scene("character").value();
+  TriangleMesh skirt = make_builtin_garment(*scene.body, "skirt").value();
+  std::vector<std::shared_ptr<const GarmentAsset>> levels;
+  WalkingSkirt() {
+    SimplifySettings half;
+    half.target_vertices = skirt.positions.size() / 2;
+    const BuildSettings build = builtin_build_settings(*scene.body, "skirt").value();
+    levels.push_back(build_garment(*scene.body, skirt, build).value());
+    levels.push_back(build_garment(*scene.body, simplify_mesh(skirt, half).value(), build).value());
+  }
+  // The drawn skirt of each of `frames` frames, switched to `switches[f]` before frame f's step.
+  std::vector<std::vector<Vec3>> walk(int frames, const std::map<int, std::size_t>& switches) const {
+    LodSettings s;
+    s.garment = scene.settings;
+    GarmentLod lod = GarmentLod::create(levels, skirt, s).value();
+    std::vector<std::vector<Vec3>> drawn;
+    Pose pose;
+    for (int f = 0; f < frames; ++f) {
+      if (switches.count(f)) {
+        EXPECT_TRUE(lod.set_level(switches.at(f)));
+      }
+      scene.pose_at(double(f + 1) / 60, pose);
+      EXPECT_TRUE(lod.step(pose, Real(1) / 60).ok());
+      drawn.emplace_back(lod.positions().begin(), lod.positions().end());
+    }
+    return drawn;
+  }
+};
+
+Real motion(const std::vector<std::vector<Vec3>>& x, int frame, std::size_t v) { return (x[frame][v] - x[frame - 1][v]).norm(); }
+
+// Largest over the drawn vertices of its motion over `frame` beyond the larger of its motions
+// over the frames either side: a jump shows at one frame, a level that moves differently does not.
+Real pop(const std::vector<std::vector<Vec3>>& x, int frame) {
+  Real worst = 0;
+  for (std::size_t v = 0; v < x[frame].size(); ++v)
+    worst = std::max(worst, motion(x, frame, v) - std::max(motion(x, frame - 1, v), motion(x, frame + 1, v)));
+  return worst;
+}
+
+}  // namespace
+
+TEST(Lod, ASwitchInTheMiddleOfAWalkMovesNoRenderVertexACentimetreBeyondItsMotion) {
+  const WalkingSkirt skirt;
+  ASSERT_LT(skirt.levels[1]->vertex_count(), skirt.levels[0]->vertex_count() * 3 / 4);
+  // Down to the half-resolution level at frame 30, back up at frame 45.
+  const std::vector<std::vector<Vec3>> unswitched = skirt.walk(50, {});
+  const std::vector<std::vector<Vec3>> switched = skirt.walk(50, {{30, 1}, {45, 0}});
+  ASSERT_EQ(unswitched[29], switched[29]);
+  EXPECT_LT(pop(switched, 30), Real(0.01));
+  EXPECT_LT(pop(switched, 45), Real(0.01));
+  // Without the blend the drawing would jump where the levels draw a fold apart; the drawn
+  // motion over the switch frame is near the unswitched run's (the coarse level then moves on
+  // its own: about 1 cm a frame apart a few frames later, at 3-4 cm of motion a frame).
+  Real strict = 0, apart = 0;
+  for (std::size_t v = 0; v < switched[30].size(); ++v) {
+    strict = std::max(strict, motion(switched, 30, v) - motion(unswitched, 30, v));
+    apart = std::max(apart, (switched[44][v] - unswitched[44][v]).norm());
+  }
+  EXPECT_LT(strict, Real(0.02));
+  EXPECT_GT(apart, Real(1e-3)) << "the coarse level simulates: not where the full one is 14 frames on";
+  RecordProperty("pop_down_mm", std::to_string(1000 * pop(switched, 30)));
+  RecordProperty("pop_up_mm", std::to_string(1000 * pop(switched, 45)));
+  RecordProperty("strict_down_mm", std::to_string(1000 * strict));
+}
+
+TEST(Lod, LevelsOfOneMeshCarryTheClothAcrossExactly) {
+  const auto asset = hanging_sheet(9);
+  const auto twin = hanging_sheet(9);
+  GarmentSettings s;
+  s.gravity = Vec3(0, Real(-9.81), Real(3));
+  LodSettings settings;
+  settings.garment = s;
+  GarmentLod lod = GarmentLod::create({asset, twin}, asset->mesh, settings).value();
+  for (int f = 0; f < 30; ++f) ASSERT_TRUE(lod.step(Pose{}, Real(1) / 60).ok());
+  const std::vector<Vec3> x(lod.garment().positions().begin(), lod.garment().positions().end());
+  const std::vector<Vec3> v(lod.garment().velocities().begin(), lod.garment().velocities().end());
+  ASSERT_TRUE(lod.set_level(1));
+  EXPECT_EQ(&lod.garment().asset(), twin.get());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    EXPECT_EQ(lod.garment().positions()[i], x[i]) << i;
+    EXPECT_EQ(lod.positions()[i], x[i]) << i;
+    if (i >= 9) {  // the top row is pinned
+      EXPECT_EQ(lod.garment().velocities()[i], v[i]) << i;
+    }
+  }
+}
+
+TEST(Lod, BudgetsDistancesAndBadInput) {
+  const auto coarse = hanging_sheet(5), fine = hanging_sheet(9);
+  GarmentLod lod = GarmentLod::create({fine, coarse}, fine->mesh).value();
+  EXPECT_EQ(lod.level_count(), 2u);
+  EXPECT_EQ(lod.level_for_budget(81), 0u);
+  EXPECT_EQ(lod.level_for_budget(80), 1u);
+  EXPECT_EQ(lod.level_for_budget(1), 1u) << "none fits: the smallest";
+  EXPECT_EQ(lod.level_for_distance(1, 2), 0u);
+  EXPECT_EQ(lod.level_for_distance(3, 2), 1u);  // 81 × (2/3)² = 36 vertices
+  EXPECT_FALSE(lod.set_level(2));
+  ASSERT_TRUE(lod.set_level(1));  // before the first step: only where it starts
+  ASSERT_TRUE(lod.step(Pose{}, Real(1) / 60).ok());
+  EXPECT_EQ(&lod.garment().asset(), coarse.get());
+  EXPECT_FALSE(GarmentLod::create({}, fine->mesh));
+  EXPECT_FALSE(GarmentLod::create({fine, nullptr}, fine->mesh));
+  LodSettings backwards;
+  backwards.blend_steps = -1;
+  EXPECT_FALSE(GarmentLod::create({fine, coarse}, fine->mesh, backwards));
+  TriangleMesh far = coarse->mesh;
+  for (Vec3& p : far.positions) p.z() += 5;
+  EXPECT_FALSE(GarmentLod::create({fine, build_cloth(far, {{0, kWorldJoint}}).value()}, fine->mesh));
+  // Garment::set_positions, which the switch uses, refuses what it cannot take.
+  Garment g = Garment::create(fine).value();
+  std::vector<Vec3> x(fine->vertex_count(), Vec3::Zero());
+  EXPECT_FALSE(g.set_positions(x)) << "before the first step";
+  ASSERT_TRUE(g.step(Pose{}, Real(1) / 60).ok());
+  EXPECT_FALSE(g.set_positions(Span<const Vec3>(x.data(), 3)));
+  x[10].x() = std::numeric_limits<Real>::quiet_NaN();
+  EXPECT_FALSE(g.set_positions(x));
 }

@@ -20,6 +20,7 @@
 #include "clothsim/job_system.h"
 #include "clothsim/fitting.h"
 #include "clothsim/landmarks.h"
+#include "clothsim/lod.h"
 #include "clothsim/mannequin.h"
 #include "clothsim/mesh.h"
 #include "clothsim/metrics.h"

@@ -148,6 +148,10 @@ class Garment {
   /// Overrides simulated particle velocities (garment order; tight entries ignored). An error
   /// before the first step or reset, which would put every particle at rest anyway.
   Status set_velocities(Span<const Vec3> velocities);
+  /// Overrides simulated particle positions (garment order, relative to origin(); tight and
+  /// skinned entries ignored), velocities kept: a level-of-detail switch (lod.h), an editor's
+  /// drag. The same error before the first step or reset.
+  Status set_positions(Span<const Vec3> positions);
 
   /// Saves everything later steps depend on (particles, targets, proxy placement, contacts,
   /// world colliders, clock; not the settings) into `out` (replaced). restore_state on any Garment
