@@ -221,26 +221,46 @@ int main(int argc, char** argv) {
   recording.fps = fps;
   // --sim-vertices: the given garment drawn on the simulated coarse one, updated in the frame.
   std::optional<RenderMesh> render;
-  if (scene.render_mesh) {
+  // --lod-switch: the scene's asset and a second level, switched at scene.lod_frame, the garment
+  // drawn on whichever is active; the stats follow the active level.
+  std::optional<GarmentLod> lod;
+  if (scene.lod_level) {
+    if (outfit.size() > 1 || threads > 1) return fail("--lod-switch applies to one garment on one thread");
+    LodSettings lod_settings;
+    lod_settings.garment = settings;
+    Result<GarmentLod> made = GarmentLod::create({scene.asset, scene.lod_level}, *scene.render_mesh, lod_settings);
+    if (!made) return fail("--lod-switch: " + made.message());
+    lod = std::move(made.value());
+    for (std::size_t level = 0; level < lod->level_count(); ++level)
+      if (Status s = lod->level_garment(level).set_body_collider(scene.body_collider); !s) return fail(s.message());
+  }
+  const auto layer_of = [&](std::size_t i) -> const Garment& { return i == 0 && lod ? lod->garment() : outfit.layer(i); };
+  if (scene.render_mesh && !lod) {
     Result<RenderMesh> made = RenderMesh::create(scene.asset, *scene.render_mesh);
     if (!made) return fail("--sim-vertices: " + made.message());
     render = std::move(made.value());
   }
-  recording.triangles = render ? scene.render_mesh->triangles : asset.mesh.triangles;
+  recording.triangles = scene.render_mesh ? scene.render_mesh->triangles : asset.mesh.triangles;
   if (!export_target.empty() && export_target.find(".glb") == std::string::npos && export_target.find('%') == std::string::npos)
     return fail("--export needs FILE.glb or a pattern like DIR/frame_%04d.obj, got '" + export_target + "'");
   for (int f = 0; f < frames; ++f) {
     scene.pose_at(double(f + 1) / fps, pose);
     const auto t0 = std::chrono::steady_clock::now();
-    const StepResult r = jobs ? garment.step(pose, dt, *jobs) : outfit.size() > 1 ? outfit.step(pose, dt) : garment.step(pose, dt);
+    if (lod && f == scene.lod_frame)
+      if (Status s = lod->set_level(1); !s) return fail(s.message());
+    const StepResult r = lod ? lod->step(pose, dt)
+                         : jobs ? garment.step(pose, dt, *jobs)
+                         : outfit.size() > 1 ? outfit.step(pose, dt)
+                                             : garment.step(pose, dt);
     if (render && r.ok())
       if (Status s = render->update(garment); !s) return fail(s.message());
     const auto t1 = std::chrono::steady_clock::now();
     if (!r.ok()) return fail(std::string("step failed: ") + r.message);
     all_warnings |= r.warnings;
     frame_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    const Garment& active = layer_of(0);
     for (std::size_t i = 0; i < outfit.size(); ++i) {  // an outfit's stages: every layer's together
-      const Garment& layer = outfit.layer(i);
+      const Garment& layer = layer_of(i);
       const StageTimings& st = layer.timings();
       stage_sum.skin_us += st.skin_us;
       stage_sum.proxies_us += st.proxies_us;
@@ -252,14 +272,14 @@ int main(int argc, char** argv) {
       layer_peak_strain[i] = std::max(layer_peak_strain[i], structural_strain(layer.asset(), layer.positions()).max);
     }
     peak_strain = layer_peak_strain[0];
-    if (f >= 10) max_penetration = std::max(max_penetration, clothsim::max_penetration(garment));
+    if (f >= 10) max_penetration = std::max(max_penetration, clothsim::max_penetration(active));
     if (!stats_json.empty()) {
-      self_intersections_last = clothsim::self_intersections(garment);
+      self_intersections_last = clothsim::self_intersections(active);
       if (f >= 10) self_intersections_max = std::max(self_intersections_max, self_intersections_last);
       if (f >= 10 && scene.body) {
         skin_mesh(scene.body->skin, scene.body->skeleton, pose, SkinningMethod::kLinearBlend, body_positions);
         for (std::size_t i = 0; i < outfit.size(); ++i)
-          layer_body_penetration[i] = std::max(layer_body_penetration[i], clothsim::max_body_penetration(outfit.layer(i), body_positions,
+          layer_body_penetration[i] = std::max(layer_body_penetration[i], clothsim::max_body_penetration(layer_of(i), body_positions,
                                                                                                          scene.body->skin.mesh.triangles));
         max_body_penetration = *std::max_element(layer_body_penetration.begin(), layer_body_penetration.end());
       }
@@ -273,15 +293,16 @@ int main(int argc, char** argv) {
     }
     if (tty && (f % 10 == 9 || f + 1 == frames)) progress(f + 1, frames);
     if (!export_target.empty()) {
-      const Span<const Vec3> p = render ? render->positions() : garment.positions();
-      const Span<const Vec3> nn = render ? render->normals() : garment.normals();
+      const Span<const Vec3> p = lod ? lod->positions() : render ? render->positions() : garment.positions();
+      const Span<const Vec3> nn = lod ? lod->normals() : render ? render->normals() : garment.normals();
       recording.positions.emplace_back(p.begin(), p.end());
       recording.normals.emplace_back(nn.begin(), nn.end());
     }
   }
   if (!export_target.empty())
     if (Status s = demo::export_recording(recording, export_target); !s) return fail(s.message());
-  const StrainStats last = structural_strain(asset, garment.positions());
+  const Garment& last_garment = layer_of(0);
+  const StrainStats last = structural_strain(last_garment.asset(), last_garment.positions());
   const double median = percentile(frame_ms, 0.5), p95 = percentile(frame_ms, 0.95);
   const RegionMap& regions = asset.regions;
   const std::vector<std::string> warnings = [&] {
@@ -309,7 +330,7 @@ int main(int argc, char** argv) {
                 stage_sum.normals_us / n);
     std::printf("  %-28s max %.4f, mean %.5f (last frame), peak %.4f\n", "strain", last.max, last.mean, peak_strain);
     std::printf("  %-28s %.2f mm\n", "max penetration", 1000.0 * max_penetration);
-    std::printf("  %-28s %.4f m/s\n", "rms velocity (last frame)", rms_velocity(garment));
+    std::printf("  %-28s %.4f m/s\n", "rms velocity (last frame)", rms_velocity(last_garment));
     for (const auto& [name, value] : scene.facts) std::printf("  %-28s %g\n", name.c_str(), value);
     if (scene.fit)
       std::printf("  %-28s %.2f s, %d iterations, scale %.3g, %zu inside, max stretch %.3f\n", "fit", scene.fit->seconds,
@@ -325,7 +346,11 @@ int main(int argc, char** argv) {
     j["frames"] = frames;
     j["fps"] = fps;
     j["vertices"] = asset.vertex_count();
-    j["render_vertices"] = render ? render->vertex_count() : asset.vertex_count();
+    j["render_vertices"] = lod ? lod->render().vertex_count() : render ? render->vertex_count() : asset.vertex_count();
+    if (lod) {
+      j["lod_switch_frame"] = scene.lod_frame;
+      j["lod_vertices"] = scene.lod_level->vertex_count();
+    }
     j["tight_vertices"] = regions.count(VertexClass::kTight);
     j["loose_vertices"] = regions.count(VertexClass::kLoose);
     j["control_points"] = regions.count(VertexClass::kControl);
@@ -364,7 +389,7 @@ int main(int argc, char** argv) {
     j["garments"] = layers;
     j["self_intersections_max"] = self_intersections_max;
     j["self_intersections_last"] = self_intersections_last;
-    j["rms_velocity_last_frame"] = rms_velocity(garment);
+    j["rms_velocity_last_frame"] = rms_velocity(last_garment);
     j["nan"] = nan;
     j["warnings"] = warnings;
     if (scene.fit) {

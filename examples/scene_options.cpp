@@ -2,6 +2,7 @@
 #include "scene_options.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <optional>
@@ -77,6 +78,34 @@ Status make_coarse(GarmentArg& garment, const SceneOptions& o) {
   if (!coarse) return make_error(coarse.error().code, "--sim-vertices: " + coarse.message());
   garment.render_mesh = std::move(garment.mesh);
   garment.mesh = std::move(coarse.value());
+  return {};
+}
+
+// --lod-switch F:M: frame F and about M vertices (0: the garment as given); false when malformed.
+bool parse_lod_switch(const std::string& text, int& frame, int& vertices) {
+  char tail = 0;
+  return std::sscanf(text.c_str(), "%d:%d%c", &frame, &vertices, &tail) == 2 && frame >= 1 && (vertices == 0 || vertices >= 16);
+}
+
+// --lod-switch: the level switched to, from the garment as given (the render mesh), built as the
+// scene's asset was.
+Status add_lod_level(Scene& scene, const SceneOptions& o, const BuildSettings& build) {
+  if (o.lod_switch.empty()) return {};
+  int frame = 0, vertices = 0;
+  parse_lod_switch(o.lod_switch, frame, vertices);  // checked with the flags
+  if (!scene.render_mesh) scene.render_mesh = scene.asset->mesh;  // drawn on either level
+  TriangleMesh level = *scene.render_mesh;
+  if (vertices > 0) {
+    SimplifySettings simplify;
+    simplify.target_vertices = static_cast<std::size_t>(vertices);
+    Result<TriangleMesh> coarse = simplify_mesh(level, simplify);
+    if (!coarse) return make_error(coarse.error().code, "--lod-switch: " + coarse.message());
+    level = std::move(coarse.value());
+  }
+  Result<std::shared_ptr<const GarmentAsset>> asset = build_garment(*scene.body, level, build);
+  if (!asset) return make_error(asset.error().code, "--lod-switch: " + asset.message());
+  scene.lod_level = std::move(asset.value());
+  scene.lod_frame = frame;
   return {};
 }
 
@@ -197,6 +226,15 @@ Status check_flags(const CLI::App& app, const SceneOptions& o) {
     return refuse("--clip-reference applies to a clip from a file (--clip FILE) only");
   if (!from_file && looks_like_file(o.clip)) return refuse("--clip FILE retargets onto a body file: it needs --body");
   if (o.garments.size() > 1 && o.sim_vertices > 0) return refuse("--sim-vertices applies to one garment, not to an outfit");
+  if (!o.lod_switch.empty()) {
+    int frame = 0, vertices = 0;
+    if (!parse_lod_switch(o.lod_switch, frame, vertices))
+      return refuse("--lod-switch needs FRAME:VERTICES (frame >= 1; vertices 0 for the garment as given, else >= 16), got '" +
+                    o.lod_switch + "'");
+    if (o.garments.size() > 1) return refuse("--lod-switch applies to one garment, not to an outfit");
+    if (o.garment_skin == "binding") return refuse("--lod-switch makes a new mesh: --garment-skin binding does not apply to it");
+    if (o.body_file.empty() && o.scene != "character") return refuse("--lod-switch needs a body: --body or --scene character");
+  }
   const bool garment_file = !o.garments.empty() && !is_builtin_garment(o.garments[0]);
   if (!garment_file)
     for (const char* flag : {"--garment-units", "--garment-up", "--garment-mesh"})
@@ -253,6 +291,7 @@ Result<Scene> make_file_scene(const SceneOptions& o, const SceneOverrides& overr
   scene->warnings.insert(scene->warnings.end(), facts.warnings.begin(), facts.warnings.end());
   scene->facts = std::move(facts.facts);
   hand_over(*garment, *scene);
+  if (Status s = add_lod_level(*scene, o, build); !s) return s.error();
   return scene;
 }
 
@@ -295,6 +334,9 @@ void add_scene_options(CLI::App& app, SceneOptions& o) {
   app.add_option("--sim-vertices", o.sim_vertices,
                  "simulate a coarse mesh of about N vertices made from the garment, and draw the garment on it")
       ->check(CLI::Range(16, 10000000));
+  app.add_option("--lod-switch", o.lod_switch,
+                 "FRAME:N: at frame FRAME switch to a level of about N simulated vertices (0: the garment as given), "
+                 "positions and velocities carried across, the garment drawn on both (GarmentLod)");
   app.add_option("--stiffness", o.stiffness, "structural stiffness in N/m")->check(CLI::PositiveNumber);
   app.add_option("--density", o.density, "surface density in kg/m² (scenes with a body)")->check(CLI::PositiveNumber);
   app.add_option("--solver-parts", o.solver_parts, "XPBD's pass in this many parts that threads share (SpringNetworkSettings::solver_parts)")
@@ -321,7 +363,7 @@ Result<Scene> make_scene_of_flags(const CLI::App& app, const SceneOptions& o) {
   if (Status s = check_flags(app, o); !s) return s.error();
   const SceneOverrides overrides = overrides_of(o);
   if (!o.body_file.empty()) return make_file_scene(o, overrides);
-  if (o.scene != "character" || (o.garments.empty() && o.clip.empty() && o.sim_vertices == 0))
+  if (o.scene != "character" || (o.garments.empty() && o.clip.empty() && o.sim_vertices == 0 && o.lod_switch.empty()))
     return make_scene(o.scene, overrides);
   // The character in another garment, or playing another clip of the mannequin's.
   const std::shared_ptr<const Body> body = mannequin();
@@ -332,6 +374,8 @@ Result<Scene> make_scene_of_flags(const CLI::App& app, const SceneOptions& o) {
   if (Status s = make_coarse(*garment, o); !s) return s.error();
   Result<Scene> scene = make_character_scene(garment->mesh, garment_name, overrides);
   if (scene) hand_over(*garment, *scene);
+  if (scene)
+    if (Status s = add_lod_level(*scene, o, garment_build(*body, garment_name, overrides)); !s) return s.error();
   if (scene && o.clip == "none") {
     const Pose rest = bind_pose(scene->body->skeleton);
     scene->pose_at = [rest](double, Pose& pose) { pose = rest; };

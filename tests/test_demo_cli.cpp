@@ -144,6 +144,30 @@ TEST(DemoCli, SimVerticesSimulatesACoarseMeshAndDrawsTheGivenOne) {
   expect_bad_input(demo("--garment tshirt --sim-vertices 3"), "--sim-vertices 3");
 }
 
+// --lod-switch F:N: the skirt simulated as given, then at about N vertices from frame F on,
+// drawn as given throughout; the export keeps the drawn mesh's vertex count across the switch.
+TEST(DemoCli, LodSwitchSimulatesAnotherLevelFromItsFrameAndDrawsTheGarmentOnBoth) {
+  const std::filesystem::path stats = scratch() / "lod.json", frames = scratch() / "lod";
+  std::filesystem::create_directories(frames);
+  const ProgramRun r = demo("--garment skirt --lod-switch 4:500 --frames 6 --quiet --stats-json '" + stats.string() + "' --export '" +
+                            (frames / "f_%04d.obj").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string j = slurp(stats);
+  EXPECT_EQ(number(j, "render_vertices"), number(j, "vertices"));
+  EXPECT_NEAR(number(j, "lod_vertices"), 500, 50);
+  EXPECT_EQ(number(j, "lod_switch_frame"), 4);
+  const auto vertex_lines = [](const std::string& obj) {
+    std::size_t n = 0;
+    for (std::size_t at = obj.find("\nv "); at != std::string::npos; at = obj.find("\nv ", at + 1)) ++n;
+    return double(n);
+  };
+  EXPECT_EQ(vertex_lines(slurp(frames / "f_0005.obj")), number(j, "vertices"));
+  expect_bad_input(demo("--garment skirt --lod-switch 4"), "--lod-switch without a vertex count");
+  expect_bad_input(demo("--garment skirt --lod-switch 0:500"), "--lod-switch at frame 0");
+  expect_bad_input(demo("--garment skirt --lod-switch 4:3"), "--lod-switch to 3 vertices");
+  expect_bad_input(demo("--scene s1-flag-32 --lod-switch 4:100"), "--lod-switch without a body");
+}
+
 // s4-pile has self-collision on; --no-self-collision turns it off, --self-collision on for any
 // scene; both counts of crossing triangle pairs land in --stats-json.
 TEST(DemoCli, SelfCollisionFlagsReachTheSettingsAndTheStats) {

@@ -60,6 +60,10 @@ struct Scene {
   /// The garment as given, drawn on the simulated one (`--sim-vertices`: the asset is a coarser
   /// mesh made from it).
   std::optional<TriangleMesh> render_mesh;
+  /// `--lod-switch F:M`: a second level of the garment (a mesh of about M vertices, built as the
+  /// asset is) that the demo switches to at frame `lod_frame` (GarmentLod), and that frame.
+  std::shared_ptr<const GarmentAsset> lod_level;
+  int lod_frame = -1;
   /// The body's skinned surface as a collider (`--body-collider mesh|both`): handed to
   /// Garment::set_body_collider.
   std::shared_ptr<const BodyColliderMesh> body_collider;

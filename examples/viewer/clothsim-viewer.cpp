@@ -218,6 +218,8 @@ int main(int argc, char** argv) {
   Result<scenes::Scene> made = scenes::make_scene(app, scene_options);
   if (!made) return std::fprintf(stderr, "clothsim-viewer: %s\n", made.message().c_str()), kExitBadInput;
   scenes::Scene& scene = made.value();
+  if (scene.lod_level)  // a scripted switch is the demo's measurement; the viewer draws one level
+    return std::fprintf(stderr, "clothsim-viewer: --lod-switch is clothsim-demo's (the viewer shows --sim-vertices)\n"), kExitBadInput;
   GarmentSettings settings = scene.settings;
   if (!integrator_name.empty() && !integrator_from_string(integrator_name, settings.integrator))
     return std::fprintf(stderr, "clothsim-viewer: unknown integrator '%s'\n", integrator_name.c_str()), kExitBadInput;
