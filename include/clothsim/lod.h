@@ -41,8 +41,9 @@ class GarmentLod {
 
   /// Makes `level` the active one from now. After a step, its loose particles take the active
   /// level's positions and velocities at the points they are embedded at, its skinned vertices
-  /// the last pose, and the render mesh is redrawn on it; the clock, proxies and contacts start
-  /// afresh at that pose; the drawn mesh stays where it was and blends over settings.blend_steps.
+  /// the last pose, and the render mesh is redrawn on it; its proxies and contacts start afresh
+  /// at that pose (each level keeps its own clock); the drawn mesh stays where it was and blends
+  /// over settings.blend_steps.
   /// Before the first step it only chooses where to start. Allocates nothing.
   Status set_level(std::size_t level);
   std::size_t level() const { return m_active; }
