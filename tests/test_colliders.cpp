@@ -224,6 +224,19 @@ TEST(EdgeCollision, KeepsTheDrapesSpringsOutOfTheSphereAtOneSubstep) {
   EXPECT_LT(worst.strain, 2.0f);
 }
 
+// An edge touching a capsule near a held (or much heavier) end is pushed out by moving its other
+// end: depth / s for a contact at edge parameter s, metres when s is small. The tube on the
+// walking mannequin reached strain 44.9 in its first 10 frames that way; the move is capped at
+// twice the depth.
+TEST(EdgeCollision, NeverFlingsTheFreeEndOfAnEdgeNearAHeldOne) {
+  const std::shared_ptr<const Body> body = scenes::mannequin();
+  auto scene = scenes::make_character_scene(make_builtin_garment(*body, "tube").value(), "tube");
+  ASSERT_TRUE(scene.ok()) << scene.message();
+  GarmentSettings s = scene->settings;
+  s.collision.edges = true;
+  EXPECT_LT(run_scene(scene.value(), s, 20).strain, 1.0f);
+}
+
 // A converged implicit step at one substep per frame used to pull the skirt's contact particles
 // into the swinging legs for the push-out to undo, frame after frame, until the skirt hung at
 // max strain 6 (implicit Euler, 30 CG iterations) or 8 (fast mass-spring, 5 iterations). Implicit

@@ -311,7 +311,12 @@ void CollisionStage::collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v,
         const Real dist = std::sqrt(dist2);
         const Vec3 n = d / dist;
         const Real w = (1 - s) * (1 - s) * wa + s * s * wb;
-        const Real lambda = (radius - dist) / w;
+        if (!(w > 0)) continue;  // both ends held: the particle tests' business
+        // Near a held end the free end would move depth / s (a lever): capped at twice the depth,
+        // or a contact close to a pinned corner flings its partner metres away in one substep.
+        const Real depth = radius - dist;
+        const Real lever = std::max((1 - s) * wa, s * wb) / w;
+        const Real lambda = depth / w * std::min(Real(1), 2 / lever);
         const SVec3 da = ((1 - s) * wa * lambda * n).cast<SReal>(), db = (s * wb * lambda * n).cast<SReal>();
         x[a] += da;
         x[b] += db;
