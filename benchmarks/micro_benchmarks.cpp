@@ -488,5 +488,20 @@ void BM_RenderMeshUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderMeshUpdate)->Arg(64)->Arg(128)->Unit(benchmark::kMicrosecond);
 
+// simplify_mesh at bind time: a 92×92 sheet (8464 vertices, the poncho's size) to range(0).
+void BM_SimplifyMesh(benchmark::State& state) {
+  const TriangleMesh sheet = scenes::make_grid(92, 92, Vec3(0, 1, 0), Vec3(1, 0, 0), Vec3(0, -1, 0));
+  SimplifySettings settings;
+  settings.target_vertices = static_cast<std::size_t>(state.range(0));
+  std::size_t vertices = 0;
+  for (auto _ : state) {
+    const Result<TriangleMesh> coarse = simplify_mesh(sheet, settings);
+    vertices = coarse ? coarse->positions.size() : 0;
+    benchmark::DoNotOptimize(vertices);
+  }
+  state.counters["vertices"] = double(vertices);
+}
+BENCHMARK(BM_SimplifyMesh)->Arg(1000)->Arg(4000)->Unit(benchmark::kMillisecond);
+
 BENCHMARK_MAIN();
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "scene_options.h"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -49,6 +50,7 @@ struct GarmentArg {
   std::vector<std::uint32_t> hidden_body_vertices;  ///< A .mhclo's delete_verts.
   std::optional<FitReport> fit;                     ///< --fit's report.
   std::optional<TriangleMesh> render_mesh;          ///< --sim-vertices: the mesh as given.
+  double simplify_seconds = -1;                     ///< --sim-vertices: simplify_mesh's time.
 };
 
 // What a scene keeps of its garment beyond the mesh it simulates: the render mesh, the fit's
@@ -56,6 +58,7 @@ struct GarmentArg {
 void hand_over(GarmentArg& garment, Scene& scene) {
   scene.hidden_body_vertices = std::move(garment.hidden_body_vertices);
   scene.render_mesh = std::move(garment.render_mesh);
+  if (garment.simplify_seconds >= 0) scene.facts.push_back({"simplify_seconds", garment.simplify_seconds});
   scene.fit = std::move(garment.fit);
   if (scene.fit) scene.warnings.insert(scene.warnings.end(), scene.fit->warnings.begin(), scene.fit->warnings.end());
 }
@@ -74,7 +77,9 @@ Status make_coarse(GarmentArg& garment, const SceneOptions& o) {
   if (o.sim_vertices <= 0) return {};
   SimplifySettings settings;
   settings.target_vertices = static_cast<std::size_t>(o.sim_vertices);
+  const auto start = std::chrono::steady_clock::now();
   Result<TriangleMesh> coarse = simplify_mesh(garment.mesh, settings);
+  garment.simplify_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!coarse) return make_error(coarse.error().code, "--sim-vertices: " + coarse.message());
   garment.render_mesh = std::move(garment.mesh);
   garment.mesh = std::move(coarse.value());
