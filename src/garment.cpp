@@ -5,6 +5,7 @@
 #include "clothsim/garment.h"
 
 #include <cmath>
+#include <string>
 
 #include "detail/copy_strided.h"
 #include "detail/mesh_boundary.h"
@@ -128,15 +129,27 @@ Status Garment::copy_normals(void* dst, std::size_t stride_bytes, std::size_t ca
   return detail::copy_strided(normals(), dst, stride_bytes, capacity_bytes);
 }
 
+namespace {
+
+// set_velocities' and set_positions' input: after the first step or reset (which would overwrite
+// it: `first_step` says how), one finite value per garment vertex.
+Status check_particle_override(const detail::SimulationState& st, Span<const Vec3> values, const char* call, const char* what,
+                               const char* first_step) {
+  if (!st.initialized)
+    return make_error(ErrorCode::kInvalidArgument, std::string(call) + ": the garment has not stepped or been reset yet (the first step " +
+                                                       first_step + ", which would overwrite them)");
+  if (values.size() != st.positions.size())
+    return make_error(ErrorCode::kInvalidArgument, std::string(call) + " needs one " + what + " per garment vertex");
+  for (const Vec3& value : values)
+    if (!value.allFinite()) return make_error(ErrorCode::kInvalidArgument, std::string(call) + ": non-finite " + what);
+  return {};
+}
+
+}  // namespace
+
 Status Garment::set_velocities(Span<const Vec3> velocities) {
   detail::SimulationState& st = m_impl->state;
-  if (!st.initialized)
-    return make_error(ErrorCode::kInvalidArgument, "set_velocities: the garment has not stepped or been reset yet (the first step "
-                                                   "starts from rest, which would overwrite them)");
-  if (velocities.size() != st.positions.size())
-    return make_error(ErrorCode::kInvalidArgument, "set_velocities needs one velocity per garment vertex");
-  for (const Vec3& vel : velocities)
-    if (!vel.allFinite()) return make_error(ErrorCode::kInvalidArgument, "set_velocities: non-finite velocity");
+  if (Status s = check_particle_override(st, velocities, "set_velocities", "velocity", "starts from rest"); !s) return s;
   const SpringNetwork& net = m_impl->asset->network;
   for (std::uint32_t p = 0; p < net.dynamic_count; ++p) st.v[p] = velocities[net.particle_vertex[p]].cast<detail::SReal>();
   st.just_reset = false;  // the caller's velocities win over "move with the character"
@@ -147,13 +160,7 @@ Status Garment::set_velocities(Span<const Vec3> velocities) {
 
 Status Garment::set_positions(Span<const Vec3> positions) {
   detail::SimulationState& st = m_impl->state;
-  if (!st.initialized)
-    return make_error(ErrorCode::kInvalidArgument, "set_positions: the garment has not stepped or been reset yet (the first step "
-                                                   "places every particle, which would overwrite them)");
-  if (positions.size() != st.positions.size())
-    return make_error(ErrorCode::kInvalidArgument, "set_positions needs one position per garment vertex");
-  for (const Vec3& x : positions)
-    if (!x.allFinite()) return make_error(ErrorCode::kInvalidArgument, "set_positions: non-finite position");
+  if (Status s = check_particle_override(st, positions, "set_positions", "position", "places every particle"); !s) return s;
   const SpringNetwork& net = m_impl->asset->network;
   for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
     const std::uint32_t vtx = net.particle_vertex[p];
