@@ -466,7 +466,8 @@ BENCHMARK(BM_ThreadPoolBatch)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 
 // --- render mesh: a fine mesh following a coarse simulated one (render_mesh.h) ----------------
 
-// A 32×32 sheet hanging from its top row, and a render mesh of range(0)² vertices over it.
+// A 32×32 sheet hanging from its top row, and a render mesh of range(0)² vertices over it, drawn
+// on flat triangles (range(1) = 0) or curved patches (1).
 void BM_RenderMeshUpdate(benchmark::State& state) {
   const int fine = static_cast<int>(state.range(0));
   std::vector<Pin> pins;
@@ -477,7 +478,9 @@ void BM_RenderMeshUpdate(benchmark::State& state) {
   s.gravity = Vec3(0, Real(-9.81), 3);
   Garment g = Garment::create(asset, s).value();
   for (int f = 0; f < 30; ++f) (void)g.step(Pose{}, 1 / 60.f);
-  RenderMesh render = RenderMesh::create(asset, sheet(fine)).value();
+  RenderMeshSettings settings;
+  settings.curved = state.range(1) != 0;
+  RenderMesh render = RenderMesh::create(asset, sheet(fine), settings).value();
   for (auto _ : state) {
     (void)render.update(g);
     benchmark::DoNotOptimize(render.positions().data());
@@ -486,7 +489,7 @@ void BM_RenderMeshUpdate(benchmark::State& state) {
       benchmark::Counter(double(state.iterations()) * double(render.vertex_count()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["render_vertices"] = double(render.vertex_count());
 }
-BENCHMARK(BM_RenderMeshUpdate)->Arg(64)->Arg(128)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RenderMeshUpdate)->ArgsProduct({{64, 128}, {0, 1}})->ArgNames({"", "curved"})->Unit(benchmark::kMicrosecond);
 
 // simplify_mesh at bind time: a 92×92 sheet (8464 vertices, the poncho's size) to range(0).
 void BM_SimplifyMesh(benchmark::State& state) {

@@ -228,6 +228,7 @@ int main(int argc, char** argv) {
     if (outfit.size() > 1 || threads > 1) return fail("--lod-switch applies to one garment on one thread");
     LodSettings lod_settings;
     lod_settings.garment = settings;
+    lod_settings.render = scene.render_settings;
     Result<GarmentLod> made = GarmentLod::create({scene.asset, scene.lod_level}, *scene.render_mesh, lod_settings);
     if (!made) return fail("--lod-switch: " + made.message());
     lod = std::move(made.value());
@@ -236,7 +237,7 @@ int main(int argc, char** argv) {
   }
   const auto layer_of = [&](std::size_t i) -> const Garment& { return i == 0 && lod ? lod->garment() : outfit.layer(i); };
   if (scene.render_mesh && !lod) {
-    Result<RenderMesh> made = RenderMesh::create(scene.asset, *scene.render_mesh);
+    Result<RenderMesh> made = RenderMesh::create(scene.asset, *scene.render_mesh, scene.render_settings);
     if (!made) return fail("--sim-vertices: " + made.message());
     render = std::move(made.value());
   }

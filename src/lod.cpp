@@ -21,6 +21,8 @@ Result<GarmentLod> GarmentLod::create(std::vector<std::shared_ptr<const GarmentA
   }
   GarmentLod lod;
   std::size_t largest = 0;
+  RenderMeshSettings flat = settings.render;  // the carry between levels interpolates on flat triangles
+  flat.curved = false;
   for (std::size_t i = 0; i < levels.size(); ++i) {
     Result<Garment> garment = Garment::create(levels[i], settings.garment);
     if (!garment) return make_error(garment.error().code, "lod: level " + std::to_string(i) + ": " + garment.message());
@@ -30,7 +32,7 @@ Result<GarmentLod> GarmentLod::create(std::vector<std::shared_ptr<const GarmentA
     level.on_level.resize(levels.size());
     for (std::size_t k = 0; k < levels.size(); ++k) {
       if (k == i) continue;
-      Result<std::vector<EmbeddedPoint>> on = embed_render_mesh(*levels[k], levels[i]->mesh, settings.render);
+      Result<std::vector<EmbeddedPoint>> on = embed_render_mesh(*levels[k], levels[i]->mesh, flat);
       if (!on)
         return make_error(on.error().code, "lod: level " + std::to_string(i) + " on level " + std::to_string(k) + ": " + on.message());
       level.on_level[k] = std::move(on.value());

@@ -7,6 +7,7 @@
 #include "clothsim/spatial_index.h"
 #include "detail/copy_strided.h"
 #include "detail/embedded_points.h"
+#include "detail/normals.h"
 
 namespace clothsim {
 
@@ -19,6 +20,11 @@ Result<std::vector<EmbeddedPoint>> embed_render_mesh(const GarmentAsset& asset, 
   std::vector<Vec3> normals;
   compute_vertex_normals(sim.positions, sim.triangles, normals);
   const TriangleBvh bvh(sim.positions, sim.triangles);
+  std::vector<Vec3> patches;
+  if (settings.curved) {
+    patches.resize(7 * sim.triangles.size());
+    detail::curved_patches(sim.triangles, sim.positions, normals, patches);
+  }
   const std::size_t n = render.positions.size();
   std::vector<EmbeddedPoint> out(n);
   std::uint32_t hint = std::numeric_limits<std::uint32_t>::max();
@@ -32,9 +38,15 @@ Result<std::vector<EmbeddedPoint>> embed_render_mesh(const GarmentAsset& asset, 
     const Triangle& t = sim.triangles[cp.triangle];
     const Vec3 nrm = interpolate(normals, t, cp.barycentric);
     const Real len = nrm.norm();
+    Vec3 on_surface = cp.point;
+    if (settings.curved) {
+      const Vec3 corners[3] = {sim.positions[t.v[0]], sim.positions[t.v[1]], sim.positions[t.v[2]]};
+      const Real w[3] = {cp.barycentric[0], cp.barycentric[1], cp.barycentric[2]};
+      on_surface = detail::curved_point(corners, &patches[7 * std::size_t(cp.triangle)], w);
+    }
     out[v] = {{t.v[0], t.v[1], t.v[2]},
               {cp.barycentric[0], cp.barycentric[1], cp.barycentric[2]},
-              len > 0 ? (p - cp.point).dot(nrm) / len : Real(0)};
+              len > 0 ? (p - on_surface).dot(nrm) / len : Real(0), cp.triangle};
   }
   return out;
 }
@@ -66,6 +78,40 @@ void interpolate_embedded(Span<const EmbeddedPoint> points, Span<const Vec3> x, 
   }
 }
 
+void curved_patches(Span<const Triangle> triangles, Span<const Vec3> x, Span<const Vec3> n, Span<Vec3> patches) {
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    const std::uint32_t* v = triangles[t].v;
+    // Each edge's thirds pulled onto its end's tangent plane, and a centre point lifted by half of
+    // their mean's rise above the flat centre.
+    const auto edge_point = [&](int i, int j) {
+      const Vec3 &pi = x[v[i]], &pj = x[v[j]], &ni = n[v[i]];
+      return Vec3((2 * pi + pj - (pj - pi).dot(ni) * ni) / Real(3));
+    };
+    Vec3* c = &patches[7 * t];
+    c[0] = edge_point(0, 1), c[1] = edge_point(1, 0), c[2] = edge_point(1, 2);
+    c[3] = edge_point(2, 1), c[4] = edge_point(2, 0), c[5] = edge_point(0, 2);
+    const Vec3 mean = (c[0] + c[1] + c[2] + c[3] + c[4] + c[5]) / Real(6);
+    c[6] = mean + (mean - (x[v[0]] + x[v[1]] + x[v[2]]) / Real(3)) / Real(2);
+  }
+}
+
+Vec3 curved_point(const Vec3* p, const Vec3* c, const Real* w) {
+  const Real a = w[0], b = w[1], d = w[2];
+  return a * a * a * p[0] + b * b * b * p[1] + d * d * d * p[2] + 3 * a * a * b * c[0] + 3 * a * b * b * c[1] +
+         3 * b * b * d * c[2] + 3 * b * d * d * c[3] + 3 * a * d * d * c[4] + 3 * a * a * d * c[5] + 6 * a * b * d * c[6];
+}
+
+void interpolate_embedded_curved(Span<const EmbeddedPoint> points, Span<const Vec3> patches, Span<const Vec3> x,
+                                 Span<const Vec3> n, Span<Vec3> positions, Span<Vec3> normals) {
+  for (std::size_t v = 0; v < points.size(); ++v) {
+    const EmbeddedPoint& e = points[v];
+    const Vec3 corners[3] = {x[e.corner[0]], x[e.corner[1]], x[e.corner[2]]};
+    const Vec3 normal = unit_normal(e.weight[0] * n[e.corner[0]] + e.weight[1] * n[e.corner[1]] + e.weight[2] * n[e.corner[2]]);
+    positions[v] = curved_point(corners, &patches[7 * std::size_t(e.triangle)], e.weight) + e.offset * normal;
+    normals[v] = normal;
+  }
+}
+
 void interpolate_embedded_values(Span<const EmbeddedPoint> points, Span<const Vec3> values, Span<Vec3> out) {
   for (std::size_t v = 0; v < points.size(); ++v) {
     const EmbeddedPoint& e = points[v];
@@ -83,6 +129,8 @@ Result<RenderMesh> RenderMesh::create(std::shared_ptr<const GarmentAsset> asset,
   RenderMesh m;
   m.m_asset = std::move(asset);
   m.m_points = std::move(embedding.value());
+  m.m_curved = settings.curved;
+  if (m.m_curved) m.m_patches.resize(7 * m.m_asset->mesh.triangles.size());
   m.m_positions = render.positions;
   compute_vertex_normals(render.positions, render.triangles, m.m_normals);
   return m;
@@ -90,8 +138,14 @@ Result<RenderMesh> RenderMesh::create(std::shared_ptr<const GarmentAsset> asset,
 
 Status RenderMesh::update(const Garment& garment) {
   if (&garment.asset() != m_asset.get()) return make_error(ErrorCode::kInvalidArgument, "render mesh: the garment is of another asset");
-  detail::interpolate_embedded(Span<const EmbeddedPoint>(m_points), garment.positions(), garment.normals(),
-                               Span<Vec3>(m_positions), Span<Vec3>(m_normals));
+  if (m_curved) {
+    detail::curved_patches(m_asset->mesh.triangles, garment.positions(), garment.normals(), Span<Vec3>(m_patches));
+    detail::interpolate_embedded_curved(Span<const EmbeddedPoint>(m_points), Span<const Vec3>(m_patches), garment.positions(),
+                                        garment.normals(), Span<Vec3>(m_positions), Span<Vec3>(m_normals));
+  } else {
+    detail::interpolate_embedded(Span<const EmbeddedPoint>(m_points), garment.positions(), garment.normals(),
+                                 Span<Vec3>(m_positions), Span<Vec3>(m_normals));
+  }
   return {};
 }
 

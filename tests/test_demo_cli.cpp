@@ -142,6 +142,8 @@ TEST(DemoCli, SimVerticesSimulatesACoarseMeshAndDrawsTheGivenOne) {
   EXPECT_NEAR(number(c, "vertices"), 400, 40);
   expect_bad_input(demo("--scene s1-flag-32 --sim-vertices 100"), "--sim-vertices without a body");
   expect_bad_input(demo("--garment tshirt --sim-vertices 3"), "--sim-vertices 3");
+  ASSERT_EQ(demo("--garment tshirt --sim-vertices 400 --render-curved --frames 3 --quiet").code, 0);
+  expect_bad_input(demo("--garment tshirt --render-curved"), "--render-curved without a simulated mesh to draw on");
 }
 
 // --lod-switch F:N: the skirt simulated as given, then at about N vertices from frame F on,

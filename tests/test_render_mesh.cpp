@@ -76,6 +76,49 @@ TEST(RenderMesh, AnOffsetAlongTheNormalIsKept) {
     EXPECT_LT((render.positions()[v] - (g.positions()[v] + Real(0.01) * g.normals()[v])).norm(), 1e-6f) << v;
 }
 
+// A flat sheet rolled into half a cylinder: drawn on the flat triangles the fine sheet follows
+// the coarse one's chords; on the curved patches it stays within a fraction of that of the circle.
+TEST(RenderMesh, OnCurvedPatchesARolledSheetIsDrawnRoundNotAsChords) {
+  const auto asset = build_cloth(vertical_sheet(9), {{0, kWorldJoint}}).value();
+  const Real radius = Real(1 / 3.14159265358979);  // the sheet's 1 m width over half a turn
+  const auto roll = [&](const Vec3& p) {
+    const Real angle = p.x() / radius;
+    return Vec3(radius * std::sin(angle), p.y(), radius * (1 - std::cos(angle)));
+  };
+  Garment g = Garment::create(asset).value();
+  ASSERT_TRUE(g.reset(Pose{}));
+  std::vector<Vec3> rolled;
+  for (const Vec3& p : asset->mesh.positions) rolled.push_back(roll(p));
+  ASSERT_TRUE(g.set_positions(rolled));  // the pinned corner is where the roll leaves it
+  const TriangleMesh fine = vertical_sheet(33);
+  Real worst[2] = {0, 0}, worst_inside[2] = {0, 0};  // inside: away from the side edges, whose normals lean
+  for (int curved = 0; curved < 2; ++curved) {
+    RenderMeshSettings settings;
+    settings.curved = curved != 0;
+    RenderMesh render = RenderMesh::create(asset, fine, settings).value();
+    ASSERT_TRUE(render.update(g));
+    for (std::size_t v = 0; v < render.vertex_count(); ++v) {
+      const Vec3& p = render.positions()[v];
+      const Real off_circle = std::abs(std::hypot(p.x(), p.z() - radius) - radius), x = fine.positions[v].x();
+      worst[curved] = std::max(worst[curved], off_circle);
+      if (x > Real(0.125) && x < Real(0.875)) worst_inside[curved] = std::max(worst_inside[curved], off_circle);
+      EXPECT_NEAR(render.normals()[v].norm(), 1, 1e-5f);
+    }
+  }
+  // The chords of 8 segments over half a turn sag 6.1 mm; the patches 1.2 mm inside, 4.3 mm at
+  // the side edges (measured).
+  EXPECT_GT(worst_inside[0], Real(0.005));
+  EXPECT_LT(worst_inside[1], worst_inside[0] / 4);
+  EXPECT_LT(worst[1], worst[0]);
+  // Flat cloth is drawn as on the flat triangles.
+  const Garment flat = stepped(asset, 30, Vec3(Real(5), Real(-9.81), 0));
+  RenderMeshSettings curved;
+  curved.curved = true;
+  RenderMesh a = RenderMesh::create(asset, fine).value(), b = RenderMesh::create(asset, fine, curved).value();
+  ASSERT_TRUE(a.update(flat) && b.update(flat));
+  for (std::size_t v = 0; v < a.vertex_count(); ++v) EXPECT_LT((a.positions()[v] - b.positions()[v]).norm(), 1e-5f) << v;
+}
+
 TEST(RenderMesh, BadInputIsAnErrorWithAReason) {
   const auto asset = hanging_sheet(5);
   TriangleMesh far = asset->mesh;

@@ -60,6 +60,8 @@ struct Scene {
   /// The garment as given, drawn on the simulated one (`--sim-vertices`: the asset is a coarser
   /// mesh made from it).
   std::optional<TriangleMesh> render_mesh;
+  /// How the render mesh is drawn on the simulated one (`--render-curved`).
+  RenderMeshSettings render_settings;
   /// `--lod-switch F:M`: a second level of the garment (a mesh of about M vertices, built as the
   /// asset is) that the demo switches to at frame `lod_frame` (GarmentLod), and that frame.
   std::shared_ptr<const GarmentAsset> lod_level;

@@ -279,7 +279,7 @@ int main(int argc, char** argv) {
   // --sim-vertices: the given garment is drawn, on the simulated coarse one.
   std::optional<RenderMesh> render;
   if (scene.render_mesh) {
-    Result<RenderMesh> made = RenderMesh::create(scene.asset, *scene.render_mesh);
+    Result<RenderMesh> made = RenderMesh::create(scene.asset, *scene.render_mesh, scene.render_settings);
     if (!made) return std::fprintf(stderr, "clothsim-viewer: --sim-vertices: %s\n", made.message().c_str()), kExitBadInput;
     render = std::move(made.value());
   }

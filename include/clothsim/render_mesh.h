@@ -23,14 +23,22 @@ struct RenderMeshSettings {
   /// mesh for another garment, or in other units). 0 = a tenth of the simulated mesh's size
   /// (the diagonal of its bounds).
   Real max_distance = 0;
+  /// Draw on the curved patch through each simulated triangle's vertices and normals (a PN
+  /// triangle, Vlachos et al. 2001) instead of the flat triangle: a fold between coarse vertices
+  /// is drawn round, not cut by its chords. Flat cloth is drawn as before. It costs more per
+  /// render vertex (BM_RenderMeshUpdate/curved) and buys 0–16 % less distance to a fine
+  /// simulation (benchmarks/results/2026-12-24d-lod.md).
+  bool curved = false;
 };
 
 /// Where one render vertex sits on the simulated rest mesh (asset.mesh): the corners of its
-/// closest triangle, their barycentric weights, and an offset along the interpolated smooth normal.
+/// closest triangle, their barycentric weights, and an offset along the interpolated smooth normal
+/// (from the flat triangle, or from its curved patch with RenderMeshSettings::curved).
 struct EmbeddedPoint {
   std::uint32_t corner[3];
   Real weight[3];
   Real offset;
+  std::uint32_t triangle;  ///< The simulated triangle of those corners.
 };
 
 /// Embeds `render` (in the asset's bind frame and units) in the asset's rest mesh.
@@ -65,6 +73,8 @@ class RenderMesh {
   std::shared_ptr<const GarmentAsset> m_asset;
   std::vector<EmbeddedPoint> m_points;
   std::vector<Vec3> m_positions, m_normals;
+  bool m_curved = false;
+  std::vector<Vec3> m_patches;  ///< With `curved`: 7 control points per simulated triangle, each update.
 };
 
 }  // namespace clothsim
