@@ -210,6 +210,8 @@ int main(int argc, char** argv) {
   frame_ms.reserve(static_cast<std::size_t>(frames));
   StageTimings stage_sum;
   Real peak_strain = 0, max_penetration = 0;
+  Real render_max_penetration = 0;  // --sim-vertices, --lod-switch: the drawn mesh's, on loose cloth
+  std::vector<Vec3> loose_drawn;
   std::size_t self_intersections_max = 0, self_intersections_last = 0;  // measured for --stats-json only: it costs
   Real max_body_penetration = 0;  // the same: the body skinned and indexed every frame
   std::size_t layer_penetrations_max = 0;  // an outfit's: outer vertices under inner garments
@@ -274,6 +276,20 @@ int main(int argc, char** argv) {
     }
     peak_strain = layer_peak_strain[0];
     if (f >= 10) max_penetration = std::max(max_penetration, clothsim::max_penetration(active));
+    if (f >= 10 && (lod || render)) {  // the drawn vertices on loose cloth only: a tight region's skin may dip into a proxy
+      const RenderMesh& drawn = lod ? lod->render() : *render;
+      const SpringNetwork& net = active.asset().network;
+      const auto loose = [&](std::uint32_t v) {
+        const std::int32_t p = net.vertex_particle[v];
+        return p >= 0 && static_cast<std::uint32_t>(p) < net.dynamic_count;
+      };
+      loose_drawn.clear();
+      for (std::size_t v = 0; v < drawn.vertex_count(); ++v) {
+        const EmbeddedPoint& e = drawn.embedding()[v];
+        if (loose(e.corner[0]) && loose(e.corner[1]) && loose(e.corner[2])) loose_drawn.push_back(drawn.positions()[v]);
+      }
+      render_max_penetration = std::max(render_max_penetration, clothsim::max_penetration(active, loose_drawn));
+    }
     if (!stats_json.empty()) {
       self_intersections_last = clothsim::self_intersections(active);
       if (f >= 10) self_intersections_max = std::max(self_intersections_max, self_intersections_last);
@@ -331,6 +347,7 @@ int main(int argc, char** argv) {
                 stage_sum.normals_us / n);
     std::printf("  %-28s max %.4f, mean %.5f (last frame), peak %.4f\n", "strain", last.max, last.mean, peak_strain);
     std::printf("  %-28s %.2f mm\n", "max penetration", 1000.0 * max_penetration);
+    if (lod || render) std::printf("  %-28s %.2f mm\n", "drawn mesh's max penetration", 1000.0 * render_max_penetration);
     std::printf("  %-28s %.4f m/s\n", "rms velocity (last frame)", rms_velocity(last_garment));
     for (const auto& [name, value] : scene.facts) std::printf("  %-28s %g\n", name.c_str(), value);
     if (scene.fit)
@@ -374,6 +391,7 @@ int main(int argc, char** argv) {
     j["peak_strain"] = peak_strain;
     j["mean_strain"] = last.mean;
     j["max_penetration_m"] = max_penetration;
+    if (lod || render) j["render_max_penetration_m"] = render_max_penetration;
     j["max_body_penetration_m"] = scene.body ? nlohmann::json(max_body_penetration) : nlohmann::json(nullptr);
     j["self_collision"] = settings.self_collision.enabled;
     j["body_collider"] = scene_options.body_collider;

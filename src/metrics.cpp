@@ -33,17 +33,19 @@ StrainStats structural_strain(const GarmentAsset& asset, Span<const Vec3> positi
   return out;
 }
 
-Real max_penetration(const Garment& garment) {
+namespace {
+
+// The deepest of `count` points (point(i)) inside the garment's proxies at its last step.
+template <class Point>
+Real deepest_in_proxies(const Garment& garment, std::size_t count, Point point) {
   const GarmentAsset& asset = garment.asset();
-  const SpringNetwork& net = asset.network;
-  const Span<const Vec3> x = garment.positions();
   const Span<const Transform> placement = garment.proxy_transforms();
   Real deepest = 0;
   for (std::size_t i = 0; i < asset.proxies.size(); ++i) {
     const ColliderShape& shape = asset.proxies[i].shape;
     const PlacedShape placed = place_shape(shape, placement[i]);
-    for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
-      const Vec3& q = x[net.particle_vertex[p]];
+    for (std::size_t k = 0; k < count; ++k) {
+      const Vec3& q = point(k);
       Real d = 0;
       if (shape.closed_form()) {
         d = distance_to(placed, q).distance;
@@ -54,6 +56,18 @@ Real max_penetration(const Garment& garment) {
     }
   }
   return deepest;
+}
+
+}  // namespace
+
+Real max_penetration(const Garment& garment) {
+  const SpringNetwork& net = garment.asset().network;
+  const Span<const Vec3> x = garment.positions();
+  return deepest_in_proxies(garment, net.dynamic_count, [&](std::size_t p) -> const Vec3& { return x[net.particle_vertex[p]]; });
+}
+
+Real max_penetration(const Garment& garment, Span<const Vec3> points) {
+  return deepest_in_proxies(garment, points.size(), [&](std::size_t k) -> const Vec3& { return points[k]; });
 }
 
 Real rms_velocity(const Garment& garment) {

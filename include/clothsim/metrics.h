@@ -24,6 +24,8 @@ StrainStats structural_strain(const GarmentAsset& asset, Span<const Vec3> positi
 /// Deepest penetration (m, >= 0) of a dynamic particle into a proxy's surface (thickness not
 /// counted), proxies at the garment's last step.
 Real max_penetration(const Garment& garment);
+/// The same for any points in the garment's frame (a render mesh's vertices, say), at its last step.
+Real max_penetration(const Garment& garment, Span<const Vec3> points);
 
 /// RMS speed of the dynamic particles (m/s).
 Real rms_velocity(const Garment& garment);
