@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "clothsim/asset.h"
+#include "clothsim/assert.h"
 #include "clothsim/garment.h"
 #include "clothsim/render_mesh.h"
 #include "clothsim/result.h"
@@ -59,7 +60,10 @@ class GarmentLod {
 
   /// The active level's garment, and any level's (to set colliders, layers or settings on each).
   const Garment& garment() const { return m_levels[m_active].garment; }
-  Garment& level_garment(std::size_t level) { return m_levels[level].garment; }
+  Garment& level_garment(std::size_t level) {
+    CLOTHSIM_ASSERT(level < m_levels.size(), "no such level");
+    return m_levels[level].garment;
+  }
   /// The render mesh on the active level, unblended.
   const RenderMesh& render() const { return m_levels[m_active].render; }
   /// The render mesh as drawn (render mesh order, relative to garment().origin()): render()'s,
