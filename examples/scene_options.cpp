@@ -231,8 +231,9 @@ Status check_flags(const CLI::App& app, const SceneOptions& o) {
     return refuse("--clip-reference applies to a clip from a file (--clip FILE) only");
   if (!from_file && looks_like_file(o.clip)) return refuse("--clip FILE retargets onto a body file: it needs --body");
   if (o.garments.size() > 1 && o.sim_vertices > 0) return refuse("--sim-vertices applies to one garment, not to an outfit");
-  if (o.render_curved && o.sim_vertices == 0 && o.lod_switch.empty())
-    return refuse("--render-curved draws the garment on a simulated mesh: it needs --sim-vertices or --lod-switch");
+  if ((o.render_curved || o.render_keep_out) && o.sim_vertices == 0 && o.lod_switch.empty())
+    return refuse(std::string(o.render_curved ? "--render-curved" : "--render-keep-out") +
+                  " draws the garment on a simulated mesh: it needs --sim-vertices or --lod-switch");
   if (!o.lod_switch.empty()) {
     int frame = 0, vertices = 0;
     if (!parse_lod_switch(o.lod_switch, frame, vertices))
@@ -344,6 +345,9 @@ void add_scene_options(CLI::App& app, SceneOptions& o) {
   app.add_flag("--render-curved", o.render_curved,
                "with --sim-vertices or --lod-switch: draw the garment on curved patches through the simulated vertices and "
                "normals (RenderMeshSettings::curved), not on flat triangles");
+  app.add_flag("--render-keep-out", o.render_keep_out,
+               "with --sim-vertices or --lod-switch: push the drawn garment's vertices out of the proxies "
+               "(RenderMeshSettings::keep_out_of_proxies)");
   app.add_option("--lod-switch", o.lod_switch,
                  "FRAME:N: at frame FRAME switch to a level of about N simulated vertices (0: the garment as given), "
                  "positions and velocities carried across, the garment drawn on both (GarmentLod)");
@@ -407,6 +411,7 @@ Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
   if (o.self_clear_interval > 0) self.clear_interval = o.self_clear_interval;
   if (o.self_edges) self.edges = true;
   scene->render_settings.curved = o.render_curved;
+  scene->render_settings.keep_out_of_proxies = o.render_keep_out;
   // An outfit: the garments after the first, built on the same body, over it in order.
   for (std::size_t i = 1; i < o.garments.size(); ++i) {
     const std::string& name = o.garments[i];

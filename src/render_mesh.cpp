@@ -2,8 +2,10 @@
 #include "clothsim/render_mesh.h"
 
 #include <cmath>
+#include <limits>
 #include <string>
 
+#include "clothsim/colliders.h"
 #include "clothsim/spatial_index.h"
 #include "detail/copy_strided.h"
 #include "detail/embedded_points.h"
@@ -130,6 +132,23 @@ Result<RenderMesh> RenderMesh::create(std::shared_ptr<const GarmentAsset> asset,
   m.m_asset = std::move(asset);
   m.m_points = std::move(embedding.value());
   m.m_curved = settings.curved;
+  m.m_keep_out = settings.keep_out_of_proxies;
+  if (m.m_keep_out) {
+    const TriangleMesh& sim = m.m_asset->mesh;
+    m.m_reach.assign(sim.positions.size(), 0);
+    for (const Triangle& t : sim.triangles)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = t.v[k], b = t.v[(k + 1) % 3];
+        const Real length = (sim.positions[b] - sim.positions[a]).norm();
+        m.m_reach[a] = std::max(m.m_reach[a], length);
+        m.m_reach[b] = std::max(m.m_reach[b], length);
+      }
+    m.m_near.resize(sim.positions.size());
+    const std::size_t group = std::min<std::size_t>(64, m.m_asset->proxies.size());
+    m.m_placed.resize(group);
+    m.m_bound_centre.resize(group);
+    m.m_bound_radius.resize(group);
+  }
   if (m.m_curved) m.m_patches.resize(7 * m.m_asset->mesh.triangles.size());
   m.m_positions = render.positions;
   compute_vertex_normals(render.positions, render.triangles, m.m_normals);
@@ -146,7 +165,50 @@ Status RenderMesh::update(const Garment& garment) {
     detail::interpolate_embedded(Span<const EmbeddedPoint>(m_points), garment.positions(), garment.normals(),
                                  Span<Vec3>(m_positions), Span<Vec3>(m_normals));
   }
+  if (m_keep_out) keep_out_of_proxies(garment);
   return {};
+}
+
+void RenderMesh::keep_out_of_proxies(const Garment& garment) {
+  const std::vector<ColliderProxy>& proxies = m_asset->proxies;
+  const Span<const Transform> placement = garment.proxy_transforms();
+  const Span<const Vec3> x = garment.positions();
+  // Proxies in groups of 64: per simulated vertex, the group's proxies within its longest rest
+  // edge (a triangle on it can reach no farther); then each drawn vertex tests the proxies near
+  // any of its corners.
+  for (std::size_t group = 0; group < proxies.size(); group += 64) {
+    const std::size_t end = std::min(proxies.size(), group + 64);
+    std::uint64_t any = 0;
+    std::uint64_t closed = 0;
+    for (std::size_t i = group; i < end; ++i) {
+      if (!proxies[i].shape.closed_form()) continue;
+      const PlacedShape& p = m_placed[i - group] = place_shape(proxies[i].shape, placement[i]);
+      closed |= std::uint64_t(1) << (i - group);
+      // A bounding sphere first: most vertices are far from most proxies. Planes have none.
+      m_bound_centre[i - group] = Real(0.5) * (p.bottom + p.top);
+      m_bound_radius[i - group] = p.type == ShapeType::kPlane ? std::numeric_limits<Real>::infinity()
+                                                              : Real(0.5) * (p.top - p.bottom).norm() + std::max(p.radius, p.radius_top);
+    }
+    for (std::size_t c = 0; c < x.size(); ++c) {
+      std::uint64_t mask = 0;
+      for (std::uint64_t left = closed; left != 0; left &= left - 1) {
+        const std::size_t k = static_cast<std::size_t>(__builtin_ctzll(left));
+        const Real r = m_bound_radius[k] + m_reach[c];
+        if ((x[c] - m_bound_centre[k]).squaredNorm() < r * r && distance_to(m_placed[k], x[c]).distance < m_reach[c])
+          mask |= std::uint64_t(1) << k;
+      }
+      m_near[c] = mask;
+      any |= mask;
+    }
+    if (any == 0) continue;
+    for (std::size_t v = 0; v < m_points.size(); ++v) {
+      const EmbeddedPoint& e = m_points[v];
+      for (std::uint64_t mask = m_near[e.corner[0]] | m_near[e.corner[1]] | m_near[e.corner[2]]; mask != 0; mask &= mask - 1) {
+        const SurfaceDistance d = distance_to(m_placed[static_cast<std::size_t>(__builtin_ctzll(mask))], m_positions[v]);
+        if (d.distance < 0) m_positions[v] -= d.distance * d.normal;
+      }
+    }
+  }
 }
 
 Status RenderMesh::copy_positions(void* dst, std::size_t stride_bytes, std::size_t capacity_bytes) const {

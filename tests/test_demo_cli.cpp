@@ -146,6 +146,7 @@ TEST(DemoCli, SimVerticesSimulatesACoarseMeshAndDrawsTheGivenOne) {
   expect_bad_input(demo("--garment tshirt --sim-vertices 3"), "--sim-vertices 3");
   ASSERT_EQ(demo("--garment tshirt --sim-vertices 400 --render-curved --frames 3 --quiet").code, 0);
   expect_bad_input(demo("--garment tshirt --render-curved"), "--render-curved without a simulated mesh to draw on");
+  expect_bad_input(demo("--garment tshirt --render-keep-out"), "--render-keep-out without a simulated mesh to draw on");
 }
 
 // --lod-switch F:N: the skirt simulated as given, then at about N vertices from frame F on,

@@ -119,6 +119,32 @@ TEST(RenderMesh, OnCurvedPatchesARolledSheetIsDrawnRoundNotAsChords) {
   for (std::size_t v = 0; v < a.vertex_count(); ++v) EXPECT_LT((a.positions()[v] - b.positions()[v]).norm(), 1e-5f) << v;
 }
 
+// The mannequin's cape simulated at 400 particles and drawn as made: over the shoulders a coarse
+// triangle's chord cuts into the proxy; keep_out_of_proxies puts the drawn vertices back out.
+TEST(RenderMesh, KeptOutOfTheProxiesTheDrawnCapeDoesNotCutIntoTheShoulders) {
+  const std::shared_ptr<const Body> body = scenes::mannequin();
+  const TriangleMesh cape = make_builtin_garment(*body, "cape").value();
+  SimplifySettings coarse;
+  coarse.target_vertices = 400;
+  auto scene = scenes::make_character_scene(simplify_mesh(cape, coarse).value(), "cape");
+  ASSERT_TRUE(scene.ok()) << scene.message();
+  Garment g = Garment::create(scene->asset, scene->settings).value();
+  RenderMeshSettings keep_out;
+  keep_out.keep_out_of_proxies = true;
+  RenderMesh plain = RenderMesh::create(scene->asset, cape).value(), kept = RenderMesh::create(scene->asset, cape, keep_out).value();
+  Real deepest[2] = {0, 0};
+  Pose pose;
+  for (int f = 0; f < 120; ++f) {
+    scene->pose_at(double(f + 1) / 60, pose);
+    ASSERT_TRUE(g.step(pose, Real(1) / 60).ok());
+    ASSERT_TRUE(plain.update(g) && kept.update(g));
+    deepest[0] = std::max(deepest[0], max_penetration(g, plain.positions()));
+    deepest[1] = std::max(deepest[1], max_penetration(g, kept.positions()));
+  }
+  EXPECT_GT(deepest[0], Real(0.001));
+  EXPECT_LT(deepest[1], Real(1e-5));
+}
+
 TEST(RenderMesh, BadInputIsAnErrorWithAReason) {
   const auto asset = hanging_sheet(5);
   TriangleMesh far = asset->mesh;

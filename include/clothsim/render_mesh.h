@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "clothsim/asset.h"
+#include "clothsim/colliders.h"
 #include "clothsim/garment.h"
 #include "clothsim/mesh.h"
 #include "clothsim/result.h"
@@ -29,6 +30,13 @@ struct RenderMeshSettings {
   /// render vertex (BM_RenderMeshUpdate/curved) and buys 0–16 % less distance to a fine
   /// simulation (benchmarks/results/2026-12-24d-lod.md).
   bool curved = false;
+  /// Push drawn vertices out of the garment's proxies (the closed-form shapes), to their surface,
+  /// after each update: a coarse triangle over a round proxy otherwise cuts into it with its
+  /// chord (the mannequin's cape at 400 particles by 4 mm). Each simulated vertex finds the
+  /// proxies within its longest rest edge, and a drawn vertex tests only those near its corners;
+  /// on a garment resting on the body that is still most of them (the fitted poncho: about the
+  /// frame's own cost again), hence off by default.
+  bool keep_out_of_proxies = false;
 };
 
 /// Where one render vertex sits on the simulated rest mesh (asset.mesh): the corners of its
@@ -70,10 +78,18 @@ class RenderMesh {
   std::size_t vertex_count() const { return m_positions.size(); }
 
  private:
+  void keep_out_of_proxies(const Garment& garment);
+
   std::shared_ptr<const GarmentAsset> m_asset;
   std::vector<EmbeddedPoint> m_points;
   std::vector<Vec3> m_positions, m_normals;
   bool m_curved = false;
+  bool m_keep_out = false;
+  std::vector<Real> m_reach;           ///< Per simulated vertex, its longest rest edge.
+  std::vector<std::uint64_t> m_near;   ///< Per simulated vertex, scratch: the proxies of a group of 64 within reach.
+  std::vector<PlacedShape> m_placed;   ///< Scratch: that group, placed,
+  std::vector<Vec3> m_bound_centre;    ///< and its bounding spheres.
+  std::vector<Real> m_bound_radius;
   std::vector<Vec3> m_patches;  ///< With `curved`: 7 control points per simulated triangle, each update.
 };
 
