@@ -278,6 +278,7 @@ int main(int argc, char** argv) {
     if (f >= 10) max_penetration = std::max(max_penetration, clothsim::max_penetration(active));
     if (f >= 10 && (lod || render)) {  // the drawn vertices on loose cloth only: a tight region's skin may dip into a proxy
       const RenderMesh& drawn = lod ? lod->render() : *render;
+      const Span<const Vec3> drawn_positions = lod ? lod->positions() : render->positions();  // blended after a switch
       const SpringNetwork& net = active.asset().network;
       const auto loose = [&](std::uint32_t v) {
         const std::int32_t p = net.vertex_particle[v];
@@ -286,7 +287,7 @@ int main(int argc, char** argv) {
       loose_drawn.clear();
       for (std::size_t v = 0; v < drawn.vertex_count(); ++v) {
         const EmbeddedPoint& e = drawn.embedding()[v];
-        if (loose(e.corner[0]) && loose(e.corner[1]) && loose(e.corner[2])) loose_drawn.push_back(drawn.positions()[v]);
+        if (loose(e.corner[0]) && loose(e.corner[1]) && loose(e.corner[2])) loose_drawn.push_back(drawn_positions[v]);
       }
       render_max_penetration = std::max(render_max_penetration, clothsim::max_penetration(active, loose_drawn));
     }
