@@ -150,6 +150,8 @@ std::shared_ptr<const GarmentAsset> with_far_proxies(const scenes::Scene& scene,
   return copy;
 }
 
+// 600 frames (10 s of the scene) from a new garment, a fixed count: the scenes settle and their
+// contacts change, so a count chosen by time would compare different frames.
 void BM_CollisionStage(benchmark::State& state, const char* scene_name, CollisionPath path, int far, bool edges) {
   auto scene = scenes::make_scene(scene_name);
   GarmentSettings s = scene->settings;
@@ -171,17 +173,17 @@ void BM_CollisionStage(benchmark::State& state, const char* scene_name, Collisio
   state.counters["proxies_broadphase_us"] = broadphase_us / n;
   state.counters["tests_per_step"] = tests / n;
 }
-BENCHMARK_CAPTURE(BM_CollisionStage, legs_closed_form, "s3-legs", CollisionPath::kClosedForm, 0, false)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_CollisionStage, legs_fcl_only, "s3-legs", CollisionPath::kFclOnly, 0, false)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_CollisionStage, legs_50_far_proxies, "s3-legs", CollisionPath::kClosedForm, 50, false)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_CollisionStage, character_closed_form, "character", CollisionPath::kClosedForm, 0, false)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_CollisionStage, character_fcl_only, "character", CollisionPath::kFclOnly, 0, false)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_CollisionStage, character_50_far_proxies, "character", CollisionPath::kClosedForm, 50, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CollisionStage, legs_closed_form, "s3-legs", CollisionPath::kClosedForm, 0, false)->Unit(benchmark::kMicrosecond)->Iterations(600);
+BENCHMARK_CAPTURE(BM_CollisionStage, legs_fcl_only, "s3-legs", CollisionPath::kFclOnly, 0, false)->Unit(benchmark::kMicrosecond)->Iterations(600);
+BENCHMARK_CAPTURE(BM_CollisionStage, legs_50_far_proxies, "s3-legs", CollisionPath::kClosedForm, 50, false)->Unit(benchmark::kMicrosecond)->Iterations(600);
+BENCHMARK_CAPTURE(BM_CollisionStage, character_closed_form, "character", CollisionPath::kClosedForm, 0, false)->Unit(benchmark::kMicrosecond)->Iterations(600);
+BENCHMARK_CAPTURE(BM_CollisionStage, character_fcl_only, "character", CollisionPath::kFclOnly, 0, false)->Unit(benchmark::kMicrosecond)->Iterations(600);
+BENCHMARK_CAPTURE(BM_CollisionStage, character_50_far_proxies, "character", CollisionPath::kClosedForm, 50, false)->Unit(benchmark::kMicrosecond)->Iterations(600);
 // GarmentSettings::edge_collision's cost: the same scenes with springs pushed out of round proxies.
-BENCHMARK_CAPTURE(BM_CollisionStage, drape_closed_form, "s2-drape", CollisionPath::kClosedForm, 0, false)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_CollisionStage, drape_edges, "s2-drape", CollisionPath::kClosedForm, 0, true)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_CollisionStage, legs_edges, "s3-legs", CollisionPath::kClosedForm, 0, true)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_CollisionStage, character_edges, "character", CollisionPath::kClosedForm, 0, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CollisionStage, drape_closed_form, "s2-drape", CollisionPath::kClosedForm, 0, false)->Unit(benchmark::kMicrosecond)->Iterations(600);
+BENCHMARK_CAPTURE(BM_CollisionStage, drape_edges, "s2-drape", CollisionPath::kClosedForm, 0, true)->Unit(benchmark::kMicrosecond)->Iterations(600);
+BENCHMARK_CAPTURE(BM_CollisionStage, legs_edges, "s3-legs", CollisionPath::kClosedForm, 0, true)->Unit(benchmark::kMicrosecond)->Iterations(600);
+BENCHMARK_CAPTURE(BM_CollisionStage, character_edges, "character", CollisionPath::kClosedForm, 0, true)->Unit(benchmark::kMicrosecond)->Iterations(600);
 
 // --- world colliders: s2-drape settled onto a floor of each kind, and 50 out of its reach -------
 

@@ -8,29 +8,12 @@
 
 #include "clothsim/colliders.h"
 #include "clothsim/spatial_index.h"
+#include "detail/bits.h"
 #include "detail/copy_strided.h"
 #include "detail/embedded_points.h"
 #include "detail/normals.h"
 
-#if defined(_MSC_VER)
-#include <intrin.h>
-#endif
-
 namespace clothsim {
-namespace {
-
-// Index of the lowest set bit of a non-zero mask (C++17 has no std::countr_zero).
-std::size_t lowest_set_bit(std::uint64_t mask) {
-#if defined(_MSC_VER)
-  unsigned long index = 0;
-  _BitScanForward64(&index, mask);
-  return index;
-#else
-  return static_cast<std::size_t>(__builtin_ctzll(mask));
-#endif
-}
-
-}  // namespace
 
 Result<std::vector<EmbeddedPoint>> embed_render_mesh(const GarmentAsset& asset, const TriangleMesh& render, const RenderMeshSettings& settings) {
   if (Status s = validate_mesh(render); !s) return make_error(s.error().code, "render mesh: " + s.message());
@@ -211,7 +194,7 @@ void RenderMesh::keep_out_of_proxies(const Garment& garment) {
     for (std::size_t c = 0; c < x.size(); ++c) {
       std::uint64_t mask = 0;
       for (std::uint64_t left = closed; left != 0; left &= left - 1) {
-        const std::size_t k = lowest_set_bit(left);
+        const std::size_t k = detail::lowest_set_bit(left);
         const Real r = m_bound_radius[k] + m_reach[c];
         if ((x[c] - m_bound_centre[k]).squaredNorm() < r * r && distance_to(m_placed[k], x[c]).distance < m_reach[c])
           mask |= std::uint64_t(1) << k;
@@ -223,7 +206,7 @@ void RenderMesh::keep_out_of_proxies(const Garment& garment) {
     for (std::size_t v = 0; v < m_points.size(); ++v) {
       const EmbeddedPoint& e = m_points[v];
       for (std::uint64_t mask = m_near[e.corner[0]] | m_near[e.corner[1]] | m_near[e.corner[2]]; mask != 0; mask &= mask - 1) {
-        const SurfaceDistance d = distance_to(m_placed[lowest_set_bit(mask)], m_positions[v]);
+        const SurfaceDistance d = distance_to(m_placed[detail::lowest_set_bit(mask)], m_positions[v]);
         if (d.distance < 0) m_positions[v] -= d.distance * d.normal;
       }
     }

@@ -237,6 +237,40 @@ TEST(EdgeCollision, NeverFlingsTheFreeEndOfAnEdgeNearAHeldOne) {
   EXPECT_LT(run_scene(scene.value(), s, 20).strain, 1.0f);
 }
 
+// The edge pass tests an edge only against the proxies its particles came near in the particle
+// pass (a bitmask, up to 64 proxies). The same garment with 64 far proxies more (65 or more in
+// all: no masks, every candidate tested) must end with the same bits, after fewer tests.
+TEST(EdgeCollision, MaskedPassGivesTheBitsOfTheFullOne) {
+  auto scene = scenes::make_scene("character");
+  ASSERT_TRUE(scene.ok()) << scene.message();
+  ASSERT_LE(scene->asset->proxies.size(), 64u);
+  GarmentSettings s = scene->settings;
+  s.collision.edges = true;
+  auto run = [&](bool far_proxies) {
+    auto asset = std::make_shared<GarmentAsset>(*scene->asset);
+    for (int i = 0; far_proxies && i < 64; ++i) {
+      ColliderProxy p;
+      p.shape = ColliderShape::capsule(0.1f, 0.2f);
+      p.joint = 0;
+      p.local = Transform(Eigen::Translation<Real, 3>(50.0f + Real(i), 20, 0));
+      asset->proxies.push_back(p);
+    }
+    EXPECT_TRUE(cook_asset(*asset).ok());
+    auto garment = Garment::create(asset, s);
+    Pose pose;
+    std::uint64_t tests = 0;
+    for (int f = 0; f < 90; ++f) {
+      scene->pose_at(double(f + 1) / 60, pose);
+      EXPECT_TRUE(garment->step(pose, 1 / 60.f).ok());
+      tests += garment->stats().proxy_tests;
+    }
+    return std::make_pair(hash_positions(garment->positions()), tests);
+  };
+  const auto masked = run(false), full = run(true);
+  EXPECT_EQ(masked.first, full.first);
+  EXPECT_LT(masked.second, full.second) << "the masks skipped no test";
+}
+
 // A converged implicit step at one substep per frame used to pull the skirt's contact particles
 // into the swinging legs for the push-out to undo, frame after frame, until the skirt hung at
 // max strain 6 (implicit Euler, 30 CG iterations) or 8 (fast mass-spring, 5 iterations). Implicit

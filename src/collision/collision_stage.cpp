@@ -3,8 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <type_traits>
 
 #include "collision/contact_response.h"
+#include "detail/bits.h"
 #include "detail/closest_point.h"
 
 namespace clothsim::detail {
@@ -95,6 +98,11 @@ Status CollisionStage::init(const GarmentAsset& asset, const SimulationAsset& co
     if (asset.proxies[i].shape.type == ShapeType::kPlane) m_planes.push_back(static_cast<std::uint32_t>(i));
   }
   if (m_idle) return {};
+  m_edge_masks = np <= 64;
+  if (m_edge_masks) {
+    m_near.assign(asset.network.dynamic_count, 0);
+    m_moved.assign(asset.network.dynamic_count, 0);
+  }
   return m_fcl.init(asset.proxies, nc);
 }
 
@@ -274,60 +282,147 @@ bool CollisionStage::contact_fcl(std::size_t k, const Vec3& x0, const Vec3& x1, 
   return false;
 }
 
+namespace {
+// The edge pass's masks see edges up to this many times their rest length, and particles that
+// moved up to the thickness since their mask was made; longer edges and farther moves test every
+// candidate.
+constexpr Real kMaskedStretch = Real(1.5);
+// Masks pay where a cluster has several round candidates (three or more: on s3-legs' two they
+// cost more than they save, measured).
+bool several(std::uint64_t mask) {
+  mask &= mask - 1;
+  mask &= mask - 1;
+  return mask != 0;
+}
+}  // namespace
+
+std::uint64_t CollisionStage::round_candidates(std::size_t c) const {
+  std::uint64_t round = 0;
+  for (std::uint32_t ci = m_candidate_begin[c]; ci < m_candidate_begin[c + 1]; ++ci)
+    if (m_sub[m_candidates[ci]].round) round |= std::uint64_t(1) << m_candidates[ci];
+  return round;
+}
+
+inline void CollisionStage::note_near(std::uint32_t p, std::uint32_t k, const Vec3& x, Real d2, Real thickness) {
+  // An edge touching the shape at its point nearest the axis has its nearer end within
+  // sqrt(r² + l²) ≤ r + l² / 2r of the axis, l the length of the edge on that side.
+  const Sub& s = m_sub[k];
+  const Real span = kMaskedStretch * m_cooked->edge_reach[p];
+  const Real r = s.round_radius + thickness;
+  const Real extra = span * span / (2 * r) + thickness;
+  const Real sphere = s.radius + thickness + extra;  // the axis is within s.radius − round_radius of the centre
+  if (d2 > sphere * sphere) return;
+  const Real near = r + extra;
+  const Real along = std::clamp((x - s.end.bottom).dot(s.axis) * s.inv_axis2, Real(0), Real(1));
+  if ((x - s.end.bottom - along * s.axis).squaredNorm() < near * near) m_near[p] |= std::uint64_t(1) << k;
+}
+
+inline bool CollisionStage::edge_masks_hold(std::uint32_t owner, std::uint32_t other, bool same_cluster, Real length2,
+                                            Real thickness) const {
+  // Between two particles of the cluster either end may be the nearer, with half the edge on its
+  // side; else only the owner's mask is known, with the whole edge on its side.
+  const auto holds = [&](std::uint32_t p, Real side2) {
+    const Real cap = kMaskedStretch * m_cooked->edge_reach[p];
+    return m_moved[p] <= thickness && side2 <= cap * cap;
+  };
+  return same_cluster ? holds(owner, Real(0.25) * length2) && holds(other, Real(0.25) * length2) : holds(owner, length2);
+}
+
 // Particle tests alone let an edge pass through a round proxy and leave its two particles on
 // either side, each pushed back out on its own side while the spring pulls it in. Each
 // structural and shear edge is therefore also pushed out of the spheres and (tapered) capsules near it,
-// the correction shared by the two particles by their inverse masses and edge parameter.
+// the correction shared by the two particles by their inverse masses and edge parameter. With
+// masks (at most 64 proxies, a cluster with several round candidates) an edge is tested only
+// against the proxies its particles came near, in the candidates' order, and against every later
+// candidate once it has moved too far for them.
+// Flattened: GCC otherwise calls closest_points_on_segments out of line here (+10 % instructions).
+#if defined(__GNUC__)
+[[gnu::flatten]]
+#endif
 void CollisionStage::collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v, Real inv_h, Real thickness,
                                    StepStats& stats) {
   const std::size_t nc = m_cluster_boxes.size();
+  const std::uint32_t nd = net.dynamic_count;
+  const bool masks = m_edge_masks;
   for (std::size_t c = 0; c < nc; ++c) {
     const std::uint32_t first = m_candidate_begin[c], last = m_candidate_begin[c + 1];
     if (first == last) continue;
-    for (std::uint32_t e = m_cooked->cluster_edge_begin[c]; e < m_cooked->cluster_edge_begin[c + 1]; ++e) {
-      const std::uint32_t a = m_cooked->cluster_edges[e].a, b = m_cooked->cluster_edges[e].b;
-      const Real wa = net.inv_mass[a], wb = net.inv_mass[b];
-      Vec3 xa = x[a].cast<Real>(), xb = x[b].cast<Real>();
-      Vec3 mid = Real(0.5) * (xa + xb);
-      Real half = Real(0.5) * (xb - xa).norm();
-      for (std::uint32_t ci = first; ci < last; ++ci) {
-        const Sub& sub = m_sub[m_candidates[ci]];
-        if (!sub.round) continue;
-        const PlacedShape& shape = sub.end;
-        // The edge's bounding sphere against the shape's axis inflated by its larger radius.
-        const Vec3& axis = sub.axis;
-        const Real along = std::clamp((mid - shape.bottom).dot(axis) * sub.inv_axis2, Real(0), Real(1));
-        const Real reach = sub.round_radius + thickness + half;
-        if ((mid - shape.bottom - along * axis).squaredNorm() > reach * reach) continue;
-        Real s = 0, t = 0;
-        closest_points_on_segments(xa, xb, shape.bottom, shape.top, Real(1e-12), s, t);
-        if (s <= 0 || s >= 1) continue;  // an end point: the particle test's case
-        const Vec3 p = xa + s * (xb - xa), q = shape.bottom + t * axis;
-        const Real radius = (shape.type == ShapeType::kTaperedCapsule ? shape.radius + t * (shape.radius_top - shape.radius) : shape.radius) + thickness;
-        const Vec3 d = p - q;
-        const Real dist2 = d.squaredNorm();
-        ++stats.proxy_tests;
-        if (dist2 >= radius * radius || dist2 < Real(1e-24)) continue;
-        const Real dist = std::sqrt(dist2);
-        const Vec3 n = d / dist;
-        const Real w = (1 - s) * (1 - s) * wa + s * s * wb;
-        if (!(w > 0)) continue;  // both ends held: the particle tests' business
-        // Near a held end the free end would move depth / s (a lever): capped at twice the depth,
-        // or a contact close to a pinned corner flings its partner metres away in one substep.
-        const Real depth = radius - dist;
-        const Real lever = std::max((1 - s) * wa, s * wb) / w;
-        const Real lambda = depth / w * std::min(Real(1), 2 / lever);
-        const SVec3 da = ((1 - s) * wa * lambda * n).cast<SReal>(), db = (s * wb * lambda * n).cast<SReal>();
-        x[a] += da;
-        x[b] += db;
-        v[a] += da * SReal(inv_h);
-        v[b] += db * SReal(inv_h);
-        // Later proxies see the moved edge.
-        xa = x[a].cast<Real>(), xb = x[b].cast<Real>();
-        mid = Real(0.5) * (xa + xb);
-        half = Real(0.5) * (xb - xa).norm();
+    const std::uint64_t round = masks ? round_candidates(c) : ~std::uint64_t{0};
+    if (round == 0) continue;
+    const bool cluster_masks = masks && several(round);
+    // Two copies of the loop: without masks it is the plain edge pass.
+    const auto edges = [&](auto with_masks) {
+      constexpr bool kMasks = decltype(with_masks)::value;
+      for (std::uint32_t e = m_cooked->cluster_edge_begin[c]; e < m_cooked->cluster_edge_begin[c + 1]; ++e) {
+        const std::uint32_t a = m_cooked->cluster_edges[e].a, b = m_cooked->cluster_edges[e].b;
+        const Real wa = net.inv_mass[a], wb = net.inv_mass[b];
+        // Masks that hold limit the tests to the proxies in them until the edge moves too far; most
+        // edges are then near no proxy and cost two loads and a length.
+        std::uint64_t masked = 0;
+        bool limited = false;
+        std::uint32_t owner = a, other = b;
+        bool same_cluster = false;
+        if (kMasks) {
+          if (!(wa > 0)) std::swap(owner, other);
+          same_cluster = other < nd && other >= net.cluster_begin[c] && other < net.cluster_begin[c + 1];
+          limited = edge_masks_hold(owner, other, same_cluster, static_cast<Real>((x[b] - x[a]).squaredNorm()), thickness);
+          if (limited) {
+            masked = (m_near[owner] | (same_cluster ? m_near[other] : 0)) & round;
+            if (masked == 0) continue;
+          }
+        }
+        Vec3 xa = x[a].cast<Real>(), xb = x[b].cast<Real>();
+        Vec3 mid = Real(0.5) * (xa + xb);
+        Real half = Real(0.5) * (xb - xa).norm();
+        for (std::uint32_t ci = first; ci < last; ++ci) {
+          const std::uint32_t k = m_candidates[ci];
+          const Sub& sub = m_sub[k];
+          if (!sub.round || (kMasks && limited && ((masked >> k) & 1) == 0)) continue;
+          const PlacedShape& shape = sub.end;
+          const Vec3& axis = sub.axis;
+          // The edge's bounding sphere against the shape's axis inflated by its larger radius.
+          const Real along = std::clamp((mid - shape.bottom).dot(axis) * sub.inv_axis2, Real(0), Real(1));
+          const Real reach = sub.round_radius + thickness + half;
+          if ((mid - shape.bottom - along * axis).squaredNorm() > reach * reach) continue;
+          Real s = 0, t = 0;
+          closest_points_on_segments(xa, xb, shape.bottom, shape.top, Real(1e-12), s, t);
+          if (s <= 0 || s >= 1) continue;  // an end point: the particle test's case
+          const Vec3 p = xa + s * (xb - xa), q = shape.bottom + t * axis;
+          const Real radius = (shape.type == ShapeType::kTaperedCapsule ? shape.radius + t * (shape.radius_top - shape.radius) : shape.radius) + thickness;
+          const Vec3 d = p - q;
+          const Real dist2 = d.squaredNorm();
+          ++stats.proxy_tests;
+          if (dist2 >= radius * radius || dist2 < Real(1e-24)) continue;
+          const Real dist = std::sqrt(dist2);
+          const Vec3 n = d / dist;
+          const Real w = (1 - s) * (1 - s) * wa + s * s * wb;
+          if (!(w > 0)) continue;  // both ends held: the particle tests' business
+          // Near a held end the free end would move depth / s (a lever): capped at twice the depth,
+          // or a contact close to a pinned corner flings its partner metres away in one substep.
+          const Real depth = radius - dist;
+          const Real lever = std::max((1 - s) * wa, s * wb) / w;
+          const Real lambda = depth / w * std::min(Real(1), 2 / lever);
+          const SVec3 da = ((1 - s) * wa * lambda * n).cast<SReal>(), db = (s * wb * lambda * n).cast<SReal>();
+          x[a] += da;
+          x[b] += db;
+          v[a] += da * SReal(inv_h);
+          v[b] += db * SReal(inv_h);
+          if (m_masks_used) {
+            if (a < nd) m_moved[a] += static_cast<Real>(da.cwiseAbs().sum());
+            if (b < nd) m_moved[b] += static_cast<Real>(db.cwiseAbs().sum());
+          }
+          // Later proxies see the moved edge.
+          xa = x[a].cast<Real>(), xb = x[b].cast<Real>();
+          mid = Real(0.5) * (xa + xb);
+          half = Real(0.5) * (xb - xa).norm();
+          if (kMasks) limited = limited && edge_masks_hold(owner, other, same_cluster, 4 * half * half, thickness);
+        }
       }
-    }
+    };
+    if (cluster_masks)
+      edges(std::true_type{});
+    else
+      edges(std::false_type{});
   }
 }
 
@@ -341,43 +436,64 @@ void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const
   const Real thickness = cs.thickness;
   const Real mu_s = cs.static_friction, mu_k = cs.kinetic_friction;
   const Real inv_h = static_cast<Real>(1 / h);
+  const bool edges = cs.edges && !fcl_only;
+  const bool masks = edges && m_edge_masks;
+  if (masks) {
+    std::fill(m_near.begin(), m_near.end(), std::uint64_t{0});
+    std::fill(m_moved.begin(), m_moved.end(), Real(0));
+  }
+  m_masks_used = false;
   bool failed = false;
   std::fill(contact_normals.begin(), contact_normals.end(), Vec3::Zero());
   const std::size_t nc = m_cluster_boxes.size();
   for (std::size_t c = 0; c < nc; ++c) {
     const std::uint32_t first = m_candidate_begin[c], last = m_candidate_begin[c + 1];
     if (first == last) continue;
-    for (std::uint32_t p = net.cluster_begin[c]; p < net.cluster_begin[c + 1]; ++p) {
-      // Queries run in float (the shapes' precision); corrections go back onto the double state.
-      const Vec3 x0 = x_start[p].cast<Real>();
-      Vec3 x1 = x[p].cast<Real>();
-      const Real travel = (x1 - x0).norm();
-      for (std::uint32_t ci = first; ci < last; ++ci) {
-        const std::uint32_t k = m_candidates[ci];
-        const Sub& s = m_sub[k];
-        ++stats.proxy_tests;
-        // Swept test only when the relative motion could cross the proxy's thinnest part.
-        const bool swept = ccd && !s.unbounded && travel + s.motion > s.thin;
-        // Outside the bounding sphere by more than anything moved: no contact possible.
-        if (!s.unbounded) {
-          const Real reach = s.radius + thickness + (swept ? travel + s.motion : Real(0));
-          if ((x1 - s.centre).squaredNorm() > reach * reach) continue;
+    const bool cluster_masks = masks && several(round_candidates(c));
+    m_masks_used = m_masks_used || cluster_masks;
+    // Two copies of the loop: without masks it is the plain particle pass.
+    const auto particles = [&](auto with_masks) {
+      constexpr bool kMasks = decltype(with_masks)::value;
+      for (std::uint32_t p = net.cluster_begin[c]; p < net.cluster_begin[c + 1]; ++p) {
+        // Queries run in float (the shapes' precision); corrections go back onto the double state.
+        const Vec3 x0 = x_start[p].cast<Real>();
+        Vec3 x1 = x[p].cast<Real>();
+        const Real travel = (x1 - x0).norm();
+        for (std::uint32_t ci = first; ci < last; ++ci) {
+          const std::uint32_t k = m_candidates[ci];
+          const Sub& s = m_sub[k];
+          ++stats.proxy_tests;
+          // Swept test only when the relative motion could cross the proxy's thinnest part.
+          const bool swept = ccd && !s.unbounded && travel + s.motion > s.thin;
+          // Outside the bounding sphere by more than anything moved: no contact possible.
+          if (!s.unbounded) {
+            const Real reach = s.radius + thickness + (swept ? travel + s.motion : Real(0));
+            const Real d2 = (x1 - s.centre).squaredNorm();
+            if (kMasks && s.round) note_near(p, k, x1, d2, thickness);
+            if (d2 > reach * reach) continue;
+          }
+          Vec3 target, n;
+          const bool closed = !fcl_only && proxies[k].shape.closed_form();
+          const bool contact = closed ? contact_closed_form(k, x0, x1, thickness, swept, target, n)
+                                      : contact_fcl(k, x0, x1, thickness, swept, target, n, failed);
+          if (!contact) continue;
+          ++stats.contacts;
+          contact_normals[p] = n;
+          // Motion of the proxy surface at the contact point over this substep.
+          const Vec3 surface_start = s.t_start * (s.inv_end * target);
+          const Vec3 surface_motion = target - surface_start;
+          const Vec3 before = x1;
+          x1 = respond_to_contact(x[p], v[p], x0, x1, target, n, surface_motion, held.depth[p], mu_s, mu_k, inv_h);
+          if (kMasks) m_moved[p] += (x1 - before).cwiseAbs().sum();  // ≥ the distance, without a root
         }
-        Vec3 target, n;
-        const bool closed = !fcl_only && proxies[k].shape.closed_form();
-        const bool contact = closed ? contact_closed_form(k, x0, x1, thickness, swept, target, n)
-                                    : contact_fcl(k, x0, x1, thickness, swept, target, n, failed);
-        if (!contact) continue;
-        ++stats.contacts;
-        contact_normals[p] = n;
-        // Motion of the proxy surface at the contact point over this substep.
-        const Vec3 surface_start = s.t_start * (s.inv_end * target);
-        const Vec3 surface_motion = target - surface_start;
-        x1 = respond_to_contact(x[p], v[p], x0, x1, target, n, surface_motion, held.depth[p], mu_s, mu_k, inv_h);
       }
-    }
+    };
+    if (cluster_masks)
+      particles(std::true_type{});
+    else
+      particles(std::false_type{});
   }
-  if (cs.edges && !fcl_only) collide_edges(net, x, v, inv_h, thickness, stats);
+  if (edges) collide_edges(net, x, v, inv_h, thickness, stats);
   if (failed) warnings |= kWarnCollisionBackend;
   std::uint32_t active = 0;
   for (std::uint8_t a : m_active) active += a;

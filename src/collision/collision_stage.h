@@ -72,6 +72,14 @@ class CollisionStage {
   };
   bool contact_closed_form(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd, Vec3& target,
                            Vec3& normal) const;
+  /// Cluster c's round candidates, bit k for proxy k (with masks: at most 64 proxies).
+  std::uint64_t round_candidates(std::size_t c) const;
+  /// Sets particle p's bit for round proxy k when an edge of p's could touch it from x (d2: squared distance to its centre).
+  void note_near(std::uint32_t p, std::uint32_t k, const Vec3& x, Real d2, Real thickness);
+  /// Whether an edge (owner: its particle in the cluster; other in the same cluster or not) may
+  /// skip the proxies missing from its particles' masks: it is no longer than their reach allows
+  /// and they have not moved past it since.
+  bool edge_masks_hold(std::uint32_t owner, std::uint32_t other, bool same_cluster, Real length2, Real thickness) const;
   bool contact_fcl(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd, Vec3& target,
                    Vec3& normal, bool& failed);
 
@@ -84,6 +92,14 @@ class CollisionStage {
   std::vector<std::uint32_t> m_candidate_begin, m_candidates;
   const SimulationAsset* m_cooked = nullptr;  // cluster edges for the edge pass
   std::vector<std::uint8_t> m_active;
+  // The edge pass tests an edge against the round proxies its particles came near in this
+  // substep's particle pass (bit k: proxy k; at most 64 proxies), not against every candidate:
+  // the distance to a shape changes by at most a point's move, so an edge of length L touches a
+  // shape only if one end is within L / 2 of it. m_moved bounds each particle's move since.
+  bool m_edge_masks = false;
+  bool m_masks_used = false;  // by some cluster in this substep: the edge pass keeps m_moved
+  std::vector<std::uint64_t> m_near;
+  std::vector<Real> m_moved;
   std::vector<std::uint32_t> m_planes;
   FclBackend m_fcl;
 };
