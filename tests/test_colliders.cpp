@@ -4,6 +4,7 @@
 // standard scenes, continuous collision, friction, culling and proxy fitting.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 #include <utility>
 
@@ -487,6 +488,39 @@ TEST(Fitting, ProxiesCoverTheMannequinWithoutBeingFat) {
   const Result<std::vector<ColliderProxy>> none = fit_proxies(body, demanding);
   EXPECT_FALSE(none.ok());
   EXPECT_NE(none.message().find("nothing to fit"), std::string::npos) << none.message();
+}
+
+// Where the skin weights of two bones blend all along them (CesiumMan's right shoulder), the
+// vertices the two share lie far from the joint and once made a sphere wider than the limb
+// (11.9 cm against bones of 1.9 and 6.2 cm) that reached the torso and pinched the cloth.
+TEST(Fitting, AJointSphereIsNoWiderThanItsLimbWhereWeightsBlendFar) {
+  Body body = make_mannequin();
+  const Skeleton& skel = body.skeleton;
+  const auto joint = [&](const char* name) {
+    const auto it = std::find(skel.names.begin(), skel.names.end(), name);
+    return static_cast<std::uint16_t>(it - skel.names.begin());
+  };
+  const std::uint16_t upper = joint("upperarm_l"), fore = joint("forearm_l");
+  ASSERT_LT(fore, skel.joint_count());
+  std::size_t blended = 0;
+  for (SkinWeights& w : body.skin.weights) {
+    if (w.joints[0] != upper && w.joints[0] != fore) continue;
+    const std::uint16_t own = w.joints[0];  // each keeps its bone, sharing 45 % with the other
+    w = SkinWeights{};
+    w.joints[0] = own, w.weights[0] = Real(0.55);
+    w.joints[1] = own == upper ? fore : upper, w.weights[1] = Real(0.45);
+    ++blended;
+  }
+  ASSERT_GT(blended, 50u);
+  const std::vector<ColliderProxy> fitted = fit_proxies(body, ProxyFitSettings{}).value();
+  Real bone = 0, sphere = 0;
+  for (const ColliderProxy& p : fitted) {
+    if (p.name == "fit:upperarm_l") bone = std::max(p.shape.radius, p.shape.radius_top);
+    if (p.name == "fit:forearm_l:joint") sphere = p.shape.radius;
+  }
+  ASSERT_GT(bone, 0) << "the blended upper arm still gets a bone";
+  EXPECT_GT(sphere, 0);
+  EXPECT_LE(sphere, Real(1.5) * bone) << "the elbow sphere spans the blend, not the limb";
 }
 
 TEST(Fitting, BuildGarmentTrimsFittedProxiesClearOfTheGarment) {

@@ -91,15 +91,31 @@ bool fit_bone(const Body& body, std::size_t j, const std::vector<std::uint32_t>&
   return true;
 }
 
-// A sphere at each joint that joins two fitted bones, sized by the vertices the two share.
-void fit_joint_spheres(const Body& body, const std::vector<bool>& fitted, const ProxyFitSettings& settings,
+// The radius of joint q's fitted bone at its end nearer `centre` (model space).
+Real bone_end_radius(const Skeleton& skel, std::size_t q, const ColliderProxy& bone, const Vec3& centre) {
+  const Transform model = skel.inverse_bind[q].inverse() * bone.local;
+  const Vec3 bottom = model * Vec3(0, -bone.shape.half_height, 0), top = model * Vec3(0, bone.shape.half_height, 0);
+  const Real top_radius = bone.shape.type == ShapeType::kTaperedCapsule ? bone.shape.radius_top : bone.shape.radius;
+  return (bottom - centre).squaredNorm() <= (top - centre).squaredNorm() ? bone.shape.radius : top_radius;
+}
+
+// A sphere at each joint that joins two fitted bones, sized by the vertices the two share. Where
+// that is more than 1.5 times the thicker of the two bones there, the skin weights blend over a
+// long stretch (CesiumMan's right shoulder: 11.9 cm against bones of 1.9 and 6.2 cm) and the
+// shared vertices lie far along the bones, not around the joint: the sphere gets the bone's
+// radius instead, or it reaches the torso and pinches the cloth between them. (The mannequin's
+// torso joints are up to 1.33 times their bones, its oval cross-section: kept.)
+void fit_joint_spheres(const Body& body, const std::vector<std::int32_t>& bone, const ProxyFitSettings& settings,
                        std::vector<ColliderProxy>& out) {
   const Skeleton& skel = body.skeleton;
   const std::vector<Vec3>& pos = body.skin.mesh.positions;
   for (std::size_t j = 0; j < skel.joint_count(); ++j) {
     const std::int32_t parent = skel.parents[j];
-    if (parent < 0 || !fitted[j] || !fitted[static_cast<std::size_t>(parent)]) continue;
+    if (parent < 0 || bone[j] < 0 || bone[static_cast<std::size_t>(parent)] < 0) continue;
     const Vec3 centre = skel.inverse_bind[j].inverse().translation();
+    const Real limb = std::max(bone_end_radius(skel, j, out[static_cast<std::size_t>(bone[j])], centre),
+                               bone_end_radius(skel, static_cast<std::size_t>(parent),
+                                               out[static_cast<std::size_t>(bone[static_cast<std::size_t>(parent)])], centre));
     std::vector<Real> dist;
     for (std::size_t v = 0; v < pos.size(); ++v) {
       const SkinWeights& w = body.skin.weights[v];
@@ -111,7 +127,8 @@ void fit_joint_spheres(const Body& body, const std::vector<bool>& fitted, const 
       if (wj >= Real(0.2) && wp >= Real(0.2)) dist.push_back((pos[v] - centre).norm());
     }
     if (static_cast<int>(dist.size()) < settings.min_vertices / 2) continue;
-    const Real r = percentile(dist, settings.radius_percentile) + settings.inflate;
+    Real r = percentile(dist, settings.radius_percentile) + settings.inflate;
+    if (r > Real(1.5) * limb) r = limb;
     if (!(r > Real(1e-4))) continue;
     ColliderProxy sphere;
     sphere.name = "fit:" + skel.names[j] + ":joint";
@@ -134,11 +151,11 @@ Result<std::vector<ColliderProxy>> fit_proxies(const Body& body, const ProxyFitS
   if (nj == 0 || body.skin.weights.size() != body.skin.mesh.positions.size() || body.skin.weights.empty())
     return make_error(ErrorCode::kInvalidArgument, "fit_proxies: the body has no joints or no skin weights");
   const std::vector<std::vector<std::uint32_t>> owned = dominated_vertices(body, settings);
-  std::vector<bool> fitted(nj, false);
+  std::vector<std::int32_t> bone(nj, -1);  // joint → its fitted bone in `out`
   for (std::size_t j = 0; j < nj; ++j) {
     ColliderProxy proxy;
     if (!fit_bone(body, j, owned[j], settings, proxy)) continue;
-    fitted[j] = true;
+    bone[j] = static_cast<std::int32_t>(out.size());
     out.push_back(std::move(proxy));
   }
   if (out.empty())
@@ -146,7 +163,7 @@ Result<std::vector<ColliderProxy>> fit_proxies(const Body& body, const ProxyFitS
                       "fit_proxies: no joint dominates " + std::to_string(settings.min_vertices) +
                           " or more vertices with a weight of at least " + std::to_string(settings.min_weight) +
                           ": nothing to fit (lower min_vertices or min_weight, or list proxies by hand)");
-  if (settings.joint_spheres) fit_joint_spheres(body, fitted, settings, out);
+  if (settings.joint_spheres) fit_joint_spheres(body, bone, settings, out);
   return out;
 }
 
