@@ -366,6 +366,8 @@ void add_scene_options(CLI::App& app, SceneOptions& o) {
                  "while the cloth is clear of itself, self-collision on every N-th substep only (default 4; 1: every substep)")
       ->check(CLI::Range(1, 1000));
   app.add_flag("--self-edges", o.self_edges, "self-collision with edge-edge tests too (SelfCollisionSettings::edges)");
+  app.add_flag("--collision-edges", o.collision_edges,
+               "structural and shear edges pushed out of the spheres and capsules too, not only particles (CollisionSettings::edges)");
   app.add_option("--body-collider", o.body_collider,
                  "what keeps the cloth out of the body: proxies (its capsules), mesh (its skinned surface) or both")
       ->check(CLI::IsMember({"proxies", "mesh", "both"}));
@@ -410,6 +412,7 @@ Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
   if (o.self_interval > 0) self.substep_interval = o.self_interval;
   if (o.self_clear_interval > 0) self.clear_interval = o.self_clear_interval;
   if (o.self_edges) self.edges = true;
+  if (o.collision_edges) scene->settings.collision.edges = true;
   scene->render_settings.curved = o.render_curved;
   scene->render_settings.keep_out_of_proxies = o.render_keep_out;
   // An outfit: the garments after the first, built on the same body, over it in order.
