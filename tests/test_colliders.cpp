@@ -25,6 +25,15 @@ Transform random_pose(std::mt19937& rng) {
   return t;
 }
 
+// The i-th of a row of capsules bound to `joint`, 50 m away from any scene: they can touch nothing.
+ColliderProxy far_capsule(int i, std::int32_t joint) {
+  ColliderProxy p;
+  p.shape = ColliderShape::capsule(0.1f, 0.2f);
+  p.joint = joint;
+  p.local = Transform(Eigen::Translation<Real, 3>(50.0f + Real(i), 20, 0));
+  return p;
+}
+
 ColliderShape random_shape(ShapeType type, std::mt19937& rng) {
   std::uniform_real_distribution<Real> r(0.03f, 0.2f), h(0.05f, 0.3f);
   switch (type) {
@@ -249,13 +258,7 @@ TEST(EdgeCollision, MaskedPassGivesTheBitsOfTheFullOne) {
   s.collision.edges = true;
   auto run = [&](bool far_proxies) {
     auto asset = std::make_shared<GarmentAsset>(*scene->asset);
-    for (int i = 0; far_proxies && i < 64; ++i) {
-      ColliderProxy p;
-      p.shape = ColliderShape::capsule(0.1f, 0.2f);
-      p.joint = 0;
-      p.local = Transform(Eigen::Translation<Real, 3>(50.0f + Real(i), 20, 0));
-      asset->proxies.push_back(p);
-    }
+    for (int i = 0; far_proxies && i < 64; ++i) asset->proxies.push_back(far_capsule(i, 0));
     EXPECT_TRUE(cook_asset(*asset).ok());
     auto garment = Garment::create(asset, s);
     Pose pose;
@@ -389,14 +392,7 @@ TEST(Culling, FiftyFarProxiesLeaveTheResultBitIdentical) {
     BuildSettings b;
     b.springs.total_mass = 1;
     for (const ColliderProxy& p : scene->asset->proxies) b.proxies.push_back(p);
-    if (far_proxies)
-      for (int i = 0; i < 50; ++i) {
-        ColliderProxy p;
-        p.shape = ColliderShape::capsule(0.1f, 0.2f);
-        p.joint = i % 3;
-        p.local = Transform(Eigen::Translation<Real, 3>(50.0f + Real(i), 20, 0));
-        b.proxies.push_back(p);
-      }
+    for (int i = 0; far_proxies && i < 50; ++i) b.proxies.push_back(far_capsule(i, i % 3));
     std::vector<Pin> pins;
     for (std::uint32_t k = 0; k < 48; ++k) pins.push_back(Pin{k, 0});
     auto asset = build_cloth(scene->asset->mesh, pins, b).value();

@@ -13,6 +13,10 @@
 namespace clothsim::detail {
 
 namespace {
+// The shapes the edge pass pushes springs out of.
+bool round_shape(const ColliderShape& shape) {
+  return shape.type == ShapeType::kSphere || shape.type == ShapeType::kCapsule || shape.type == ShapeType::kTaperedCapsule;
+}
 
 Real uniform_scale(const Transform& t) { return t.linear().col(0).norm(); }
 
@@ -101,6 +105,7 @@ Status CollisionStage::init(const GarmentAsset& asset, const SimulationAsset& co
   m_edge_masks = np <= 64;
   if (m_edge_masks) {
     m_near.assign(asset.network.dynamic_count, 0);
+    m_round.assign(nc, 0);
     m_moved.assign(asset.network.dynamic_count, 0);
   }
   return m_fcl.init(asset.proxies, nc);
@@ -171,6 +176,12 @@ void CollisionStage::broadphase(const SpringNetwork& net, const SVec3* x, const 
     }
   }
   m_candidate_begin[nc] = static_cast<std::uint32_t>(m_candidates.size());
+  // The edge pass's masks: each cluster's round candidates, bit k for proxy k.
+  for (std::size_t c = 0; c < nc && m_edge_masks; ++c) {
+    m_round[c] = 0;
+    for (std::uint32_t ci = m_candidate_begin[c]; ci < m_candidate_begin[c + 1]; ++ci)
+      if (round_shape(proxies[m_candidates[ci]].shape)) m_round[c] |= std::uint64_t(1) << m_candidates[ci];
+  }
 }
 
 void CollisionStage::place_substep(Real alpha0, Real alpha1) {
@@ -203,7 +214,7 @@ void CollisionStage::place_substep(Real alpha0, Real alpha1) {
         break;
     }
     s.radius = s.scale * local_radius;
-    s.round = sh.type == ShapeType::kSphere || sh.type == ShapeType::kCapsule || sh.type == ShapeType::kTaperedCapsule;
+    s.round = round_shape(sh);
     s.round_radius = std::max(s.end.radius, s.end.radius_top);
     s.axis = s.end.top - s.end.bottom;
     s.inv_axis2 = s.axis.squaredNorm() > 0 ? 1 / s.axis.squaredNorm() : Real(0);
@@ -296,13 +307,6 @@ bool several(std::uint64_t mask) {
 }
 }  // namespace
 
-std::uint64_t CollisionStage::round_candidates(std::size_t c) const {
-  std::uint64_t round = 0;
-  for (std::uint32_t ci = m_candidate_begin[c]; ci < m_candidate_begin[c + 1]; ++ci)
-    if (m_sub[m_candidates[ci]].round) round |= std::uint64_t(1) << m_candidates[ci];
-  return round;
-}
-
 inline void CollisionStage::note_near(std::uint32_t p, std::uint32_t k, const Vec3& x, Real d2, Real thickness) {
   // An edge touching the shape at its point nearest the axis has its nearer end within
   // sqrt(r² + l²) ≤ r + l² / 2r of the axis, l the length of the edge on that side.
@@ -347,7 +351,7 @@ void CollisionStage::collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v,
   for (std::size_t c = 0; c < nc; ++c) {
     const std::uint32_t first = m_candidate_begin[c], last = m_candidate_begin[c + 1];
     if (first == last) continue;
-    const std::uint64_t round = masks ? round_candidates(c) : ~std::uint64_t{0};
+    const std::uint64_t round = masks ? m_round[c] : ~std::uint64_t{0};
     if (round == 0) continue;
     const bool cluster_masks = masks && several(round);
     // Two copies of the loop: without masks it is the plain edge pass.
@@ -449,7 +453,7 @@ void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const
   for (std::size_t c = 0; c < nc; ++c) {
     const std::uint32_t first = m_candidate_begin[c], last = m_candidate_begin[c + 1];
     if (first == last) continue;
-    const bool cluster_masks = masks && several(round_candidates(c));
+    const bool cluster_masks = masks && several(m_round[c]);
     m_masks_used = m_masks_used || cluster_masks;
     // Two copies of the loop: without masks it is the plain particle pass.
     const auto particles = [&](auto with_masks) {

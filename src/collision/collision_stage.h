@@ -72,8 +72,6 @@ class CollisionStage {
   };
   bool contact_closed_form(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd, Vec3& target,
                            Vec3& normal) const;
-  /// Cluster c's round candidates, bit k for proxy k (with masks: at most 64 proxies).
-  std::uint64_t round_candidates(std::size_t c) const;
   /// Sets particle p's bit for round proxy k when an edge of p's could touch it from x (d2: squared distance to its centre).
   void note_near(std::uint32_t p, std::uint32_t k, const Vec3& x, Real d2, Real thickness);
   /// Whether an edge (owner: its particle in the cluster; other in the same cluster or not) may
@@ -99,6 +97,7 @@ class CollisionStage {
   bool m_edge_masks = false;
   bool m_masks_used = false;  // by some cluster in this substep: the edge pass keeps m_moved
   std::vector<std::uint64_t> m_near;
+  std::vector<std::uint64_t> m_round;  // per cluster, its round candidates (the broadphase's)
   std::vector<Real> m_moved;
   std::vector<std::uint32_t> m_planes;
   FclBackend m_fcl;
