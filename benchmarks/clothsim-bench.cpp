@@ -129,6 +129,7 @@ std::string apply_setting(const std::string& kv, scenes::Scene& scene) {
   else if (key == "continuous") c.continuous = v != 0;
   else if (key == "edges") c.edges = v != 0;
   else if (key == "collision") c.enabled = v != 0;
+  else if (key == "float_kernels") s.kernels = v != 0 ? KernelPath::kFloat : KernelPath::kAuto;
   else if (key == "linear_damping") s.linear_damping = Real(v);
   else if (key == "max_speed") s.max_speed = v > 0 ? Real(v) : std::numeric_limits<Real>::infinity();
   else if (key == "overstretch_limit") s.overstretch_limit = Real(v);
@@ -145,7 +146,7 @@ std::string apply_setting(const std::string& kv, scenes::Scene& scene) {
     if (Status st = cook_asset(*edited); !st) return "--set tethers=0: " + st.message();
     scene.asset = edited;
   } else {
-    return "--set: unknown key '" + key + "' (static_friction, kinetic_friction, friction, thickness, continuous, edges, collision, "
+    return "--set: unknown key '" + key + "' (static_friction, kinetic_friction, friction, thickness, continuous, edges, collision, float_kernels, "
            "linear_damping, max_speed, overstretch_limit, ease_in, self_collision, self_thickness, self_interval, self_clear_interval, self_edges, tethers)";
   }
   return "";

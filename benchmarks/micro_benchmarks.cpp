@@ -63,6 +63,7 @@ void BM_XpbdPass(benchmark::State& state) {
   GarmentSettings s = scene->settings;
   s.substeps = 1;
   s.xpbd.passes = static_cast<int>(state.range(1));
+  if (state.range(2) != 0) s.kernels = KernelPath::kFloat;
   Garment g = Garment::create(scene->asset, s).value();
   const Pose pose;
   for (int f = 0; f < 60; ++f) (void)g.step(pose, 1 / 60.f);  // hanging
@@ -75,7 +76,12 @@ void BM_XpbdPass(benchmark::State& state) {
   state.counters["solve_ns_per_particle_per_pass"] = 1000.0 * solve_us / (passes * double(scene->asset->network.dynamic_count));
   state.counters["springs"] = double(scene->asset->network.spring_count());
 }
-BENCHMARK(BM_XpbdPass)->Args({32, 1})->Args({64, 1})->Args({128, 1})->Args({32, 4})->Unit(benchmark::kMicrosecond);
+// Third argument 1: KernelPath::kFloat.
+BENCHMARK(BM_XpbdPass)
+    ->ArgNames({"n", "passes", "float"})
+    ->Args({32, 1, 0})->Args({64, 1, 0})->Args({128, 1, 0})->Args({32, 4, 0})
+    ->Args({32, 1, 1})->Args({64, 1, 1})->Args({128, 1, 1})->Args({32, 4, 1})
+    ->Unit(benchmark::kMicrosecond);
 
 // --- one particle against one proxy ------------------------------------------------------------
 

@@ -45,7 +45,8 @@ Status validate_settings(const GarmentSettings& s) {
   if (!finite_ge0(s.self_collision.friction)) return bad("self_collision.friction must be finite and >= 0");
   if (s.self_collision.substep_interval < 1) return bad("self_collision.substep_interval must be >= 1");
   if (s.self_collision.clear_interval < 1) return bad("self_collision.clear_interval must be >= 1");
-  if (s.kernels != KernelPath::kAuto && s.kernels != KernelPath::kScalar) return bad("kernels must be kAuto or kScalar");
+  if (s.kernels != KernelPath::kAuto && s.kernels != KernelPath::kScalar && s.kernels != KernelPath::kFloat)
+    return bad("kernels must be kAuto, kScalar or kFloat");
   return {};
 }
 

@@ -125,8 +125,9 @@ struct FarRun {
   std::vector<Vec3> relative;
   Real strain = 0;
 };
-FarRun walk_far_away(double far, bool follow, int frames) {
+FarRun walk_far_away(double far, bool follow, int frames, KernelPath kernels = KernelPath::kAuto) {
   scenes::Scene scene = scenes::make_scene("character").value();
+  scene.settings.kernels = kernels;
   Garment g = Garment::create(scene.asset, scene.settings).value();
   Pose pose;
   DVec3 character = DVec3::Zero();
@@ -161,12 +162,16 @@ TEST(Origin, ACharacterFarFromTheWorldOriginWalksAsItDoesAtTheOrigin) {
   const int frames = 90;
   // The same walk with the origin on the character: what the solver sees does not depend on
   // where in the world that is (the rest is the double rounding of far + a few metres).
-  const FarRun home = walk_far_away(0, true, frames);
-  for (double far : {1e5, 1e7}) {
-    const FarRun away = walk_far_away(far, true, frames);
-    EXPECT_LT(largest_difference(home.relative, away.relative), 1e-5f) << far;
-    EXPECT_NEAR(away.strain, home.strain, 1e-6f) << far;
+  // XPBD's float passes too (KernelPath::kFloat): their positions are relative to the cloth.
+  for (KernelPath kernels : {KernelPath::kAuto, KernelPath::kFloat}) {
+    const FarRun home = walk_far_away(0, true, frames, kernels);
+    for (double far : {1e5, 1e7}) {
+      const FarRun away = walk_far_away(far, true, frames, kernels);
+      EXPECT_LT(largest_difference(home.relative, away.relative), 1e-5f) << far << (kernels == KernelPath::kFloat ? " float" : "");
+      EXPECT_NEAR(away.strain, home.strain, 1e-6f) << far;
+    }
   }
+  const FarRun home = walk_far_away(0, true, frames);
   // Without the origin, float world coordinates (8 mm apart at 10⁵ m) tear the cloth.
   const FarRun lost = walk_far_away(1e5, false, frames);
   EXPECT_GT(lost.strain, 5 * home.strain);

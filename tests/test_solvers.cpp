@@ -4,6 +4,7 @@
 // XPBD convergence, tethers, wind, the extremes, teleports.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <string>
@@ -64,10 +65,14 @@ TEST(Integrators, NamesRoundTrip) {
 TEST(HangingChain, StaticExtensionIsWeightBelowOverStiffness) {
   const int n = 10;
   const Real m = 0.05f, k = 500, g = 9.81f, rest = 0.1f;
-  for (Integrator integrator : {Integrator::kImplicitEuler, Integrator::kXpbd}) {
+  const std::pair<Integrator, KernelPath> cases[] = {
+      {Integrator::kImplicitEuler, KernelPath::kAuto}, {Integrator::kXpbd, KernelPath::kAuto}, {Integrator::kXpbd, KernelPath::kFloat}};
+  for (const auto& [integrator, kernels] : cases) {
     auto asset = make_chain(n, m, k, rest);
-    const GarmentSettings s = integrator == Integrator::kXpbd ? quiet_settings(integrator, 4, 200, 4.0f)
-                                                              : quiet_settings(integrator, 1, 200, 4.0f);
+    GarmentSettings s = integrator == Integrator::kXpbd ? quiet_settings(integrator, 4, 200, 4.0f)
+                                                        : quiet_settings(integrator, 1, 200, 4.0f);
+    s.kernels = kernels;
+    const std::string label = std::string(to_string(integrator)) + (kernels == KernelPath::kFloat ? " (float)" : "");
     auto garment = Garment::create(asset, s);
     ASSERT_TRUE(garment.ok());
     const Pose pose;
@@ -76,7 +81,7 @@ TEST(HangingChain, StaticExtensionIsWeightBelowOverStiffness) {
     for (int i = 1; i <= n; ++i) {
       const Real extension = (x[static_cast<std::size_t>(i - 1)] - x[static_cast<std::size_t>(i)]).norm() - rest;
       const Real expected = Real(n - i + 1) * m * g / k;
-      EXPECT_NEAR(extension, expected, 1e-3f * expected) << to_string(integrator) << " spring " << i;
+      EXPECT_NEAR(extension, expected, 1e-3f * expected) << label << " spring " << i;
     }
   }
 }
@@ -86,8 +91,12 @@ TEST(Pendulum, PeriodMatchesTheAnalyticPeriod) {
   const Real length = 1, g = 9.81f, theta0 = 5 * kPi / 180;
   const double expected = 2 * kPi * std::sqrt(length / g) * (1 + theta0 * theta0 / 16);
   const Real dt = 1.0f / 600;
-  for (Integrator integrator : {Integrator::kSymplecticEuler, Integrator::kVerlet, Integrator::kXpbd,
-                                Integrator::kImplicitEuler, Integrator::kFastMassSpring}) {
+  for (int row = 0; row < 6; ++row) {  // every stable integrator, and XPBD's float passes last
+    const Integrator integrator = std::array<Integrator, 6>{Integrator::kSymplecticEuler, Integrator::kVerlet, Integrator::kXpbd,
+                                                            Integrator::kImplicitEuler, Integrator::kFastMassSpring,
+                                                            Integrator::kXpbd}[std::size_t(row)];
+    GarmentSettings s = quiet_settings(integrator, 1, 20, 0);
+    if (row == 5) s.kernels = KernelPath::kFloat;
     BuildSettings b;
     b.springs.total_mass = 1;
     b.springs.structural_stiffness = 1e5f;
@@ -95,7 +104,7 @@ TEST(Pendulum, PeriodMatchesTheAnalyticPeriod) {
     const std::vector<Vec3> x = {Vec3::Zero(), Vec3(length * std::sin(theta0), -length * std::cos(theta0), 0)};
     auto asset = build_strands(x, {{0, 1}}, {Pin{0, kWorldJoint}}, b);
     ASSERT_TRUE(asset.ok());
-    auto garment = Garment::create(asset.value(), quiet_settings(integrator, 1, 20, 0));
+    auto garment = Garment::create(asset.value(), s);
     const Pose pose;
     double last_x = garment->positions()[1].x(), first_crossing = -1, last_crossing = -1;
     int crossings = 0;
@@ -110,9 +119,9 @@ TEST(Pendulum, PeriodMatchesTheAnalyticPeriod) {
       }
       last_x = px;
     }
-    ASSERT_GE(crossings, 5) << to_string(integrator);
+    ASSERT_GE(crossings, 5) << row;
     const double period = 2 * (last_crossing - first_crossing) / double(crossings - 1);
-    EXPECT_NEAR(period, expected, 0.005 * expected) << to_string(integrator);
+    EXPECT_NEAR(period, expected, 0.005 * expected) << to_string(integrator) << " (row " << row << ")";
   }
 }
 
@@ -247,10 +256,11 @@ TEST(Xpbd, RestShapeDoesNotDependOnTheFrameRate) {
   EXPECT_LT(rms_difference(at60, at120), 0.01 * sag);
 }
 
-// x86-64 CPUs with AVX2 run the distance pass four constraints at a time; it must give the
-// scalar pass's bits (CLOTHSIM_NO_AVX2 selects the scalar one). The walking character is
-// chaotic, so a difference in the last bit of one constraint shows in the positions.
-TEST(Xpbd, WidePassGivesTheScalarPassesBits) {
+// x86-64 CPUs with AVX2 run the distance pass four constraints at a time (KernelPath::kFloat:
+// eight); each must give its scalar pass's bits (CLOTHSIM_NO_AVX2 selects the scalar one). The
+// walking character is chaotic, so a difference in the last bit of one constraint shows in the
+// positions.
+TEST(Xpbd, WidePassesGiveTheirScalarPassesBits) {
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
   if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "this CPU has no AVX2: only the scalar pass runs";
 #else
@@ -258,28 +268,59 @@ TEST(Xpbd, WidePassGivesTheScalarPassesBits) {
 #endif
   auto scene = scenes::make_scene("character");
   ASSERT_TRUE(scene.ok());
-  for (int iterations : {1, 3}) {  // without and with XPBD's multipliers
-    GarmentSettings s = scene->settings;
-    s.integrator = Integrator::kXpbd;
-    s.substeps = 2;
-    s.xpbd.passes = iterations;
+  for (KernelPath kernels : {KernelPath::kAuto, KernelPath::kFloat})
+    for (int iterations : {1, 3}) {  // without and with XPBD's multipliers
+      GarmentSettings s = scene->settings;
+      s.integrator = Integrator::kXpbd;
+      s.substeps = 2;
+      s.xpbd.passes = iterations;
+      s.kernels = kernels;
+      std::vector<Vec3> out[2];
+      for (int scalar = 0; scalar < 2; ++scalar) {
+        if (scalar) setenv("CLOTHSIM_NO_AVX2", "1", 1);
+        auto garment = Garment::create(scene->asset, s);
+        unsetenv("CLOTHSIM_NO_AVX2");
+        ASSERT_TRUE(garment.ok()) << garment.message();
+        Pose pose;
+        for (int f = 0; f < 120; ++f) {
+          scene->pose_at(double(f + 1) / scene->fps, pose);
+          ASSERT_TRUE(garment->step(pose, 1 / scene->fps).ok());
+        }
+        out[scalar].assign(garment->positions().begin(), garment->positions().end());
+      }
+      ASSERT_EQ(out[0].size(), out[1].size());
+      std::size_t differing = 0;
+      for (std::size_t v = 0; v < out[0].size(); ++v) differing += out[0][v] == out[1][v] ? 0 : 1;
+      EXPECT_EQ(differing, 0u) << iterations << " iterations" << (kernels == KernelPath::kFloat ? ", float" : "");
+    }
+}
+
+// The float passes are not the reference's bits, but a flag hanging under its pins settles where
+// the double ones put it, with the same strain.
+TEST(Xpbd, FloatPassesHangAFlagWhereTheDoublePassesDo) {
+  auto scene = scenes::make_scene("s1-flag-32");
+  ASSERT_TRUE(scene.ok());
+  for (int passes : {1, 2}) {
     std::vector<Vec3> out[2];
-    for (int scalar = 0; scalar < 2; ++scalar) {
-      if (scalar) setenv("CLOTHSIM_NO_AVX2", "1", 1);
+    Real strain[2] = {0, 0};
+    for (int k = 0; k < 2; ++k) {
+      GarmentSettings s = scene->settings;
+      s.xpbd.passes = passes;
+      s.kernels = k == 0 ? KernelPath::kScalar : KernelPath::kFloat;
       auto garment = Garment::create(scene->asset, s);
-      unsetenv("CLOTHSIM_NO_AVX2");
       ASSERT_TRUE(garment.ok()) << garment.message();
       Pose pose;
-      for (int f = 0; f < 120; ++f) {
+      for (int f = 0; f < 240; ++f) {
         scene->pose_at(double(f + 1) / scene->fps, pose);
         ASSERT_TRUE(garment->step(pose, 1 / scene->fps).ok());
       }
-      out[scalar].assign(garment->positions().begin(), garment->positions().end());
+      out[k].assign(garment->positions().begin(), garment->positions().end());
+      strain[k] = structural_strain(garment->asset(), garment->positions()).max;
     }
-    ASSERT_EQ(out[0].size(), out[1].size());
-    std::size_t differing = 0;
-    for (std::size_t v = 0; v < out[0].size(); ++v) differing += out[0][v] == out[1][v] ? 0 : 1;
-    EXPECT_EQ(differing, 0u) << iterations << " iterations";
+    Real largest = 0;
+    for (std::size_t v = 0; v < out[0].size(); ++v) largest = std::max(largest, (out[0][v] - out[1][v]).norm());
+    EXPECT_LT(largest, 1e-5f) << passes << " passes";  // 0.5 µm here
+    EXPECT_NEAR(strain[1], strain[0], 0.02f * strain[0]) << passes << " passes";
   }
 }
 

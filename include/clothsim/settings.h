@@ -48,11 +48,18 @@ Span<const IntegratorInfo> integrators();
 /// The registry's row for an integrator, or null for a value outside the enum.
 const IntegratorInfo* integrator_info(Integrator integrator);
 
-/// Which kernels a Garment runs. Every SIMD kernel gives the scalar one's bits (tests/test_golden.cpp);
-/// kScalar exists to record and compare, and for CPUs where a wide kernel is not wanted.
+/// Which kernels a Garment runs. kAuto's SIMD kernels give the scalar ones' bits
+/// (tests/test_golden.cpp); kScalar exists to record and compare, and for CPUs where a wide kernel
+/// is not wanted.
 enum class KernelPath {
   kAuto,    ///< The widest kernels this CPU runs (AVX2 on x86-64), unless CLOTHSIM_NO_AVX2 is set.
   kScalar,  ///< The scalar reference kernels.
+  /// XPBD's constraint passes on float positions (relative to a point of the cloth, so the same
+  /// resolution anywhere), eight constraints at a time with AVX2; the state stays double between
+  /// substeps. Faster, and not the reference's bits: within the tolerances of tests/test_solvers.cpp's
+  /// Xpbd.FloatPasses* and Origin.* tests. Its AVX2 and scalar float kernels give the same bits. Other
+  /// integrators, and XPBD with dihedral bending, run as kAuto.
+  kFloat,
 };
 
 enum class DtPolicy {

@@ -154,6 +154,12 @@ bool use_avx2() {
 #endif
 }
 
+// A particle as the float passes read it: one aligned 16-byte load brings x, y, z and the
+// inverse mass.
+struct alignas(16) FloatParticle {
+  float x, y, z, w;
+};
+
 class XpbdSolver : public Solver {
  public:
   // The per-constraint caches are written by prepare() before they are read: allocated, not filled.
@@ -169,12 +175,45 @@ class XpbdSolver : public Solver {
   void configure(const GarmentSettings& settings) override {
     if (!m_lambda && (settings.xpbd.passes > 1 || m_multipliers > m_layout.constraints.size()))
       m_lambda.reset(new SReal[m_multipliers]);
+    if (settings.kernels == KernelPath::kFloat && m_xf.empty()) {
+      const std::size_t nc = m_layout.constraints.size();
+      m_xf.resize(m_inv_mass.size());
+      m_rest_f.reset(new float[nc]);
+      m_alpha_f.reset(new float[nc]);
+      m_inv_denominator_f.reset(new float[nc]);
+      m_lambda_f.reset(new float[nc]);
+      for (std::size_t i = 0; i < nc; ++i) m_rest_f[i] = m_layout.constraints[i].rest;
+      m_prepared_h = -1;  // prepare() fills the float copies too from now on
+    }
   }
 
   void substep(const SubstepContext& c) override {
     const SpringNetwork& net = *c.network;
     const SReal h = c.h;
     const SReal damping_factor = 1 / (1 + c.settings->linear_damping * h);  // implicit, on the old velocity only
+    m_kernels = c.settings->kernels;
+    // The float passes need no hinge (dihedral bending stays in double) and a constraint.
+    const bool in_float = m_kernels == KernelPath::kFloat && !m_xf.empty() && net.dihedral.empty() && !m_layout.constraints.empty();
+    if (in_float) {
+      // Float positions relative to a point of the cloth, not to the frame's origin: their
+      // resolution is then the garment's size × 6e-8 wherever the garment is.
+      const SVec3 origin = c.x_start[0];
+      // The predicted positions go to the float copies only: the passes start from those.
+      for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
+        c.v[p] = c.v[p] * damping_factor + h * external_acceleration(c, p);
+        m_xf[p] = to_float(c.x[p] + h * c.v[p] - origin, m_inv_mass[p]);
+      }
+      finish_kinematic(c);
+      for (std::size_t p = net.dynamic_count; p < m_xf.size(); ++p) m_xf[p] = to_float(c.x[p] - origin, m_inv_mass[p]);
+      prepare(h, c.settings->stiffness_scale);
+      project_float(c.settings->xpbd.passes, c.jobs);
+      const SReal inv_h = 1 / h;
+      for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
+        c.x[p] = origin + SVec3(m_xf[p].x, m_xf[p].y, m_xf[p].z);
+        c.v[p] = (c.x[p] - c.x_start[p]) * inv_h;
+      }
+      return;
+    }
     for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
       c.v[p] = c.v[p] * damping_factor + h * external_acceleration(c, p);
       c.x[p] += h * c.v[p];
@@ -182,7 +221,6 @@ class XpbdSolver : public Solver {
     finish_kinematic(c);  // kinematic particles at their end targets while constraints are solved
 
     prepare(h, c.settings->stiffness_scale);
-    m_kernels = c.settings->kernels;
     const int iterations = c.settings->xpbd.passes;
     if (iterations == 1 && net.dihedral.empty()) {
       project_distances<false>(c.x, c.jobs);  // small steps: λ is 0 at the start of the only pass
@@ -208,6 +246,11 @@ class XpbdSolver : public Solver {
       m_alpha[i] = alpha;
       m_inv_denominator[i] = 1 / (m_inv_mass[k.a] + m_inv_mass[k.b] + alpha);
     }
+    if (m_alpha_f)
+      for (std::size_t i = 0; i < m_layout.constraints.size(); ++i) {
+        m_alpha_f[i] = static_cast<float>(m_alpha[i]);
+        m_inv_denominator_f[i] = static_cast<float>(m_inv_denominator[i]);
+      }
     m_prepared_h = h;
     m_prepared_scale = scale;
   }
@@ -346,6 +389,155 @@ class XpbdSolver : public Solver {
   }
 #endif
 
+  // --- KernelPath::kFloat: the passes on float positions --------------------------------------
+
+  static FloatParticle to_float(const SVec3& x, double w) {
+    return {static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z()), static_cast<float>(w)};
+  }
+
+  // The passes of one substep on m_xf, in the layout's order (parts at once, then the seams), as
+  // project_distances does in double.
+  void project_float(int passes, JobSystem* jobs) {
+    if (passes > 1) std::fill(m_lambda_f.get(), m_lambda_f.get() + m_layout.constraints.size(), 0.0f);
+    const std::vector<std::uint32_t>& part = m_layout.part_run_begin;
+    const std::size_t parts = m_layout.part_count();
+    for (int it = 0; it < passes; ++it) {
+      const bool lambda = passes > 1;
+      if (parts > 1 && shares_work(jobs))
+        for_each_task(jobs, parts, [&](std::size_t p) { project_runs_f(lambda, part[p], part[p + 1]); });
+      else
+        project_runs_f(lambda, 0, part[parts]);
+      project_runs_f(lambda, part[parts], m_layout.run_begin.size() - 1);
+    }
+  }
+
+  void project_runs_f(bool lambda, std::size_t first, std::size_t last) {
+#if defined(CLOTHSIM_XPBD_AVX2)
+    if (m_wide) {
+      if (lambda)
+        project_wide_f<true>(first, last);
+      else
+        project_wide_f<false>(first, last);
+      return;
+    }
+#endif
+    for (std::size_t r = first; r < last; ++r) {
+      const std::size_t end = m_layout.run_begin[r + 1];
+      const bool pinned = m_layout.run_kind[r] == kPinnedRun;
+      for (std::size_t i = m_layout.run_begin[r]; i < end; ++i) {
+        if (lambda)
+          pinned ? project_one_f<true, true>(m_xf.data(), i) : project_one_f<true, false>(m_xf.data(), i);
+        else
+          pinned ? project_one_f<false, true>(m_xf.data(), i) : project_one_f<false, false>(m_xf.data(), i);
+      }
+    }
+  }
+
+  // project_one in float, the inverse masses in w. The wide kernel does the same operations lane
+  // by lane, in the same order and without fused multiply-add: the same bits.
+  template <bool kLambda, bool kPinned>
+  void project_one_f(FloatParticle* x, std::size_t i) {
+    const DistanceConstraint& ci = m_layout.constraints[i];
+    FloatParticle& a = x[ci.a];
+    FloatParticle& b = x[ci.b];
+    const float dx = b.x - a.x, dy = b.y - a.y, dz = b.z - a.z;
+    const float l2 = (dx * dx + dy * dy) + dz * dz;
+    if (!(l2 > 1e-24f)) return;
+    const float l = std::sqrt(l2);
+    float dl = m_rest_f[i] - l;
+    if (kLambda) dl -= m_alpha_f[i] * m_lambda_f[i];
+    dl *= m_inv_denominator_f[i];
+    if (kLambda) m_lambda_f[i] += dl;
+    const float s = dl / l;
+    const float cx = dx * s, cy = dy * s, cz = dz * s;
+    if (!kPinned || a.w != 0) {
+      a.x -= a.w * cx;
+      a.y -= a.w * cy;
+      a.z -= a.w * cz;
+    }
+    if (!kPinned || b.w != 0) {
+      b.x += b.w * cx;
+      b.y += b.w * cy;
+      b.z += b.w * cz;
+    }
+  }
+
+#if defined(CLOTHSIM_XPBD_AVX2)
+  // Particles p[0..7] (16 bytes each: x, y, z, w) as x, y, z, w lanes: a 4×4 transpose in each half.
+  __attribute__((target("avx2"))) static void load_lanes_f(FloatParticle* const* p, __m256& x, __m256& y, __m256& z, __m256& w) {
+    __m256 r[4];
+    for (int j = 0; j < 4; ++j) r[j] = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(&p[j]->x)), _mm_load_ps(&p[j + 4]->x), 1);
+    const __m256 r0 = r[0], r1 = r[1], r2 = r[2], r3 = r[3];
+    const __m256 t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpackhi_ps(r0, r1);  // x0 x1 y0 y1, z0 z1 w0 w1
+    const __m256 t2 = _mm256_unpacklo_ps(r2, r3), t3 = _mm256_unpackhi_ps(r2, r3);
+    x = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
+    y = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+    z = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
+    w = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+  }
+  // The inverse: lane j of x, y, z, w back to particle p[j].
+  __attribute__((target("avx2"))) static void store_lanes_f(FloatParticle* const* p, __m256 x, __m256 y, __m256 z, __m256 w) {
+    const __m256 t0 = _mm256_unpacklo_ps(x, y), t1 = _mm256_unpackhi_ps(x, y);  // x0 y0 x1 y1, x2 y2 x3 y3
+    const __m256 t2 = _mm256_unpacklo_ps(z, w), t3 = _mm256_unpackhi_ps(z, w);
+    const __m256 r[4] = {_mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)), _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2)),
+                         _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)), _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2))};
+    for (int j = 0; j < 4; ++j) {
+      _mm_store_ps(&p[j]->x, _mm256_castps256_ps128(r[j]));
+      _mm_store_ps(&p[j + 4]->x, _mm256_extractf128_ps(r[j], 1));
+    }
+  }
+
+  // Eight constraints of an independent run at a time, the rest one by one.
+  template <bool kLambda>
+  __attribute__((target("avx2"))) void project_wide_f(std::size_t first, std::size_t last) {
+    FloatParticle* x = m_xf.data();
+    const DistanceConstraint* k = m_layout.constraints.data();
+    const std::uint32_t* runs = m_layout.run_begin.data();
+    const std::uint8_t* kind = m_layout.run_kind.data();
+    const float* rest = m_rest_f.get();
+    const float* alpha = m_alpha_f.get();
+    const float* inv_denominator = m_inv_denominator_f.get();
+    float* lambda = m_lambda_f.get();
+    for (std::size_t r = first; r < last; ++r) {
+      std::size_t i = runs[r];
+      const std::size_t end = runs[r + 1];
+      const std::uint8_t run_kind = kind[r];
+      for (; run_kind == kIndependentRun && i + 8 <= end; i += 8) {
+        FloatParticle* pa[8];
+        FloatParticle* pb[8];
+        for (int j = 0; j < 8; ++j) {
+          pa[j] = x + k[i + j].a;
+          pb[j] = x + k[i + j].b;
+        }
+        __m256 xa, ya, za, wa, xb, yb, zb, wb;
+        load_lanes_f(pa, xa, ya, za, wa);
+        load_lanes_f(pb, xb, yb, zb, wb);
+        const __m256 dx = _mm256_sub_ps(xb, xa), dy = _mm256_sub_ps(yb, ya), dz = _mm256_sub_ps(zb, za);
+        const __m256 l2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz));
+        if (_mm256_movemask_ps(_mm256_cmp_ps(l2, _mm256_set1_ps(1e-24f), _CMP_GT_OQ)) != 0xFF) {
+          for (std::size_t j = i; j < i + 8; ++j) project_one_f<kLambda, false>(x, j);  // a degenerate one
+          continue;
+        }
+        const __m256 l = _mm256_sqrt_ps(l2);
+        __m256 dl = _mm256_sub_ps(_mm256_loadu_ps(rest + i), l);
+        if (kLambda) dl = _mm256_sub_ps(dl, _mm256_mul_ps(_mm256_loadu_ps(alpha + i), _mm256_loadu_ps(lambda + i)));
+        dl = _mm256_mul_ps(dl, _mm256_loadu_ps(inv_denominator + i));
+        if (kLambda) _mm256_storeu_ps(lambda + i, _mm256_add_ps(_mm256_loadu_ps(lambda + i), dl));
+        const __m256 s = _mm256_div_ps(dl, l);
+        const __m256 cx = _mm256_mul_ps(dx, s), cy = _mm256_mul_ps(dy, s), cz = _mm256_mul_ps(dz, s);
+        store_lanes_f(pa, _mm256_sub_ps(xa, _mm256_mul_ps(wa, cx)), _mm256_sub_ps(ya, _mm256_mul_ps(wa, cy)),
+                      _mm256_sub_ps(za, _mm256_mul_ps(wa, cz)), wa);
+        store_lanes_f(pb, _mm256_add_ps(xb, _mm256_mul_ps(wb, cx)), _mm256_add_ps(yb, _mm256_mul_ps(wb, cy)),
+                      _mm256_add_ps(zb, _mm256_mul_ps(wb, cz)), wb);
+      }
+      if (run_kind == kPinnedRun)
+        for (; i < end; ++i) project_one_f<kLambda, true>(x, i);
+      else
+        for (; i < end; ++i) project_one_f<kLambda, false>(x, i);
+    }
+  }
+#endif
+
   void project_bending(const SpringNetwork& net, SVec3* x, SReal h, Real scale) {
     const SReal inv_h2 = 1 / (h * h);
     SReal* lambda = m_lambda.get() + m_layout.constraints.size();
@@ -377,6 +569,10 @@ class XpbdSolver : public Solver {
   std::unique_ptr<SReal[]> m_lambda;  // null until configure() needs it
   SReal m_prepared_h = -1;
   Real m_prepared_scale = -1;
+  // KernelPath::kFloat (empty until configure() asks for it): positions, and per constraint its
+  // rest length, α̃, 1 / (w_a + w_b + α̃) and λ, in float.
+  std::vector<FloatParticle> m_xf;
+  std::unique_ptr<float[]> m_rest_f, m_alpha_f, m_inv_denominator_f, m_lambda_f;
 };
 
 }  // namespace
