@@ -6,6 +6,10 @@
 
 #include <cmath>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace clothsim::detail {
 
 void apply_limits(const StageInput& in, IndexRange tethers, IndexRange limited, Real alpha, Real h, SimulationState& state) {
@@ -73,7 +77,19 @@ bool state_finite(const StageInput& in, const SimulationState& state) {
   const SReal* x = n > 0 ? state.x[0].data() : nullptr;
   const SReal* v = n > 0 ? state.v[0].data() : nullptr;
   bool finite = true;
-  for (std::size_t i = 0; i < n; ++i) finite &= (std::abs(x[i]) < kMaxMagnitude) & (std::abs(v[i]) < kMaxMagnitude);
+  std::size_t i = 0;
+#if defined(__SSE2__)
+  // Two lanes at a time (the compiler's -O2 cost model leaves this loop scalar): |c| < bound as
+  // an ordered comparison, false for NaN.
+  const __m128d sign = _mm_set1_pd(-0.0), bound = _mm_set1_pd(kMaxMagnitude);
+  __m128d ok_x = _mm_cmpeq_pd(bound, bound), ok_v = ok_x;
+  for (; i + 2 <= n; i += 2) {
+    ok_x = _mm_and_pd(ok_x, _mm_cmplt_pd(_mm_andnot_pd(sign, _mm_loadu_pd(x + i)), bound));
+    ok_v = _mm_and_pd(ok_v, _mm_cmplt_pd(_mm_andnot_pd(sign, _mm_loadu_pd(v + i)), bound));
+  }
+  finite = _mm_movemask_pd(_mm_and_pd(ok_x, ok_v)) == 3;
+#endif
+  for (; i < n; ++i) finite &= (std::abs(x[i]) < kMaxMagnitude) & (std::abs(v[i]) < kMaxMagnitude);
   return finite;
 }
 
