@@ -57,6 +57,10 @@ void skin_subsets(const GarmentAsset& a, SimulationAsset& out) {
     (a.regions.backstop[vtx].radius > 0 ? out.normal_every_step : out.skin_every_step).push_back(vtx);
   }
   for (std::size_t p = net.dynamic_count; p < net.particle_count(); ++p) out.skin_every_step.push_back(net.particle_vertex[p]);
+  out.tethers_independent = true;
+  for (std::size_t k = 0; k < net.tethers.size(); ++k)
+    out.tethers_independent = out.tethers_independent && net.tethers[k].anchor >= net.dynamic_count &&
+                              (k == 0 || net.tethers[k].particle > net.tethers[k - 1].particle);
   for (std::uint32_t vtx = 0; vtx < a.vertex_count(); ++vtx)
     if (net.vertex_particle[vtx] < 0) out.skin_every_step.push_back(vtx);
 }

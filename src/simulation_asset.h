@@ -112,6 +112,9 @@ struct SimulationAsset {
   std::vector<Vec3> rest_normals, rest_velocities;
   /// Dynamic particles with a max distance or a backstop.
   std::vector<std::uint32_t> limited;
+  /// The tethers' particles strictly increase and every anchor is kinematic (as build_* make
+  /// them): no tether reads what another writes, so the limits stage may project four at once.
+  bool tethers_independent = false;
   /// Garment vertices whose skinned position a step needs (tight vertices, kinematic particles,
   /// limited particles without a backstop), and those that also need the skinned body normal
   /// (backstops); the rest are skinned on reset and teleport only.

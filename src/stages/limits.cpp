@@ -9,8 +9,62 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+// x86-64 builds carry an AVX2 copy of the tether loop, chosen at run time (GCC, Clang).
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define CLOTHSIM_LIMITS_AVX2 1
+#include <immintrin.h>
+
+#include <cstdlib>
+#endif
 
 namespace clothsim::detail {
+
+#if defined(CLOTHSIM_LIMITS_AVX2)
+namespace {
+
+// Tethers [k, end) four at a time, lane by lane the arithmetic of the scalar loop below, in its
+// order and without fused multiply-add: the same bits. Only for independent tethers (no two of
+// a batch share a particle, and no anchor is written). Returns where it stopped.
+__attribute__((target("avx2"))) std::size_t project_tethers_wide(const Tether* tether, std::size_t k, std::size_t end, SReal inv_h,
+                                                                  double* x, double* v) {
+  const __m256d ih = _mm256_set1_pd(inv_h);
+  for (; k + 4 <= end; k += 4) {
+    const Tether* t = tether + k;
+    alignas(32) double px[3][4], ax[3][4];
+    for (int j = 0; j < 4; ++j)
+      for (int c = 0; c < 3; ++c) {
+        px[c][j] = x[3 * std::size_t(t[j].particle) + c];
+        ax[c][j] = x[3 * std::size_t(t[j].anchor) + c];
+      }
+    const __m256d xp[3] = {_mm256_load_pd(px[0]), _mm256_load_pd(px[1]), _mm256_load_pd(px[2])};
+    const __m256d xa[3] = {_mm256_load_pd(ax[0]), _mm256_load_pd(ax[1]), _mm256_load_pd(ax[2])};
+    const __m256d d[3] = {_mm256_sub_pd(xp[0], xa[0]), _mm256_sub_pd(xp[1], xa[1]), _mm256_sub_pd(xp[2], xa[2])};
+    const __m256d l2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(d[0], d[0]), _mm256_mul_pd(d[1], d[1])), _mm256_mul_pd(d[2], d[2]));
+    const __m256d max_l = _mm256_set_pd(double(t[3].max_length), double(t[2].max_length), double(t[1].max_length), double(t[0].max_length));
+    const int stretched = _mm256_movemask_pd(_mm256_cmp_pd(l2, _mm256_mul_pd(max_l, max_l), _CMP_NLE_UQ));
+    if (stretched == 0) continue;
+    const __m256d s = _mm256_div_pd(max_l, _mm256_sqrt_pd(l2));
+    alignas(32) double target[3][4], dv[3][4];
+    for (int c = 0; c < 3; ++c) {
+      const __m256d tc = _mm256_add_pd(xa[c], _mm256_mul_pd(d[c], s));
+      _mm256_store_pd(target[c], tc);
+      _mm256_store_pd(dv[c], _mm256_mul_pd(_mm256_sub_pd(tc, xp[c]), ih));
+    }
+    for (int j = 0; j < 4; ++j) {
+      if (!((stretched >> j) & 1)) continue;
+      double* xj = x + 3 * std::size_t(t[j].particle);
+      double* vj = v + 3 * std::size_t(t[j].particle);
+      for (int c = 0; c < 3; ++c) {
+        vj[c] += dv[c][j];
+        xj[c] = target[c][j];
+      }
+    }
+  }
+  return k;
+}
+
+}  // namespace
+#endif
 
 void apply_limits(const StageInput& in, IndexRange tethers, IndexRange limited, Real alpha, Real h, SimulationState& state) {
   const SpringNetwork& n = in.asset.network;
@@ -19,7 +73,13 @@ void apply_limits(const StageInput& in, IndexRange tethers, IndexRange limited, 
   SVec3* x = state.x.data();  // locals: through the vectors, every store would reload them
   SVec3* v = state.v.data();
   const Tether* tether = n.tethers.data();
-  for (std::size_t k = tethers.begin; k < tethers.end; ++k) {
+  std::size_t first = tethers.begin;
+#if defined(CLOTHSIM_LIMITS_AVX2)
+  static const bool avx2 = __builtin_cpu_supports("avx2") && std::getenv("CLOTHSIM_NO_AVX2") == nullptr;
+  if (avx2 && in.cooked.tethers_independent && in.settings.kernels != KernelPath::kScalar)
+    first = project_tethers_wide(tether, first, tethers.end, inv_h, x[0].data(), v[0].data());
+#endif
+  for (std::size_t k = first; k < tethers.end; ++k) {
       const Tether& t = tether[k];
       const SVec3 d = x[t.particle] - x[t.anchor];
       const SReal l2 = d.squaredNorm(), max_l = t.max_length;
