@@ -12,6 +12,7 @@
 #include "collision/self_collision.h"
 #include "collision/surface_contacts.h"
 #include "collision/world_contacts.h"
+#include "detail/simd_lanes.h"
 #include "simulation_asset.h"
 #include "simulation_state.h"
 #include "solvers/solver.h"
@@ -45,8 +46,9 @@ struct Simulation {
   StageTimings timings;
   StepStats stats;
   JobSystem* jobs = nullptr;  ///< Of the step being run (null: this thread only).
+  bool avx2 = avx2_kernels_available();  ///< Read once, when the garment is made (as the solver's).
 
-  StageInput input() const { return StageInput{*asset, *cooked, settings}; }
+  StageInput input() const { return StageInput{*asset, *cooked, settings, avx2 && settings.kernels != KernelPath::kScalar}; }
 };
 
 /// Garment::debug_draw (debug_draw.cpp).

@@ -7,13 +7,8 @@
 #include <cstdlib>
 #include <vector>
 
-// x86-64 builds carry an AVX2 copy of the distance pass, chosen at run time (GCC, Clang).
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define CLOTHSIM_XPBD_AVX2 1
-#include <immintrin.h>
-#endif
-
 #include "detail/dihedral.h"
+#include "detail/simd_lanes.h"
 #include "solvers/solver.h"
 
 namespace clothsim::detail {
@@ -145,15 +140,6 @@ XpbdLayout cook_xpbd_layout(const SpringNetwork& net, const std::vector<Spring>&
 
 namespace {
 
-// Whether this CPU runs the AVX2 pass; CLOTHSIM_NO_AVX2 (any value) turns it off, e.g. to compare.
-bool use_avx2() {
-#if defined(CLOTHSIM_XPBD_AVX2)
-  return __builtin_cpu_supports("avx2") && std::getenv("CLOTHSIM_NO_AVX2") == nullptr;
-#else
-  return false;
-#endif
-}
-
 // A particle as the float passes read it: one aligned 16-byte load brings x, y, z and the
 // inverse mass.
 struct alignas(16) FloatParticle {
@@ -165,7 +151,7 @@ class XpbdSolver : public Solver {
   // The per-constraint caches are written by prepare() before they are read: allocated, not filled.
   XpbdSolver(const SpringNetwork& net, const XpbdLayout& layout)
       : m_layout(layout),
-        m_wide(use_avx2()),
+        m_wide(avx2_kernels_available()),
         m_alpha(new SReal[layout.constraints.size()]),
         m_inv_denominator(new SReal[layout.constraints.size()]),
         m_multipliers(layout.constraints.size() + net.dihedral.size()) {}
@@ -274,7 +260,7 @@ class XpbdSolver : public Solver {
   // Runs [first, last) in order.
   template <bool kLambda>
   void project_runs(SVec3* x, std::size_t first, std::size_t last) {
-#if defined(CLOTHSIM_XPBD_AVX2)
+#if defined(CLOTHSIM_AVX2_KERNELS)
     if (m_wide && m_kernels == KernelPath::kAuto) {
       static_assert(sizeof(SVec3) == 3 * sizeof(double), "particles as packed xyz triples");
       project_wide<kLambda>(x[0].data(), first, last);
@@ -309,29 +295,7 @@ class XpbdSolver : public Solver {
     if (!kPinned || m_inv_mass[ci.b] != 0) x[ci.b] += m_inv_mass[ci.b] * corr;
   }
 
-#if defined(CLOTHSIM_XPBD_AVX2)
-  // Particles p[0..3] as x, y, z lanes: (x, y) as one 16-byte load, then z.
-  __attribute__((target("avx2"))) static void load_lanes(double* const* p, __m256d& x, __m256d& y, __m256d& z) {
-    const __m256d even = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p[0])), _mm_loadu_pd(p[2]), 1);
-    const __m256d odd = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p[1])), _mm_loadu_pd(p[3]), 1);
-    x = _mm256_unpacklo_pd(even, odd);
-    y = _mm256_unpackhi_pd(even, odd);
-    z = _mm256_set_pd(p[3][2], p[2][2], p[1][2], p[0][2]);
-  }
-  // Writes lane j of x, y, z to particle p[j]: (x, y) as one 16-byte store, then z.
-  __attribute__((target("avx2"))) static void store_lanes(double* const* p, __m256d x, __m256d y, __m256d z) {
-    const __m256d even = _mm256_unpacklo_pd(x, y), odd = _mm256_unpackhi_pd(x, y);  // (x0 y0 x2 y2), (x1 y1 x3 y3)
-    _mm_storeu_pd(p[0], _mm256_castpd256_pd128(even));
-    _mm_storeu_pd(p[1], _mm256_castpd256_pd128(odd));
-    _mm_storeu_pd(p[2], _mm256_extractf128_pd(even, 1));
-    _mm_storeu_pd(p[3], _mm256_extractf128_pd(odd, 1));
-    const __m128d z01 = _mm256_castpd256_pd128(z), z23 = _mm256_extractf128_pd(z, 1);
-    _mm_storel_pd(p[0] + 2, z01);
-    _mm_storeh_pd(p[1] + 2, z01);
-    _mm_storel_pd(p[2] + 2, z23);
-    _mm_storeh_pd(p[3] + 2, z23);
-  }
-
+#if defined(CLOTHSIM_AVX2_KERNELS)
   // The same arithmetic as project_one, lane by lane in the same order (no fused multiply-add),
   // four constraints of a run at a time: the same bits as the scalar pass.
   template <bool kLambda>
@@ -412,7 +376,7 @@ class XpbdSolver : public Solver {
   }
 
   void project_runs_f(bool lambda, std::size_t first, std::size_t last) {
-#if defined(CLOTHSIM_XPBD_AVX2)
+#if defined(CLOTHSIM_AVX2_KERNELS)
     if (m_wide) {
       if (lambda)
         project_wide_f<true>(first, last);
@@ -462,7 +426,7 @@ class XpbdSolver : public Solver {
     }
   }
 
-#if defined(CLOTHSIM_XPBD_AVX2)
+#if defined(CLOTHSIM_AVX2_KERNELS)
   // Particles p[0..7] (16 bytes each: x, y, z, w) as x, y, z, w lanes: a 4×4 transpose in each half.
   __attribute__((target("avx2"))) static void load_lanes_f(FloatParticle* const* p, __m256& x, __m256& y, __m256& z, __m256& w) {
     __m256 r[4];

@@ -9,17 +9,12 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
-// x86-64 builds carry an AVX2 copy of the tether loop, chosen at run time (GCC, Clang).
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define CLOTHSIM_LIMITS_AVX2 1
-#include <immintrin.h>
 
-#include <cstdlib>
-#endif
+#include "detail/simd_lanes.h"
 
 namespace clothsim::detail {
 
-#if defined(CLOTHSIM_LIMITS_AVX2)
+#if defined(CLOTHSIM_AVX2_KERNELS)
 namespace {
 
 // Tethers [k, end) four at a time, lane by lane the arithmetic of the scalar loop below, in its
@@ -30,35 +25,43 @@ __attribute__((target("avx2"))) std::size_t project_tethers_wide(const Tether* t
   const __m256d ih = _mm256_set1_pd(inv_h);
   for (; k + 4 <= end; k += 4) {
     const Tether* t = tether + k;
-    alignas(32) double px[3][4], ax[3][4];
-    for (int j = 0; j < 4; ++j)
-      for (int c = 0; c < 3; ++c) {
-        px[c][j] = x[3 * std::size_t(t[j].particle) + c];
-        ax[c][j] = x[3 * std::size_t(t[j].anchor) + c];
-      }
-    const __m256d xp[3] = {_mm256_load_pd(px[0]), _mm256_load_pd(px[1]), _mm256_load_pd(px[2])};
-    const __m256d xa[3] = {_mm256_load_pd(ax[0]), _mm256_load_pd(ax[1]), _mm256_load_pd(ax[2])};
+    double* pp[4] = {x + 3 * std::size_t(t[0].particle), x + 3 * std::size_t(t[1].particle), x + 3 * std::size_t(t[2].particle),
+                     x + 3 * std::size_t(t[3].particle)};
+    double* pa[4] = {x + 3 * std::size_t(t[0].anchor), x + 3 * std::size_t(t[1].anchor), x + 3 * std::size_t(t[2].anchor),
+                     x + 3 * std::size_t(t[3].anchor)};
+    __m256d xp[3], xa[3];
+    load_lanes(pp, xp[0], xp[1], xp[2]);
+    load_lanes(pa, xa[0], xa[1], xa[2]);
     const __m256d d[3] = {_mm256_sub_pd(xp[0], xa[0]), _mm256_sub_pd(xp[1], xa[1]), _mm256_sub_pd(xp[2], xa[2])};
     const __m256d l2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(d[0], d[0]), _mm256_mul_pd(d[1], d[1])), _mm256_mul_pd(d[2], d[2]));
     const __m256d max_l = _mm256_set_pd(double(t[3].max_length), double(t[2].max_length), double(t[1].max_length), double(t[0].max_length));
     const int stretched = _mm256_movemask_pd(_mm256_cmp_pd(l2, _mm256_mul_pd(max_l, max_l), _CMP_NLE_UQ));
     if (stretched == 0) continue;
     const __m256d s = _mm256_div_pd(max_l, _mm256_sqrt_pd(l2));
-    alignas(32) double target[3][4], dv[3][4];
+    __m256d target[3], vel[3];
+    double* pv[4] = {v + 3 * std::size_t(t[0].particle), v + 3 * std::size_t(t[1].particle), v + 3 * std::size_t(t[2].particle),
+                     v + 3 * std::size_t(t[3].particle)};
+    load_lanes(pv, vel[0], vel[1], vel[2]);
     for (int c = 0; c < 3; ++c) {
-      const __m256d tc = _mm256_add_pd(xa[c], _mm256_mul_pd(d[c], s));
-      _mm256_store_pd(target[c], tc);
-      _mm256_store_pd(dv[c], _mm256_mul_pd(_mm256_sub_pd(tc, xp[c]), ih));
+      target[c] = _mm256_add_pd(xa[c], _mm256_mul_pd(d[c], s));
+      vel[c] = _mm256_add_pd(vel[c], _mm256_mul_pd(_mm256_sub_pd(target[c], xp[c]), ih));
     }
-    for (int j = 0; j < 4; ++j) {
-      if (!((stretched >> j) & 1)) continue;
-      double* xj = x + 3 * std::size_t(t[j].particle);
-      double* vj = v + 3 * std::size_t(t[j].particle);
-      for (int c = 0; c < 3; ++c) {
-        vj[c] += dv[c][j];
-        xj[c] = target[c][j];
-      }
+    if (stretched == 0xF) {
+      store_lanes(pp, target[0], target[1], target[2]);
+      store_lanes(pv, vel[0], vel[1], vel[2]);
+      continue;
     }
+    alignas(32) double tx[3][4], tv[3][4];
+    for (int c = 0; c < 3; ++c) {
+      _mm256_store_pd(tx[c], target[c]);
+      _mm256_store_pd(tv[c], vel[c]);
+    }
+    for (int j = 0; j < 4; ++j)
+      if ((stretched >> j) & 1)
+        for (int c = 0; c < 3; ++c) {
+          pp[j][c] = tx[c][j];
+          pv[j][c] = tv[c][j];
+        }
   }
   return k;
 }
@@ -74,9 +77,8 @@ void apply_limits(const StageInput& in, IndexRange tethers, IndexRange limited, 
   SVec3* v = state.v.data();
   const Tether* tether = n.tethers.data();
   std::size_t first = tethers.begin;
-#if defined(CLOTHSIM_LIMITS_AVX2)
-  static const bool avx2 = __builtin_cpu_supports("avx2") && std::getenv("CLOTHSIM_NO_AVX2") == nullptr;
-  if (avx2 && in.cooked.tethers_independent && in.settings.kernels != KernelPath::kScalar)
+#if defined(CLOTHSIM_AVX2_KERNELS)
+  if (in.wide_kernels && in.cooked.tethers_independent)
     first = project_tethers_wide(tether, first, tethers.end, inv_h, x[0].data(), v[0].data());
 #endif
   for (std::size_t k = first; k < tethers.end; ++k) {

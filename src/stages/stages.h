@@ -23,6 +23,7 @@ struct StageInput {
   const GarmentAsset& asset;
   const SimulationAsset& cooked;
   const GarmentSettings& settings;
+  bool wide_kernels = false;  ///< The AVX2 kernels run: this CPU has them and settings.kernels is not kScalar.
 };
 
 // --- skin.cpp --------------------------------------------------------------------------------

@@ -1,0 +1,51 @@
+// SPDX-License-Identifier: MIT
+//
+// What the AVX2 kernels share: whether this CPU runs them, and particles stored as packed xyz
+// double triples gathered into (and scattered from) x, y, z lanes, four particles at a time.
+// x86-64 builds with GCC or Clang carry these kernels beside the scalar ones, chosen at run time.
+#pragma once
+
+#include <cstdlib>
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define CLOTHSIM_AVX2_KERNELS 1
+#include <immintrin.h>
+#endif
+
+namespace clothsim::detail {
+
+/// Whether the AVX2 kernels run on this CPU; CLOTHSIM_NO_AVX2 (any value) turns them off, e.g. to compare.
+inline bool avx2_kernels_available() {
+#if defined(CLOTHSIM_AVX2_KERNELS)
+  return __builtin_cpu_supports("avx2") && std::getenv("CLOTHSIM_NO_AVX2") == nullptr;
+#else
+  return false;
+#endif
+}
+
+#if defined(CLOTHSIM_AVX2_KERNELS)
+/// Particles p[0..3] as x, y, z lanes: (x, y) as one 16-byte load, then z.
+__attribute__((target("avx2"))) inline void load_lanes(double* const* p, __m256d& x, __m256d& y, __m256d& z) {
+  const __m256d even = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p[0])), _mm_loadu_pd(p[2]), 1);
+  const __m256d odd = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p[1])), _mm_loadu_pd(p[3]), 1);
+  x = _mm256_unpacklo_pd(even, odd);
+  y = _mm256_unpackhi_pd(even, odd);
+  z = _mm256_set_pd(p[3][2], p[2][2], p[1][2], p[0][2]);
+}
+
+/// Writes lane j of x, y, z to particle p[j]: (x, y) as one 16-byte store, then z.
+__attribute__((target("avx2"))) inline void store_lanes(double* const* p, __m256d x, __m256d y, __m256d z) {
+  const __m256d even = _mm256_unpacklo_pd(x, y), odd = _mm256_unpackhi_pd(x, y);  // (x0 y0 x2 y2), (x1 y1 x3 y3)
+  _mm_storeu_pd(p[0], _mm256_castpd256_pd128(even));
+  _mm_storeu_pd(p[1], _mm256_castpd256_pd128(odd));
+  _mm_storeu_pd(p[2], _mm256_extractf128_pd(even, 1));
+  _mm_storeu_pd(p[3], _mm256_extractf128_pd(odd, 1));
+  const __m128d z01 = _mm256_castpd256_pd128(z), z23 = _mm256_extractf128_pd(z, 1);
+  _mm_storel_pd(p[0] + 2, z01);
+  _mm_storeh_pd(p[1] + 2, z01);
+  _mm_storel_pd(p[2] + 2, z23);
+  _mm_storeh_pd(p[3] + 2, z23);
+}
+#endif
+
+}  // namespace clothsim::detail
