@@ -368,6 +368,8 @@ void add_scene_options(CLI::App& app, SceneOptions& o) {
   app.add_flag("--self-edges", o.self_edges, "self-collision with edge-edge tests too (SelfCollisionSettings::edges)");
   app.add_flag("--collision-edges", o.collision_edges,
                "structural and shear edges pushed out of the spheres and capsules too, not only particles (CollisionSettings::edges)");
+  app.add_flag("--float-kernels", o.float_kernels,
+               "XPBD's constraint passes in float, eight at a time with AVX2 (KernelPath::kFloat: faster, not the reference's bits)");
   app.add_option("--body-collider", o.body_collider,
                  "what keeps the cloth out of the body: proxies (its capsules), mesh (its skinned surface) or both")
       ->check(CLI::IsMember({"proxies", "mesh", "both"}));
@@ -413,6 +415,7 @@ Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
   if (o.self_clear_interval > 0) self.clear_interval = o.self_clear_interval;
   if (o.self_edges) self.edges = true;
   if (o.collision_edges) scene->settings.collision.edges = true;
+  if (o.float_kernels) scene->settings.kernels = KernelPath::kFloat;
   scene->render_settings.curved = o.render_curved;
   scene->render_settings.keep_out_of_proxies = o.render_keep_out;
   // An outfit: the garments after the first, built on the same body, over it in order.

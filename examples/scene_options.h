@@ -45,6 +45,7 @@ struct SceneOptions {
   int self_clear_interval = 0;  ///< SelfCollisionSettings::clear_interval; 0 keeps the settings' own.
   bool self_edges = false;  ///< SelfCollisionSettings::edges on.
   bool collision_edges = false;  ///< CollisionSettings::edges on (edges pushed out of the round proxies).
+  bool float_kernels = false;    ///< GarmentSettings::kernels = KernelPath::kFloat (XPBD's float passes).
   /// What keeps the cloth out of the body: proxies (its capsules), mesh (its skinned surface:
   /// Garment::set_body_collider) or both.
   std::string body_collider = "proxies";
