@@ -38,35 +38,63 @@ inline SurfaceDistance distance_to_capsule(const Vec3& p, const Vec3& bottom, co
   return {-radius, len2 > 0 ? any_perpendicular(ab) : Vec3::UnitY()};
 }
 
+namespace detail {
+
+/// The terms of a tapered capsule's query that depend on the shape alone. Made once per
+/// placement, they take two square roots and two divisions off each point query, with the same
+/// bits as making them per query.
+struct TaperedCapsuleAxis {
+  bool one_sphere = true;  ///< One end's sphere holds the other: the hull is the larger sphere.
+  Vec3 u = Vec3::UnitY();  ///< The unit axis, bottom → top.
+  Real sin_phi = 0, cos_phi = 1;  ///< The side's outward normal in the (axial, radial) half-plane.
+  Real side_length = 0;    ///< Length of the side along its tangent line: |top − bottom|·cos φ.
+};
+
+inline TaperedCapsuleAxis tapered_capsule_axis(const Vec3& bottom, const Vec3& top, Real ra, Real rb) {
+  TaperedCapsuleAxis t;
+  const Vec3 ab = top - bottom;
+  const Real d = ab.norm();
+  if (d <= std::abs(ra - rb) || d < kDirectionEpsilon) return t;
+  t.one_sphere = false;
+  t.u = ab / d;
+  // The side is the line tangent to both circles; sin φ = (ra − rb) / d.
+  t.sin_phi = (ra - rb) / d;
+  t.cos_phi = std::sqrt(std::max(Real(0), 1 - t.sin_phi * t.sin_phi));
+  t.side_length = d * t.cos_phi;
+  return t;
+}
+
 inline SurfaceDistance distance_to_tapered_capsule(const Vec3& p, const Vec3& bottom, const Vec3& top, Real radius,
-                                                   Real radius_top) {
+                                                   Real radius_top, const TaperedCapsuleAxis& axis) {
   const Vec3 &a = bottom, &b = top;  // the math's names: spheres (a, ra) and (b, rb)
   const Real ra = radius, rb = radius_top;
-  const Vec3 ab = b - a;
-  const Real d = ab.norm();
-  // One sphere inside the other: the hull is the larger sphere.
-  if (d <= std::abs(ra - rb) || d < detail::kDirectionEpsilon) return ra >= rb ? distance_to_sphere(p, a, ra) : distance_to_sphere(p, b, rb);
-  const Vec3 u = ab / d;
+  if (axis.one_sphere) return ra >= rb ? distance_to_sphere(p, a, ra) : distance_to_sphere(p, b, rb);
+  const Vec3& u = axis.u;
   const Vec3 w = p - a;
   const Real t = w.dot(u);
   const Vec3 radial = w - t * u;
   const Real q = radial.norm();
-  const Vec3 er = q > detail::kDirectionEpsilon ? Vec3(radial / q) : any_perpendicular(u);
-  // In the (axial, radial) half-plane the side is the line tangent to both circles; its outward
-  // normal is (sin φ, cos φ) with sin φ = (ra − rb) / d.
-  const Real sin_phi = (ra - rb) / d;
-  const Real cos_phi = std::sqrt(std::max(Real(0), 1 - sin_phi * sin_phi));
+  const Vec3 er = q > kDirectionEpsilon ? Vec3(radial / q) : any_perpendicular(u);
+  const Real sin_phi = axis.sin_phi, cos_phi = axis.cos_phi;
   const Real along = t * cos_phi - q * sin_phi;  // position along the tangent line
   if (along < 0) {
     const Real l = w.norm();
-    return {l - ra, l > detail::kDirectionEpsilon ? Vec3(w / l) : er};
+    return {l - ra, l > kDirectionEpsilon ? Vec3(w / l) : er};
   }
-  if (along > d * cos_phi) {
+  if (along > axis.side_length) {
     const Vec3 wb = p - b;
     const Real l = wb.norm();
-    return {l - rb, l > detail::kDirectionEpsilon ? Vec3(wb / l) : er};
+    return {l - rb, l > kDirectionEpsilon ? Vec3(wb / l) : er};
   }
   return {t * sin_phi + q * cos_phi - ra, sin_phi * u + cos_phi * er};
+}
+
+}  // namespace detail
+
+inline SurfaceDistance distance_to_tapered_capsule(const Vec3& p, const Vec3& bottom, const Vec3& top, Real radius,
+                                                   Real radius_top) {
+  return detail::distance_to_tapered_capsule(p, bottom, top, radius, radius_top,
+                                             detail::tapered_capsule_axis(bottom, top, radius, radius_top));
 }
 
 inline SurfaceDistance distance_to_cylinder(const Vec3& p, const Vec3& bottom, const Vec3& top, Real radius) {
