@@ -78,7 +78,7 @@ void apply_limits(const StageInput& in, IndexRange tethers, IndexRange limited, 
   const Tether* tether = n.tethers.data();
   std::size_t first = tethers.begin;
 #if defined(CLOTHSIM_AVX2_KERNELS)
-  if (in.wide_kernels && in.cooked.tethers_independent)
+  if (in.wide_kernels && in.cooked.tethers_independent && tethers.end - first >= 4)  // x is null without particles
     first = project_tethers_wide(tether, first, tethers.end, inv_h, x[0].data(), v[0].data());
 #endif
   for (std::size_t k = first; k < tethers.end; ++k) {
