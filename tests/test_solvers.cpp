@@ -433,9 +433,11 @@ TEST(Extremes, StableIntegratorsNeverProduceNaNAndExplicitOnesFlagInstability) {
       auto asset = build_cloth(m, pins, b);
       ASSERT_TRUE(asset.ok()) << asset.message();
       for (Real dt : {1e-4f, 1.0f / 60, 0.1f})
-        for (Integrator integrator : kAll) {
+        for (std::size_t row = 0; row <= std::size(kAll); ++row) {  // every integrator, then XPBD's float passes
+          const Integrator integrator = row < std::size(kAll) ? kAll[row] : Integrator::kXpbd;
           GarmentSettings s;
           s.integrator = integrator;
+          if (row == std::size(kAll)) s.kernels = KernelPath::kFloat;
           set_iterations(s, integrator == Integrator::kImplicitEuler ? 20 : 4);
           auto garment = Garment::create(asset.value(), s);
           const Pose pose;
@@ -447,7 +449,7 @@ TEST(Extremes, StableIntegratorsNeverProduceNaNAndExplicitOnesFlagInstability) {
             warnings |= r.warnings;
             for (const Vec3& p : garment->positions()) finite &= p.allFinite();
           }
-          const std::string what = std::string(to_string(integrator)) + " k=" + std::to_string(stiffness) +
+          const std::string what = std::string(to_string(integrator)) + (row == std::size(kAll) ? " float" : "") + " k=" + std::to_string(stiffness) +
                                    " dt=" + std::to_string(dt) + " mass ratio " + std::to_string(mass_ratio);
           EXPECT_TRUE(finite) << what;
           if (!is_explicit(integrator)) continue;
