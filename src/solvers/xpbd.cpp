@@ -494,11 +494,53 @@ class XpbdSolver : public Solver {
         store_lanes_f(pb, _mm256_add_ps(xb, _mm256_mul_ps(wb, cx)), _mm256_add_ps(yb, _mm256_mul_ps(wb, cy)),
                       _mm256_add_ps(zb, _mm256_mul_ps(wb, cz)), wb);
       }
+      // Four of a run's last seven at once (runs are short on a small garment: a seventh of the
+      // character's constraints are in tails of eight), the rest one by one.
+      if (run_kind == kIndependentRun && i + 4 <= end) {
+        if (!project_four_f<kLambda>(x, i)) {
+          for (std::size_t j = i; j < i + 4; ++j) project_one_f<kLambda, false>(x, j);
+        }
+        i += 4;
+      }
       if (run_kind == kPinnedRun)
         for (; i < end; ++i) project_one_f<kLambda, true>(x, i);
       else
         for (; i < end; ++i) project_one_f<kLambda, false>(x, i);
     }
+  }
+
+  // Constraints i..i+3 as four SSE lanes, the same operations as project_one_f; false (nothing
+  // written) when one of them is degenerate.
+  template <bool kLambda>
+  __attribute__((target("avx2"))) bool project_four_f(FloatParticle* x, std::size_t i) {
+    const DistanceConstraint* k = m_layout.constraints.data() + i;
+    float* pa[4] = {&x[k[0].a].x, &x[k[1].a].x, &x[k[2].a].x, &x[k[3].a].x};
+    float* pb[4] = {&x[k[0].b].x, &x[k[1].b].x, &x[k[2].b].x, &x[k[3].b].x};
+    __m128 xa = _mm_load_ps(pa[0]), ya = _mm_load_ps(pa[1]), za = _mm_load_ps(pa[2]), wa = _mm_load_ps(pa[3]);
+    __m128 xb = _mm_load_ps(pb[0]), yb = _mm_load_ps(pb[1]), zb = _mm_load_ps(pb[2]), wb = _mm_load_ps(pb[3]);
+    _MM_TRANSPOSE4_PS(xa, ya, za, wa);
+    _MM_TRANSPOSE4_PS(xb, yb, zb, wb);
+    const __m128 dx = _mm_sub_ps(xb, xa), dy = _mm_sub_ps(yb, ya), dz = _mm_sub_ps(zb, za);
+    const __m128 l2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+    if (_mm_movemask_ps(_mm_cmpgt_ps(l2, _mm_set1_ps(1e-24f))) != 0xF) return false;
+    const __m128 l = _mm_sqrt_ps(l2);
+    __m128 dl = _mm_sub_ps(_mm_loadu_ps(m_rest_f.get() + i), l);
+    if (kLambda) dl = _mm_sub_ps(dl, _mm_mul_ps(_mm_loadu_ps(m_alpha_f.get() + i), _mm_loadu_ps(m_lambda_f.get() + i)));
+    dl = _mm_mul_ps(dl, _mm_loadu_ps(m_inv_denominator_f.get() + i));
+    if (kLambda) _mm_storeu_ps(m_lambda_f.get() + i, _mm_add_ps(_mm_loadu_ps(m_lambda_f.get() + i), dl));
+    const __m128 s = _mm_div_ps(dl, l);
+    const __m128 cx = _mm_mul_ps(dx, s), cy = _mm_mul_ps(dy, s), cz = _mm_mul_ps(dz, s);
+    xa = _mm_sub_ps(xa, _mm_mul_ps(wa, cx));
+    ya = _mm_sub_ps(ya, _mm_mul_ps(wa, cy));
+    za = _mm_sub_ps(za, _mm_mul_ps(wa, cz));
+    xb = _mm_add_ps(xb, _mm_mul_ps(wb, cx));
+    yb = _mm_add_ps(yb, _mm_mul_ps(wb, cy));
+    zb = _mm_add_ps(zb, _mm_mul_ps(wb, cz));
+    _MM_TRANSPOSE4_PS(xa, ya, za, wa);
+    _MM_TRANSPOSE4_PS(xb, yb, zb, wb);
+    _mm_store_ps(pa[0], xa), _mm_store_ps(pa[1], ya), _mm_store_ps(pa[2], za), _mm_store_ps(pa[3], wa);
+    _mm_store_ps(pb[0], xb), _mm_store_ps(pb[1], yb), _mm_store_ps(pb[2], zb), _mm_store_ps(pb[3], wb);
+    return true;
   }
 #endif
 
