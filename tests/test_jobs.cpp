@@ -209,8 +209,8 @@ namespace {
 
 // A 100 × 100 flag pinned along its top row, its XPBD pass in `parts` parts (four of about
 // 2500 particles), with wind: `frames` steps on `jobs` (null: Garment::step without a job
-// system); returns the final-position hash.
-std::uint64_t parts_hash(JobSystem* jobs, int parts, int passes = 1, int frames = 12) {
+// system), on `kernels`; returns the final-position hash.
+std::uint64_t parts_hash(JobSystem* jobs, int parts, int passes = 1, int frames = 12, KernelPath kernels = KernelPath::kAuto) {
   const TriangleMesh mesh = scenes::make_grid(100, 100, Vec3(-0.5f, 1, 0), Vec3(1, 0, 0), Vec3(0, -1, 0));
   std::vector<Pin> pins;
   for (std::uint32_t c = 0; c < 100; ++c) pins.push_back(Pin{c, kWorldJoint});
@@ -223,6 +223,7 @@ std::uint64_t parts_hash(JobSystem* jobs, int parts, int passes = 1, int frames 
   s.integrator = Integrator::kXpbd;
   s.substeps = 2;
   s.xpbd.passes = passes;
+  s.kernels = kernels;
   s.wind.velocity = Vec3(0, 0, 3);
   auto g = Garment::create(asset.value(), s);
   EXPECT_TRUE(g.ok());
@@ -237,23 +238,27 @@ std::uint64_t parts_hash(JobSystem* jobs, int parts, int passes = 1, int frames 
 }  // namespace
 
 // One garment's pass in parts, projected at once: the same bits as on one thread, for 1 to 4
-// threads on every job system (with one pass per substep, and with XPBD's multipliers).
+// threads on every job system (with one pass per substep, and with XPBD's multipliers), with the
+// double passes and the float ones.
 TEST(Parts, OneGarmentGetsTheSameBitsForAnyThreadCountAndJobSystem) {
-  for (int passes : {1, 2}) {
-    const std::uint64_t reference = parts_hash(nullptr, 4, passes);
-    SerialJobSystem serial;
-    EXPECT_EQ(parts_hash(&serial, 4, passes), reference);
-    for (int threads : {1, 2, 3, 4}) {
-      ThreadPool pool(threads);
-      EXPECT_EQ(parts_hash(&pool, 4, passes), reference) << threads << " threads, " << passes << " passes";
-      ShuffledJobSystem shuffled(threads, 29u + unsigned(threads));
-      EXPECT_EQ(parts_hash(&shuffled, 4, passes), reference) << threads << " shuffled threads, " << passes << " passes";
+  for (KernelPath kernels : {KernelPath::kAuto, KernelPath::kFloat})
+    for (int passes : {1, 2}) {
+      const auto hash = [&](JobSystem* jobs) { return parts_hash(jobs, 4, passes, 12, kernels); };
+      const std::string what = std::to_string(passes) + " passes" + (kernels == KernelPath::kFloat ? ", float" : "");
+      const std::uint64_t reference = hash(nullptr);
+      SerialJobSystem serial;
+      EXPECT_EQ(hash(&serial), reference) << what;
+      for (int threads : {1, 2, 3, 4}) {
+        ThreadPool pool(threads);
+        EXPECT_EQ(hash(&pool), reference) << threads << " threads, " << what;
+        ShuffledJobSystem shuffled(threads, 29u + unsigned(threads));
+        EXPECT_EQ(hash(&shuffled), reference) << threads << " shuffled threads, " << what;
 #ifdef CLOTHSIM_HAVE_TBB
-      TbbJobSystem tbb(threads);
-      EXPECT_EQ(parts_hash(&tbb, 4, passes), reference) << threads << " TBB threads, " << passes << " passes";
+        TbbJobSystem tbb(threads);
+        EXPECT_EQ(hash(&tbb), reference) << threads << " TBB threads, " << what;
 #endif
+      }
     }
-  }
 }
 
 // The parts change the Gauss–Seidel order (the seams are projected after the parts), so the
