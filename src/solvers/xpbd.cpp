@@ -261,7 +261,7 @@ class XpbdSolver : public Solver {
   template <bool kLambda>
   void project_runs(SVec3* x, std::size_t first, std::size_t last) {
 #if defined(CLOTHSIM_AVX2_KERNELS)
-    if (m_wide && m_kernels == KernelPath::kAuto) {
+    if (m_wide && m_kernels != KernelPath::kScalar) {  // kFloat with hinges runs here too
       static_assert(sizeof(SVec3) == 3 * sizeof(double), "particles as packed xyz triples");
       project_wide<kLambda>(x[0].data(), first, last);
       return;
