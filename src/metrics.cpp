@@ -44,23 +44,14 @@ Real deepest_in_proxies(const Garment& garment, std::size_t count, Point point) 
   for (std::size_t i = 0; i < asset.proxies.size(); ++i) {
     const ColliderShape& shape = asset.proxies[i].shape;
     const PlacedShape placed = place_shape(shape, placement[i]);
-    // Only points inside count: a round shape's query runs only for points in its bounding
-    // sphere (a hair larger, for rounding), and a tapered capsule's axis terms are made once.
-    const bool round = shape.type == ShapeType::kSphere || shape.type == ShapeType::kCapsule ||
-                       shape.type == ShapeType::kTaperedCapsule || shape.type == ShapeType::kCylinder;
-    const Vec3 centre = Real(0.5) * (placed.bottom + placed.top);
-    const Real half = Real(0.5) * (placed.top - placed.bottom).norm();
-    const Real bound = Real(1.0001) * (shape.type == ShapeType::kCylinder ? std::hypot(half, placed.radius)
-                                                                          : half + std::max(placed.radius, placed.radius_top));
-    const detail::TaperedCapsuleAxis tapered =
-        detail::tapered_capsule_axis(placed.bottom, placed.top, placed.radius, placed.radius_top);
+    // Only points inside count: a round shape's query runs only for points in its bounding sphere.
+    const Vec3 centre = detail::bounding_centre(placed);
+    const Real bound = detail::bounding_radius(placed);
     for (std::size_t k = 0; k < count; ++k) {
       const Vec3& q = point(k);
-      if (round && (q - centre).squaredNorm() > bound * bound) continue;
+      if ((q - centre).squaredNorm() > bound * bound) continue;
       Real d = 0;
-      if (shape.type == ShapeType::kTaperedCapsule) {
-        d = detail::distance_to_tapered_capsule(q, placed.bottom, placed.top, placed.radius, placed.radius_top, tapered).distance;
-      } else if (shape.closed_form()) {
+      if (shape.closed_form()) {
         d = distance_to(placed, q).distance;
       } else if (const Result<SurfaceDistance> r = signed_distance(shape, placement[i], q); r) {
         d = r->distance;

@@ -187,9 +187,8 @@ void RenderMesh::keep_out_of_proxies(const Garment& garment) {
       const PlacedShape& p = m_placed[i - group] = place_shape(proxies[i].shape, placement[i]);
       closed |= std::uint64_t(1) << (i - group);
       // A bounding sphere first: most vertices are far from most proxies. Planes have none.
-      m_bound_centre[i - group] = Real(0.5) * (p.bottom + p.top);
-      m_bound_radius[i - group] = p.type == ShapeType::kPlane ? std::numeric_limits<Real>::infinity()
-                                                              : Real(0.5) * (p.top - p.bottom).norm() + std::max(p.radius, p.radius_top);
+      m_bound_centre[i - group] = detail::bounding_centre(p);
+      m_bound_radius[i - group] = detail::bounding_radius(p);
     }
     for (std::size_t c = 0; c < x.size(); ++c) {
       std::uint64_t mask = 0;

@@ -44,6 +44,13 @@ void group_edges_by_cluster(const SpringNetwork& net, SimulationAsset& out) {
     }
 }
 
+// Whether the limits stage may project the tethers four at a time (SimulationAsset::tethers_independent).
+bool tethers_independent(const SpringNetwork& net) {
+  for (std::size_t k = 0; k < net.tethers.size(); ++k)
+    if (net.tethers[k].anchor < net.dynamic_count || (k > 0 && net.tethers[k].particle <= net.tethers[k - 1].particle)) return false;
+  return true;
+}
+
 void skin_subsets(const GarmentAsset& a, SimulationAsset& out) {
   const SpringNetwork& net = a.network;
   for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
@@ -57,10 +64,6 @@ void skin_subsets(const GarmentAsset& a, SimulationAsset& out) {
     (a.regions.backstop[vtx].radius > 0 ? out.normal_every_step : out.skin_every_step).push_back(vtx);
   }
   for (std::size_t p = net.dynamic_count; p < net.particle_count(); ++p) out.skin_every_step.push_back(net.particle_vertex[p]);
-  out.tethers_independent = true;
-  for (std::size_t k = 0; k < net.tethers.size(); ++k)
-    out.tethers_independent = out.tethers_independent && net.tethers[k].anchor >= net.dynamic_count &&
-                              (k == 0 || net.tethers[k].particle > net.tethers[k - 1].particle);
   for (std::uint32_t vtx = 0; vtx < a.vertex_count(); ++vtx)
     if (net.vertex_particle[vtx] < 0) out.skin_every_step.push_back(vtx);
 }
@@ -92,6 +95,7 @@ std::shared_ptr<SimulationAsset> cook_simulation_asset(const GarmentAsset& a) {
   out->bend_begin = static_cast<std::uint32_t>(out->springs.size());
   out->springs.insert(out->springs.end(), net.bend.begin(), net.bend.end());
   if (!a.proxies.empty() && net.dynamic_count > 0) group_edges_by_cluster(net, *out);
+  out->tethers_independent = tethers_independent(net);
   const std::vector<Triangle>& tris = a.mesh.triangles;
   Groups faces = group_by_key(tris.size(), a.vertex_count(), [&](std::size_t t, auto emit) {
     for (std::uint32_t v : tris[t].v) emit(v, static_cast<std::uint32_t>(t));

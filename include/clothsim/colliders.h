@@ -83,8 +83,21 @@ inline SurfaceDistance distance_to_plane(const Vec3& p, const Vec3& point, const
 /// A unit vector perpendicular to `axis` (deterministic).
 inline Vec3 any_perpendicular(const Vec3& axis);
 
+namespace detail {
+/// The terms of a tapered capsule's query that depend on the shape alone (tapered_capsule_axis).
+/// Made once per placement, they take two square roots and two divisions off each point query,
+/// with the same bits as making them per query.
+struct TaperedCapsuleAxis {
+  bool made = false;       ///< False: not made (a PlacedShape filled by hand); queries make them.
+  bool one_sphere = true;  ///< One end's sphere holds the other: the hull is the larger sphere.
+  Vec3 u = Vec3::UnitY();  ///< The unit axis, bottom → top.
+  Real sin_phi = 0, cos_phi = 1;  ///< The side's outward normal in the (axial, radial) half-plane.
+  Real side_length = 0;    ///< Length of the side along its tangent line: |top − bottom|·cos φ.
+};
+}  // namespace detail
+
 /// A round shape placed in the world: what the closed-form queries need, computed once per
-/// (sub)step from the shape and its transform (rigid, or uniformly scaled).
+/// (sub)step from the shape and its transform (rigid, or uniformly scaled) by place_shape.
 struct PlacedShape {
   ShapeType type = ShapeType::kSphere;
   Vec3 bottom = Vec3::Zero();   ///< Sphere centre; the axis' bottom end; a plane's point.
@@ -92,6 +105,7 @@ struct PlacedShape {
   Vec3 normal = Vec3::UnitY();  ///< Plane normal.
   Real radius = 0;              ///< At the bottom end (the only one but for a tapered capsule).
   Real radius_top = 0;          ///< At the top end.
+  detail::TaperedCapsuleAxis tapered;  ///< A tapered capsule's axis terms (place_shape makes them).
 };
 PlacedShape place_shape(const ColliderShape& shape, const Transform& shape_to_world);
 

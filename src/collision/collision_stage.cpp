@@ -218,8 +218,6 @@ void CollisionStage::place_substep(Real alpha0, Real alpha1) {
     s.round_radius = std::max(s.end.radius, s.end.radius_top);
     s.axis = s.end.top - s.end.bottom;
     s.inv_axis2 = s.axis.squaredNorm() > 0 ? 1 / s.axis.squaredNorm() : Real(0);
-    if (s.end.type == ShapeType::kTaperedCapsule)
-      s.tapered = detail::tapered_capsule_axis(s.end.bottom, s.end.top, s.end.radius, s.end.radius_top);
     s.centre = s.t_end.translation();
     const Real angle = rotation_of(s.t_start).angularDistance(rotation_of(s.t_end));
     s.motion =
@@ -230,10 +228,7 @@ void CollisionStage::place_substep(Real alpha0, Real alpha1) {
 bool CollisionStage::contact_closed_form(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd,
                                          Vec3& target, Vec3& normal) const {
   const Sub& s = m_sub[k];
-  const PlacedShape& e = s.end;
-  const SurfaceDistance d1 = e.type == ShapeType::kTaperedCapsule
-                                 ? detail::distance_to_tapered_capsule(x1, e.bottom, e.top, e.radius, e.radius_top, s.tapered)
-                                 : distance_to(e, x1);
+  const SurfaceDistance d1 = distance_to(s.end, x1);
   if (ccd) {
     // Relative motion in the proxy's frame: did the particle pass through it this substep?
     const Vec3 l0 = s.inv_start * x0, l1 = s.inv_end * x1;

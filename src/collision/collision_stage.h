@@ -69,7 +69,6 @@ class CollisionStage {
     Real round_radius = 0;   // the larger end radius of a round shape
     Vec3 axis = Vec3::Zero();  // end.top - end.bottom, and 1 / its squared length (0 for a sphere)
     Real inv_axis2 = 0;
-    detail::TaperedCapsuleAxis tapered;  // of `end`, for a tapered capsule: the particle pass's queries
   };
   bool contact_closed_form(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd, Vec3& target,
                            Vec3& normal) const;

@@ -115,6 +115,7 @@ PlacedShape place_shape(const ColliderShape& shape, const Transform& t) {
   p.radius = shape.radius * scale;
   p.radius_top = shape.radius_top * scale;
   if (shape.type == ShapeType::kSphere) p.bottom = p.top = t.translation();
+  if (shape.type == ShapeType::kTaperedCapsule) p.tapered = detail::tapered_capsule_axis(p.bottom, p.top, p.radius, p.radius_top);
   if (shape.type == ShapeType::kPlane) {
     p.bottom = t.translation();
     p.normal = (t.linear() * Vec3::UnitY()).normalized();

@@ -248,13 +248,20 @@ class XpbdSolver : public Solver {
   template <bool kLambda>
   void project_distances(SVec3* x, JobSystem* jobs) {
     if (m_layout.constraints.empty()) return;  // x may be null
+    in_parts(jobs, [&](std::size_t first, std::size_t last) { project_runs<kLambda>(x, first, last); });
+  }
+
+  // runs(first, last) over the layout: the parts at once (on `jobs`, when it shares work), then
+  // the constraints between them.
+  template <class Runs>
+  void in_parts(JobSystem* jobs, const Runs& runs) {
     const std::vector<std::uint32_t>& part = m_layout.part_run_begin;
     const std::size_t parts = m_layout.part_count();
     if (parts > 1 && shares_work(jobs))
-      for_each_task(jobs, parts, [&](std::size_t p) { project_runs<kLambda>(x, part[p], part[p + 1]); });
+      for_each_task(jobs, parts, [&](std::size_t p) { runs(part[p], part[p + 1]); });
     else
-      project_runs<kLambda>(x, 0, part[parts]);
-    project_runs<kLambda>(x, part[parts], m_layout.run_begin.size() - 1);
+      runs(0, part[parts]);
+    runs(part[parts], m_layout.run_begin.size() - 1);
   }
 
   // Runs [first, last) in order.
@@ -359,41 +366,31 @@ class XpbdSolver : public Solver {
     return {static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z()), static_cast<float>(w)};
   }
 
-  // The passes of one substep on m_xf, in the layout's order (parts at once, then the seams), as
-  // project_distances does in double.
+  // The passes of one substep on m_xf, in the layout's order, as project_distances does in double.
   void project_float(int passes, JobSystem* jobs) {
-    if (passes > 1) std::fill(m_lambda_f.get(), m_lambda_f.get() + m_layout.constraints.size(), 0.0f);
-    const std::vector<std::uint32_t>& part = m_layout.part_run_begin;
-    const std::size_t parts = m_layout.part_count();
-    for (int it = 0; it < passes; ++it) {
-      const bool lambda = passes > 1;
-      if (parts > 1 && shares_work(jobs))
-        for_each_task(jobs, parts, [&](std::size_t p) { project_runs_f(lambda, part[p], part[p + 1]); });
-      else
-        project_runs_f(lambda, 0, part[parts]);
-      project_runs_f(lambda, part[parts], m_layout.run_begin.size() - 1);
+    if (passes == 1) {
+      in_parts(jobs, [&](std::size_t first, std::size_t last) { project_runs_f<false>(first, last); });
+      return;
     }
+    std::fill(m_lambda_f.get(), m_lambda_f.get() + m_layout.constraints.size(), 0.0f);
+    for (int it = 0; it < passes; ++it)
+      in_parts(jobs, [&](std::size_t first, std::size_t last) { project_runs_f<true>(first, last); });
   }
 
-  void project_runs_f(bool lambda, std::size_t first, std::size_t last) {
+  template <bool kLambda>
+  void project_runs_f(std::size_t first, std::size_t last) {
 #if defined(CLOTHSIM_AVX2_KERNELS)
     if (m_wide) {
-      if (lambda)
-        project_wide_f<true>(first, last);
-      else
-        project_wide_f<false>(first, last);
+      project_wide_f<kLambda>(first, last);
       return;
     }
 #endif
     for (std::size_t r = first; r < last; ++r) {
       const std::size_t end = m_layout.run_begin[r + 1];
-      const bool pinned = m_layout.run_kind[r] == kPinnedRun;
-      for (std::size_t i = m_layout.run_begin[r]; i < end; ++i) {
-        if (lambda)
-          pinned ? project_one_f<true, true>(m_xf.data(), i) : project_one_f<true, false>(m_xf.data(), i);
-        else
-          pinned ? project_one_f<false, true>(m_xf.data(), i) : project_one_f<false, false>(m_xf.data(), i);
-      }
+      if (m_layout.run_kind[r] == kPinnedRun)
+        for (std::size_t i = m_layout.run_begin[r]; i < end; ++i) project_one_f<kLambda, true>(m_xf.data(), i);
+      else
+        for (std::size_t i = m_layout.run_begin[r]; i < end; ++i) project_one_f<kLambda, false>(m_xf.data(), i);
     }
   }
 

@@ -40,18 +40,9 @@ inline SurfaceDistance distance_to_capsule(const Vec3& p, const Vec3& bottom, co
 
 namespace detail {
 
-/// The terms of a tapered capsule's query that depend on the shape alone. Made once per
-/// placement, they take two square roots and two divisions off each point query, with the same
-/// bits as making them per query.
-struct TaperedCapsuleAxis {
-  bool one_sphere = true;  ///< One end's sphere holds the other: the hull is the larger sphere.
-  Vec3 u = Vec3::UnitY();  ///< The unit axis, bottom → top.
-  Real sin_phi = 0, cos_phi = 1;  ///< The side's outward normal in the (axial, radial) half-plane.
-  Real side_length = 0;    ///< Length of the side along its tangent line: |top − bottom|·cos φ.
-};
-
 inline TaperedCapsuleAxis tapered_capsule_axis(const Vec3& bottom, const Vec3& top, Real ra, Real rb) {
   TaperedCapsuleAxis t;
+  t.made = true;
   const Vec3 ab = top - bottom;
   const Real d = ab.norm();
   if (d <= std::abs(ra - rb) || d < kDirectionEpsilon) return t;
@@ -97,6 +88,25 @@ inline SurfaceDistance distance_to_tapered_capsule(const Vec3& p, const Vec3& bo
                                              detail::tapered_capsule_axis(bottom, top, radius, radius_top));
 }
 
+namespace detail {
+
+/// A sphere around a placed shape, for a cheap test before its query: centred on the axis'
+/// middle; its radius is infinity for a plane and for the shapes without a closed form.
+inline Vec3 bounding_centre(const PlacedShape& s) { return Real(0.5) * (s.bottom + s.top); }
+inline Real bounding_radius(const PlacedShape& s) {
+  switch (s.type) {
+    case ShapeType::kSphere:
+    case ShapeType::kCapsule:
+    case ShapeType::kTaperedCapsule:
+    case ShapeType::kCylinder:
+      return Real(0.5) * (s.top - s.bottom).norm() + std::max(s.radius, s.radius_top);
+    default:
+      return std::numeric_limits<Real>::infinity();
+  }
+}
+
+}  // namespace detail
+
 inline SurfaceDistance distance_to_cylinder(const Vec3& p, const Vec3& bottom, const Vec3& top, Real radius) {
   const Vec3 &a = bottom, &b = top;
   const Vec3 ab = b - a;
@@ -129,7 +139,8 @@ inline SurfaceDistance distance_to(const PlacedShape& s, const Vec3& p) {
     case ShapeType::kCapsule:
       return distance_to_capsule(p, s.bottom, s.top, s.radius);
     case ShapeType::kTaperedCapsule:
-      return distance_to_tapered_capsule(p, s.bottom, s.top, s.radius, s.radius_top);
+      return s.tapered.made ? detail::distance_to_tapered_capsule(p, s.bottom, s.top, s.radius, s.radius_top, s.tapered)
+                            : distance_to_tapered_capsule(p, s.bottom, s.top, s.radius, s.radius_top);
     case ShapeType::kCylinder:
       return distance_to_cylinder(p, s.bottom, s.top, s.radius);
     case ShapeType::kPlane:
