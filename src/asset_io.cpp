@@ -350,6 +350,7 @@ bool use_saved_xpbd(const GarmentAsset& a, detail::SimulationAsset& cooked, cons
       stamp[s.a] = stamp[s.b] = static_cast<std::uint32_t>(run);
     }
   }
+  detail::derive_xpbd_part_members(a.network, cooked.tethers_independent, layout);
   cooked.xpbd_part.set(std::move(layout));
   return true;
 }

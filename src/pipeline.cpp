@@ -126,8 +126,8 @@ double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, bo
     if (!m.solver->converged) warnings |= kWarnSolverNotConverged;
     zone_end("clothsim.solve");
     zone_begin("clothsim.limits");
-    apply_limits(in, all(net.tethers.size()), all(m.cooked->limited.size()), a1, h, st);
-    clamped = std::max(clamped, clamp_speeds(in, all(nd), st));
+    apply_limits(in, m.solver->projected_tethers ? IndexRange{} : all(net.tethers.size()), all(m.cooked->limited.size()), a1, h_sim, st);
+    clamped = std::max(clamped, m.solver->clamped_speeds ? m.solver->speeds_clamped : clamp_speeds(in, all(nd), st));
     zone_end("clothsim.limits");
     if (collide) {
       const ProfileZone collide_zone("clothsim.collide");

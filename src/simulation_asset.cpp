@@ -121,7 +121,11 @@ bool matches(const SimulationAsset& c, const GarmentAsset& a) {
 }
 
 const XpbdLayout& SimulationAsset::xpbd(const SpringNetwork& net) const {
-  return xpbd_part.get([&] { return cook_xpbd_layout(net, springs); });
+  return xpbd_part.get([&] {
+    XpbdLayout layout = cook_xpbd_layout(net, springs);
+    derive_xpbd_part_members(net, tethers_independent, layout);
+    return layout;
+  });
 }
 
 const LdltPattern& SimulationAsset::fast_mass_spring(const SpringNetwork& net) const {

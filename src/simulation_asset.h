@@ -69,6 +69,15 @@ struct XpbdLayout {
   /// them. SpringNetworkSettings::solver_parts asks for the parts; 1 (the default) keeps one.
   std::vector<std::uint32_t> part_run_begin;
   std::size_t part_count() const { return part_run_begin.size() - 1; }
+  /// Per part, the dynamic particles it predicts before its runs and finishes after the pass
+  /// (velocity, tethers, speed clamp): part p has part_particles[part_particle_begin[p] ..
+  /// part_particle_begin[p + 1]), ascending. Every dynamic particle is in one part: the one whose
+  /// runs touch it, else the first. When the tethers are independent
+  /// (SimulationAsset::tethers_independent), the tethers of a part's particles, in order, likewise.
+  /// Derived from the runs (derive_xpbd_part_members), not saved.
+  std::vector<std::uint32_t> part_particles, part_particle_begin;
+  std::vector<Tether> part_tethers;
+  std::vector<std::uint32_t> part_tether_begin;
 };
 
 /// The fewest dynamic particles in a part of the XPBD layout (about 10 µs of one pass).
@@ -144,6 +153,8 @@ std::shared_ptr<SimulationAsset> cook_simulation_asset(const GarmentAsset& asset
 bool matches(const SimulationAsset& cooked, const GarmentAsset& asset);
 
 XpbdLayout cook_xpbd_layout(const SpringNetwork& net, const std::vector<Spring>& springs);
+/// Fills the layout's part members from its runs (a cooked or a loaded layout).
+void derive_xpbd_part_members(const SpringNetwork& net, bool tethers_independent, XpbdLayout& layout);
 /// With `perm` empty, computes the permutation (AMD); a loaded asset passes its saved one.
 LdltPattern cook_ldlt_pattern(const SpringNetwork& net, const std::vector<Spring>& springs, std::vector<int> perm = {});
 

@@ -53,6 +53,10 @@ class Solver {
   std::uint32_t iterations_run = 0;  ///< Of the last substep (CG / local-global), else 0.
   std::uint32_t refactors = 0;       ///< Numeric refactorisations in the last substep (fast mass-spring).
   bool converged = true;             ///< False when CG hit its cap above tolerance.
+  /// True when the last substep projected the tethers itself (and, with clamped_speeds, then
+  /// clamped the speeds, speeds_clamped of them): the limits stage skips what it did.
+  bool projected_tethers = false, clamped_speeds = false;
+  std::uint32_t speeds_clamped = 0;
 };
 
 /// A registered integrator's solver for one Garment.

@@ -10,6 +10,7 @@
 #include "detail/dihedral.h"
 #include "detail/simd_lanes.h"
 #include "solvers/solver.h"
+#include "stages/stages.h"
 
 namespace clothsim::detail {
 
@@ -138,6 +139,31 @@ XpbdLayout cook_xpbd_layout(const SpringNetwork& net, const std::vector<Spring>&
   return out;
 }
 
+void derive_xpbd_part_members(const SpringNetwork& net, bool tethers_independent, XpbdLayout& layout) {
+  const std::size_t nd = net.dynamic_count, parts = layout.part_count();
+  std::vector<std::uint32_t> owner(nd, 0);
+  for (std::size_t p = 0; p < parts; ++p)
+    for (std::uint32_t r = layout.part_run_begin[p]; r < layout.part_run_begin[p + 1]; ++r)
+      for (std::uint32_t i = layout.run_begin[r]; i < layout.run_begin[r + 1]; ++i)
+        for (std::uint32_t q : {layout.constraints[i].a, layout.constraints[i].b})
+          if (q < nd) owner[q] = static_cast<std::uint32_t>(p);
+  // Bucketed in ascending order: each part's particles and tethers keep the network's order.
+  layout.part_particle_begin.assign(parts + 1, 0);
+  for (std::size_t q = 0; q < nd; ++q) ++layout.part_particle_begin[owner[q] + 1];
+  for (std::size_t p = 0; p < parts; ++p) layout.part_particle_begin[p + 1] += layout.part_particle_begin[p];
+  layout.part_particles.resize(nd);
+  std::vector<std::uint32_t> next(layout.part_particle_begin.begin(), layout.part_particle_begin.end() - 1);
+  for (std::size_t q = 0; q < nd; ++q) layout.part_particles[next[owner[q]]++] = static_cast<std::uint32_t>(q);
+  layout.part_tethers.clear();
+  layout.part_tether_begin.assign(parts + 1, 0);
+  if (!tethers_independent) return;
+  for (std::size_t p = 0; p < parts; ++p) {
+    for (const Tether& t : net.tethers)
+      if (owner[t.particle] == p) layout.part_tethers.push_back(t);
+    layout.part_tether_begin[p + 1] = static_cast<std::uint32_t>(layout.part_tethers.size());
+  }
+}
+
 namespace {
 
 // A particle as the float passes read it: one aligned 16-byte load brings x, y, z and the
@@ -154,7 +180,8 @@ class XpbdSolver : public Solver {
         m_wide(avx2_kernels_available()),
         m_alpha(new SReal[layout.constraints.size()]),
         m_inv_denominator(new SReal[layout.constraints.size()]),
-        m_multipliers(layout.constraints.size() + net.dihedral.size()) {}
+        m_multipliers(layout.constraints.size() + net.dihedral.size()),
+        m_clamped(layout.part_count(), 0) {}
 
   // XPBD's multipliers are needed from a second pass on, or by dihedral bending (each substep
   // that uses them zeroes them first).
@@ -173,55 +200,130 @@ class XpbdSolver : public Solver {
     }
   }
 
+  // Each part's task predicts its particles and projects its runs' first pass; the constraints
+  // between parts and the further passes follow; then each part's task finishes its particles
+  // (velocity, tethers, speed clamp). A part's particles are touched by no other part's runs, so
+  // any number of threads gives the bits of one, and the particle loops are shared too.
   void substep(const SubstepContext& c) override {
     const SpringNetwork& net = *c.network;
     const SReal h = c.h;
-    const SReal damping_factor = 1 / (1 + c.settings->linear_damping * h);  // implicit, on the old velocity only
     m_kernels = c.settings->kernels;
     // The float passes need no hinge (dihedral bending stays in double) and a constraint.
     const bool in_float = m_kernels == KernelPath::kFloat && !m_xf.empty() && net.dihedral.empty() && !m_layout.constraints.empty();
-    if (in_float) {
-      // Float positions relative to a point of the cloth, not to the frame's origin: their
-      // resolution is then the garment's size × 6e-8 wherever the garment is.
-      const SVec3 origin = c.x_start[0];
-      // The predicted positions go to the float copies only: the passes start from those.
-      for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
-        c.v[p] = c.v[p] * damping_factor + h * external_acceleration(c, p);
-        m_xf[p] = to_float(c.x[p] + h * c.v[p] - origin, m_inv_mass[p]);
-      }
-      finish_kinematic(c);
-      for (std::size_t p = net.dynamic_count; p < m_xf.size(); ++p) m_xf[p] = to_float(c.x[p] - origin, m_inv_mass[p]);
-      prepare(h, c.settings->stiffness_scale);
-      project_float(c.settings->xpbd.passes, c.jobs);
-      const SReal inv_h = 1 / h;
-      for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
-        c.x[p] = origin + SVec3(m_xf[p].x, m_xf[p].y, m_xf[p].z);
-        c.v[p] = (c.x[p] - c.x_start[p]) * inv_h;
-      }
-      return;
-    }
-    for (std::uint32_t p = 0; p < net.dynamic_count; ++p) {
-      c.v[p] = c.v[p] * damping_factor + h * external_acceleration(c, p);
-      c.x[p] += h * c.v[p];
-    }
+    // The limits stage's tethers and speed clamp move into the last loop when they are
+    // independent per particle, and the clamp only when no other limit comes between them.
+    projected_tethers = c.cooked->tethers_independent;
+    clamped_speeds = projected_tethers && c.cooked->limited.empty();
     finish_kinematic(c);  // kinematic particles at their end targets while constraints are solved
-
+    // Float positions relative to a point of the cloth, not to the frame's origin: their
+    // resolution is then the garment's size × 6e-8 wherever the garment is.
+    const SVec3 origin = in_float ? c.x_start[0] : SVec3::Zero();
+    if (in_float)
+      for (std::size_t p = net.dynamic_count; p < m_xf.size(); ++p) m_xf[p] = to_float(c.x[p] - origin, m_inv_mass[p]);
     prepare(h, c.settings->stiffness_scale);
-    const int iterations = c.settings->xpbd.passes;
-    if (iterations == 1 && net.dihedral.empty()) {
-      project_distances<false>(c.x, c.jobs);  // small steps: λ is 0 at the start of the only pass
-    } else {
-      std::fill(m_lambda.get(), m_lambda.get() + m_multipliers, SReal(0));
-      for (int it = 0; it < iterations; ++it) {
-        project_distances<true>(c.x, c.jobs);
-        if (!net.dihedral.empty()) project_bending(net, c.x, h, c.settings->stiffness_scale);
-      }
+    const int passes = c.settings->xpbd.passes;
+    const bool lambda = passes > 1 || !net.dihedral.empty();  // small steps: else λ is 0 in the only pass
+    if (lambda) {
+      if (in_float)
+        std::fill(m_lambda_f.get(), m_lambda_f.get() + m_layout.constraints.size(), 0.0f);
+      else
+        std::fill(m_lambda.get(), m_lambda.get() + m_multipliers, SReal(0));
     }
-    const SReal inv_h = 1 / h;
-    for (std::uint32_t p = 0; p < net.dynamic_count; ++p) c.v[p] = (c.x[p] - c.x_start[p]) * inv_h;
+    const std::vector<std::uint32_t>& part_runs = m_layout.part_run_begin;
+    const std::size_t parts = m_layout.part_count();
+    for_each_part(c.jobs, [&](std::size_t p) {
+      predict(c, p, origin, in_float);
+      project_range(in_float, lambda, c.x, part_runs[p], part_runs[p + 1]);
+    });
+    project_range(in_float, lambda, c.x, part_runs[parts], m_layout.run_begin.size() - 1);
+    if (!net.dihedral.empty()) project_bending(net, c.x, h, c.settings->stiffness_scale);
+    for (int it = 1; it < passes; ++it) {
+      in_parts(c.jobs, [&](std::size_t first, std::size_t last) { project_range(in_float, true, c.x, first, last); });
+      if (!net.dihedral.empty()) project_bending(net, c.x, h, c.settings->stiffness_scale);
+    }
+    for_each_part(c.jobs, [&](std::size_t p) { m_clamped[p] = finish(c, p, origin, in_float); });
+    speeds_clamped = 0;
+    for (std::size_t p = 0; p < parts; ++p) speeds_clamped += m_clamped[p];
   }
 
  private:
+  // f(p) for every part: at once when there are parts and threads, else in turn.
+  template <class F>
+  void for_each_part(JobSystem* jobs, const F& f) {
+    for_each_task(m_layout.part_count() > 1 ? jobs : nullptr, m_layout.part_count(), f);
+  }
+
+  // The predicted positions of part p's particles (in float, the float copies only: the passes
+  // start from those).
+  void predict(const SubstepContext& c, std::size_t part, const SVec3& origin, bool in_float) {
+    const SReal h = c.h;
+    const SReal damping_factor = 1 / (1 + c.settings->linear_damping * h);  // implicit, on the old velocity only
+    const std::uint32_t* q = m_layout.part_particles.data();
+    const std::uint32_t first = m_layout.part_particle_begin[part], last = m_layout.part_particle_begin[part + 1];
+    SVec3* x = c.x;  // locals: through the context, every store would reload them
+    SVec3* v = c.v;
+    if (in_float) {
+      FloatParticle* xf = m_xf.data();
+      for (std::uint32_t k = first; k < last; ++k) {
+        const std::uint32_t p = q[k];
+        v[p] = v[p] * damping_factor + h * external_acceleration(c, p);
+        xf[p] = to_float(x[p] + h * v[p] - origin, m_inv_mass[p]);
+      }
+      return;
+    }
+    for (std::uint32_t k = first; k < last; ++k) {
+      const std::uint32_t p = q[k];
+      v[p] = v[p] * damping_factor + h * external_acceleration(c, p);
+      x[p] += h * v[p];
+    }
+  }
+
+  // Part p's particles after the passes: the velocity that took them there, then (when this
+  // solver does them) the tethers and the speed clamp. Returns how many speeds it clamped.
+  std::uint32_t finish(const SubstepContext& c, std::size_t part, const SVec3& origin, bool in_float) {
+    const SReal inv_h = 1 / c.h;
+    const SReal vmax = c.settings->max_speed;
+    const std::uint32_t* q = m_layout.part_particles.data();
+    const std::uint32_t first = m_layout.part_particle_begin[part], last = m_layout.part_particle_begin[part + 1];
+    const Tether* tethers = m_layout.part_tethers.data() + m_layout.part_tether_begin[part];
+    const std::size_t tether_count = m_layout.part_tether_begin[part + 1] - m_layout.part_tether_begin[part];
+    SVec3* x = c.x;
+    SVec3* v = c.v;
+    const SVec3* x_start = c.x_start;
+    std::uint32_t clamped = 0;
+    if (in_float) {
+      // In float, a tether moves the float copy; the velocity then includes its Δx/h.
+      if (projected_tethers) project_tethers_f(tethers, tether_count);
+      const FloatParticle* xf = m_xf.data();
+      for (std::uint32_t k = first; k < last; ++k) {
+        const std::uint32_t p = q[k];
+        x[p] = origin + SVec3(xf[p].x, xf[p].y, xf[p].z);
+        v[p] = (x[p] - x_start[p]) * inv_h;
+        if (clamped_speeds) clamped += clamp_speed(v[p], vmax);
+      }
+      return clamped;
+    }
+    // In double, the limits stage's order and arithmetic per particle: the same bits.
+    for (std::uint32_t k = first; k < last; ++k) {
+      const std::uint32_t p = q[k];
+      v[p] = (x[p] - x_start[p]) * inv_h;
+    }
+    if (projected_tethers) project_tethers(tethers, tether_count, m_wide && m_kernels != KernelPath::kScalar, inv_h, x, v);
+    if (clamped_speeds)
+      for (std::uint32_t k = first; k < last; ++k) clamped += clamp_speed(v[q[k]], vmax);
+    return clamped;
+  }
+
+  // One Gauss–Seidel pass over runs [first, last) in the kernel path's precision; with lambda,
+  // XPBD's accumulated multipliers (without: every λ is 0, as in the first pass of a substep).
+  void project_range(bool in_float, bool lambda, SVec3* x, std::size_t first, std::size_t last) {
+    if (m_layout.constraints.empty()) return;  // x may be null
+    if (in_float)
+      lambda ? project_runs_f<true>(first, last) : project_runs_f<false>(first, last);
+    else
+      lambda ? project_runs<true>(x, first, last) : project_runs<false>(x, first, last);
+  }
+
   // α̃ = α / h² and 1 / (w_a + w_b + α̃) per constraint, recomputed only when h or the scale changes.
   void prepare(SReal h, Real scale) {
     if (h == m_prepared_h && scale == m_prepared_scale) return;
@@ -239,16 +341,6 @@ class XpbdSolver : public Solver {
       }
     m_prepared_h = h;
     m_prepared_scale = scale;
-  }
-
-  // One Gauss–Seidel pass over the distance constraints; with kLambda, XPBD's accumulated
-  // multipliers (without: every λ is 0, as in the first pass of a substep). The parts share no
-  // written particle, so projecting them at once gives the bits of projecting them in turn; the
-  // constraints between parts follow.
-  template <bool kLambda>
-  void project_distances(SVec3* x, JobSystem* jobs) {
-    if (m_layout.constraints.empty()) return;  // x may be null
-    in_parts(jobs, [&](std::size_t first, std::size_t last) { project_runs<kLambda>(x, first, last); });
   }
 
   // runs(first, last) over the layout: the parts at once (on `jobs`, when it shares work), then
@@ -366,15 +458,27 @@ class XpbdSolver : public Solver {
     return {static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z()), static_cast<float>(w)};
   }
 
-  // The passes of one substep on m_xf, in the layout's order, as project_distances does in double.
-  void project_float(int passes, JobSystem* jobs) {
-    if (passes == 1) {
-      in_parts(jobs, [&](std::size_t first, std::size_t last) { project_runs_f<false>(first, last); });
-      return;
+  // Tethers [0, count) on the float copies, in float: the limits stage's arithmetic, with no
+  // velocity to change (the velocity loop after them makes it). Eight at a time with AVX2, the
+  // same bits. Only for independent tethers: a batch's particles differ and no anchor is written.
+  void project_tethers_f(const Tether* tether, std::size_t count) {
+    FloatParticle* x = m_xf.data();
+    std::size_t k = 0;
+#if defined(CLOTHSIM_AVX2_KERNELS)
+    if (m_wide) k = project_tethers_wide_f(tether, count);
+#endif
+    for (; k < count; ++k) {
+      const Tether& t = tether[k];
+      FloatParticle& p = x[t.particle];
+      const FloatParticle& a = x[t.anchor];
+      const float dx = p.x - a.x, dy = p.y - a.y, dz = p.z - a.z;
+      const float l2 = (dx * dx + dy * dy) + dz * dz, max_l = static_cast<float>(t.max_length);
+      if (l2 <= max_l * max_l) continue;
+      const float s = max_l / std::sqrt(l2);
+      p.x = a.x + dx * s;
+      p.y = a.y + dy * s;
+      p.z = a.z + dz * s;
     }
-    std::fill(m_lambda_f.get(), m_lambda_f.get() + m_layout.constraints.size(), 0.0f);
-    for (int it = 0; it < passes; ++it)
-      in_parts(jobs, [&](std::size_t first, std::size_t last) { project_runs_f<true>(first, last); });
   }
 
   template <bool kLambda>
@@ -446,6 +550,35 @@ class XpbdSolver : public Solver {
       _mm_store_ps(&p[j]->x, _mm256_castps256_ps128(r[j]));
       _mm_store_ps(&p[j + 4]->x, _mm256_extractf128_ps(r[j], 1));
     }
+  }
+
+  // Tethers eight at a time (project_tethers_f lane by lane); returns where it stopped.
+  __attribute__((target("avx2"))) std::size_t project_tethers_wide_f(const Tether* t, std::size_t count) {
+    FloatParticle* x = m_xf.data();
+    std::size_t k = 0;
+    for (; k + 8 <= count; k += 8, t += 8) {
+      FloatParticle* pp[8];
+      FloatParticle* pa[8];
+      alignas(32) float max_length[8];
+      for (int j = 0; j < 8; ++j) {
+        pp[j] = x + t[j].particle;
+        pa[j] = x + t[j].anchor;
+        max_length[j] = static_cast<float>(t[j].max_length);
+      }
+      __m256 xp, yp, zp, wp, xa, ya, za, wa;
+      load_lanes_f(pp, xp, yp, zp, wp);
+      load_lanes_f(pa, xa, ya, za, wa);
+      const __m256 dx = _mm256_sub_ps(xp, xa), dy = _mm256_sub_ps(yp, ya), dz = _mm256_sub_ps(zp, za);
+      const __m256 l2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz));
+      const __m256 max_l = _mm256_load_ps(max_length);
+      const __m256 stretched = _mm256_cmp_ps(l2, _mm256_mul_ps(max_l, max_l), _CMP_NLE_UQ);  // not l2 <= max²
+      if (_mm256_movemask_ps(stretched) == 0) continue;
+      const __m256 s = _mm256_div_ps(max_l, _mm256_sqrt_ps(l2));
+      store_lanes_f(pp, _mm256_blendv_ps(xp, _mm256_add_ps(xa, _mm256_mul_ps(dx, s)), stretched),
+                    _mm256_blendv_ps(yp, _mm256_add_ps(ya, _mm256_mul_ps(dy, s)), stretched),
+                    _mm256_blendv_ps(zp, _mm256_add_ps(za, _mm256_mul_ps(dz, s)), stretched), wp);
+    }
+    return k;
   }
 
   // Eight constraints of an independent run at a time, the rest one by one.
@@ -570,6 +703,7 @@ class XpbdSolver : public Solver {
   std::unique_ptr<SReal[]> m_alpha, m_inv_denominator;
   std::size_t m_multipliers = 0;  // constraints + hinges
   std::unique_ptr<SReal[]> m_lambda;  // null until configure() needs it
+  std::vector<std::uint32_t> m_clamped;  // per part, the speeds its last loop clamped
   SReal m_prepared_h = -1;
   Real m_prepared_scale = -1;
   // KernelPath::kFloat (empty until configure() asks for it): positions, and per constraint its

@@ -69,27 +69,32 @@ __attribute__((target("avx2"))) std::size_t project_tethers_wide(const Tether* t
 }  // namespace
 #endif
 
-void apply_limits(const StageInput& in, IndexRange tethers, IndexRange limited, Real alpha, Real h, SimulationState& state) {
+void project_tethers(const Tether* tether, std::size_t count, bool wide, SReal inv_h, SVec3* x, SVec3* v) {
+  std::size_t k = 0;
+#if defined(CLOTHSIM_AVX2_KERNELS)
+  if (wide && count >= 4) k = project_tethers_wide(tether, 0, count, inv_h, x[0].data(), v[0].data());  // x is null without particles
+#else
+  (void)wide;
+#endif
+  for (; k < count; ++k) {
+    const Tether& t = tether[k];
+    const SVec3 d = x[t.particle] - x[t.anchor];
+    const SReal l2 = d.squaredNorm(), max_l = t.max_length;
+    if (l2 <= max_l * max_l) continue;
+    const SVec3 target = x[t.anchor] + d * (max_l / std::sqrt(l2));
+    v[t.particle] += (target - x[t.particle]) * inv_h;
+    x[t.particle] = target;
+  }
+}
+
+void apply_limits(const StageInput& in, IndexRange tethers, IndexRange limited, Real alpha, SReal h, SimulationState& state) {
   const SpringNetwork& n = in.asset.network;
   const RegionMap& r = in.asset.regions;
-  const SReal inv_h = 1 / SReal(h);
+  const SReal inv_h = 1 / h;
   SVec3* x = state.x.data();  // locals: through the vectors, every store would reload them
   SVec3* v = state.v.data();
-  const Tether* tether = n.tethers.data();
-  std::size_t first = tethers.begin;
-#if defined(CLOTHSIM_AVX2_KERNELS)
-  if (in.wide_kernels && in.cooked.tethers_independent && tethers.end - first >= 4)  // x is null without particles
-    first = project_tethers_wide(tether, first, tethers.end, inv_h, x[0].data(), v[0].data());
-#endif
-  for (std::size_t k = first; k < tethers.end; ++k) {
-      const Tether& t = tether[k];
-      const SVec3 d = x[t.particle] - x[t.anchor];
-      const SReal l2 = d.squaredNorm(), max_l = t.max_length;
-      if (l2 <= max_l * max_l) continue;
-      const SVec3 target = x[t.anchor] + d * (max_l / std::sqrt(l2));
-      v[t.particle] += (target - x[t.particle]) * inv_h;
-      x[t.particle] = target;
-    }
+  project_tethers(n.tethers.data() + tethers.begin, tethers.end - tethers.begin, in.wide_kernels && in.cooked.tethers_independent,
+                  inv_h, x, v);
   for (std::size_t k = limited.begin; k < limited.end; ++k) {
     const std::uint32_t p = in.cooked.limited[k];
     const std::uint32_t vtx = n.particle_vertex[p];
@@ -119,15 +124,9 @@ void apply_limits(const StageInput& in, IndexRange tethers, IndexRange limited, 
 
 std::uint32_t clamp_speeds(const StageInput& in, IndexRange particles, SimulationState& state) {
   std::uint32_t clamped = 0;
-  const SReal vmax = in.settings.max_speed, vmax2 = vmax * vmax;
+  const SReal vmax = in.settings.max_speed;
   SVec3* v = state.v.data();  // a local: through the vector, every store would reload it
-  for (std::size_t p = particles.begin; p < particles.end; ++p) {
-    const SReal s2 = v[p].squaredNorm();
-    if (s2 > vmax2) {
-      v[p] *= vmax / std::sqrt(s2);
-      ++clamped;
-    }
-  }
+  for (std::size_t p = particles.begin; p < particles.end; ++p) clamped += clamp_speed(v[p], vmax);
   return clamped;
 }
 

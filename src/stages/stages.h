@@ -8,6 +8,7 @@
 // that they can be split across threads. No stage allocates.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 
 #include "clothsim/garment.h"
@@ -58,7 +59,19 @@ void external_accelerations(const StageInput& in, const WindField& wind, Real t,
 
 // --- limits.cpp ------------------------------------------------------------------------------
 /// Tethers, max distance and backstop at frame fraction `alpha`; a projection Δx changes v by Δx/h.
-void apply_limits(const StageInput& in, IndexRange tethers, IndexRange limited, Real alpha, Real h, SimulationState& state);
+void apply_limits(const StageInput& in, IndexRange tethers, IndexRange limited, Real alpha, SReal h, SimulationState& state);
+/// Tethers [0, count): a particle farther than max_length from its anchor is put back at that
+/// distance, and its velocity changed by Δx/h. `wide` (AVX2, four at a time, the same bits) only
+/// for independent tethers (SimulationAsset::tethers_independent).
+void project_tethers(const Tether* tethers, std::size_t count, bool wide, SReal inv_h, SVec3* x, SVec3* v);
+/// A speed above vmax scaled down to it; true when it was. Shared by the limits stage and the
+/// solvers that clamp in their own last loop, so both give the same bits.
+inline bool clamp_speed(SVec3& v, SReal vmax) {
+  const SReal s2 = v.squaredNorm();
+  if (!(s2 > vmax * vmax)) return false;
+  v *= vmax / std::sqrt(s2);
+  return true;
+}
 /// Clamps speeds to max_speed; returns how many particles it clamped.
 std::uint32_t clamp_speeds(const StageInput& in, IndexRange particles, SimulationState& state);
 /// False when a particle left the library's range (non-finite, or beyond what float output holds).
