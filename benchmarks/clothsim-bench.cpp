@@ -225,17 +225,22 @@ RunOutput run_clothsim(const scenes::Scene& scene, const GarmentSettings& settin
   return out;
 }
 
+double trivial_parallel_seconds(JobSystem& pool, int tasks);
+
 // One row per entry of `jobs` (null: the calling thread only), the runs alternating per repeat
-// so that every row sees the machine in the same state.
+// so that every row sees the machine in the same state. With a second entry, `trivial_speedup`
+// is what a trivially parallel loop got from its threads, measured after each repeat.
 std::vector<Row> measure_clothsim(const scenes::Scene& scene, const Config& c, const Options& o, const Snapshots* reference,
-                                  const std::vector<JobSystem*>& jobs) {
+                                  const std::vector<JobSystem*>& jobs, double* trivial_speedup = nullptr) {
   GarmentSettings s = scene.settings;
   s.integrator = c.integrator;
   s.substeps = c.substeps;
   set_iterations(s, c.iterations);
   std::vector<std::vector<double>> times(jobs.size());
   std::vector<Row> rows(jobs.size());
-  for (int r = 0; r < o.repeats; ++r)
+  SerialJobSystem serial;
+  std::vector<double> trivial_1, trivial_n;
+  for (int r = 0; r < o.repeats; ++r) {
     for (std::size_t j = 0; j < jobs.size(); ++j) {
       RunOutput out = run_clothsim(scene, s, o, r == 0, jobs[j]);
       times[j].push_back(out.us_per_frame);
@@ -243,6 +248,13 @@ std::vector<Row> measure_clothsim(const scenes::Scene& scene, const Config& c, c
       rows[j] = out.metrics;
       if (reference != nullptr) rows[j].rms_error_m = rms_error(out.snapshots, *reference);
     }
+    if (trivial_speedup != nullptr && jobs.size() > 1 && jobs[1] != nullptr) {
+      const int tasks = 4 * static_cast<int>(jobs[1]->thread_count());
+      trivial_1.push_back(trivial_parallel_seconds(serial, tasks));
+      trivial_n.push_back(trivial_parallel_seconds(*jobs[1], tasks));
+    }
+  }
+  if (!trivial_1.empty()) *trivial_speedup = median(trivial_1) / median(trivial_n);
   for (std::size_t j = 0; j < jobs.size(); ++j) {
     Row& row = rows[j];
     row.engine = "clothsim";
@@ -596,7 +608,8 @@ int main(int argc, char** argv) {
       const Snapshots reference = run_clothsim(scene, ref, o, true).snapshots;
       for (Integrator integrator : integrators)
         for (const Config& c : chosen_configs(integrator, scene, substeps, iterations)) {
-          const std::vector<Row> rows = measure_clothsim(scene, c, o, &reference, jobs);
+          double trivial_speedup = 0;
+          const std::vector<Row> rows = measure_clothsim(scene, c, o, &reference, jobs, &trivial_speedup);
           for (const Row& row : rows) print_row(row);
           const Row& row = rows.front();
           combined = mix(combined, row.hash);
@@ -604,9 +617,9 @@ int main(int argc, char** argv) {
           ++clothsim_rows;
           if (rows.size() > 1) {
             const bool same = rows[1].hash == row.hash;
-            std::fprintf(stderr, "clothsim-bench: %s %s %dx%d: %d threads (%s) %.2fx as fast as 1%s\n", name.c_str(), row.integrator.c_str(),
-                         row.substeps, row.iterations, rows[1].threads, job_system.c_str(), row.us_median / rows[1].us_median,
-                         same ? ", the same hash" : ", HASHES DIFFER");
+            std::fprintf(stderr, "clothsim-bench: %s %s %dx%d: %d threads (%s) %.2fx as fast as 1 (a trivially parallel loop: %.2fx)%s\n",
+                         name.c_str(), row.integrator.c_str(), row.substeps, row.iterations, rows[1].threads, job_system.c_str(),
+                         row.us_median / rows[1].us_median, trivial_speedup, same ? ", the same hash" : ", HASHES DIFFER");
             if (!same) threads_differ = true;
           }
         }

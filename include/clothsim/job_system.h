@@ -33,8 +33,11 @@ class SerialJobSystem final : public JobSystem {
   void parallel_for(std::size_t count, TaskFunction task, void* context) override;
 };
 
-/// `threads − 1` worker threads started once, plus the caller. Tasks are claimed one at a time
-/// from a shared counter, so uneven tasks balance themselves. Between batches a worker spins for
+/// `threads − 1` worker threads started once, plus the caller. Thread k (the caller is 0) first
+/// runs task k, so a batch of one task per thread puts the same work on the same thread every
+/// time and its data stays in that core's cache; the other tasks are claimed one at a time from
+/// a shared counter, so uneven tasks balance themselves, and a thread's own task not yet started
+/// when the others run out is taken by whichever thread is free. Between batches a worker spins for
 /// up to 200 µs (the batches of one step come microseconds apart), then sleeps. parallel_for is
 /// not re-entrant (a task must not call it on the same pool); calls from several threads take turns.
 class ThreadPool final : public JobSystem {

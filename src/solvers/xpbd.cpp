@@ -223,19 +223,16 @@ class XpbdSolver : public Solver {
     prepare(h, c.settings->stiffness_scale);
     const int passes = c.settings->xpbd.passes;
     const bool lambda = passes > 1 || !net.dihedral.empty();  // small steps: else λ is 0 in the only pass
-    if (lambda) {
-      if (in_float)
-        std::fill(m_lambda_f.get(), m_lambda_f.get() + m_layout.constraints.size(), 0.0f);
-      else
-        std::fill(m_lambda.get(), m_lambda.get() + m_multipliers, SReal(0));
-    }
     const std::vector<std::uint32_t>& part_runs = m_layout.part_run_begin;
+    const std::vector<std::uint32_t>& runs = m_layout.run_begin;
     const std::size_t parts = m_layout.part_count();
+    if (lambda) zero_multipliers(in_float, runs[part_runs[parts]], m_multipliers);  // the seams' and the hinges'
     for_each_part(c.jobs, [&](std::size_t p) {
+      if (lambda) zero_multipliers(in_float, runs[part_runs[p]], runs[part_runs[p + 1]]);
       predict(c, p, origin, in_float);
       project_range(in_float, lambda, c.x, part_runs[p], part_runs[p + 1]);
     });
-    project_range(in_float, lambda, c.x, part_runs[parts], m_layout.run_begin.size() - 1);
+    project_range(in_float, lambda, c.x, part_runs[parts], runs.size() - 1);
     if (!net.dihedral.empty()) project_bending(net, c.x, h, c.settings->stiffness_scale);
     for (int it = 1; it < passes; ++it) {
       in_parts(c.jobs, [&](std::size_t first, std::size_t last) { project_range(in_float, true, c.x, first, last); });
@@ -247,10 +244,25 @@ class XpbdSolver : public Solver {
   }
 
  private:
-  // f(p) for every part: at once when there are parts and threads, else in turn.
+  // f(p) for every part: with threads, one task per thread, each a fixed share of the parts (on
+  // the ThreadPool, the same thread every time, so a part's particles stay in one core's cache);
+  // else in turn.
   template <class F>
   void for_each_part(JobSystem* jobs, const F& f) {
-    for_each_task(m_layout.part_count() > 1 ? jobs : nullptr, m_layout.part_count(), f);
+    const std::size_t parts = m_layout.part_count();
+    const std::size_t tasks = parts > 1 && shares_work(jobs) ? std::min<std::size_t>(parts, jobs->thread_count()) : 1;
+    for_each_task(jobs, tasks, [&](std::size_t t) {
+      for (std::size_t p = t * parts / tasks; p < (t + 1) * parts / tasks; ++p) f(p);
+    });
+  }
+
+  // λ = 0 for multipliers [first, last) (constraints in layout order, then hinges; in float,
+  // constraints only).
+  void zero_multipliers(bool in_float, std::size_t first, std::size_t last) {
+    if (in_float)
+      std::fill(m_lambda_f.get() + first, m_lambda_f.get() + std::min(last, m_layout.constraints.size()), 0.0f);
+    else
+      std::fill(m_lambda.get() + first, m_lambda.get() + last, SReal(0));
   }
 
   // The predicted positions of part p's particles (in float, the float copies only: the passes
@@ -343,17 +355,13 @@ class XpbdSolver : public Solver {
     m_prepared_scale = scale;
   }
 
-  // runs(first, last) over the layout: the parts at once (on `jobs`, when it shares work), then
-  // the constraints between them.
+  // runs(first, last) over the layout: the parts (at once, with threads), then the constraints
+  // between them.
   template <class Runs>
   void in_parts(JobSystem* jobs, const Runs& runs) {
     const std::vector<std::uint32_t>& part = m_layout.part_run_begin;
-    const std::size_t parts = m_layout.part_count();
-    if (parts > 1 && shares_work(jobs))
-      for_each_task(jobs, parts, [&](std::size_t p) { runs(part[p], part[p + 1]); });
-    else
-      runs(0, part[parts]);
-    runs(part[parts], m_layout.run_begin.size() - 1);
+    for_each_part(jobs, [&](std::size_t p) { runs(part[p], part[p + 1]); });
+    runs(part[m_layout.part_count()], m_layout.run_begin.size() - 1);
   }
 
   // Runs [first, last) in order.
