@@ -261,6 +261,40 @@ TEST(Parts, OneGarmentGetsTheSameBitsForAnyThreadCountAndJobSystem) {
     }
 }
 
+// Every scene stepped alone with a job system (its pass in four parts where it has the particles
+// for them: the 64² and 128² flags; elsewhere the shared loops are skinning and output): the
+// bits of stepping it without one, for 1 to 4 threads on every job system.
+TEST(Parts, EverySceneGetsTheSameBitsForAnyThreadCountAndJobSystem) {
+  scenes::SceneOverrides in_parts;
+  in_parts.solver_parts = 4;
+  for (const std::string& name : scenes::scene_names()) {
+    auto scene = scenes::make_scene(name, in_parts);
+    ASSERT_TRUE(scene.ok()) << name;
+    const auto hash = [&](JobSystem* jobs) {
+      auto g = Garment::create(scene->asset, scene->settings);
+      EXPECT_TRUE(g.ok()) << name;
+      Pose pose;
+      for (int f = 1; f <= 6; ++f) {
+        scene->pose_at(double(f) / scene->fps, pose);
+        const StepResult r = jobs ? g->step(pose, Real(1) / scene->fps, *jobs) : g->step(pose, Real(1) / scene->fps);
+        EXPECT_TRUE(r.ok()) << name;
+      }
+      return hash_positions(g->positions());
+    };
+    const std::uint64_t reference = hash(nullptr);
+    for (int threads : {1, 2, 3, 4}) {
+      ThreadPool pool(threads);
+      EXPECT_EQ(hash(&pool), reference) << name << ", " << threads << " threads";
+      ShuffledJobSystem shuffled(threads, 41u + unsigned(threads));
+      EXPECT_EQ(hash(&shuffled), reference) << name << ", " << threads << " shuffled threads";
+#ifdef CLOTHSIM_HAVE_TBB
+      TbbJobSystem tbb(threads);
+      EXPECT_EQ(hash(&tbb), reference) << name << ", " << threads << " TBB threads";
+#endif
+    }
+  }
+}
+
 // The parts change the Gauss–Seidel order (the seams are projected after the parts), so the
 // result differs from the whole pass; one part is the whole pass, whatever the job system.
 TEST(Parts, OnePartIsTheWholePassAndMorePartsAnotherOrder) {
