@@ -130,9 +130,6 @@ else()
   target_sources(clothsim PRIVATE src/io/no_import.cpp)
 endif()
 clothsim_warnings(clothsim)
-# The SIMD kernels give the scalar kernels' bits only if no multiply and add are fused into one
-# rounding: GCC contracts even intrinsics in functions built for AVX-512, which implies FMA.
-target_compile_options(clothsim PRIVATE $<$<OR:$<CXX_COMPILER_ID:GNU>,$<CXX_COMPILER_ID:Clang>>:-ffp-contract=off>)
 if(CLOTHSIM_ENABLE_ASSERTS)
   target_compile_definitions(clothsim PUBLIC CLOTHSIM_ENABLE_ASSERTS)
 endif()

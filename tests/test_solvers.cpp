@@ -275,28 +275,23 @@ TEST(Xpbd, WidePassesGiveTheirScalarPassesBits) {
       s.substeps = 2;
       s.xpbd.passes = iterations;
       s.kernels = kernels;
-      // The scalar pass, the widest this CPU runs, and (in float, where AVX-512 is the widest)
-      // AVX2 alone.
-      const char* const turned_off[] = {"CLOTHSIM_NO_AVX2", nullptr, "CLOTHSIM_NO_AVX512"};
-      std::vector<Vec3> out[3];
-      for (int k = 0; k < (kernels == KernelPath::kFloat ? 3 : 2); ++k) {
-        if (turned_off[k]) setenv(turned_off[k], "1", 1);
+      std::vector<Vec3> out[2];
+      for (int scalar = 0; scalar < 2; ++scalar) {
+        if (scalar) setenv("CLOTHSIM_NO_AVX2", "1", 1);
         auto garment = Garment::create(scene->asset, s);
-        if (turned_off[k]) unsetenv(turned_off[k]);
+        unsetenv("CLOTHSIM_NO_AVX2");
         ASSERT_TRUE(garment.ok()) << garment.message();
         Pose pose;
         for (int f = 0; f < 120; ++f) {
           scene->pose_at(double(f + 1) / scene->fps, pose);
           ASSERT_TRUE(garment->step(pose, 1 / scene->fps).ok());
         }
-        out[k].assign(garment->positions().begin(), garment->positions().end());
-        if (k == 0) continue;
-        ASSERT_EQ(out[0].size(), out[k].size());
-        std::size_t differing = 0;
-        for (std::size_t v = 0; v < out[0].size(); ++v) differing += out[0][v] == out[k][v] ? 0 : 1;
-        EXPECT_EQ(differing, 0u) << iterations << " iterations" << (kernels == KernelPath::kFloat ? ", float" : "")
-                                 << (turned_off[k] ? ", without AVX-512" : "");
+        out[scalar].assign(garment->positions().begin(), garment->positions().end());
       }
+      ASSERT_EQ(out[0].size(), out[1].size());
+      std::size_t differing = 0;
+      for (std::size_t v = 0; v < out[0].size(); ++v) differing += out[0][v] == out[1][v] ? 0 : 1;
+      EXPECT_EQ(differing, 0u) << iterations << " iterations" << (kernels == KernelPath::kFloat ? ", float" : "");
     }
 }
 

@@ -54,12 +54,11 @@ const IntegratorInfo* integrator_info(Integrator integrator);
 enum class KernelPath {
   kAuto,    ///< The widest kernels this CPU runs (AVX2 on x86-64), unless CLOTHSIM_NO_AVX2 is set.
   kScalar,  ///< The scalar reference kernels.
-  /// XPBD's constraint passes and tethers on float positions (relative to a point of the cloth,
-  /// so the same resolution anywhere), sixteen constraints at a time with AVX-512, eight with AVX2;
-  /// the state stays double between substeps. Faster, and not the reference's bits: within the
-  /// tolerances of tests/test_solvers.cpp's Xpbd.FloatPasses* and Origin.* tests. Its AVX-512, AVX2
-  /// and scalar float kernels give the same bits (CLOTHSIM_NO_AVX512 turns off the first alone).
-  /// Other integrators, and XPBD with dihedral bending, run as kAuto.
+  /// XPBD's constraint passes on float positions (relative to a point of the cloth, so the same
+  /// resolution anywhere), eight constraints at a time with AVX2; the state stays double between
+  /// substeps. Faster, and not the reference's bits: within the tolerances of tests/test_solvers.cpp's
+  /// Xpbd.FloatPasses* and Origin.* tests. Its AVX2 and scalar float kernels give the same bits. Other
+  /// integrators, and XPBD with dihedral bending, run as kAuto.
   kFloat,
 };
 

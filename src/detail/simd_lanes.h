@@ -9,12 +9,7 @@
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define CLOTHSIM_AVX2_KERNELS 1
-// GCC 12's AVX-512 intrinsics pass an undefined vector through masked builtins, which
-// -Wmaybe-uninitialized takes for a read of it (GCC bug 105593): not ours to fix.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <immintrin.h>
-#pragma GCC diagnostic pop
 #endif
 
 namespace clothsim::detail {
@@ -23,16 +18,6 @@ namespace clothsim::detail {
 inline bool avx2_kernels_available() {
 #if defined(CLOTHSIM_AVX2_KERNELS)
   return __builtin_cpu_supports("avx2") && std::getenv("CLOTHSIM_NO_AVX2") == nullptr;
-#else
-  return false;
-#endif
-}
-
-/// Whether the AVX-512 float pass runs on this CPU (AVX-512F, and the AVX2 kernels on);
-/// CLOTHSIM_NO_AVX512 (any value) turns it off alone.
-inline bool avx512_kernels_available() {
-#if defined(CLOTHSIM_AVX2_KERNELS)
-  return avx2_kernels_available() && __builtin_cpu_supports("avx512f") && std::getenv("CLOTHSIM_NO_AVX512") == nullptr;
 #else
   return false;
 #endif

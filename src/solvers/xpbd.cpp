@@ -178,7 +178,6 @@ class XpbdSolver : public Solver {
   XpbdSolver(const SpringNetwork& net, const XpbdLayout& layout)
       : m_layout(layout),
         m_wide(avx2_kernels_available()),
-        m_wide16(avx512_kernels_available()),
         m_alpha(new SReal[layout.constraints.size()]),
         m_inv_denominator(new SReal[layout.constraints.size()]),
         m_multipliers(layout.constraints.size() + net.dihedral.size()),
@@ -493,10 +492,6 @@ class XpbdSolver : public Solver {
   template <bool kLambda>
   void project_runs_f(std::size_t first, std::size_t last) {
 #if defined(CLOTHSIM_AVX2_KERNELS)
-    if (m_wide16) {
-      project_wide16_f<kLambda>(first, last);
-      return;
-    }
     if (m_wide) {
       project_wide_f<kLambda>(first, last);
       return;
@@ -594,153 +589,61 @@ class XpbdSolver : public Solver {
     return k;
   }
 
-  // Eight constraints of an independent run at a time, then four, the rest one by one.
+  // Eight constraints of an independent run at a time, the rest one by one.
   template <bool kLambda>
   __attribute__((target("avx2"))) void project_wide_f(std::size_t first, std::size_t last) {
-    for (std::size_t r = first; r < last; ++r) {
-      std::size_t i = m_layout.run_begin[r];
-      const std::size_t end = m_layout.run_begin[r + 1];
-      if (m_layout.run_kind[r] == kIndependentRun)
-        for (; i + 8 <= end; i += 8) project_eight_f<kLambda>(i);
-      project_run_tail_f<kLambda>(r, i);
-    }
-  }
-
-  // Run r from i on, after its wide blocks: four of its last seven at once (runs are short on a
-  // small garment: a seventh of the character's constraints are in tails of eight), the rest
-  // one by one.
-  template <bool kLambda>
-  __attribute__((target("avx2"))) void project_run_tail_f(std::size_t r, std::size_t i) {
-    FloatParticle* x = m_xf.data();
-    const std::size_t end = m_layout.run_begin[r + 1];
-    const std::uint8_t run_kind = m_layout.run_kind[r];
-    if (run_kind == kIndependentRun && i + 4 <= end) {
-      if (!project_four_f<kLambda>(x, i))
-        for (std::size_t j = i; j < i + 4; ++j) project_one_f<kLambda, false>(x, j);
-      i += 4;
-    }
-    if (run_kind == kPinnedRun)
-      for (; i < end; ++i) project_one_f<kLambda, true>(x, i);
-    else
-      for (; i < end; ++i) project_one_f<kLambda, false>(x, i);
-  }
-
-  // Constraints i..i+7 of an independent run as eight AVX2 lanes, the operations of
-  // project_one_f; a degenerate one among them sends all eight one by one.
-  template <bool kLambda>
-  __attribute__((target("avx2"))) void project_eight_f(std::size_t i) {
-    // Every array through a local pointer: the intrinsic stores may alias anything.
-    FloatParticle* x = m_xf.data();
-    const DistanceConstraint* k = m_layout.constraints.data() + i;
-    float* lambda = m_lambda_f.get() + i;
-    FloatParticle* pa[8];
-    FloatParticle* pb[8];
-    for (int j = 0; j < 8; ++j) {
-      pa[j] = x + k[j].a;
-      pb[j] = x + k[j].b;
-    }
-    __m256 xa, ya, za, wa, xb, yb, zb, wb;
-    load_lanes_f(pa, xa, ya, za, wa);
-    load_lanes_f(pb, xb, yb, zb, wb);
-    const __m256 dx = _mm256_sub_ps(xb, xa), dy = _mm256_sub_ps(yb, ya), dz = _mm256_sub_ps(zb, za);
-    const __m256 l2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz));
-    if (_mm256_movemask_ps(_mm256_cmp_ps(l2, _mm256_set1_ps(1e-24f), _CMP_GT_OQ)) != 0xFF) {
-      for (std::size_t j = i; j < i + 8; ++j) project_one_f<kLambda, false>(x, j);
-      return;
-    }
-    const __m256 l = _mm256_sqrt_ps(l2);
-    __m256 dl = _mm256_sub_ps(_mm256_loadu_ps(m_rest_f.get() + i), l);
-    if (kLambda) dl = _mm256_sub_ps(dl, _mm256_mul_ps(_mm256_loadu_ps(m_alpha_f.get() + i), _mm256_loadu_ps(lambda)));
-    dl = _mm256_mul_ps(dl, _mm256_loadu_ps(m_inv_denominator_f.get() + i));
-    if (kLambda) _mm256_storeu_ps(lambda, _mm256_add_ps(_mm256_loadu_ps(lambda), dl));
-    const __m256 s = _mm256_div_ps(dl, l);
-    const __m256 cx = _mm256_mul_ps(dx, s), cy = _mm256_mul_ps(dy, s), cz = _mm256_mul_ps(dz, s);
-    store_lanes_f(pa, _mm256_sub_ps(xa, _mm256_mul_ps(wa, cx)), _mm256_sub_ps(ya, _mm256_mul_ps(wa, cy)),
-                  _mm256_sub_ps(za, _mm256_mul_ps(wa, cz)), wa);
-    store_lanes_f(pb, _mm256_add_ps(xb, _mm256_mul_ps(wb, cx)), _mm256_add_ps(yb, _mm256_mul_ps(wb, cy)),
-                  _mm256_add_ps(zb, _mm256_mul_ps(wb, cz)), wb);
-  }
-
-  // Particles p[0..15] as x, y, z, w lanes: load_lanes_f's 4×4 transposes in each 128-bit lane.
-  __attribute__((target("avx512f"))) static void load_lanes16_f(FloatParticle* const* p, __m512& x, __m512& y, __m512& z, __m512& w) {
-    __m512 r[4];
-    for (int j = 0; j < 4; ++j) {
-      r[j] = _mm512_castps128_ps512(_mm_load_ps(&p[j]->x));
-      r[j] = _mm512_insertf32x4(r[j], _mm_load_ps(&p[j + 4]->x), 1);
-      r[j] = _mm512_insertf32x4(r[j], _mm_load_ps(&p[j + 8]->x), 2);
-      r[j] = _mm512_insertf32x4(r[j], _mm_load_ps(&p[j + 12]->x), 3);
-    }
-    const __m512 t0 = _mm512_unpacklo_ps(r[0], r[1]), t1 = _mm512_unpackhi_ps(r[0], r[1]);
-    const __m512 t2 = _mm512_unpacklo_ps(r[2], r[3]), t3 = _mm512_unpackhi_ps(r[2], r[3]);
-    x = _mm512_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
-    y = _mm512_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
-    z = _mm512_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
-    w = _mm512_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
-  }
-  // The inverse: lane j of x, y, z, w back to particle p[j].
-  __attribute__((target("avx512f"))) static void store_lanes16_f(FloatParticle* const* p, __m512 x, __m512 y, __m512 z, __m512 w) {
-    const __m512 t0 = _mm512_unpacklo_ps(x, y), t1 = _mm512_unpackhi_ps(x, y);
-    const __m512 t2 = _mm512_unpacklo_ps(z, w), t3 = _mm512_unpackhi_ps(z, w);
-    const __m512 r[4] = {_mm512_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)), _mm512_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2)),
-                         _mm512_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)), _mm512_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2))};
-    for (int j = 0; j < 4; ++j) {
-      _mm_store_ps(&p[j]->x, _mm512_castps512_ps128(r[j]));
-      _mm_store_ps(&p[j + 4]->x, _mm512_extractf32x4_ps(r[j], 1));
-      _mm_store_ps(&p[j + 8]->x, _mm512_extractf32x4_ps(r[j], 2));
-      _mm_store_ps(&p[j + 12]->x, _mm512_extractf32x4_ps(r[j], 3));
-    }
-  }
-
-  // Sixteen constraints of an independent run at a time with AVX-512 (the operations of
-  // project_one_f lane by lane: the same bits), then eight, four, one.
-  template <bool kLambda>
-  __attribute__((target("avx2,avx512f"))) void project_wide16_f(std::size_t first, std::size_t last) {
     FloatParticle* x = m_xf.data();
     const DistanceConstraint* k = m_layout.constraints.data();
+    const std::uint32_t* runs = m_layout.run_begin.data();
+    const std::uint8_t* kind = m_layout.run_kind.data();
     const float* rest = m_rest_f.get();
     const float* alpha = m_alpha_f.get();
     const float* inv_denominator = m_inv_denominator_f.get();
     float* lambda = m_lambda_f.get();
     for (std::size_t r = first; r < last; ++r) {
-      std::size_t i = m_layout.run_begin[r];
-      const std::size_t end = m_layout.run_begin[r + 1];
-      if (m_layout.run_kind[r] != kIndependentRun) {
-        project_run_tail_f<kLambda>(r, i);
-        continue;
-      }
-      for (; i + 16 <= end; i += 16) {
-        FloatParticle* pa[16];
-        FloatParticle* pb[16];
-        for (int j = 0; j < 16; ++j) {
+      std::size_t i = runs[r];
+      const std::size_t end = runs[r + 1];
+      const std::uint8_t run_kind = kind[r];
+      for (; run_kind == kIndependentRun && i + 8 <= end; i += 8) {
+        FloatParticle* pa[8];
+        FloatParticle* pb[8];
+        for (int j = 0; j < 8; ++j) {
           pa[j] = x + k[i + j].a;
           pb[j] = x + k[i + j].b;
         }
-        __m512 xa, ya, za, wa, xb, yb, zb, wb;
-        load_lanes16_f(pa, xa, ya, za, wa);
-        load_lanes16_f(pb, xb, yb, zb, wb);
-        const __m512 dx = _mm512_sub_ps(xb, xa), dy = _mm512_sub_ps(yb, ya), dz = _mm512_sub_ps(zb, za);
-        const __m512 l2 = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz));
-        if (_mm512_cmp_ps_mask(l2, _mm512_set1_ps(1e-24f), _CMP_GT_OQ) != 0xFFFF) {
-          for (std::size_t j = i; j < i + 16; ++j) project_one_f<kLambda, false>(x, j);  // a degenerate one
+        __m256 xa, ya, za, wa, xb, yb, zb, wb;
+        load_lanes_f(pa, xa, ya, za, wa);
+        load_lanes_f(pb, xb, yb, zb, wb);
+        const __m256 dx = _mm256_sub_ps(xb, xa), dy = _mm256_sub_ps(yb, ya), dz = _mm256_sub_ps(zb, za);
+        const __m256 l2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz));
+        if (_mm256_movemask_ps(_mm256_cmp_ps(l2, _mm256_set1_ps(1e-24f), _CMP_GT_OQ)) != 0xFF) {
+          for (std::size_t j = i; j < i + 8; ++j) project_one_f<kLambda, false>(x, j);  // a degenerate one
           continue;
         }
-        const __m512 l = _mm512_sqrt_ps(l2);
-        __m512 dl = _mm512_sub_ps(_mm512_loadu_ps(rest + i), l);
-        if (kLambda) dl = _mm512_sub_ps(dl, _mm512_mul_ps(_mm512_loadu_ps(alpha + i), _mm512_loadu_ps(lambda + i)));
-        dl = _mm512_mul_ps(dl, _mm512_loadu_ps(inv_denominator + i));
-        if (kLambda) _mm512_storeu_ps(lambda + i, _mm512_add_ps(_mm512_loadu_ps(lambda + i), dl));
-        const __m512 s = _mm512_div_ps(dl, l);
-        const __m512 cx = _mm512_mul_ps(dx, s), cy = _mm512_mul_ps(dy, s), cz = _mm512_mul_ps(dz, s);
-        store_lanes16_f(pa, _mm512_sub_ps(xa, _mm512_mul_ps(wa, cx)), _mm512_sub_ps(ya, _mm512_mul_ps(wa, cy)),
-                        _mm512_sub_ps(za, _mm512_mul_ps(wa, cz)), wa);
-        store_lanes16_f(pb, _mm512_add_ps(xb, _mm512_mul_ps(wb, cx)), _mm512_add_ps(yb, _mm512_mul_ps(wb, cy)),
-                        _mm512_add_ps(zb, _mm512_mul_ps(wb, cz)), wb);
+        const __m256 l = _mm256_sqrt_ps(l2);
+        __m256 dl = _mm256_sub_ps(_mm256_loadu_ps(rest + i), l);
+        if (kLambda) dl = _mm256_sub_ps(dl, _mm256_mul_ps(_mm256_loadu_ps(alpha + i), _mm256_loadu_ps(lambda + i)));
+        dl = _mm256_mul_ps(dl, _mm256_loadu_ps(inv_denominator + i));
+        if (kLambda) _mm256_storeu_ps(lambda + i, _mm256_add_ps(_mm256_loadu_ps(lambda + i), dl));
+        const __m256 s = _mm256_div_ps(dl, l);
+        const __m256 cx = _mm256_mul_ps(dx, s), cy = _mm256_mul_ps(dy, s), cz = _mm256_mul_ps(dz, s);
+        store_lanes_f(pa, _mm256_sub_ps(xa, _mm256_mul_ps(wa, cx)), _mm256_sub_ps(ya, _mm256_mul_ps(wa, cy)),
+                      _mm256_sub_ps(za, _mm256_mul_ps(wa, cz)), wa);
+        store_lanes_f(pb, _mm256_add_ps(xb, _mm256_mul_ps(wb, cx)), _mm256_add_ps(yb, _mm256_mul_ps(wb, cy)),
+                      _mm256_add_ps(zb, _mm256_mul_ps(wb, cz)), wb);
       }
-      if (i + 8 <= end) {
-        project_eight_f<kLambda>(i);
-        i += 8;
+      // Four of a run's last seven at once (runs are short on a small garment: a seventh of the
+      // character's constraints are in tails of eight), the rest one by one.
+      if (run_kind == kIndependentRun && i + 4 <= end) {
+        if (!project_four_f<kLambda>(x, i)) {
+          for (std::size_t j = i; j < i + 4; ++j) project_one_f<kLambda, false>(x, j);
+        }
+        i += 4;
       }
-      project_run_tail_f<kLambda>(r, i);
+      if (run_kind == kPinnedRun)
+        for (; i < end; ++i) project_one_f<kLambda, true>(x, i);
+      else
+        for (; i < end; ++i) project_one_f<kLambda, false>(x, i);
     }
   }
 
@@ -804,7 +707,6 @@ class XpbdSolver : public Solver {
   const XpbdLayout& m_layout;  // the asset's, shared
   const std::vector<double>& m_inv_mass = m_layout.inv_mass;
   bool m_wide = false;                // the AVX2 pass runs on this CPU
-  bool m_wide16 = false;              // and the AVX-512 float pass
   KernelPath m_kernels = KernelPath::kAuto;
   std::unique_ptr<SReal[]> m_alpha, m_inv_denominator;
   std::size_t m_multipliers = 0;  // constraints + hinges
