@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
 # XPBD's per-particle loops in the solver's parts (tethers and speed clamp fused into the last
-# loop; in float, the tethers on the float copies) and the AVX-512 float pass, against OLD (the
-# build before them), three rounds alternating on one pinned core, address-space randomisation
-# off. BM_XpbdPass per particle per pass: OLD double and float, NEW double, NEW float with AVX2
-# only (CLOTHSIM_NO_AVX512=1) and with AVX-512; then whole frames of the character and the flags.
+# loop; in float, the tethers on the float copies) against OLD (the build before them), three
+# rounds alternating on one pinned core, address-space randomisation off: BM_XpbdPass per
+# particle per pass, double and float; then whole frames of the character and the flags.
 # Usage: OLD=/tmp/base/build NEW=build benchmarks/results/2026-12-24g-kernels-run.sh > out.txt
 set -euo pipefail
 OLD=${OLD:?old build dir} NEW=${NEW:-build}
@@ -14,7 +13,6 @@ micro() {
 }
 for round in 1 2 3; do
   echo "# round $round OLD"; micro "$OLD"
-  echo "# round $round NEW, float on AVX2 only"; CLOTHSIM_NO_AVX512=1 micro "$NEW"
   echo "# round $round NEW"; micro "$NEW"
 done
 for round in 1 2 3; do

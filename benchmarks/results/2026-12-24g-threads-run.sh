@@ -3,12 +3,14 @@
 # ThreadPool and with oneTBB: s1-flag-128 (4 parts) at 1x1 and 4x1, the character at its defaults,
 # s1-flag-32 at 1x1, and the 16-character crowd; 1 and 2 threads alternating per repeat inside
 # each run. The stderr lines give each speed-up beside that of a trivially parallel loop measured
-# in the same repeats.
-# Usage: OLD=/tmp/base/build NEW=build benchmarks/results/2026-12-24g-threads-run.sh > out.txt 2>&1
+# in the same repeats; each round starts with the cores' round trip (benchmarks/probes/core_round_trip.cpp).
+# Usage: [OLD=/tmp/base/build] NEW=build benchmarks/results/2026-12-24g-threads-run.sh > out.txt 2>&1
 set -uo pipefail
-OLD=${OLD:?old build dir} NEW=${NEW:-build}
+OLD=${OLD:-} NEW=${NEW:-build}  # without OLD, the NEW build alone
+g++ -std=c++17 -O2 -pthread benchmarks/probes/core_round_trip.cpp -o /tmp/core_round_trip
 for round in 1 2 3; do
-  for b in "$OLD" "$NEW"; do
+  /tmp/core_round_trip
+  for b in $OLD "$NEW"; do
     for js in pool tbb; do
       echo "# round $round build $b job-system $js"
       B="$b/benchmarks/clothsim-bench"
