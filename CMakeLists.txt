@@ -94,6 +94,7 @@ add_library(clothsim
   src/spring_network.cpp
   src/state_io.cpp
   src/collision/collision_stage.cpp
+  src/collision/edge_filter.cpp
   src/collision/self_collision.cpp
   src/collision/world_contacts.cpp
   src/collision/surface_contacts.cpp

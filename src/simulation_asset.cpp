@@ -28,20 +28,6 @@ void group_edges_by_cluster(const SpringNetwork& net, SimulationAsset& out) {
   out.cluster_edge_begin = std::move(g.begin);
   out.cluster_edges.reserve(g.values.size());
   for (std::uint32_t s : g.values) out.cluster_edges.push_back(Edge{out.springs[s].a, out.springs[s].b});
-  out.edge_reach.assign(net.dynamic_count, Real(0));
-  for (std::size_t c = 0; c < nc; ++c)
-    for (std::uint32_t e = out.cluster_edge_begin[c]; e < out.cluster_edge_begin[c + 1]; ++e) {
-      const Spring& sp = out.springs[g.values[e]];
-      const std::uint32_t owner = net.inv_mass[sp.a] > 0 ? sp.a : sp.b, other = owner == sp.a ? sp.b : sp.a;
-      const bool same_cluster = net.inv_mass[other] > 0 && other >= net.cluster_begin[c] && other < net.cluster_begin[c + 1];
-      Real& r = out.edge_reach[owner];
-      if (!same_cluster) {
-        r = std::max(r, sp.rest_length);
-        continue;
-      }
-      r = std::max(r, Real(0.5) * sp.rest_length);
-      out.edge_reach[other] = std::max(out.edge_reach[other], Real(0.5) * sp.rest_length);
-    }
 }
 
 // Whether the limits stage may project the tethers four at a time (SimulationAsset::tethers_independent).

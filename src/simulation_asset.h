@@ -110,10 +110,6 @@ struct SimulationAsset {
   /// the collision stage's edge pass: cluster c has [cluster_edge_begin[c], cluster_edge_begin[c + 1]).
   std::vector<Edge> cluster_edges;
   std::vector<std::uint32_t> cluster_edge_begin;
-  /// Per dynamic particle, the rest length of its edges that the edge pass reaches the proxies
-  /// through: half the longest edge to a particle of its own cluster, the whole of the longest
-  /// it owns to a kinematic particle or another cluster's (whose proxy tests it cannot see).
-  std::vector<Real> edge_reach;
   /// Triangles around each garment vertex, for smooth normals without scattered writes.
   std::vector<std::uint32_t> vertex_face_begin, vertex_faces;
   /// The rest mesh's smooth normals and velocities (zero): a new Garment's output before its

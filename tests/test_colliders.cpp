@@ -247,32 +247,62 @@ TEST(EdgeCollision, NeverFlingsTheFreeEndOfAnEdgeNearAHeldOne) {
   EXPECT_LT(run_scene(scene.value(), s, 20).strain, 1.0f);
 }
 
-// The edge pass tests an edge only against the proxies its particles came near in the particle
-// pass (a bitmask, up to 64 proxies). The same garment with 64 far proxies more (65 or more in
-// all: no masks, every candidate tested) must end with the same bits, after fewer tests.
-TEST(EdgeCollision, MaskedPassGivesTheBitsOfTheFullOne) {
-  auto scene = scenes::make_scene("character");
-  ASSERT_TRUE(scene.ok()) << scene.message();
-  ASSERT_LE(scene->asset->proxies.size(), 64u);
-  GarmentSettings s = scene->settings;
-  s.collision.edges = true;
-  auto run = [&](bool far_proxies) {
-    auto asset = std::make_shared<GarmentAsset>(*scene->asset);
-    for (int i = 0; far_proxies && i < 64; ++i) asset->proxies.push_back(far_capsule(i, 0));
-    EXPECT_TRUE(cook_asset(*asset).ok());
-    auto garment = Garment::create(asset, s);
-    Pose pose;
-    std::uint64_t tests = 0;
-    for (int f = 0; f < 90; ++f) {
-      scene->pose_at(double(f + 1) / 60, pose);
-      EXPECT_TRUE(garment->step(pose, 1 / 60.f).ok());
-      tests += garment->stats().proxy_tests;
-    }
-    return std::make_pair(hash_positions(garment->positions()), tests);
+// With AVX2 the edge pass first keeps a cluster's round candidates near the box of its edges,
+// then filters the pairs of edges and candidates eight edges at a time, and runs the exact test
+// on the pairs left (and on every candidate of an edge a contact moved after the filter read it).
+// It must end with the bits of the plain pass (every pair tested, CLOTHSIM_NO_AVX2), after fewer
+// tests: the character at its defaults and with 64 far proxies more, the drape at one substep
+// (springs cross its sphere), and scenes crowded with overlapping proxies, where an edge pushed
+// out of one is pushed into the next (without them, leaving out the retests passes too).
+TEST(EdgeCollision, FilteredPassGivesTheBitsOfThePlainOne) {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "this CPU has no AVX2: only the plain pass runs";
+#else
+  GTEST_SKIP() << "the filter is built for x86-64 only";
+#endif
+  struct Case {
+    const char* scene;
+    int substeps;     // 0: the scene's
+    int far_proxies;  // capsules 50 m away
+    int crowd;        // spheres and (tapered) capsules at random around the first proxy, overlapping
   };
-  const auto masked = run(false), full = run(true);
-  EXPECT_EQ(masked.first, full.first);
-  EXPECT_LT(masked.second, full.second) << "the masks skipped no test";
+  for (const Case& c : {Case{"character", 0, 0, 0}, Case{"character", 0, 64, 0}, Case{"character", 1, 0, 30},
+                        Case{"s2-drape", 1, 0, 0}, Case{"s2-drape", 1, 0, 30}, Case{"s3-legs", 1, 0, 30}}) {
+    auto scene = scenes::make_scene(c.scene);
+    ASSERT_TRUE(scene.ok()) << scene.message();
+    GarmentSettings s = scene->settings;
+    s.collision.edges = true;
+    if (c.substeps > 0) s.substeps = c.substeps;
+    auto asset = std::make_shared<GarmentAsset>(*scene->asset);
+    for (int i = 0; i < c.far_proxies; ++i) asset->proxies.push_back(far_capsule(i, 0));
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<Real> u(-0.3f, 0.3f);
+    const ColliderProxy model = asset->proxies.front();
+    for (int i = 0; i < c.crowd; ++i) {
+      ColliderProxy p = model;
+      p.shape = random_shape(i % 3 == 0 ? ShapeType::kSphere : i % 3 == 1 ? ShapeType::kCapsule : ShapeType::kTaperedCapsule, rng);
+      p.local = model.local * Transform(Eigen::Translation<Real, 3>(u(rng), u(rng), u(rng))) * random_pose(rng).rotation();
+      asset->proxies.push_back(p);
+    }
+    ASSERT_TRUE(cook_asset(*asset).ok());
+    auto run = [&](bool plain) {
+      if (plain) setenv("CLOTHSIM_NO_AVX2", "1", 1);
+      auto garment = Garment::create(asset, s);
+      unsetenv("CLOTHSIM_NO_AVX2");
+      EXPECT_TRUE(garment.ok()) << garment.message();
+      Pose pose;
+      std::uint64_t tests = 0;
+      for (int f = 0; f < 90; ++f) {
+        scene->pose_at(double(f + 1) / scene->fps, pose);
+        EXPECT_TRUE(garment->step(pose, 1 / scene->fps).ok());
+        tests += garment->stats().proxy_tests;
+      }
+      return std::make_pair(hash_positions(garment->positions()), tests);
+    };
+    const auto filtered = run(false), plain = run(true);
+    EXPECT_EQ(filtered.first, plain.first) << c.scene << ", " << c.crowd << " crowded, " << c.far_proxies << " far proxies";
+    EXPECT_LT(filtered.second, plain.second) << c.scene << ": the filter kept every pair";
+  }
 }
 
 // A converged implicit step at one substep per frame used to pull the skirt's contact particles

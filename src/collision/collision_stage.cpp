@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <type_traits>
 
 #include "collision/contact_response.h"
 #include "detail/bits.h"
@@ -102,13 +101,40 @@ Status CollisionStage::init(const GarmentAsset& asset, const SimulationAsset& co
     if (asset.proxies[i].shape.type == ShapeType::kPlane) m_planes.push_back(static_cast<std::uint32_t>(i));
   }
   if (m_idle) return {};
-  m_edge_masks = np <= 64;
-  if (m_edge_masks) {
-    m_near.assign(asset.network.dynamic_count, 0);
-    m_round.assign(nc, 0);
-    m_moved.assign(asset.network.dynamic_count, 0);
-  }
+  m_wide_edges = edge_filter_available();
+  if (m_wide_edges) init_edge_filter(asset.network);
+  m_edge_moves.assign(nc, 0);
   return m_fcl.init(asset.proxies, nc);
+}
+
+void CollisionStage::init_edge_filter(const SpringNetwork& net) {
+  const std::size_t nc = m_cluster_boxes.size(), np = net.inv_mass.size();
+  const std::vector<Edge>& edges = m_cooked->cluster_edges;
+  const std::vector<std::uint32_t>& edge_begin = m_cooked->cluster_edge_begin;
+  m_points.assign(np, FloatPoint{});
+  m_outer_begin.assign(1, 0);
+  m_outer.clear();
+  std::uint32_t most_edges = 0;
+  for (std::size_t c = 0; c < nc; ++c) {
+    const std::size_t from = m_outer.size();
+    for (std::uint32_t e = edge_begin[c]; e < edge_begin[c + 1]; ++e)
+      for (std::uint32_t p : {edges[e].a, edges[e].b})
+        if (p < net.cluster_begin[c] || p >= net.cluster_begin[c + 1]) m_outer.push_back(p);
+    std::sort(m_outer.begin() + from, m_outer.end());
+    m_outer.erase(std::unique(m_outer.begin() + from, m_outer.end()), m_outer.end());
+    m_outer_begin.push_back(static_cast<std::uint32_t>(m_outer.size()));
+    most_edges = std::max(most_edges, edge_begin[c + 1] - edge_begin[c]);
+  }
+  m_particle_edge_begin.assign(np + 1, 0);
+  for (const Edge& e : edges) ++m_particle_edge_begin[e.a + 1], ++m_particle_edge_begin[e.b + 1];
+  for (std::size_t p = 0; p < np; ++p) m_particle_edge_begin[p + 1] += m_particle_edge_begin[p];
+  m_particle_edges.resize(m_particle_edge_begin[np]);
+  std::vector<std::uint32_t> next(m_particle_edge_begin.begin(), m_particle_edge_begin.end() - 1);
+  for (std::uint32_t e = 0; e < edges.size(); ++e)  // ascending within each particle's list
+    for (std::uint32_t p : {edges[e].a, edges[e].b}) m_particle_edges[next[p]++] = e;
+  m_kept_edges.resize(most_edges);
+  m_kept_shapes.resize(most_edges);
+  m_retest.assign((most_edges + 63) / 64, 0);
 }
 
 Status CollisionStage::configure(const GarmentSettings& settings) {
@@ -176,12 +202,6 @@ void CollisionStage::broadphase(const SpringNetwork& net, const SVec3* x, const 
     }
   }
   m_candidate_begin[nc] = static_cast<std::uint32_t>(m_candidates.size());
-  // The edge pass's masks: each cluster's round candidates, bit k for proxy k.
-  for (std::size_t c = 0; c < nc && m_edge_masks; ++c) {
-    m_round[c] = 0;
-    for (std::uint32_t ci = m_candidate_begin[c]; ci < m_candidate_begin[c + 1]; ++ci)
-      if (round_shape(proxies[m_candidates[ci]].shape)) m_round[c] |= std::uint64_t(1) << m_candidates[ci];
-  }
 }
 
 void CollisionStage::place_substep(Real alpha0, Real alpha1) {
@@ -293,52 +313,14 @@ bool CollisionStage::contact_fcl(std::size_t k, const Vec3& x0, const Vec3& x1, 
   return false;
 }
 
-namespace {
-// The edge pass's masks see edges up to this many times their rest length, and particles that
-// moved up to the thickness since their mask was made; longer edges and farther moves test every
-// candidate.
-constexpr Real kMaskedStretch = Real(1.5);
-// Masks pay where a cluster has several round candidates (three or more: on s3-legs' two they
-// cost more than they save, measured).
-bool several(std::uint64_t mask) {
-  mask &= mask - 1;
-  mask &= mask - 1;
-  return mask != 0;
-}
-}  // namespace
-
-inline void CollisionStage::note_near(std::uint32_t p, std::uint32_t k, const Vec3& x, Real d2, Real thickness) {
-  // An edge touching the shape at its point nearest the axis has its nearer end within
-  // sqrt(r² + l²) ≤ r + l² / 2r of the axis, l the length of the edge on that side.
-  const Sub& s = m_sub[k];
-  const Real span = kMaskedStretch * m_cooked->edge_reach[p];
-  const Real r = s.round_radius + thickness;
-  const Real extra = span * span / (2 * r) + thickness;
-  const Real sphere = s.radius + thickness + extra;  // the axis is within s.radius − round_radius of the centre
-  if (d2 > sphere * sphere) return;
-  const Real near = r + extra;
-  const Real along = std::clamp((x - s.end.bottom).dot(s.axis) * s.inv_axis2, Real(0), Real(1));
-  if ((x - s.end.bottom - along * s.axis).squaredNorm() < near * near) m_near[p] |= std::uint64_t(1) << k;
-}
-
-inline bool CollisionStage::edge_masks_hold(std::uint32_t owner, std::uint32_t other, bool same_cluster, Real length2,
-                                            Real thickness) const {
-  // Between two particles of the cluster either end may be the nearer, with half the edge on its
-  // side; else only the owner's mask is known, with the whole edge on its side.
-  const auto holds = [&](std::uint32_t p, Real side2) {
-    const Real cap = kMaskedStretch * m_cooked->edge_reach[p];
-    return m_moved[p] <= thickness && side2 <= cap * cap;
-  };
-  return same_cluster ? holds(owner, Real(0.25) * length2) && holds(other, Real(0.25) * length2) : holds(owner, length2);
-}
-
 // Particle tests alone let an edge pass through a round proxy and leave its two particles on
 // either side, each pushed back out on its own side while the spring pulls it in. Each
-// structural and shear edge is therefore also pushed out of the spheres and (tapered) capsules near it,
-// the correction shared by the two particles by their inverse masses and edge parameter. With
-// masks (at most 64 proxies, a cluster with several round candidates) an edge is tested only
-// against the proxies its particles came near, in the candidates' order, and against every later
-// candidate once it has moved too far for them.
+// structural and shear edge is therefore also pushed out of the spheres and (tapered) capsules
+// near it, the correction shared by the two particles by their inverse masses and edge parameter.
+// With AVX2 a cluster's round candidates are first kept only where they come near the box of its
+// edges, then filter_edges rules out, eight edges at a time, the pairs of edges and candidates
+// that cannot touch. The exact test runs in the same order on the pairs left, and on every
+// candidate of an edge that a contact moved after the filter read it: the bits of testing every pair.
 // Flattened: GCC otherwise calls closest_points_on_segments out of line here (+10 % instructions).
 #if defined(__GNUC__)
 [[gnu::flatten]]
@@ -346,87 +328,147 @@ inline bool CollisionStage::edge_masks_hold(std::uint32_t owner, std::uint32_t o
 void CollisionStage::collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v, Real inv_h, Real thickness,
                                    StepStats& stats) {
   const std::size_t nc = m_cluster_boxes.size();
-  const std::uint32_t nd = net.dynamic_count;
-  const bool masks = m_edge_masks;
+  const Edge* edges = m_cooked->cluster_edges.data();
+  const auto to_float = [](const SVec3& p) {
+    return FloatPoint{static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()), 0};
+  };
+  if (m_wide_edges)
+    for (std::size_t p = 0; p < m_points.size(); ++p) m_points[p] = to_float(x[p]);
   for (std::size_t c = 0; c < nc; ++c) {
     const std::uint32_t first = m_candidate_begin[c], last = m_candidate_begin[c + 1];
-    if (first == last) continue;
-    const std::uint64_t round = masks ? m_round[c] : ~std::uint64_t{0};
-    if (round == 0) continue;
-    const bool cluster_masks = masks && several(round);
-    // Two copies of the loop: without masks it is the plain edge pass.
-    const auto edges = [&](auto with_masks) {
-      constexpr bool kMasks = decltype(with_masks)::value;
-      for (std::uint32_t e = m_cooked->cluster_edge_begin[c]; e < m_cooked->cluster_edge_begin[c + 1]; ++e) {
-        const std::uint32_t a = m_cooked->cluster_edges[e].a, b = m_cooked->cluster_edges[e].b;
-        const Real wa = net.inv_mass[a], wb = net.inv_mass[b];
-        // Masks that hold limit the tests to the proxies in them until the edge moves too far; most
-        // edges are then near no proxy and cost two loads and a length.
-        std::uint64_t masked = 0;
-        bool limited = false;
-        std::uint32_t owner = a, other = b;
-        bool same_cluster = false;
-        if (kMasks) {
-          if (!(wa > 0)) std::swap(owner, other);
-          same_cluster = other < nd && other >= net.cluster_begin[c] && other < net.cluster_begin[c + 1];
-          limited = edge_masks_hold(owner, other, same_cluster, static_cast<Real>((x[b] - x[a]).squaredNorm()), thickness);
-          if (limited) {
-            masked = (m_near[owner] | (same_cluster ? m_near[other] : 0)) & round;
-            if (masked == 0) continue;
-          }
-        }
-        Vec3 xa = x[a].cast<Real>(), xb = x[b].cast<Real>();
-        Vec3 mid = Real(0.5) * (xa + xb);
-        Real half = Real(0.5) * (xb - xa).norm();
-        for (std::uint32_t ci = first; ci < last; ++ci) {
-          const std::uint32_t k = m_candidates[ci];
-          const Sub& sub = m_sub[k];
-          if (!sub.round || (kMasks && limited && ((masked >> k) & 1) == 0)) continue;
-          const PlacedShape& shape = sub.end;
-          const Vec3& axis = sub.axis;
-          // The edge's bounding sphere against the shape's axis inflated by its larger radius.
-          const Real along = std::clamp((mid - shape.bottom).dot(axis) * sub.inv_axis2, Real(0), Real(1));
-          const Real reach = sub.round_radius + thickness + half;
-          if ((mid - shape.bottom - along * axis).squaredNorm() > reach * reach) continue;
-          Real s = 0, t = 0;
-          closest_points_on_segments(xa, xb, shape.bottom, shape.top, Real(1e-12), s, t);
-          if (s <= 0 || s >= 1) continue;  // an end point: the particle test's case
-          const Vec3 p = xa + s * (xb - xa), q = shape.bottom + t * axis;
-          const Real radius = (shape.type == ShapeType::kTaperedCapsule ? shape.radius + t * (shape.radius_top - shape.radius) : shape.radius) + thickness;
-          const Vec3 d = p - q;
-          const Real dist2 = d.squaredNorm();
-          ++stats.proxy_tests;
-          if (dist2 >= radius * radius || dist2 < Real(1e-24)) continue;
-          const Real dist = std::sqrt(dist2);
-          const Vec3 n = d / dist;
-          const Real w = (1 - s) * (1 - s) * wa + s * s * wb;
-          if (!(w > 0)) continue;  // both ends held: the particle tests' business
-          // Near a held end the free end would move depth / s (a lever): capped at twice the depth,
-          // or a contact close to a pinned corner flings its partner metres away in one substep.
-          const Real depth = radius - dist;
-          const Real lever = std::max((1 - s) * wa, s * wb) / w;
-          const Real lambda = depth / w * std::min(Real(1), 2 / lever);
-          const SVec3 da = ((1 - s) * wa * lambda * n).cast<SReal>(), db = (s * wb * lambda * n).cast<SReal>();
-          x[a] += da;
-          x[b] += db;
-          v[a] += da * SReal(inv_h);
-          v[b] += db * SReal(inv_h);
-          if (m_masks_used) {
-            if (a < nd) m_moved[a] += static_cast<Real>(da.cwiseAbs().sum());
-            if (b < nd) m_moved[b] += static_cast<Real>(db.cwiseAbs().sum());
-          }
-          // Later proxies see the moved edge.
-          xa = x[a].cast<Real>(), xb = x[b].cast<Real>();
-          mid = Real(0.5) * (xa + xb);
-          half = Real(0.5) * (xb - xa).norm();
-          if (kMasks) limited = limited && edge_masks_hold(owner, other, same_cluster, 4 * half * half, thickness);
+    const std::uint32_t edge_begin = m_cooked->cluster_edge_begin[c], edge_end = m_cooked->cluster_edge_begin[c + 1];
+    std::size_t round = 0;
+    for (std::uint32_t ci = first; ci < last; ++ci) round += m_sub[m_candidates[ci]].round ? 1 : 0;
+    if (round == 0 || edge_begin == edge_end) continue;
+    // Where many edges were pushed out last time (the drape lying on its sphere), their retests
+    // cost more than the filter saves: the plain pass (the same bits either way).
+    const bool filtered = m_wide_edges && round <= 64 && 8 * m_edge_moves[c] <= edge_end - edge_begin;
+    std::size_t kept = 0;
+    if (filtered) {
+      // The box of the cluster's edges: its own particles and those outside it that its edges reach.
+      Eigen::Array4f lo = Eigen::Array4f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+      const auto grow = [&](std::uint32_t p) {
+        const Eigen::Map<const Eigen::Array4f, Eigen::Aligned16> q(&m_points[p].x);
+        lo = lo.min(q);
+        hi = hi.max(q);
+      };
+      for (std::uint32_t p = net.cluster_begin[c]; p < net.cluster_begin[c + 1]; ++p) grow(p);
+      for (std::uint32_t o = m_outer_begin[c]; o < m_outer_begin[c + 1]; ++o) grow(m_outer[o]);
+      m_round_slots.clear();
+      m_round_axes.clear();
+      for (std::uint32_t ci = first; ci < last; ++ci) {
+        const Sub& sub = m_sub[m_candidates[ci]];
+        const Real reach = sub.round_radius + thickness;
+        if (!sub.round || segment_clear_of_box(sub.end.bottom, sub.end.top, lo.head<3>(), hi.head<3>(), reach)) continue;
+        m_round_slots.push_back(ci);
+        m_round_axes.push_back(RoundAxis{sub.end.bottom, sub.axis, sub.inv_axis2, reach});
+      }
+      if (!m_round_axes.empty())
+        kept = filter_edges(edges + edge_begin, edge_end - edge_begin, m_points.data(), m_round_axes.data(),
+                            m_round_axes.size(), m_kept_edges.data(), m_kept_shapes.data());
+      std::fill(m_retest.begin(), m_retest.begin() + (edge_end - edge_begin + 63) / 64, std::uint64_t{0});
+    }
+    // Edge e against candidates: all of them (every), or those in `shapes` (bit j: m_round_slots[j])
+    // and, once the edge has moved, every later one. Returns whether it moved.
+    const auto collide_edge = [&](std::uint32_t e, bool every, std::uint64_t shapes) {
+      const std::uint32_t a = edges[e].a, b = edges[e].b;
+      const Real wa = net.inv_mass[a], wb = net.inv_mass[b];
+      Vec3 xa = x[a].cast<Real>(), xb = x[b].cast<Real>();
+      Vec3 mid = Real(0.5) * (xa + xb);
+      Real half = Real(0.5) * (xb - xa).norm();
+      // The exact test against candidate ci; true when it moved the edge.
+      const auto push_out = [&](std::uint32_t ci) {
+        const Sub& sub = m_sub[m_candidates[ci]];
+        if (!sub.round) return false;
+        const PlacedShape& shape = sub.end;
+        const Vec3& axis = sub.axis;
+        // The edge's bounding sphere against the shape's axis inflated by its larger radius.
+        const Real along = std::clamp((mid - shape.bottom).dot(axis) * sub.inv_axis2, Real(0), Real(1));
+        const Real reach = sub.round_radius + thickness + half;
+        if ((mid - shape.bottom - along * axis).squaredNorm() > reach * reach) return false;
+        Real s = 0, t = 0;
+        closest_points_on_segments(xa, xb, shape.bottom, shape.top, Real(1e-12), s, t);
+        if (s <= 0 || s >= 1) return false;  // an end point: the particle test's case
+        const Vec3 p = xa + s * (xb - xa), q = shape.bottom + t * axis;
+        const Real radius = (shape.type == ShapeType::kTaperedCapsule ? shape.radius + t * (shape.radius_top - shape.radius) : shape.radius) + thickness;
+        const Vec3 d = p - q;
+        const Real dist2 = d.squaredNorm();
+        ++stats.proxy_tests;
+        if (dist2 >= radius * radius || dist2 < Real(1e-24)) return false;
+        const Real dist = std::sqrt(dist2);
+        const Vec3 n = d / dist;
+        const Real w = (1 - s) * (1 - s) * wa + s * s * wb;
+        if (!(w > 0)) return false;  // both ends held: the particle tests' business
+        // Near a held end the free end would move depth / s (a lever): capped at twice the depth,
+        // or a contact close to a pinned corner flings its partner metres away in one substep.
+        const Real depth = radius - dist;
+        const Real lever = std::max((1 - s) * wa, s * wb) / w;
+        const Real lambda = depth / w * std::min(Real(1), 2 / lever);
+        const SVec3 da = ((1 - s) * wa * lambda * n).cast<SReal>(), db = (s * wb * lambda * n).cast<SReal>();
+        x[a] += da;
+        x[b] += db;
+        v[a] += da * SReal(inv_h);
+        v[b] += db * SReal(inv_h);
+        // Later proxies see the moved edge.
+        xa = x[a].cast<Real>(), xb = x[b].cast<Real>();
+        mid = Real(0.5) * (xa + xb);
+        half = Real(0.5) * (xb - xa).norm();
+        return true;
+      };
+      bool moved = false;
+      if (every) {
+        for (std::uint32_t ci = first; ci < last; ++ci) moved = push_out(ci) || moved;
+        return moved;
+      }
+      for (; shapes != 0 && !moved; shapes &= shapes - 1) {
+        const std::uint32_t ci = m_round_slots[lowest_set_bit(shapes)];
+        if (!push_out(ci)) continue;
+        moved = true;
+        for (std::uint32_t later = ci + 1; later < last; ++later) push_out(later);
+      }
+      return moved;
+    };
+    // After a push-out, later clusters' boxes and filters read the edge's particles where they are
+    // now, and this cluster's later edges on them test every candidate.
+    std::uint32_t moves = 0;
+    const auto moved = [&](std::uint32_t e) {
+      ++moves;
+      if (!m_wide_edges) return;
+      for (const std::uint32_t p : {edges[e].a, edges[e].b}) {
+        m_points[p] = to_float(x[p]);
+        for (std::uint32_t i = m_particle_edge_begin[p]; filtered && i < m_particle_edge_begin[p + 1]; ++i) {
+          const std::uint32_t later = m_particle_edges[i];
+          if (later > e && later < edge_end) m_retest[(later - edge_begin) / 64] |= std::uint64_t(1) << ((later - edge_begin) % 64);
         }
       }
     };
-    if (cluster_masks)
-      edges(std::true_type{});
-    else
-      edges(std::false_type{});
+    if (!filtered) {
+      for (std::uint32_t e = edge_begin; e < edge_end; ++e)
+        if (collide_edge(e, true, 0)) moved(e);
+    } else {
+      // The kept edges and the retests, merged in the edges' order (offsets in the cluster).
+      const std::uint32_t count = edge_end - edge_begin, words = (count + 63) / 64;
+      const auto next_retest = [&](std::uint32_t from) {
+        std::uint32_t w = from / 64;
+        if (w >= words) return count;
+        std::uint64_t bits = m_retest[w] & (~std::uint64_t{0} << (from % 64));
+        while (bits == 0) {
+          if (++w == words) return count;
+          bits = m_retest[w];
+        }
+        return static_cast<std::uint32_t>(w * 64 + lowest_set_bit(bits));
+      };
+      std::size_t next_kept = 0;
+      for (std::uint32_t from = 0;;) {
+        const std::uint32_t ek = next_kept < kept ? m_kept_edges[next_kept] : count, er = next_retest(from);
+        const std::uint32_t e = std::min(ek, er);
+        if (e >= count) break;
+        const std::uint64_t shapes = ek == e ? m_kept_shapes[next_kept++] : 0;
+        from = e + 1;
+        if (collide_edge(edge_begin + e, er == e, shapes)) moved(edge_begin + e);
+      }
+    }
+    m_edge_moves[c] = moves;
   }
 }
 
@@ -441,61 +483,41 @@ void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const
   const Real mu_s = cs.static_friction, mu_k = cs.kinetic_friction;
   const Real inv_h = static_cast<Real>(1 / h);
   const bool edges = cs.edges && !fcl_only;
-  const bool masks = edges && m_edge_masks;
-  if (masks) {
-    std::fill(m_near.begin(), m_near.end(), std::uint64_t{0});
-    std::fill(m_moved.begin(), m_moved.end(), Real(0));
-  }
-  m_masks_used = false;
   bool failed = false;
   std::fill(contact_normals.begin(), contact_normals.end(), Vec3::Zero());
   const std::size_t nc = m_cluster_boxes.size();
   for (std::size_t c = 0; c < nc; ++c) {
     const std::uint32_t first = m_candidate_begin[c], last = m_candidate_begin[c + 1];
     if (first == last) continue;
-    const bool cluster_masks = masks && several(m_round[c]);
-    m_masks_used = m_masks_used || cluster_masks;
-    // Two copies of the loop: without masks it is the plain particle pass.
-    const auto particles = [&](auto with_masks) {
-      constexpr bool kMasks = decltype(with_masks)::value;
-      for (std::uint32_t p = net.cluster_begin[c]; p < net.cluster_begin[c + 1]; ++p) {
-        // Queries run in float (the shapes' precision); corrections go back onto the double state.
-        const Vec3 x0 = x_start[p].cast<Real>();
-        Vec3 x1 = x[p].cast<Real>();
-        const Real travel = (x1 - x0).norm();
-        for (std::uint32_t ci = first; ci < last; ++ci) {
-          const std::uint32_t k = m_candidates[ci];
-          const Sub& s = m_sub[k];
-          ++stats.proxy_tests;
-          // Swept test only when the relative motion could cross the proxy's thinnest part.
-          const bool swept = ccd && !s.unbounded && travel + s.motion > s.thin;
-          // Outside the bounding sphere by more than anything moved: no contact possible.
-          if (!s.unbounded) {
-            const Real reach = s.radius + thickness + (swept ? travel + s.motion : Real(0));
-            const Real d2 = (x1 - s.centre).squaredNorm();
-            if (kMasks && s.round) note_near(p, k, x1, d2, thickness);
-            if (d2 > reach * reach) continue;
-          }
-          Vec3 target, n;
-          const bool closed = !fcl_only && proxies[k].shape.closed_form();
-          const bool contact = closed ? contact_closed_form(k, x0, x1, thickness, swept, target, n)
-                                      : contact_fcl(k, x0, x1, thickness, swept, target, n, failed);
-          if (!contact) continue;
-          ++stats.contacts;
-          contact_normals[p] = n;
-          // Motion of the proxy surface at the contact point over this substep.
-          const Vec3 surface_start = s.t_start * (s.inv_end * target);
-          const Vec3 surface_motion = target - surface_start;
-          const Vec3 before = x1;
-          x1 = respond_to_contact(x[p], v[p], x0, x1, target, n, surface_motion, held.depth[p], mu_s, mu_k, inv_h);
-          if (kMasks) m_moved[p] += (x1 - before).cwiseAbs().sum();  // ≥ the distance, without a root
+    for (std::uint32_t p = net.cluster_begin[c]; p < net.cluster_begin[c + 1]; ++p) {
+      // Queries run in float (the shapes' precision); corrections go back onto the double state.
+      const Vec3 x0 = x_start[p].cast<Real>();
+      Vec3 x1 = x[p].cast<Real>();
+      const Real travel = (x1 - x0).norm();
+      for (std::uint32_t ci = first; ci < last; ++ci) {
+        const std::uint32_t k = m_candidates[ci];
+        const Sub& s = m_sub[k];
+        ++stats.proxy_tests;
+        // Swept test only when the relative motion could cross the proxy's thinnest part.
+        const bool swept = ccd && !s.unbounded && travel + s.motion > s.thin;
+        // Outside the bounding sphere by more than anything moved: no contact possible.
+        if (!s.unbounded) {
+          const Real reach = s.radius + thickness + (swept ? travel + s.motion : Real(0));
+          if ((x1 - s.centre).squaredNorm() > reach * reach) continue;
         }
+        Vec3 target, n;
+        const bool closed = !fcl_only && proxies[k].shape.closed_form();
+        const bool contact = closed ? contact_closed_form(k, x0, x1, thickness, swept, target, n)
+                                    : contact_fcl(k, x0, x1, thickness, swept, target, n, failed);
+        if (!contact) continue;
+        ++stats.contacts;
+        contact_normals[p] = n;
+        // Motion of the proxy surface at the contact point over this substep.
+        const Vec3 surface_start = s.t_start * (s.inv_end * target);
+        const Vec3 surface_motion = target - surface_start;
+        x1 = respond_to_contact(x[p], v[p], x0, x1, target, n, surface_motion, held.depth[p], mu_s, mu_k, inv_h);
       }
-    };
-    if (cluster_masks)
-      particles(std::true_type{});
-    else
-      particles(std::false_type{});
+    }
   }
   if (edges) collide_edges(net, x, v, inv_h, thickness, stats);
   if (failed) warnings |= kWarnCollisionBackend;

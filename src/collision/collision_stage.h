@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "clothsim/garment.h"
+#include "collision/edge_filter.h"
 #include "collision/fcl_backend.h"
 #include "detail/scalar.h"
 #include "simulation_asset.h"
@@ -53,6 +54,8 @@ class CollisionStage {
 
  private:
   void collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v, Real inv_h, Real thickness, StepStats& stats);
+  /// Sets up the wide filter's per-cluster and per-particle lists (init, with AVX2).
+  void init_edge_filter(const SpringNetwork& net);
 
   struct Sub {  // one proxy within the current substep
     PlacedShape start, end, local;
@@ -72,12 +75,6 @@ class CollisionStage {
   };
   bool contact_closed_form(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd, Vec3& target,
                            Vec3& normal) const;
-  /// Sets particle p's bit for round proxy k when an edge of p's could touch it from x (d2: squared distance to its centre).
-  void note_near(std::uint32_t p, std::uint32_t k, const Vec3& x, Real d2, Real thickness);
-  /// Whether an edge (owner: its particle in the cluster; other in the same cluster or not) may
-  /// skip the proxies missing from its particles' masks: it is no longer than their reach allows
-  /// and they have not moved past it since.
-  bool edge_masks_hold(std::uint32_t owner, std::uint32_t other, bool same_cluster, Real length2, Real thickness) const;
   bool contact_fcl(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd, Vec3& target,
                    Vec3& normal, bool& failed);
 
@@ -90,15 +87,22 @@ class CollisionStage {
   std::vector<std::uint32_t> m_candidate_begin, m_candidates;
   const SimulationAsset* m_cooked = nullptr;  // cluster edges for the edge pass
   std::vector<std::uint8_t> m_active;
-  // The edge pass tests an edge against the round proxies its particles came near in this
-  // substep's particle pass (bit k: proxy k; at most 64 proxies), not against every candidate:
-  // the distance to a shape changes by at most a point's move, so an edge of length L touches a
-  // shape only if one end is within L / 2 of it. m_moved bounds each particle's move since.
-  bool m_edge_masks = false;
-  bool m_masks_used = false;  // by some cluster in this substep: the edge pass keeps m_moved
-  std::vector<std::uint64_t> m_near;
-  std::vector<std::uint64_t> m_round;  // per cluster, its round candidates (the broadphase's)
-  std::vector<Real> m_moved;
+  // The edge pass's wide filter (AVX2): every particle in float, kept current through the pass's
+  // own moves; each cluster's particles outside its range that its edges reach (its box is made
+  // of both) and each particle's edges, ascending. Then for the cluster in hand: the round
+  // candidates near its box (bit j of a kept edge: m_round_slots[j]), the edges the filter kept,
+  // and the edges a contact moved after the filter read them (bit e: the cluster's edge e), which
+  // test every candidate. m_edge_moves: per cluster, the edges the last pass pushed out.
+  bool m_wide_edges = false;
+  std::vector<FloatPoint> m_points;
+  std::vector<std::uint32_t> m_outer_begin, m_outer;
+  std::vector<std::uint32_t> m_particle_edge_begin, m_particle_edges;
+  std::vector<RoundAxis> m_round_axes;
+  std::vector<std::uint32_t> m_round_slots;
+  std::vector<std::uint32_t> m_kept_edges;
+  std::vector<std::uint64_t> m_kept_shapes;
+  std::vector<std::uint64_t> m_retest;
+  std::vector<std::uint32_t> m_edge_moves;
   std::vector<std::uint32_t> m_planes;
   FclBackend m_fcl;
 };

@@ -46,6 +46,22 @@ __attribute__((target("avx2"))) inline void store_lanes(double* const* p, __m256
   _mm_storel_pd(p[2] + 2, z23);
   _mm_storeh_pd(p[3] + 2, z23);
 }
+
+/// Points p[0..7] of 16 bytes each (float x, y, z, w; 16-byte aligned) as x, y, z, w lanes: a 4×4
+/// transpose in each half.
+template <typename Point>
+__attribute__((target("avx2"))) inline void load_lanes_f(Point* const* p, __m256& x, __m256& y, __m256& z, __m256& w) {
+  static_assert(sizeof(Point) == 16, "x, y, z, w floats");
+  __m256 r[4];
+  for (int j = 0; j < 4; ++j)
+    r[j] = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(&p[j]->x)), _mm_load_ps(&p[j + 4]->x), 1);
+  const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);  // x0 x1 y0 y1, z0 z1 w0 w1
+  const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
+  x = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
+  y = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+  z = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
+  w = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+}
 #endif
 
 }  // namespace clothsim::detail

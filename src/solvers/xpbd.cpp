@@ -536,19 +536,7 @@ class XpbdSolver : public Solver {
   }
 
 #if defined(CLOTHSIM_AVX2_KERNELS)
-  // Particles p[0..7] (16 bytes each: x, y, z, w) as x, y, z, w lanes: a 4×4 transpose in each half.
-  __attribute__((target("avx2"))) static void load_lanes_f(FloatParticle* const* p, __m256& x, __m256& y, __m256& z, __m256& w) {
-    __m256 r[4];
-    for (int j = 0; j < 4; ++j) r[j] = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(&p[j]->x)), _mm_load_ps(&p[j + 4]->x), 1);
-    const __m256 r0 = r[0], r1 = r[1], r2 = r[2], r3 = r[3];
-    const __m256 t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpackhi_ps(r0, r1);  // x0 x1 y0 y1, z0 z1 w0 w1
-    const __m256 t2 = _mm256_unpacklo_ps(r2, r3), t3 = _mm256_unpackhi_ps(r2, r3);
-    x = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
-    y = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
-    z = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
-    w = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
-  }
-  // The inverse: lane j of x, y, z, w back to particle p[j].
+  // Lanes x, y, z, w (detail::load_lanes_f) back to particle p[j]: lane j.
   __attribute__((target("avx2"))) static void store_lanes_f(FloatParticle* const* p, __m256 x, __m256 y, __m256 z, __m256 w) {
     const __m256 t0 = _mm256_unpacklo_ps(x, y), t1 = _mm256_unpackhi_ps(x, y);  // x0 y0 x1 y1, x2 y2 x3 y3
     const __m256 t2 = _mm256_unpacklo_ps(z, w), t3 = _mm256_unpackhi_ps(z, w);
