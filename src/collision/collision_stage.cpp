@@ -313,6 +313,32 @@ bool CollisionStage::contact_fcl(std::size_t k, const Vec3& x0, const Vec3& x1, 
   return false;
 }
 
+std::size_t CollisionStage::filter_cluster_edges(const SpringNetwork& net, std::size_t c, Real thickness) {
+  // The box of the cluster's edges: its own particles and those outside it that its edges reach.
+  Eigen::Array4f lo = Eigen::Array4f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+  const auto grow = [&](std::uint32_t p) {
+    const Eigen::Map<const Eigen::Array4f, Eigen::Aligned16> q(&m_points[p].x);
+    lo = lo.min(q);
+    hi = hi.max(q);
+  };
+  for (std::uint32_t p = net.cluster_begin[c]; p < net.cluster_begin[c + 1]; ++p) grow(p);
+  for (std::uint32_t o = m_outer_begin[c]; o < m_outer_begin[c + 1]; ++o) grow(m_outer[o]);
+  m_round_slots.clear();
+  m_round_axes.clear();
+  for (std::uint32_t ci = m_candidate_begin[c]; ci < m_candidate_begin[c + 1]; ++ci) {
+    const Sub& sub = m_sub[m_candidates[ci]];
+    const Real reach = sub.round_radius + thickness;
+    if (!sub.round || segment_clear_of_box(sub.end.bottom, sub.end.top, lo.head<3>(), hi.head<3>(), reach)) continue;
+    m_round_slots.push_back(ci);
+    m_round_axes.push_back(RoundAxis{sub.end.bottom, sub.axis, sub.inv_axis2, reach});
+  }
+  const std::uint32_t edge_begin = m_cooked->cluster_edge_begin[c], count = m_cooked->cluster_edge_begin[c + 1] - edge_begin;
+  std::fill(m_retest.begin(), m_retest.begin() + (count + 63) / 64, std::uint64_t{0});
+  if (m_round_axes.empty()) return 0;
+  return filter_edges(m_cooked->cluster_edges.data() + edge_begin, count, m_points.data(), m_round_axes.data(),
+                      m_round_axes.size(), m_kept_edges.data(), m_kept_shapes.data());
+}
+
 // Particle tests alone let an edge pass through a round proxy and leave its two particles on
 // either side, each pushed back out on its own side while the spring pulls it in. Each
 // structural and shear edge is therefore also pushed out of the spheres and (tapered) capsules
@@ -329,11 +355,7 @@ void CollisionStage::collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v,
                                    StepStats& stats) {
   const std::size_t nc = m_cluster_boxes.size();
   const Edge* edges = m_cooked->cluster_edges.data();
-  const auto to_float = [](const SVec3& p) {
-    return FloatPoint{static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()), 0};
-  };
-  if (m_wide_edges)
-    for (std::size_t p = 0; p < m_points.size(); ++p) m_points[p] = to_float(x[p]);
+  if (m_wide_edges) points_to_float(x, m_points.size(), m_points.data());
   for (std::size_t c = 0; c < nc; ++c) {
     const std::uint32_t first = m_candidate_begin[c], last = m_candidate_begin[c + 1];
     const std::uint32_t edge_begin = m_cooked->cluster_edge_begin[c], edge_end = m_cooked->cluster_edge_begin[c + 1];
@@ -343,31 +365,7 @@ void CollisionStage::collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v,
     // Where many edges were pushed out last time (the drape lying on its sphere), their retests
     // cost more than the filter saves: the plain pass (the same bits either way).
     const bool filtered = m_wide_edges && round <= 64 && 8 * m_edge_moves[c] <= edge_end - edge_begin;
-    std::size_t kept = 0;
-    if (filtered) {
-      // The box of the cluster's edges: its own particles and those outside it that its edges reach.
-      Eigen::Array4f lo = Eigen::Array4f::Constant(std::numeric_limits<float>::max()), hi = -lo;
-      const auto grow = [&](std::uint32_t p) {
-        const Eigen::Map<const Eigen::Array4f, Eigen::Aligned16> q(&m_points[p].x);
-        lo = lo.min(q);
-        hi = hi.max(q);
-      };
-      for (std::uint32_t p = net.cluster_begin[c]; p < net.cluster_begin[c + 1]; ++p) grow(p);
-      for (std::uint32_t o = m_outer_begin[c]; o < m_outer_begin[c + 1]; ++o) grow(m_outer[o]);
-      m_round_slots.clear();
-      m_round_axes.clear();
-      for (std::uint32_t ci = first; ci < last; ++ci) {
-        const Sub& sub = m_sub[m_candidates[ci]];
-        const Real reach = sub.round_radius + thickness;
-        if (!sub.round || segment_clear_of_box(sub.end.bottom, sub.end.top, lo.head<3>(), hi.head<3>(), reach)) continue;
-        m_round_slots.push_back(ci);
-        m_round_axes.push_back(RoundAxis{sub.end.bottom, sub.axis, sub.inv_axis2, reach});
-      }
-      if (!m_round_axes.empty())
-        kept = filter_edges(edges + edge_begin, edge_end - edge_begin, m_points.data(), m_round_axes.data(),
-                            m_round_axes.size(), m_kept_edges.data(), m_kept_shapes.data());
-      std::fill(m_retest.begin(), m_retest.begin() + (edge_end - edge_begin + 63) / 64, std::uint64_t{0});
-    }
+    const std::size_t kept = filtered ? filter_cluster_edges(net, c, thickness) : 0;
     // Edge e against candidates: all of them (every), or those in `shapes` (bit j: m_round_slots[j])
     // and, once the edge has moved, every later one. Returns whether it moved.
     const auto collide_edge = [&](std::uint32_t e, bool every, std::uint64_t shapes) {
@@ -435,7 +433,7 @@ void CollisionStage::collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v,
       ++moves;
       if (!m_wide_edges) return;
       for (const std::uint32_t p : {edges[e].a, edges[e].b}) {
-        m_points[p] = to_float(x[p]);
+        points_to_float(x + p, 1, &m_points[p]);
         for (std::uint32_t i = m_particle_edge_begin[p]; filtered && i < m_particle_edge_begin[p + 1]; ++i) {
           const std::uint32_t later = m_particle_edges[i];
           if (later > e && later < edge_end) m_retest[(later - edge_begin) / 64] |= std::uint64_t(1) << ((later - edge_begin) % 64);

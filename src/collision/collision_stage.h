@@ -56,6 +56,10 @@ class CollisionStage {
   void collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v, Real inv_h, Real thickness, StepStats& stats);
   /// Sets up the wide filter's per-cluster and per-particle lists (init, with AVX2).
   void init_edge_filter(const SpringNetwork& net);
+  /// The wide filter on cluster c's edges: its round candidates near the box of its edges
+  /// (m_round_slots, m_round_axes), then the edges kept (m_kept_edges, m_kept_shapes; returns
+  /// how many); clears the cluster's retests.
+  std::size_t filter_cluster_edges(const SpringNetwork& net, std::size_t c, Real thickness);
 
   struct Sub {  // one proxy within the current substep
     PlacedShape start, end, local;

@@ -12,6 +12,28 @@ namespace clothsim::detail {
 bool edge_filter_available() { return avx2_kernels_available(); }
 
 namespace {
+FloatPoint to_float(const SVec3& p) {
+  return FloatPoint{static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()), 0};
+}
+}  // namespace
+
+#if defined(CLOTHSIM_AVX2_KERNELS)
+__attribute__((target("avx2"))) void points_to_float(const SVec3* x, std::size_t count, FloatPoint* out) {
+  static_assert(sizeof(SVec3) == 3 * sizeof(double), "packed xyz doubles");
+  // Four doubles from each point (its x, y, z and the next one's x): the last point on its own.
+  const __m128 xyz = _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1));
+  std::size_t p = 0;
+  for (; p + 1 < count; ++p)
+    _mm_store_ps(&out[p].x, _mm_and_ps(_mm256_cvtpd_ps(_mm256_loadu_pd(x[p].data())), xyz));
+  for (; p < count; ++p) out[p] = to_float(x[p]);
+}
+#else
+void points_to_float(const SVec3* x, std::size_t count, FloatPoint* out) {
+  for (std::size_t p = 0; p < count; ++p) out[p] = to_float(x[p]);
+}
+#endif
+
+namespace {
 // Margins that keep the filters a superset of the exact test despite their other rounding
 // (another order of operations, products by reciprocals): distances 0.1 % and 10 µm longer, edge
 // parameters 10⁻³ beyond (0, 1), and every pair whose answer turns on a near tie kept (nearly

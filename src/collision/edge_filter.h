@@ -28,6 +28,9 @@ struct RoundAxis {
   Real reach = 0;
 };
 
+/// out[p] = x[p] in float, for p in [0, count).
+void points_to_float(const SVec3* x, std::size_t count, FloatPoint* out);
+
 /// Whether this CPU runs the wide filter (AVX2; CLOTHSIM_NO_AVX2 turns it off, as for the solver).
 bool edge_filter_available();
 
