@@ -95,8 +95,8 @@ struct CollisionSettings {
   bool continuous = true;  ///< Swept tests against moving proxies (no tunnelling).
   /// Also push structural and shear edges out of spheres and (tapered) capsules, so that an edge
   /// cannot pass through a proxy and leave its two particles held on either side of it. It stops
-  /// the s2-drape overstretch at one substep; off by default because it costs 3–4.5× the
-  /// collision stage on bodies (benchmarks/results/README.md).
+  /// the s2-drape overstretch at one substep; off by default because it costs 1.7–2× the
+  /// collision stage on bodies with AVX2, more without (benchmarks/results/README.md).
   bool edges = false;
   Real thickness = Real(0.005);  ///< m kept between particles and proxy surfaces. >= 0.
   Real static_friction = Real(0.5);
