@@ -69,6 +69,7 @@ SceneOverrides overrides_of(const SceneOptions& o) {
   overrides.stiffness = static_cast<Real>(o.stiffness);
   overrides.density = static_cast<Real>(o.density);
   overrides.solver_parts = o.solver_parts;
+  overrides.skin_smoothing = o.skin_smoothing;
   return overrides;
 }
 
@@ -355,6 +356,10 @@ void add_scene_options(CLI::App& app, SceneOptions& o) {
   app.add_option("--density", o.density, "surface density in kg/m² (scenes with a body)")->check(CLI::PositiveNumber);
   app.add_option("--solver-parts", o.solver_parts, "XPBD's pass in this many parts that threads share (SpringNetworkSettings::solver_parts)")
       ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  app.add_option("--skin-smoothing", o.skin_smoothing,
+                 "Laplacian passes of the garment's transferred skin weights along its edges (SkinTransferSettings::smoothing_passes)")
+      ->check(CLI::Range(0, 1000))
       ->capture_default_str();
   app.add_flag("--self-collision", o.self_collision, "cloth self-collision on (GarmentSettings::self_collision)");
   app.add_flag("--no-self-collision", o.no_self_collision, "cloth self-collision off (s4-pile has it on)");

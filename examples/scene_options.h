@@ -38,6 +38,7 @@ struct SceneOptions {
   std::string lod_switch;
   double stiffness = 0, density = 0;
   int solver_parts = 1;  ///< SpringNetworkSettings::solver_parts (threads share a big garment's pass).
+  int skin_smoothing = 0;  ///< SkinTransferSettings::smoothing_passes of a body scene's garment.
   /// GarmentSettings::self_collision turned on or off in the scene's settings (neither: the scene's own).
   bool self_collision = false, no_self_collision = false;
   double self_thickness = 0;  ///< m; 0 keeps the settings' own.

@@ -15,7 +15,7 @@ for entry in "${bodies[@]}"; do
   name=${entry%%|*}
   read -r -a args <<< "${entry#*|}"
   for garment in skirt cape tube tshirt trousers; do
-    "$demo" --body "${args[@]}" --garment "$garment" --frames 300 --quiet --stats-json "$out/$name-$garment.json" \
+    "$demo" --body "${args[@]}" "${demo_args[@]}" --garment "$garment" --frames 300 --quiet --stats-json "$out/$name-$garment.json" \
       > "$out/$name-$garment.log" 2>&1
     echo $? > "$out/$name-$garment.rc"
   done

@@ -17,7 +17,7 @@ pairs=(
 for entry in "${pairs[@]}"; do
   name=${entry%%|*}
   read -r -a args <<< "${entry#*|}"
-  "$demo" "${args[@]}" --fit --frames 300 --quiet --stats-json "$out/$name.json" > "$out/$name.log" 2>&1
+  "$demo" "${args[@]}" "${demo_args[@]}" --fit --frames 300 --quiet --stats-json "$out/$name.json" > "$out/$name.log" 2>&1
   echo $? > "$out/$name.rc"
 done
 python3 - "$out" "${pairs[@]}" <<'PY'

@@ -156,6 +156,7 @@ BuildSettings garment_build(const Body& body, const std::string& garment_name, c
   if (o.stiffness > 0) b.springs.structural_stiffness = o.stiffness;
   if (o.density > 0) b.springs.density = o.density;
   b.springs.solver_parts = o.solver_parts;
+  b.transfer.smoothing_passes = o.skin_smoothing;
   return b;
 }
 

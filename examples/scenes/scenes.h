@@ -36,6 +36,7 @@ struct SceneOverrides {
   Real density = 0;    ///< kg/m² (scenes with a body; the benchmark cloths use 1 kg in total).
   Real hip_speed = 0;  ///< m/s of the hip in s3-legs (default 1).
   int solver_parts = 1;  ///< SpringNetworkSettings::solver_parts.
+  int skin_smoothing = 0;  ///< SkinTransferSettings::smoothing_passes (body scenes).
 };
 
 struct Scene {
