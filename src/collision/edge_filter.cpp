@@ -95,17 +95,27 @@ __attribute__((target("avx2"))) std::size_t filter_edges(const Edge* edges, std:
     const __m256 half = _mm256_mul_ps(half_one, _mm256_sqrt_ps(aa));
     const unsigned valid = (1u << n) - 1;
     std::uint64_t lanes[8] = {};  // bit k: shape k may touch lane's edge
+    unsigned any = 0;             // the lanes with a bit
+    // The edges' bounding spheres against each axis inflated by its reach, first for every shape
+    // (most pairs end here, and without a branch each), then the closer test where one passed.
+    unsigned near_lanes[64];
+    std::uint64_t near_shapes = 0;
     for (std::size_t k = 0; k < shape_count; ++k) {
+      const RoundAxis& s = shapes[k];
+      const Lanes3 from_bottom = sub(mid, broadcast(s.bottom)), axis = broadcast(s.axis);
+      const __m256 along = clamp01(_mm256_mul_ps(dot(from_bottom, axis), _mm256_set1_ps(s.inv_axis2)));
+      const Lanes3 off_axis = add_scaled(from_bottom, _mm256_sub_ps(zero, along), axis);
+      const __m256 limit = _mm256_add_ps(_mm256_mul_ps(_mm256_add_ps(_mm256_set1_ps(s.reach), half), grow), pad);
+      near_lanes[k] = static_cast<unsigned>(
+                          _mm256_movemask_ps(_mm256_cmp_ps(dot(off_axis, off_axis), _mm256_mul_ps(limit, limit), _CMP_LE_OQ))) &
+                      valid;
+      near_shapes |= std::uint64_t(near_lanes[k] != 0) << k;
+    }
+    for (; near_shapes != 0; near_shapes &= near_shapes - 1) {
+      const std::size_t k = lowest_set_bit(near_shapes);
       const RoundAxis& s = shapes[k];
       const Lanes3 bottom = broadcast(s.bottom), axis = broadcast(s.axis);
       const __m256 inv_e = _mm256_set1_ps(s.inv_axis2), reach = _mm256_set1_ps(s.reach);
-      // The edge's bounding sphere against the axis inflated by the reach: most pairs end here.
-      const Lanes3 from_bottom = sub(mid, bottom);
-      const __m256 along = clamp01(_mm256_mul_ps(dot(from_bottom, axis), inv_e));
-      const Lanes3 off_axis = add_scaled(from_bottom, _mm256_sub_ps(zero, along), axis);
-      const __m256 sphere_limit = _mm256_add_ps(_mm256_mul_ps(_mm256_add_ps(reach, half), grow), pad);
-      const __m256 near = _mm256_cmp_ps(dot(off_axis, off_axis), _mm256_mul_ps(sphere_limit, sphere_limit), _CMP_LE_OQ);
-      if ((static_cast<unsigned>(_mm256_movemask_ps(near)) & valid) == 0) continue;
       // The exact test's closest points of the edge and the axis (closest_points_on_segments).
       const Lanes3 r = sub(a, bottom);
       const __m256 c = dot(d1, r);
@@ -140,11 +150,12 @@ __attribute__((target("avx2"))) std::size_t filter_edges(const Edge* edges, std:
       const __m256 inside = _mm256_and_ps(
           _mm256_and_ps(_mm256_cmp_ps(s_raw, below, _CMP_GT_OQ), _mm256_cmp_ps(s_raw, above, _CMP_LT_OQ)),
           _mm256_cmp_ps(dot(gap, gap), _mm256_mul_ps(limit, limit), _CMP_LT_OQ));
-      unsigned mask = static_cast<unsigned>(_mm256_movemask_ps(_mm256_and_ps(near, _mm256_or_ps(tie, inside)))) & valid;
+      unsigned mask = static_cast<unsigned>(_mm256_movemask_ps(_mm256_or_ps(tie, inside))) & near_lanes[k];
+      any |= mask;
       for (; mask != 0; mask &= mask - 1) lanes[lowest_set_bit(mask)] |= std::uint64_t(1) << k;
     }
-    for (std::size_t j = 0; j < n; ++j) {
-      if (lanes[j] == 0) continue;
+    for (; any != 0; any &= any - 1) {
+      const std::size_t j = lowest_set_bit(any);
       kept_edges[kept] = static_cast<std::uint32_t>(i + j);
       kept_shapes[kept++] = lanes[j];
     }
