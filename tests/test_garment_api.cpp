@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "clothsim/clothsim.h"
+#include "scenes.h"
 #include "support/test_support.h"
 
 using namespace clothsim;
@@ -208,6 +209,27 @@ TEST(Step, TightVerticesEqualLinearBlendSkinning) {
     EXPECT_LT((g->positions()[v] - expected).norm(), 1e-5f) << "vertex " << v;
   }
   EXPECT_GT(tight, 0u);
+}
+
+// The output stage's normals follow the one smooth-normal rule of compute_vertex_normals bit for
+// bit (the faces around each vertex in the same order), on the walking character in a gusty wind.
+TEST(Step, NormalsAreTheSmoothNormalRuleOnTheStepsPositions) {
+  auto scene = scenes::make_scene("character");
+  ASSERT_TRUE(scene.ok());
+  GarmentSettings s = scene->settings;
+  s.wind.velocity = Vec3(3, 0, 0);
+  s.wind.gust_amplitude = 0.3f;
+  auto g = Garment::create(scene->asset, s);
+  ASSERT_TRUE(g.ok());
+  Pose pose;
+  std::vector<Vec3> expected;
+  for (int f = 0; f < 30; ++f) {
+    scene->pose_at(double(f + 1) / scene->fps, pose);
+    ASSERT_TRUE(g->step(pose, 1 / scene->fps).ok());
+  }
+  compute_vertex_normals(g->positions(), scene->asset->mesh.triangles, expected);
+  ASSERT_EQ(expected.size(), g->normals().size());
+  for (std::size_t v = 0; v < expected.size(); ++v) ASSERT_EQ(expected[v], g->normals()[v]) << "vertex " << v;
 }
 
 TEST(Step, CopiesIntoAStridedBuffer) {
