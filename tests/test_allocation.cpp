@@ -163,6 +163,12 @@ TEST(Allocation, ClosedFormCollisionPathAllocatesNothing) {
   EXPECT_EQ(allocations_in_steps("s3-legs", Integrator::kXpbd, 40), 0);
   EXPECT_EQ(allocations_in_steps("s2-drape", Integrator::kXpbd, 40), 0);
   EXPECT_EQ(allocations_in_steps("character", Integrator::kXpbd, 40), 0);
+  // The edge pass: its filter's lists are sized at create() (the drape's clusters run the plain pass).
+  for (const char* scene : {"character", "s2-drape", "s3-legs"})
+    EXPECT_EQ(allocations_in_steps(scene, Integrator::kXpbd, 40, FrameTimes::kFixed,
+                                   [](GarmentSettings& s) { s.collision.edges = true; }),
+              0)
+        << scene << " with edges";
 }
 
 // The self-collision tree is built and its pair lists sized when it is turned on; a pile too

@@ -108,7 +108,7 @@ Status CollisionStage::init(const GarmentAsset& asset, const SimulationAsset& co
 }
 
 void CollisionStage::init_edge_filter(const SpringNetwork& net) {
-  const std::size_t nc = m_cluster_boxes.size(), np = net.inv_mass.size();
+  const std::size_t nc = m_cluster_boxes.size(), np = net.inv_mass.size();  // particles
   const std::vector<Edge>& edges = m_cooked->cluster_edges;
   const std::vector<std::uint32_t>& edge_begin = m_cooked->cluster_edge_begin;
   m_points.assign(np, FloatPoint{});
@@ -132,6 +132,8 @@ void CollisionStage::init_edge_filter(const SpringNetwork& net) {
   std::vector<std::uint32_t> next(m_particle_edge_begin.begin(), m_particle_edge_begin.end() - 1);
   for (std::uint32_t e = 0; e < edges.size(); ++e)  // ascending within each particle's list
     for (std::uint32_t p : {edges[e].a, edges[e].b}) m_particle_edges[next[p]++] = e;
+  m_round_axes.reserve(m_proxies->size());  // a cluster's round candidates
+  m_round_slots.reserve(m_proxies->size());
   m_kept_edges.resize(most_edges);
   m_kept_shapes.resize(most_edges);
   m_retest.assign((most_edges + 63) / 64, 0);
