@@ -11,13 +11,9 @@
 
 #include "clothsim/mesh.h"
 #include "detail/scalar.h"
+#include "detail/simd_lanes.h"
 
 namespace clothsim::detail {
-
-/// A particle's position as the filter reads it: x, y, z and a pad (16 bytes, one load).
-struct alignas(16) FloatPoint {
-  float x, y, z, w;
-};
 
 /// A sphere or (tapered) capsule at the end of the substep: its axis from `bottom` to
 /// `bottom + axis` (zero for a sphere), 1 / |axis|² (0 for a sphere), and `reach`, the largest

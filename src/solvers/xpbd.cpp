@@ -166,12 +166,6 @@ void derive_xpbd_part_members(const SpringNetwork& net, bool tethers_independent
 
 namespace {
 
-// A particle as the float passes read it: one aligned 16-byte load brings x, y, z and the
-// inverse mass.
-struct alignas(16) FloatParticle {
-  float x, y, z, w;
-};
-
 class XpbdSolver : public Solver {
  public:
   // The per-constraint caches are written by prepare() before they are read: allocated, not filled.
@@ -275,7 +269,7 @@ class XpbdSolver : public Solver {
     SVec3* x = c.x;  // locals: through the context, every store would reload them
     SVec3* v = c.v;
     if (in_float) {
-      FloatParticle* xf = m_xf.data();
+      FloatPoint* xf = m_xf.data();
       for (std::uint32_t k = first; k < last; ++k) {
         const std::uint32_t p = q[k];
         v[p] = v[p] * damping_factor + h * external_acceleration(c, p);
@@ -306,7 +300,7 @@ class XpbdSolver : public Solver {
     if (in_float) {
       // In float, a tether moves the float copy; the velocity then includes its Δx/h.
       if (projected_tethers) project_tethers_f(tethers, tether_count);
-      const FloatParticle* xf = m_xf.data();
+      const FloatPoint* xf = m_xf.data();
       for (std::uint32_t k = first; k < last; ++k) {
         const std::uint32_t p = q[k];
         x[p] = origin + SVec3(xf[p].x, xf[p].y, xf[p].z);
@@ -462,7 +456,7 @@ class XpbdSolver : public Solver {
 
   // --- KernelPath::kFloat: the passes on float positions --------------------------------------
 
-  static FloatParticle to_float(const SVec3& x, double w) {
+  static FloatPoint to_float(const SVec3& x, double w) {
     return {static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z()), static_cast<float>(w)};
   }
 
@@ -470,15 +464,15 @@ class XpbdSolver : public Solver {
   // velocity to change (the velocity loop after them makes it). Eight at a time with AVX2, the
   // same bits. Only for independent tethers: a batch's particles differ and no anchor is written.
   void project_tethers_f(const Tether* tether, std::size_t count) {
-    FloatParticle* x = m_xf.data();
+    FloatPoint* x = m_xf.data();
     std::size_t k = 0;
 #if defined(CLOTHSIM_AVX2_KERNELS)
     if (m_wide) k = project_tethers_wide_f(tether, count);
 #endif
     for (; k < count; ++k) {
       const Tether& t = tether[k];
-      FloatParticle& p = x[t.particle];
-      const FloatParticle& a = x[t.anchor];
+      FloatPoint& p = x[t.particle];
+      const FloatPoint& a = x[t.anchor];
       const float dx = p.x - a.x, dy = p.y - a.y, dz = p.z - a.z;
       const float l2 = (dx * dx + dy * dy) + dz * dz, max_l = static_cast<float>(t.max_length);
       if (l2 <= max_l * max_l) continue;
@@ -509,10 +503,10 @@ class XpbdSolver : public Solver {
   // project_one in float, the inverse masses in w. The wide kernel does the same operations lane
   // by lane, in the same order and without fused multiply-add: the same bits.
   template <bool kLambda, bool kPinned>
-  void project_one_f(FloatParticle* x, std::size_t i) {
+  void project_one_f(FloatPoint* x, std::size_t i) {
     const DistanceConstraint& ci = m_layout.constraints[i];
-    FloatParticle& a = x[ci.a];
-    FloatParticle& b = x[ci.b];
+    FloatPoint& a = x[ci.a];
+    FloatPoint& b = x[ci.b];
     const float dx = b.x - a.x, dy = b.y - a.y, dz = b.z - a.z;
     const float l2 = (dx * dx + dy * dy) + dz * dz;
     if (!(l2 > 1e-24f)) return;
@@ -536,25 +530,13 @@ class XpbdSolver : public Solver {
   }
 
 #if defined(CLOTHSIM_AVX2_KERNELS)
-  // Lanes x, y, z, w (detail::load_lanes_f) back to particle p[j]: lane j.
-  __attribute__((target("avx2"))) static void store_lanes_f(FloatParticle* const* p, __m256 x, __m256 y, __m256 z, __m256 w) {
-    const __m256 t0 = _mm256_unpacklo_ps(x, y), t1 = _mm256_unpackhi_ps(x, y);  // x0 y0 x1 y1, x2 y2 x3 y3
-    const __m256 t2 = _mm256_unpacklo_ps(z, w), t3 = _mm256_unpackhi_ps(z, w);
-    const __m256 r[4] = {_mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)), _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2)),
-                         _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)), _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2))};
-    for (int j = 0; j < 4; ++j) {
-      _mm_store_ps(&p[j]->x, _mm256_castps256_ps128(r[j]));
-      _mm_store_ps(&p[j + 4]->x, _mm256_extractf128_ps(r[j], 1));
-    }
-  }
-
   // Tethers eight at a time (project_tethers_f lane by lane); returns where it stopped.
   __attribute__((target("avx2"))) std::size_t project_tethers_wide_f(const Tether* t, std::size_t count) {
-    FloatParticle* x = m_xf.data();
+    FloatPoint* x = m_xf.data();
     std::size_t k = 0;
     for (; k + 8 <= count; k += 8, t += 8) {
-      FloatParticle* pp[8];
-      FloatParticle* pa[8];
+      FloatPoint* pp[8];
+      FloatPoint* pa[8];
       alignas(32) float max_length[8];
       for (int j = 0; j < 8; ++j) {
         pp[j] = x + t[j].particle;
@@ -580,7 +562,7 @@ class XpbdSolver : public Solver {
   // Eight constraints of an independent run at a time, the rest one by one.
   template <bool kLambda>
   __attribute__((target("avx2"))) void project_wide_f(std::size_t first, std::size_t last) {
-    FloatParticle* x = m_xf.data();
+    FloatPoint* x = m_xf.data();
     const DistanceConstraint* k = m_layout.constraints.data();
     const std::uint32_t* runs = m_layout.run_begin.data();
     const std::uint8_t* kind = m_layout.run_kind.data();
@@ -593,8 +575,8 @@ class XpbdSolver : public Solver {
       const std::size_t end = runs[r + 1];
       const std::uint8_t run_kind = kind[r];
       for (; run_kind == kIndependentRun && i + 8 <= end; i += 8) {
-        FloatParticle* pa[8];
-        FloatParticle* pb[8];
+        FloatPoint* pa[8];
+        FloatPoint* pb[8];
         for (int j = 0; j < 8; ++j) {
           pa[j] = x + k[i + j].a;
           pb[j] = x + k[i + j].b;
@@ -638,7 +620,7 @@ class XpbdSolver : public Solver {
   // Constraints i..i+3 as four SSE lanes, the same operations as project_one_f; false (nothing
   // written) when one of them is degenerate.
   template <bool kLambda>
-  __attribute__((target("avx2"))) bool project_four_f(FloatParticle* x, std::size_t i) {
+  __attribute__((target("avx2"))) bool project_four_f(FloatPoint* x, std::size_t i) {
     const DistanceConstraint* k = m_layout.constraints.data() + i;
     float* pa[4] = {&x[k[0].a].x, &x[k[1].a].x, &x[k[2].a].x, &x[k[3].a].x};
     float* pb[4] = {&x[k[0].b].x, &x[k[1].b].x, &x[k[2].b].x, &x[k[3].b].x};
@@ -704,7 +686,7 @@ class XpbdSolver : public Solver {
   Real m_prepared_scale = -1;
   // KernelPath::kFloat (empty until configure() asks for it): positions, and per constraint its
   // rest length, α̃, 1 / (w_a + w_b + α̃) and λ, in float.
-  std::vector<FloatParticle> m_xf;
+  std::vector<FloatPoint> m_xf;
   std::unique_ptr<float[]> m_rest_f, m_alpha_f, m_inv_denominator_f, m_lambda_f;
 };
 
