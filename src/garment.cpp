@@ -84,8 +84,7 @@ Status Garment::reset(const Pose& pose, ResetMode mode) {
   }
   detail::reset(*m_impl, pose);
   const detail::StageInput in = m_impl->input();
-  detail::face_normals(in, {0, in.asset.mesh.triangles.size()}, m_impl->state, m_impl->scratch);
-  detail::vertex_normals(in, {0, in.asset.vertex_count()}, m_impl->scratch, m_impl->state);
+  detail::all_normals(in, m_impl->scratch, m_impl->state);
   return {};
 }
 
@@ -169,8 +168,7 @@ Status Garment::set_positions(Span<const Vec3> positions) {
   }
   st.self_touching = true;  // the cloth moved outside the solver: self-collision looks again at once
   const detail::StageInput in = m_impl->input();
-  detail::face_normals(in, {0, m_impl->asset->mesh.triangles.size()}, st, m_impl->scratch);
-  detail::vertex_normals(in, {0, st.positions.size()}, m_impl->scratch, st);
+  detail::all_normals(in, m_impl->scratch, st);
   return {};
 }
 

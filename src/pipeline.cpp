@@ -226,7 +226,8 @@ void output(Simulation& m, Real dt) {
   const StageInput in = m.input();
   for_each_chunk(m.jobs, m.asset->vertex_count(), kVertexGrain, [&](IndexRange r) { write_output(in, r, dt, m.state); });
   for_each_chunk(m.jobs, m.asset->mesh.triangles.size(), kVertexGrain, [&](IndexRange r) { face_normals(in, r, m.state, m.scratch); });
-  for_each_chunk(m.jobs, m.asset->vertex_count(), kVertexGrain, [&](IndexRange r) { vertex_normals(in, r, m.scratch, m.state); });
+  for_each_chunk(m.jobs, m.cooked->normal_block_begin.size() - 1, kVertexGrain / SimulationAsset::kNormalBlock,
+                 [&](IndexRange r) { vertex_normals(in, r, m.scratch, m.state); });
 }
 
 }  // namespace

@@ -11,6 +11,21 @@ namespace clothsim::detail {
 
 namespace {
 
+void block_vertex_faces(const Groups& faces, std::uint32_t zero_face, SimulationAsset& out) {
+  constexpr std::size_t kBlock = SimulationAsset::kNormalBlock;
+  const std::size_t nv = faces.begin.size() - 1, blocks = (nv + kBlock - 1) / kBlock;
+  out.normal_block_begin.assign(blocks + 1, 0);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    std::uint32_t rows = 0;
+    for (std::size_t v = b * kBlock; v < std::min(nv, (b + 1) * kBlock); ++v) rows = std::max(rows, faces.begin[v + 1] - faces.begin[v]);
+    out.normal_block_begin[b + 1] = out.normal_block_begin[b] + rows * static_cast<std::uint32_t>(kBlock);
+  }
+  out.normal_block_faces.assign(out.normal_block_begin[blocks], zero_face);
+  for (std::size_t v = 0; v < nv; ++v)
+    for (std::uint32_t k = faces.begin[v]; k < faces.begin[v + 1]; ++k)
+      out.normal_block_faces[out.normal_block_begin[v / kBlock] + kBlock * (k - faces.begin[v]) + v % kBlock] = faces.values[k];
+}
+
 // A spring belongs to the cluster of its first dynamic particle; both kinematic: to none.
 void group_edges_by_cluster(const SpringNetwork& net, SimulationAsset& out) {
   const std::size_t nc = net.cluster_begin.empty() ? 0 : net.cluster_begin.size() - 1;
@@ -86,8 +101,7 @@ std::shared_ptr<SimulationAsset> cook_simulation_asset(const GarmentAsset& a) {
   Groups faces = group_by_key(tris.size(), a.vertex_count(), [&](std::size_t t, auto emit) {
     for (std::uint32_t v : tris[t].v) emit(v, static_cast<std::uint32_t>(t));
   });
-  out->vertex_face_begin = std::move(faces.begin);
-  out->vertex_faces = std::move(faces.values);
+  block_vertex_faces(faces, static_cast<std::uint32_t>(tris.size()), *out);
   compute_vertex_normals(a.mesh.positions, tris, out->rest_normals);
   out->rest_velocities.assign(a.vertex_count(), Vec3::Zero());
   skin_subsets(a, *out);

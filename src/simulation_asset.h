@@ -110,8 +110,12 @@ struct SimulationAsset {
   /// the collision stage's edge pass: cluster c has [cluster_edge_begin[c], cluster_edge_begin[c + 1]).
   std::vector<Edge> cluster_edges;
   std::vector<std::uint32_t> cluster_edge_begin;
-  /// Triangles around each garment vertex, for smooth normals without scattered writes.
-  std::vector<std::uint32_t> vertex_face_begin, vertex_faces;
+  /// Triangles around each garment vertex, for smooth normals without scattered writes, in
+  /// blocks of kNormalBlock vertices summed side by side: row k of block b, at
+  /// normal_block_begin[b] + kNormalBlock·k, holds each vertex's k-th triangle, or triangle_count
+  /// (whose face normal is zero) past the vertex's last.
+  static constexpr std::size_t kNormalBlock = 4;
+  std::vector<std::uint32_t> normal_block_begin, normal_block_faces;
   /// The rest mesh's smooth normals and velocities (zero): a new Garment's output before its
   /// first step, which it then need not fill itself.
   std::vector<Vec3> rest_normals, rest_velocities;

@@ -28,7 +28,7 @@ void allocate(const GarmentAsset& a, const SimulationAsset& cooked, SimulationSt
   scratch.kinematic_velocity.resize(np - nd);
   scratch.skin.assign(a.joint_count + 1, Transform::Identity());
   scratch.dual_quats.assign(a.joint_count + 1, DualQuat{});
-  scratch.face_normals.resize(a.mesh.triangles.size());
+  scratch.face_normals.assign(a.mesh.triangles.size() + 1, FaceNormal{});
   scratch.held.depth.assign(contacts, Real(0));
   scratch.held.particles.clear();
   scratch.held.particles.reserve(contacts);

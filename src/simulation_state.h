@@ -60,6 +60,11 @@ struct HeldContacts {
   }
 };
 
+/// A face normal (x, y, z, 0), padded so that the output stage moves it as one SSE register.
+struct alignas(16) FaceNormal {
+  Real n[4];
+};
+
 struct StepScratch {
   std::vector<SVec3> x_start;             ///< Particles at the substep's start.
   std::vector<SVec3> self_start;          ///< Particles where self-collision last ran (when it may skip substeps).
@@ -68,7 +73,8 @@ struct StepScratch {
   std::vector<SVec3> kinematic_velocity;  ///< Per kinematic particle: velocity over the substep.
   std::vector<Transform> skin;            ///< Per joint, plus the identity slot for world-fixed vertices.
   std::vector<DualQuat> dual_quats;
-  std::vector<Vec3> face_normals;         ///< Per triangle, |n| = 2·area.
+  /// Per triangle, |n| = 2·area, then one zero normal (the padding of the output's face table).
+  std::vector<FaceNormal> face_normals;
   HeldContacts held;
   /// The ease-in's blend (sized only for assets with a skeleton): the target pose's local
   /// transforms, the blend's, and the blended pose.

@@ -165,8 +165,7 @@ Status restore_state(Simulation& m, Span<const std::uint8_t> data) {
   const StageInput input = m.input();
   write_output(input, {0, nv}, 0, m.state);
   m.state.velocities = velocities;
-  face_normals(input, {0, a.mesh.triangles.size()}, m.state, m.scratch);
-  vertex_normals(input, {0, nv}, m.scratch, m.state);
+  all_normals(input, m.scratch, m.state);
   return {};
 }
 

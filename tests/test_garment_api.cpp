@@ -232,6 +232,38 @@ TEST(Step, NormalsAreTheSmoothNormalRuleOnTheStepsPositions) {
   for (std::size_t v = 0; v < expected.size(); ++v) ASSERT_EQ(expected[v], g->normals()[v]) << "vertex " << v;
 }
 
+// The output stage sums four vertices' faces side by side: a vertex count that is not a multiple
+// of four, faces collapsed to a point (no direction: zero) and sums whose square overflows float
+// take the rule's other branches, lane by lane.
+TEST(Step, NormalsFollowTheRuleOnCollapsedAndHugeFaces) {
+  const TriangleMesh grid = scenes::make_grid(3, 5, Vec3(0, 1, 0), Vec3(1, 0, 0), Vec3(0, -1, 0));
+  ASSERT_NE(grid.positions.size() % 4, 0u);
+  auto asset = build_cloth(grid, {Pin{0, kWorldJoint}});
+  ASSERT_TRUE(asset.ok()) << asset.message();
+  auto g = Garment::create(asset.value());
+  ASSERT_TRUE(g.ok());
+  Pose pose;
+  pose.joints.assign(asset.value()->joint_count, Transform::Identity());
+  const StepResult first = g->step(pose, 1 / 60.f);
+  ASSERT_TRUE(first.ok()) << first.message;
+  std::vector<Vec3> x(g->positions().begin(), g->positions().end()), expected;
+  for (std::uint32_t v : {1u, 2u, 6u, 7u}) x[v] = x[1];       // the faces between them have no area
+  for (std::uint32_t v : {9u, 13u, 14u}) x[v] *= Real(1e10);  // faces of |n| ~ 1e20: |n|² overflows
+  ASSERT_TRUE(g->set_positions(x).ok());
+  compute_vertex_normals(g->positions(), grid.triangles, expected);
+  std::vector<Vec3> sums(x.size(), Vec3::Zero());
+  for (const Triangle& t : grid.triangles)
+    for (std::uint32_t v : t.v) sums[v] += (x[t.v[1]] - x[t.v[0]]).cross(x[t.v[2]] - x[t.v[0]]);
+  int zero = 0, overflowed = 0;
+  for (std::size_t v = 0; v < expected.size(); ++v) {
+    ASSERT_EQ(expected[v], g->normals()[v]) << "vertex " << v;
+    zero += sums[v] == Vec3::Zero();
+    overflowed += sums[v].allFinite() && std::isinf(sums[v].squaredNorm()) && std::abs(expected[v].norm() - 1) < 1e-5f;
+  }
+  EXPECT_GT(zero, 0);
+  EXPECT_GT(overflowed, 0);
+}
+
 TEST(Step, CopiesIntoAStridedBuffer) {
   Fixture f;
   auto g = Garment::create(f.asset);

@@ -3,9 +3,31 @@
 // Output stage: positions, velocities and smooth normals in the garment's own vertex order.
 #include "stages/stages.h"
 
+#include <algorithm>
+#include <limits>
+
+#if defined(__SSE2__)
+#include <xmmintrin.h>
+#endif
+
 #include "detail/normals.h"
 
 namespace clothsim::detail {
+
+namespace {
+
+constexpr std::size_t kBlock = SimulationAsset::kNormalBlock;
+
+#if defined(__SSE2__)
+// (x, y, z, 0) from three floats, reading none past them.
+inline __m128 load_point(const Real* p) {
+  return _mm_movelh_ps(_mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(p)), _mm_load_ss(p + 2));
+}
+inline __m128 yzx(__m128 v) { return _mm_shuffle_ps(v, v, _MM_SHUFFLE(3, 0, 2, 1)); }
+inline __m128 zxy(__m128 v) { return _mm_shuffle_ps(v, v, _MM_SHUFFLE(3, 1, 0, 2)); }
+#endif
+
+}  // namespace
 
 void write_output(const StageInput& in, IndexRange vertices, Real dt, SimulationState& state) {
   const SpringNetwork& n = in.asset.network;
@@ -24,21 +46,80 @@ void write_output(const StageInput& in, IndexRange vertices, Real dt, Simulation
 
 void face_normals(const StageInput& in, IndexRange triangles, const SimulationState& state, StepScratch& scratch) {
   const std::vector<Triangle>& tris = in.asset.mesh.triangles;
+#if defined(__SSE2__)
+  const Real* x = state.positions.data()->data();
+  for (std::size_t t = triangles.begin; t < triangles.end; ++t) {
+    const __m128 a = load_point(x + 3 * std::size_t(tris[t].v[0]));
+    const __m128 e1 = _mm_sub_ps(load_point(x + 3 * std::size_t(tris[t].v[1])), a);
+    const __m128 e2 = _mm_sub_ps(load_point(x + 3 * std::size_t(tris[t].v[2])), a);
+    // face_normal's products and differences lane by lane (the same bits); lane 3 is 0·0 − 0·0.
+    _mm_store_ps(scratch.face_normals[t].n, _mm_sub_ps(_mm_mul_ps(yzx(e1), zxy(e2)), _mm_mul_ps(zxy(e1), yzx(e2))));
+  }
+#else
   const std::vector<Vec3>& x = state.positions;
   for (std::size_t t = triangles.begin; t < triangles.end; ++t) {
-    const Vec3& a = x[tris[t].v[0]];
-    scratch.face_normals[t] = detail::face_normal(a, x[tris[t].v[1]], x[tris[t].v[2]]);
+    const Vec3 n = detail::face_normal(x[tris[t].v[0]], x[tris[t].v[1]], x[tris[t].v[2]]);
+    scratch.face_normals[t] = {{n[0], n[1], n[2], 0}};
+  }
+#endif
+}
+
+// Four vertices at a time, each summing its faces in its own order (the padding adds +0, which
+// leaves a sum that started at +0 unchanged): the bits of compute_vertex_normals, without the
+// latency of one sum after another.
+void vertex_normals(const StageInput& in, IndexRange blocks, const StepScratch& scratch, SimulationState& state) {
+  const std::uint32_t* begin = in.cooked.normal_block_begin.data();
+  const std::uint32_t* faces = in.cooked.normal_block_faces.data();
+  const FaceNormal* fn = scratch.face_normals.data();
+  const std::size_t nv = state.normals.size();
+  for (std::size_t b = blocks.begin; b < blocks.end; ++b) {
+    const std::size_t first = b * kBlock, count = std::min(kBlock, nv - first);
+#if defined(__SSE2__)
+    __m128 s0 = _mm_setzero_ps(), s1 = s0, s2 = s0, s3 = s0;
+    for (std::uint32_t k = begin[b]; k < begin[b + 1]; k += kBlock) {
+      s0 = _mm_add_ps(s0, _mm_load_ps(fn[faces[k]].n));
+      s1 = _mm_add_ps(s1, _mm_load_ps(fn[faces[k + 1]].n));
+      s2 = _mm_add_ps(s2, _mm_load_ps(fn[faces[k + 2]].n));
+      s3 = _mm_add_ps(s3, _mm_load_ps(fn[faces[k + 3]].n));
+    }
+    // unit_normal's operations in its order, on the four at once.
+    __m128 x = s0, y = s1, z = s2, w = s3;
+    _MM_TRANSPOSE4_PS(x, y, z, w);
+    const __m128 len2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)), _mm_mul_ps(z, z));
+    const __m128 inv = _mm_div_ps(_mm_set1_ps(1), _mm_sqrt_ps(len2));
+    const int direct = _mm_movemask_ps(_mm_and_ps(_mm_cmpgt_ps(len2, _mm_set1_ps(Real(1e-30))),
+                                                  _mm_cmple_ps(len2, _mm_set1_ps(std::numeric_limits<Real>::max()))));
+    x = _mm_mul_ps(x, inv);
+    y = _mm_mul_ps(y, inv);
+    z = _mm_mul_ps(z, inv);
+    _MM_TRANSPOSE4_PS(x, y, z, w);
+    const __m128 unit[kBlock] = {x, y, z, w}, sum[kBlock] = {s0, s1, s2, s3};
+    for (std::size_t j = 0; j < count; ++j) {
+      Real* out = state.normals[first + j].data();
+      if (!(direct >> j & 1)) {
+        alignas(16) Real s[4];
+        _mm_store_ps(s, sum[j]);
+        state.normals[first + j] = detail::unit_normal(Vec3(s[0], s[1], s[2]));
+      } else if (j + 1 < count) {
+        _mm_storeu_ps(out, unit[j]);  // its fourth float is the next vertex's x, written next
+      } else {
+        _mm_storel_pi(reinterpret_cast<__m64*>(out), unit[j]);
+        _mm_store_ss(out + 2, _mm_movehl_ps(unit[j], unit[j]));
+      }
+    }
+#else
+    for (std::size_t j = 0; j < count; ++j) {
+      Vec3 sum = Vec3::Zero();
+      for (std::uint32_t k = begin[b] + j; k < begin[b + 1]; k += kBlock) sum += Vec3(fn[faces[k]].n[0], fn[faces[k]].n[1], fn[faces[k]].n[2]);
+      state.normals[first + j] = detail::unit_normal(sum);
+    }
+#endif
   }
 }
 
-void vertex_normals(const StageInput& in, IndexRange vertices, const StepScratch& scratch, SimulationState& state) {
-  const std::vector<std::uint32_t>& begin = in.cooked.vertex_face_begin;
-  const std::vector<std::uint32_t>& faces = in.cooked.vertex_faces;
-  for (std::size_t v = vertices.begin; v < vertices.end; ++v) {
-    Vec3 sum = Vec3::Zero();
-    for (std::uint32_t k = begin[v]; k < begin[v + 1]; ++k) sum += scratch.face_normals[faces[k]];
-    state.normals[v] = detail::unit_normal(sum);
-  }
+void all_normals(const StageInput& in, StepScratch& scratch, SimulationState& state) {
+  face_normals(in, {0, in.asset.mesh.triangles.size()}, state, scratch);
+  vertex_normals(in, {0, in.cooked.normal_block_begin.size() - 1}, scratch, state);
 }
 
 }  // namespace clothsim::detail

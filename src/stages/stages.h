@@ -83,8 +83,11 @@ bool overstretched(const StageInput& in, Real limit, const SimulationState& stat
 /// Positions and velocities in garment vertex order (tight vertices from their targets).
 void write_output(const StageInput& in, IndexRange vertices, Real dt, SimulationState& state);
 /// Smooth normals of the output positions in two passes (the second reads the first's results):
-/// face normals, then a gather per vertex, so that no write is scattered.
+/// face normals, then a gather per vertex, so that no write is scattered. The second runs over
+/// blocks of SimulationAsset::kNormalBlock vertices.
 void face_normals(const StageInput& in, IndexRange triangles, const SimulationState& state, StepScratch& scratch);
-void vertex_normals(const StageInput& in, IndexRange vertices, const StepScratch& scratch, SimulationState& state);
+void vertex_normals(const StageInput& in, IndexRange blocks, const StepScratch& scratch, SimulationState& state);
+/// Both passes over the whole garment, on the calling thread.
+void all_normals(const StageInput& in, StepScratch& scratch, SimulationState& state);
 
 }  // namespace clothsim::detail
