@@ -60,7 +60,7 @@ struct HeldContacts {
   }
 };
 
-/// A face normal (x, y, z, 0), padded so that the output stage moves it as one SSE register.
+/// A face normal (x, y, z) and a fourth float that is not used: one SSE register in the output stage.
 struct alignas(16) FaceNormal {
   Real n[4];
 };

@@ -23,6 +23,11 @@ constexpr std::size_t kBlock = SimulationAsset::kNormalBlock;
 inline __m128 load_point(const Real* p) {
   return _mm_movelh_ps(_mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(p)), _mm_load_ss(p + 2));
 }
+// The first three floats of v, writing none past them.
+inline void store_point(Real* p, __m128 v) {
+  _mm_storel_pi(reinterpret_cast<__m64*>(p), v);
+  _mm_store_ss(p + 2, _mm_movehl_ps(v, v));
+}
 inline __m128 yzx(__m128 v) { return _mm_shuffle_ps(v, v, _MM_SHUFFLE(3, 0, 2, 1)); }
 inline __m128 zxy(__m128 v) { return _mm_shuffle_ps(v, v, _MM_SHUFFLE(3, 1, 0, 2)); }
 #endif
@@ -48,11 +53,14 @@ void face_normals(const StageInput& in, IndexRange triangles, const SimulationSt
   const std::vector<Triangle>& tris = in.asset.mesh.triangles;
 #if defined(__SSE2__)
   const Real* x = state.positions.data()->data();
+  const std::size_t last = state.positions.size() - 1;
+  // One load of four floats, the fourth the next vertex's x (its lane in the normal is not used),
+  // except at the last vertex, which has none after it.
+  const auto point = [&](std::uint32_t v) { return v < last ? _mm_loadu_ps(x + 3 * std::size_t(v)) : load_point(x + 3 * last); };
   for (std::size_t t = triangles.begin; t < triangles.end; ++t) {
-    const __m128 a = load_point(x + 3 * std::size_t(tris[t].v[0]));
-    const __m128 e1 = _mm_sub_ps(load_point(x + 3 * std::size_t(tris[t].v[1])), a);
-    const __m128 e2 = _mm_sub_ps(load_point(x + 3 * std::size_t(tris[t].v[2])), a);
-    // face_normal's products and differences lane by lane (the same bits); lane 3 is 0·0 − 0·0.
+    const __m128 a = point(tris[t].v[0]);
+    const __m128 e1 = _mm_sub_ps(point(tris[t].v[1]), a), e2 = _mm_sub_ps(point(tris[t].v[2]), a);
+    // face_normal's products and differences lane by lane: the same bits.
     _mm_store_ps(scratch.face_normals[t].n, _mm_sub_ps(_mm_mul_ps(yzx(e1), zxy(e2)), _mm_mul_ps(zxy(e1), yzx(e2))));
   }
 #else
@@ -93,18 +101,22 @@ void vertex_normals(const StageInput& in, IndexRange blocks, const StepScratch& 
     y = _mm_mul_ps(y, inv);
     z = _mm_mul_ps(z, inv);
     _MM_TRANSPOSE4_PS(x, y, z, w);
+    Real* out = state.normals[first].data();
+    if (direct == 0xF && count == kBlock) {  // each store's fourth float is the next vertex's x, written next
+      _mm_storeu_ps(out, x);
+      _mm_storeu_ps(out + 3, y);
+      _mm_storeu_ps(out + 6, z);
+      store_point(out + 9, w);
+      continue;
+    }
     const __m128 unit[kBlock] = {x, y, z, w}, sum[kBlock] = {s0, s1, s2, s3};
     for (std::size_t j = 0; j < count; ++j) {
-      Real* out = state.normals[first + j].data();
-      if (!(direct >> j & 1)) {
+      if (direct >> j & 1) {
+        store_point(out + 3 * j, unit[j]);
+      } else {
         alignas(16) Real s[4];
         _mm_store_ps(s, sum[j]);
         state.normals[first + j] = detail::unit_normal(Vec3(s[0], s[1], s[2]));
-      } else if (j + 1 < count) {
-        _mm_storeu_ps(out, unit[j]);  // its fourth float is the next vertex's x, written next
-      } else {
-        _mm_storel_pi(reinterpret_cast<__m64*>(out), unit[j]);
-        _mm_store_ss(out + 2, _mm_movehl_ps(unit[j], unit[j]));
       }
     }
 #else
