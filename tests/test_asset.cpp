@@ -143,6 +143,39 @@ TEST(Asset, PartsOfTheXpbdPassRoundTrip) {
   EXPECT_EQ(run(loaded.value()), run(scene->asset));
 }
 
+// XPBD's runs, as the wide kernels trust them: no two constraints of an independent run share a
+// particle; and as few as the pass's order allows (each run but a stretch's first waits on the
+// one before: every constraint in it shares a particle with one there), in one part and in four.
+TEST(Asset, XpbdRunsAreIndependentAndEachWaitsOnTheOneBefore) {
+  for (const auto& [name, parts] : {std::pair<std::string, int>{"s1-flag-32", 1}, {"character", 1}, {"s1-flag-128", 4}}) {
+    SCOPED_TRACE(name);
+    scenes::SceneOverrides o;
+    o.solver_parts = parts;
+    Result<scenes::Scene> scene = scenes::make_scene(name, o);
+    ASSERT_TRUE(scene.ok());
+    const SpringNetwork& net = scene->asset->network;
+    const detail::XpbdLayout& layout = scene->asset->cooked->xpbd(net);
+    ASSERT_EQ(layout.part_count(), std::size_t(parts));
+    std::vector<std::size_t> run_of(net.particle_count(), ~std::size_t(0));  // the last run that touched each particle
+    std::size_t waiting = 0, runs = layout.run_begin.size() - 1;
+    for (std::size_t r = 0; r < runs; ++r) {
+      const bool stretch_start = r == 0 || layout.run_kind[r - 1] == detail::kPinnedRun ||
+                                 std::find(layout.part_run_begin.begin(), layout.part_run_begin.end(), r) != layout.part_run_begin.end();
+      for (std::uint32_t i = layout.run_begin[r]; i < layout.run_begin[r + 1]; ++i) {
+        const detail::DistanceConstraint& c = layout.constraints[i];
+        if (layout.run_kind[r] != detail::kIndependentRun) continue;
+        ASSERT_TRUE(run_of[c.a] != r && run_of[c.b] != r) << "run " << r;
+        if (!stretch_start) {
+          ASSERT_TRUE(run_of[c.a] == r - 1 || run_of[c.b] == r - 1) << "run " << r << " constraint " << i << " could be in an earlier run";
+          ++waiting;
+        }
+      }
+      for (std::uint32_t i = layout.run_begin[r]; i < layout.run_begin[r + 1]; ++i) run_of[layout.constraints[i].a] = run_of[layout.constraints[i].b] = r;
+    }
+    EXPECT_GT(waiting, layout.constraints.size() / 2);
+  }
+}
+
 TEST(Asset, OtherVersionsCorruptAndTruncatedFilesAreToldApart) {
   Result<scenes::Scene> scene = scenes::make_scene("s2-drape");
   ASSERT_TRUE(scene.ok());
