@@ -66,6 +66,19 @@ __attribute__((target("avx2"))) std::size_t project_tethers_wide(const Tether* t
   return k;
 }
 
+// state_finite's test on [0, n) of x and v, four lanes at a time; returns where it stopped.
+__attribute__((target("avx2"))) std::size_t finite_wide(const double* x, const double* v, std::size_t n, bool& finite) {
+  const __m256d sign = _mm256_set1_pd(-0.0), bound = _mm256_set1_pd(kMaxMagnitude);
+  __m256d ok_x = _mm256_cmp_pd(bound, bound, _CMP_EQ_OQ), ok_v = ok_x;
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    ok_x = _mm256_and_pd(ok_x, _mm256_cmp_pd(_mm256_andnot_pd(sign, _mm256_loadu_pd(x + i)), bound, _CMP_LT_OQ));
+    ok_v = _mm256_and_pd(ok_v, _mm256_cmp_pd(_mm256_andnot_pd(sign, _mm256_loadu_pd(v + i)), bound, _CMP_LT_OQ));
+  }
+  finite = _mm256_movemask_pd(_mm256_and_pd(ok_x, ok_v)) == 0xF;
+  return i;
+}
+
 }  // namespace
 #endif
 
@@ -139,6 +152,9 @@ bool state_finite(const StageInput& in, const SimulationState& state) {
   const SReal* v = n > 0 ? state.v[0].data() : nullptr;
   bool finite = true;
   std::size_t i = 0;
+#if defined(CLOTHSIM_AVX2_KERNELS)
+  if (in.wide_kernels) i = finite_wide(x, v, n, finite);
+#endif
 #if defined(__SSE2__)
   // Two lanes at a time (the compiler's -O2 cost model leaves this loop scalar): |c| < bound as
   // an ordered comparison, false for NaN.
@@ -148,7 +164,7 @@ bool state_finite(const StageInput& in, const SimulationState& state) {
     ok_x = _mm_and_pd(ok_x, _mm_cmplt_pd(_mm_andnot_pd(sign, _mm_loadu_pd(x + i)), bound));
     ok_v = _mm_and_pd(ok_v, _mm_cmplt_pd(_mm_andnot_pd(sign, _mm_loadu_pd(v + i)), bound));
   }
-  finite = _mm_movemask_pd(_mm_and_pd(ok_x, ok_v)) == 3;
+  finite &= _mm_movemask_pd(_mm_and_pd(ok_x, ok_v)) == 3;
 #endif
   for (; i < n; ++i) finite &= (std::abs(x[i]) < kMaxMagnitude) & (std::abs(v[i]) < kMaxMagnitude);
   return finite;
