@@ -275,6 +275,7 @@ TEST(Xpbd, WidePassesGiveTheirScalarPassesBits) {
       s.substeps = 2;
       s.xpbd.passes = iterations;
       s.kernels = kernels;
+      if (iterations == 3) s.wind.velocity = Vec3(3, 0, 1);  // per-particle accelerations, not gravity alone
       std::vector<Vec3> out[2];
       for (int scalar = 0; scalar < 2; ++scalar) {
         if (scalar) setenv("CLOTHSIM_NO_AVX2", "1", 1);

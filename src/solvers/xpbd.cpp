@@ -330,7 +330,11 @@ class XpbdSolver : public Solver {
     SVec3* v = c.v;
     if (in_float) {
       FloatPoint* xf = m_xf.data();
-      for (std::uint32_t k = first; k < last; ++k) {
+      std::uint32_t k = first;
+#if defined(CLOTHSIM_AVX2_KERNELS)
+      if (m_wide && contiguous(first, last)) k += predict_wide_f(c, q[first], last - first, origin, damping_factor);
+#endif
+      for (; k < last; ++k) {
         const std::uint32_t p = q[k];
         v[p] = v[p] * damping_factor + h * external_acceleration(c, p);
         xf[p] = to_float(x[p] + h * v[p] - origin, m_inv_mass[p]);
@@ -361,7 +365,16 @@ class XpbdSolver : public Solver {
       // In float, a tether moves the float copy; the velocity then includes its Δx/h.
       if (projected_tethers) project_tethers_f(tethers, tether_count);
       const FloatPoint* xf = m_xf.data();
-      for (std::uint32_t k = first; k < last; ++k) {
+      std::uint32_t k = first;
+#if defined(CLOTHSIM_AVX2_KERNELS)
+      if (m_wide && contiguous(first, last)) {
+        const std::size_t done = finish_wide_f(c, q[first], last - first, origin, inv_h);
+        if (clamped_speeds)
+          for (std::size_t p = q[first]; p < q[first] + done; ++p) clamped += clamp_speed(v[p], vmax);
+        k += static_cast<std::uint32_t>(done);
+      }
+#endif
+      for (; k < last; ++k) {
         const std::uint32_t p = q[k];
         x[p] = origin + SVec3(xf[p].x, xf[p].y, xf[p].z);
         v[p] = (x[p] - x_start[p]) * inv_h;
@@ -511,6 +524,79 @@ class XpbdSolver : public Solver {
       else
         for (; i < end; ++i) project_one<kLambda, false>(xs, i);
     }
+  }
+#endif
+
+  // Part particles [first, last) are consecutive particles (one part: all of them).
+  bool contiguous(std::uint32_t first, std::uint32_t last) const {
+    const std::uint32_t* q = m_layout.part_particles.data();
+    return last > first && q[last - 1] - q[first] == last - 1 - first;  // ascending, so no gap
+  }
+
+#if defined(CLOTHSIM_AVX2_KERNELS)
+  // Four particles as three rows of four doubles, their coordinates in memory order: coordinate
+  // i is axis i % 3, so a per-axis constant is one of these three rows.
+  __attribute__((target("avx2"))) static void axis_rows(const SVec3& a, __m256d rows[3]) {
+    rows[0] = _mm256_setr_pd(a.x(), a.y(), a.z(), a.x());
+    rows[1] = _mm256_setr_pd(a.y(), a.z(), a.x(), a.y());
+    rows[2] = _mm256_setr_pd(a.z(), a.x(), a.y(), a.z());
+  }
+
+  // predict's float branch on particles [p, p + count), four at a time, the same operations per
+  // coordinate: the same bits. Returns how many it did.
+  __attribute__((target("avx2"))) std::size_t predict_wide_f(const SubstepContext& c, std::size_t p, std::size_t count, const SVec3& origin,
+                                                              SReal damping) {
+    double* v = c.v[p].data();
+    const double* x = c.x[p].data();
+    const double* acc = c.acceleration != nullptr ? c.acceleration[p].data() : nullptr;
+    const double* w = m_inv_mass.data() + p;
+    FloatPoint* xf = m_xf.data() + p;
+    __m256d gravity[3], from[3];
+    axis_rows(c.settings->gravity.cast<SReal>(), gravity);
+    axis_rows(origin, from);
+    const __m256d h = _mm256_set1_pd(c.h), d = _mm256_set1_pd(damping);
+    std::size_t n = 0;
+    for (; n + 4 <= count; n += 4, v += 12, x += 12, acc = acc != nullptr ? acc + 12 : nullptr) {
+      __m128 f[3];  // x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
+      for (int k = 0; k < 3; ++k) {
+        const __m256d a = acc != nullptr ? _mm256_loadu_pd(acc + 4 * k) : gravity[k];
+        const __m256d vk = _mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(v + 4 * k), d), _mm256_mul_pd(h, a));
+        _mm256_storeu_pd(v + 4 * k, vk);
+        f[k] = _mm256_cvtpd_ps(_mm256_sub_pd(_mm256_add_pd(_mm256_loadu_pd(x + 4 * k), _mm256_mul_pd(h, vk)), from[k]));
+      }
+      const __m128 wf = _mm256_cvtpd_ps(_mm256_loadu_pd(w + n));
+      const __m128i f0 = _mm_castps_si128(f[0]), f1 = _mm_castps_si128(f[1]), f2 = _mm_castps_si128(f[2]);
+      _mm_store_ps(&xf[n].x, _mm_blend_ps(f[0], _mm_shuffle_ps(wf, wf, 0x00), 8));
+      _mm_store_ps(&xf[n + 1].x, _mm_blend_ps(_mm_castsi128_ps(_mm_alignr_epi8(f1, f0, 12)), _mm_shuffle_ps(wf, wf, 0x55), 8));
+      _mm_store_ps(&xf[n + 2].x, _mm_blend_ps(_mm_castsi128_ps(_mm_alignr_epi8(f2, f1, 8)), _mm_shuffle_ps(wf, wf, 0xAA), 8));
+      _mm_store_ps(&xf[n + 3].x, _mm_blend_ps(_mm_castsi128_ps(_mm_srli_si128(f2, 4)), wf, 8));
+    }
+    return n;
+  }
+
+  // finish's float positions and velocities on particles [p, p + count), four at a time, the
+  // same operations per coordinate: the same bits. Returns how many it did.
+  __attribute__((target("avx2"))) std::size_t finish_wide_f(const SubstepContext& c, std::size_t p, std::size_t count, const SVec3& origin,
+                                                             SReal inv_h) {
+    double* x = c.x[p].data();
+    double* v = c.v[p].data();
+    const double* x_start = c.x_start[p].data();
+    const FloatPoint* xf = m_xf.data() + p;
+    __m256d from[3];
+    axis_rows(origin, from);
+    const __m256d ih = _mm256_set1_pd(inv_h);
+    std::size_t n = 0;
+    for (; n + 4 <= count; n += 4, x += 12, v += 12, x_start += 12) {
+      const __m128 p0 = _mm_load_ps(&xf[n].x), p1 = _mm_load_ps(&xf[n + 1].x), p2 = _mm_load_ps(&xf[n + 2].x), p3 = _mm_load_ps(&xf[n + 3].x);
+      const __m128 f[3] = {_mm_blend_ps(p0, _mm_shuffle_ps(p1, p1, 0x00), 8), _mm_shuffle_ps(p1, p2, _MM_SHUFFLE(1, 0, 2, 1)),
+                           _mm_blend_ps(_mm_castsi128_ps(_mm_slli_si128(_mm_castps_si128(p3), 4)), _mm_movehl_ps(p2, p2), 1)};
+      for (int k = 0; k < 3; ++k) {
+        const __m256d xk = _mm256_add_pd(from[k], _mm256_cvtps_pd(f[k]));
+        _mm256_storeu_pd(x + 4 * k, xk);
+        _mm256_storeu_pd(v + 4 * k, _mm256_mul_pd(_mm256_sub_pd(xk, _mm256_loadu_pd(x_start + 4 * k)), ih));
+      }
+    }
+    return n;
   }
 #endif
 
