@@ -257,43 +257,55 @@ TEST(Xpbd, RestShapeDoesNotDependOnTheFrameRate) {
 }
 
 // x86-64 CPUs with AVX2 run the distance pass four constraints at a time (KernelPath::kFloat:
-// eight); each must give its scalar pass's bits (CLOTHSIM_NO_AVX2 selects the scalar one). The
-// walking character is chaotic, so a difference in the last bit of one constraint shows in the
-// positions.
+// eight), and the prediction, velocity and speed-clamp loops four particles at a time; each must
+// give its scalar loop's bits (CLOTHSIM_NO_AVX2 selects the scalar one). The walking character
+// and the flag in wind are chaotic, so a difference in the last bit of one constraint shows in
+// the positions.
 TEST(Xpbd, WidePassesGiveTheirScalarPassesBits) {
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
   if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "this CPU has no AVX2: only the scalar pass runs";
 #else
   GTEST_SKIP() << "the wide pass is built for x86-64 only";
 #endif
-  auto scene = scenes::make_scene("character");
-  ASSERT_TRUE(scene.ok());
-  for (KernelPath kernels : {KernelPath::kAuto, KernelPath::kFloat})
-    for (int iterations : {1, 3}) {  // without and with XPBD's multipliers
-      GarmentSettings s = scene->settings;
-      s.integrator = Integrator::kXpbd;
-      s.substeps = 2;
-      s.xpbd.passes = iterations;
-      s.kernels = kernels;
-      if (iterations == 3) s.wind.velocity = Vec3(3, 0, 1);  // per-particle accelerations, not gravity alone
-      std::vector<Vec3> out[2];
-      for (int scalar = 0; scalar < 2; ++scalar) {
-        if (scalar) setenv("CLOTHSIM_NO_AVX2", "1", 1);
-        auto garment = Garment::create(scene->asset, s);
-        unsetenv("CLOTHSIM_NO_AVX2");
-        ASSERT_TRUE(garment.ok()) << garment.message();
-        Pose pose;
-        for (int f = 0; f < 120; ++f) {
-          scene->pose_at(double(f + 1) / scene->fps, pose);
-          ASSERT_TRUE(garment->step(pose, 1 / scene->fps).ok());
+  // The character's particles have max distances (its speed clamp is the limits stage's); the
+  // flag's are free (XPBD clamps speeds in its last loop).
+  for (const char* name : {"character", "s1-flag-32"}) {
+    for (KernelPath kernels : {KernelPath::kAuto, KernelPath::kFloat})
+      for (int iterations : {1, 3}) {  // without and with XPBD's multipliers
+        SCOPED_TRACE(name);
+        auto scene = scenes::make_scene(name);
+        ASSERT_TRUE(scene.ok());
+        GarmentSettings s = scene->settings;
+        s.integrator = Integrator::kXpbd;
+        s.substeps = 2;
+        s.xpbd.passes = iterations;
+        s.kernels = kernels;
+        const bool flag = std::string(name) != "character";
+        if (iterations == 3 || flag) s.wind.velocity = Vec3(3, 0, 1);  // per-particle accelerations, not gravity alone
+        if (iterations == 1) s.max_speed = 0.3f;                        // the speed clamp at work
+        std::vector<Vec3> out[2];
+        bool clamped = false;
+        for (int scalar = 0; scalar < 2; ++scalar) {
+          if (scalar) setenv("CLOTHSIM_NO_AVX2", "1", 1);
+          auto garment = Garment::create(scene->asset, s);
+          unsetenv("CLOTHSIM_NO_AVX2");
+          ASSERT_TRUE(garment.ok()) << garment.message();
+          Pose pose;
+          for (int f = 0; f < 120; ++f) {
+            scene->pose_at(double(f + 1) / scene->fps, pose);
+            const StepResult r = garment->step(pose, 1 / scene->fps);
+            ASSERT_TRUE(r.ok());
+            clamped |= r.has(kWarnSpeedClamped);
+          }
+          out[scalar].assign(garment->positions().begin(), garment->positions().end());
         }
-        out[scalar].assign(garment->positions().begin(), garment->positions().end());
+        EXPECT_EQ(clamped, iterations == 1);
+        ASSERT_EQ(out[0].size(), out[1].size());
+        std::size_t differing = 0;
+        for (std::size_t v = 0; v < out[0].size(); ++v) differing += out[0][v] == out[1][v] ? 0 : 1;
+        EXPECT_EQ(differing, 0u) << iterations << " iterations" << (kernels == KernelPath::kFloat ? ", float" : "");
       }
-      ASSERT_EQ(out[0].size(), out[1].size());
-      std::size_t differing = 0;
-      for (std::size_t v = 0; v < out[0].size(); ++v) differing += out[0][v] == out[1][v] ? 0 : 1;
-      EXPECT_EQ(differing, 0u) << iterations << " iterations" << (kernels == KernelPath::kFloat ? ", float" : "");
-    }
+  }
 }
 
 // The float passes are not the reference's bits, but a flag hanging under its pins settles where

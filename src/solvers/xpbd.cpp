@@ -341,7 +341,11 @@ class XpbdSolver : public Solver {
       }
       return;
     }
-    for (std::uint32_t k = first; k < last; ++k) {
+    std::uint32_t k = first;
+#if defined(CLOTHSIM_AVX2_KERNELS)
+    if (m_wide && m_kernels != KernelPath::kScalar && contiguous(first, last)) k += predict_wide(c, q[first], last - first, damping_factor);
+#endif
+    for (; k < last; ++k) {
       const std::uint32_t p = q[k];
       v[p] = v[p] * damping_factor + h * external_acceleration(c, p);
       x[p] += h * v[p];
@@ -369,8 +373,7 @@ class XpbdSolver : public Solver {
 #if defined(CLOTHSIM_AVX2_KERNELS)
       if (m_wide && contiguous(first, last)) {
         const std::size_t done = finish_wide_f(c, q[first], last - first, origin, inv_h);
-        if (clamped_speeds)
-          for (std::size_t p = q[first]; p < q[first] + done; ++p) clamped += clamp_speed(v[p], vmax);
+        if (clamped_speeds) clamped += clamp_speeds_wide(v + q[first], done, vmax);
         k += static_cast<std::uint32_t>(done);
       }
 #endif
@@ -383,13 +386,26 @@ class XpbdSolver : public Solver {
       return clamped;
     }
     // In double, the limits stage's order and arithmetic per particle: the same bits.
-    for (std::uint32_t k = first; k < last; ++k) {
+    const bool wide = m_wide && m_kernels != KernelPath::kScalar && contiguous(first, last);
+    std::uint32_t k = first;
+#if defined(CLOTHSIM_AVX2_KERNELS)
+    if (wide) k += static_cast<std::uint32_t>(velocities_wide(c, q[first], last - first, inv_h));
+#endif
+    for (; k < last; ++k) {
       const std::uint32_t p = q[k];
       v[p] = (x[p] - x_start[p]) * inv_h;
     }
     if (projected_tethers) project_tethers(tethers, tether_count, m_wide && m_kernels != KernelPath::kScalar, inv_h, x, v);
-    if (clamped_speeds)
-      for (std::uint32_t k = first; k < last; ++k) clamped += clamp_speed(v[q[k]], vmax);
+    if (!clamped_speeds) return clamped;
+    k = first;
+#if defined(CLOTHSIM_AVX2_KERNELS)
+    if (wide) {
+      const std::size_t done = (last - first) / 4 * 4;
+      clamped += clamp_speeds_wide(v + q[first], done, vmax);
+      k += static_cast<std::uint32_t>(done);
+    }
+#endif
+    for (; k < last; ++k) clamped += clamp_speed(v[q[k]], vmax);
     return clamped;
   }
 
@@ -572,6 +588,52 @@ class XpbdSolver : public Solver {
       _mm_store_ps(&xf[n + 3].x, _mm_blend_ps(_mm_castsi128_ps(_mm_srli_si128(f2, 4)), wf, 8));
     }
     return n;
+  }
+
+  // predict's double branch on particles [p, p + count), four at a time: the same bits.
+  __attribute__((target("avx2"))) std::size_t predict_wide(const SubstepContext& c, std::size_t p, std::size_t count, SReal damping) {
+    double* v = c.v[p].data();
+    double* x = c.x[p].data();
+    const double* acc = c.acceleration != nullptr ? c.acceleration[p].data() : nullptr;
+    __m256d gravity[3];
+    axis_rows(c.settings->gravity.cast<SReal>(), gravity);
+    const __m256d h = _mm256_set1_pd(c.h), d = _mm256_set1_pd(damping);
+    std::size_t n = 0;
+    for (; n + 4 <= count; n += 4, v += 12, x += 12, acc = acc != nullptr ? acc + 12 : nullptr)
+      for (int k = 0; k < 3; ++k) {
+        const __m256d a = acc != nullptr ? _mm256_loadu_pd(acc + 4 * k) : gravity[k];
+        const __m256d vk = _mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(v + 4 * k), d), _mm256_mul_pd(h, a));
+        _mm256_storeu_pd(v + 4 * k, vk);
+        _mm256_storeu_pd(x + 4 * k, _mm256_add_pd(_mm256_loadu_pd(x + 4 * k), _mm256_mul_pd(h, vk)));
+      }
+    return n;
+  }
+
+  // finish's double velocities on particles [p, p + count), four at a time: the same bits.
+  __attribute__((target("avx2"))) static std::size_t velocities_wide(const SubstepContext& c, std::size_t p, std::size_t count, SReal inv_h) {
+    double* v = c.v[p].data();
+    const double* x = c.x[p].data();
+    const double* x_start = c.x_start[p].data();
+    const __m256d ih = _mm256_set1_pd(inv_h);
+    const std::size_t n = count / 4 * 4;
+    for (std::size_t i = 0; i < 3 * n; i += 4) _mm256_storeu_pd(v + i, _mm256_mul_pd(_mm256_sub_pd(_mm256_loadu_pd(x + i), _mm256_loadu_pd(x_start + i)), ih));
+    return n;
+  }
+
+  // clamp_speed on v[0, count) (count a multiple of four), four particles at a time tested
+  // against a bound no speed under vmax reaches (3 × the largest squared coordinate ≥ |v|²):
+  // only the four of a test that fails go through clamp_speed, so the bits are its own.
+  __attribute__((target("avx2"))) static std::uint32_t clamp_speeds_wide(SVec3* v, std::size_t count, SReal vmax) {
+    const __m256d bound = _mm256_set1_pd(SReal(0.99 / 3) * vmax * vmax);
+    std::uint32_t clamped = 0;
+    for (std::size_t n = 0; n < count; n += 4) {
+      const double* c = v[n].data();
+      const __m256d a = _mm256_loadu_pd(c), b = _mm256_loadu_pd(c + 4), d = _mm256_loadu_pd(c + 8);
+      const __m256d most = _mm256_max_pd(_mm256_max_pd(_mm256_mul_pd(a, a), _mm256_mul_pd(b, b)), _mm256_mul_pd(d, d));
+      if (_mm256_movemask_pd(_mm256_cmp_pd(most, bound, _CMP_LE_OQ)) == 0xF) continue;  // (a NaN speed may pass: clamp_speed leaves it)
+      for (std::size_t j = n; j < n + 4; ++j) clamped += clamp_speed(v[j], vmax);
+    }
+    return clamped;
   }
 
   // finish's float positions and velocities on particles [p, p + count), four at a time, the
