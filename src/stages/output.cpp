@@ -7,7 +7,7 @@
 #include <limits>
 
 #if defined(__SSE2__)
-#include <xmmintrin.h>
+#include <emmintrin.h>
 #endif
 
 #include "detail/normals.h"
@@ -28,6 +28,11 @@ inline void store_point(Real* p, __m128 v) {
   _mm_storel_pi(reinterpret_cast<__m64*>(p), v);
   _mm_store_ss(p + 2, _mm_movehl_ps(v, v));
 }
+// Four points' twelve coordinates from double to float (static_cast's rounding), two at a time.
+inline void to_float_four(const SReal* from, Real* to) {
+  for (int k = 0; k < 12; k += 4)
+    _mm_storeu_ps(to + k, _mm_movelh_ps(_mm_cvtpd_ps(_mm_loadu_pd(from + k)), _mm_cvtpd_ps(_mm_loadu_pd(from + k + 2))));
+}
 inline __m128 yzx(__m128 v) { return _mm_shuffle_ps(v, v, _MM_SHUFFLE(3, 0, 2, 1)); }
 inline __m128 zxy(__m128 v) { return _mm_shuffle_ps(v, v, _MM_SHUFFLE(3, 1, 0, 2)); }
 #endif
@@ -37,8 +42,18 @@ inline __m128 zxy(__m128 v) { return _mm_shuffle_ps(v, v, _MM_SHUFFLE(3, 1, 0, 2
 void write_output(const StageInput& in, IndexRange vertices, Real dt, SimulationState& state) {
   const SpringNetwork& n = in.asset.network;
   const Real inv_dt = dt > 0 ? 1 / dt : Real(0);
+  const std::int32_t* particle = n.vertex_particle.data();
   for (std::size_t vtx = vertices.begin; vtx < vertices.end; ++vtx) {
-    const std::int32_t p = n.vertex_particle[vtx];
+    const std::int32_t p = particle[vtx];
+#if defined(__SSE2__)
+    // Four vertices of four consecutive particles: twelve coordinates converted two at a time.
+    if (p >= 0 && vtx + 4 <= vertices.end && particle[vtx + 1] == p + 1 && particle[vtx + 2] == p + 2 && particle[vtx + 3] == p + 3) {
+      to_float_four(state.x[std::size_t(p)].data(), state.positions[vtx].data());
+      to_float_four(state.v[std::size_t(p)].data(), state.velocities[vtx].data());
+      vtx += 3;
+      continue;
+    }
+#endif
     if (p >= 0) {
       state.positions[vtx] = state.x[static_cast<std::size_t>(p)].cast<Real>();
       state.velocities[vtx] = state.v[static_cast<std::size_t>(p)].cast<Real>();
