@@ -332,7 +332,7 @@ class XpbdSolver : public Solver {
       FloatPoint* xf = m_xf.data();
       std::uint32_t k = first;
 #if defined(CLOTHSIM_AVX2_KERNELS)
-      if (m_wide && contiguous(first, last)) k += predict_wide_f(c, q[first], last - first, origin, damping_factor);
+      if (m_wide && contiguous(first, last)) k += predict_wide<true>(c, q[first], last - first, origin, damping_factor);
 #endif
       for (; k < last; ++k) {
         const std::uint32_t p = q[k];
@@ -343,7 +343,8 @@ class XpbdSolver : public Solver {
     }
     std::uint32_t k = first;
 #if defined(CLOTHSIM_AVX2_KERNELS)
-    if (m_wide && m_kernels != KernelPath::kScalar && contiguous(first, last)) k += predict_wide(c, q[first], last - first, damping_factor);
+    if (m_wide && m_kernels != KernelPath::kScalar && contiguous(first, last))
+      k += predict_wide<false>(c, q[first], last - first, origin, damping_factor);
 #endif
     for (; k < last; ++k) {
       const std::uint32_t p = q[k];
@@ -558,12 +559,14 @@ class XpbdSolver : public Solver {
     rows[2] = _mm256_setr_pd(a.z(), a.x(), a.y(), a.z());
   }
 
-  // predict's float branch on particles [p, p + count), four at a time, the same operations per
-  // coordinate: the same bits. Returns how many it did.
-  __attribute__((target("avx2"))) std::size_t predict_wide_f(const SubstepContext& c, std::size_t p, std::size_t count, const SVec3& origin,
-                                                              SReal damping) {
+  // predict on particles [p, p + count), four at a time, the same operations per coordinate:
+  // the same bits. In float (kFloat) the predicted positions go to the float copies, relative to
+  // `origin`, and x is left alone. Returns how many it did.
+  template <bool kFloat>
+  __attribute__((target("avx2"))) std::size_t predict_wide(const SubstepContext& c, std::size_t p, std::size_t count, const SVec3& origin,
+                                                            SReal damping) {
     double* v = c.v[p].data();
-    const double* x = c.x[p].data();
+    double* x = c.x[p].data();
     const double* acc = c.acceleration != nullptr ? c.acceleration[p].data() : nullptr;
     const double* w = m_inv_mass.data() + p;
     FloatPoint* xf = m_xf.data() + p;
@@ -573,13 +576,18 @@ class XpbdSolver : public Solver {
     const __m256d h = _mm256_set1_pd(c.h), d = _mm256_set1_pd(damping);
     std::size_t n = 0;
     for (; n + 4 <= count; n += 4, v += 12, x += 12, acc = acc != nullptr ? acc + 12 : nullptr) {
-      __m128 f[3];  // x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
+      __m128 f[3];  // in float: x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
       for (int k = 0; k < 3; ++k) {
         const __m256d a = acc != nullptr ? _mm256_loadu_pd(acc + 4 * k) : gravity[k];
         const __m256d vk = _mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(v + 4 * k), d), _mm256_mul_pd(h, a));
         _mm256_storeu_pd(v + 4 * k, vk);
-        f[k] = _mm256_cvtpd_ps(_mm256_sub_pd(_mm256_add_pd(_mm256_loadu_pd(x + 4 * k), _mm256_mul_pd(h, vk)), from[k]));
+        const __m256d xk = _mm256_add_pd(_mm256_loadu_pd(x + 4 * k), _mm256_mul_pd(h, vk));
+        if (kFloat)
+          f[k] = _mm256_cvtpd_ps(_mm256_sub_pd(xk, from[k]));
+        else
+          _mm256_storeu_pd(x + 4 * k, xk);
       }
+      if (!kFloat) continue;
       const __m128 wf = _mm256_cvtpd_ps(_mm256_loadu_pd(w + n));
       const __m128i f0 = _mm_castps_si128(f[0]), f1 = _mm_castps_si128(f[1]), f2 = _mm_castps_si128(f[2]);
       _mm_store_ps(&xf[n].x, _mm_blend_ps(f[0], _mm_shuffle_ps(wf, wf, 0x00), 8));
@@ -587,25 +595,6 @@ class XpbdSolver : public Solver {
       _mm_store_ps(&xf[n + 2].x, _mm_blend_ps(_mm_castsi128_ps(_mm_alignr_epi8(f2, f1, 8)), _mm_shuffle_ps(wf, wf, 0xAA), 8));
       _mm_store_ps(&xf[n + 3].x, _mm_blend_ps(_mm_castsi128_ps(_mm_srli_si128(f2, 4)), wf, 8));
     }
-    return n;
-  }
-
-  // predict's double branch on particles [p, p + count), four at a time: the same bits.
-  __attribute__((target("avx2"))) std::size_t predict_wide(const SubstepContext& c, std::size_t p, std::size_t count, SReal damping) {
-    double* v = c.v[p].data();
-    double* x = c.x[p].data();
-    const double* acc = c.acceleration != nullptr ? c.acceleration[p].data() : nullptr;
-    __m256d gravity[3];
-    axis_rows(c.settings->gravity.cast<SReal>(), gravity);
-    const __m256d h = _mm256_set1_pd(c.h), d = _mm256_set1_pd(damping);
-    std::size_t n = 0;
-    for (; n + 4 <= count; n += 4, v += 12, x += 12, acc = acc != nullptr ? acc + 12 : nullptr)
-      for (int k = 0; k < 3; ++k) {
-        const __m256d a = acc != nullptr ? _mm256_loadu_pd(acc + 4 * k) : gravity[k];
-        const __m256d vk = _mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(v + 4 * k), d), _mm256_mul_pd(h, a));
-        _mm256_storeu_pd(v + 4 * k, vk);
-        _mm256_storeu_pd(x + 4 * k, _mm256_add_pd(_mm256_loadu_pd(x + 4 * k), _mm256_mul_pd(h, vk)));
-      }
     return n;
   }
 
