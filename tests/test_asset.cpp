@@ -144,9 +144,10 @@ TEST(Asset, PartsOfTheXpbdPassRoundTrip) {
 }
 
 // XPBD's runs, as the wide kernels trust them: no two constraints of an independent run share a
-// particle; and as few as the pass's order allows (each run but a stretch's first waits on the
-// one before: every constraint in it shares a particle with one there), in one part and in four.
-TEST(Asset, XpbdRunsAreIndependentAndEachWaitsOnTheOneBefore) {
+// particle; as few as the pass's order allows (a stretch of independent runs is as long as its
+// longest chain of constraints that share particles, in the layout's own order); and most runs a
+// multiple of eight long (the eight-wide kernel needs no tail), in one part and in four.
+TEST(Asset, XpbdRunsAreIndependentFewAndMultiplesOfEight) {
   for (const auto& [name, parts] : {std::pair<std::string, int>{"s1-flag-32", 1}, {"character", 1}, {"s1-flag-128", 4}}) {
     SCOPED_TRACE(name);
     scenes::SceneOverrides o;
@@ -157,22 +158,29 @@ TEST(Asset, XpbdRunsAreIndependentAndEachWaitsOnTheOneBefore) {
     const detail::XpbdLayout& layout = scene->asset->cooked->xpbd(net);
     ASSERT_EQ(layout.part_count(), std::size_t(parts));
     std::vector<std::size_t> run_of(net.particle_count(), ~std::size_t(0));  // the last run that touched each particle
-    std::size_t waiting = 0, runs = layout.run_begin.size() - 1;
-    for (std::size_t r = 0; r < runs; ++r) {
-      const bool stretch_start = r == 0 || layout.run_kind[r - 1] == detail::kPinnedRun ||
-                                 std::find(layout.part_run_begin.begin(), layout.part_run_begin.end(), r) != layout.part_run_begin.end();
+    std::vector<std::size_t> chain(net.particle_count(), 0);                  // per particle: the longest chain ending there
+    std::size_t in_eights = 0, stretch_runs = 0, longest = 0;
+    const std::size_t runs = layout.run_begin.size() - 1;
+    for (std::size_t r = 0; r <= runs; ++r) {
+      const bool stretch_ends = r == runs || layout.run_kind[r] == detail::kPinnedRun ||
+                                std::find(layout.part_run_begin.begin(), layout.part_run_begin.end(), r) != layout.part_run_begin.end();
+      if (stretch_ends) {
+        EXPECT_EQ(stretch_runs, longest) << "the stretch before run " << r;
+        stretch_runs = longest = 0;
+        std::fill(chain.begin(), chain.end(), 0);
+      }
+      if (r == runs || layout.run_kind[r] != detail::kIndependentRun) continue;
+      ++stretch_runs;
+      in_eights += (layout.run_begin[r + 1] - layout.run_begin[r]) / 8 * 8;
       for (std::uint32_t i = layout.run_begin[r]; i < layout.run_begin[r + 1]; ++i) {
         const detail::DistanceConstraint& c = layout.constraints[i];
-        if (layout.run_kind[r] != detail::kIndependentRun) continue;
         ASSERT_TRUE(run_of[c.a] != r && run_of[c.b] != r) << "run " << r;
-        if (!stretch_start) {
-          ASSERT_TRUE(run_of[c.a] == r - 1 || run_of[c.b] == r - 1) << "run " << r << " constraint " << i << " could be in an earlier run";
-          ++waiting;
-        }
+        run_of[c.a] = run_of[c.b] = r;
+        chain[c.a] = chain[c.b] = std::max(chain[c.a], chain[c.b]) + 1;
+        longest = std::max(longest, chain[c.a]);
       }
-      for (std::uint32_t i = layout.run_begin[r]; i < layout.run_begin[r + 1]; ++i) run_of[layout.constraints[i].a] = run_of[layout.constraints[i].b] = r;
     }
-    EXPECT_GT(waiting, layout.constraints.size() / 2);
+    EXPECT_GT(double(in_eights), 0.93 * double(layout.constraints.size()));
   }
 }
 
