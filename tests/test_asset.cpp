@@ -145,9 +145,10 @@ TEST(Asset, PartsOfTheXpbdPassRoundTrip) {
 
 // XPBD's runs, as the wide kernels trust them: no two constraints of an independent run share a
 // particle; as few as the pass's order allows (a stretch of independent runs is as long as its
-// longest chain of constraints that share particles, in the layout's own order); and most runs a
-// multiple of eight long (the eight-wide kernel needs no tail), in one part and in four.
-TEST(Asset, XpbdRunsAreIndependentFewAndMultiplesOfEight) {
+// longest chain of constraints that share particles, in the layout's own order); and almost
+// every constraint in a run's multiple of four (the wide kernels need no one-by-one tail), in one
+// part and in four.
+TEST(Asset, XpbdRunsAreIndependentFewAndMultiplesOfFour) {
   for (const auto& [name, parts] : {std::pair<std::string, int>{"s1-flag-32", 1}, {"character", 1}, {"s1-flag-128", 4}}) {
     SCOPED_TRACE(name);
     scenes::SceneOverrides o;
@@ -159,7 +160,7 @@ TEST(Asset, XpbdRunsAreIndependentFewAndMultiplesOfEight) {
     ASSERT_EQ(layout.part_count(), std::size_t(parts));
     std::vector<std::size_t> run_of(net.particle_count(), ~std::size_t(0));  // the last run that touched each particle
     std::vector<std::size_t> chain(net.particle_count(), 0);                  // per particle: the longest chain ending there
-    std::size_t in_eights = 0, stretch_runs = 0, longest = 0;
+    std::size_t in_fours = 0, stretch_runs = 0, longest = 0;
     const std::size_t runs = layout.run_begin.size() - 1;
     for (std::size_t r = 0; r <= runs; ++r) {
       const bool stretch_ends = r == runs || layout.run_kind[r] == detail::kPinnedRun ||
@@ -171,7 +172,7 @@ TEST(Asset, XpbdRunsAreIndependentFewAndMultiplesOfEight) {
       }
       if (r == runs || layout.run_kind[r] != detail::kIndependentRun) continue;
       ++stretch_runs;
-      in_eights += (layout.run_begin[r + 1] - layout.run_begin[r]) / 8 * 8;
+      in_fours += (layout.run_begin[r + 1] - layout.run_begin[r]) / 4 * 4;
       for (std::uint32_t i = layout.run_begin[r]; i < layout.run_begin[r + 1]; ++i) {
         const detail::DistanceConstraint& c = layout.constraints[i];
         ASSERT_TRUE(run_of[c.a] != r && run_of[c.b] != r) << "run " << r;
@@ -180,7 +181,7 @@ TEST(Asset, XpbdRunsAreIndependentFewAndMultiplesOfEight) {
         longest = std::max(longest, chain[c.a]);
       }
     }
-    EXPECT_GT(double(in_eights), 0.93 * double(layout.constraints.size()));
+    EXPECT_GT(double(in_fours), 0.98 * double(layout.constraints.size()));
   }
 }
 

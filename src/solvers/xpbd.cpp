@@ -106,14 +106,15 @@ void order_by_colour(const std::vector<DistanceConstraint>& constraints, std::si
   out.run_begin.push_back(static_cast<std::uint32_t>(order.size()));
 }
 
-// A run of a multiple of eight constraints needs no four-wide or one-by-one tail. Level by level,
-// a run's last count % 8 constraints move to the next run where they may: none of the later
-// constraints that share a particle with one (the next one at each of its ends) is in that next
-// run. Moving a constraint later keeps it after everything it depends on and before what
-// depends on it, so the pass computes the same bits. `next` is scratch of two per constraint,
-// `later` one per particle, all ~0u (and left so).
-void fill_runs_to_eights(const std::vector<DistanceConstraint>& constraints, std::uint32_t first, std::uint32_t last, std::uint32_t levels,
-                         std::vector<std::uint32_t>& depth, std::vector<std::uint32_t>& next, std::vector<std::uint32_t>& later) {
+// A run of a multiple of four constraints needs no one-by-one tail (the double kernel takes four
+// at a time, the float one eight, then four). Level by level, a run's last count % 4 constraints
+// move to the next run where they may: none of the later constraints that share a particle with
+// one (the next one at each of its ends) is in that next run. Moving a constraint later keeps it
+// after everything it depends on and before what depends on it, so the pass computes the same
+// bits. (To multiples of eight instead: float 1 % faster still, double 3 % slower.) `next` is
+// scratch of two per constraint, `later` one per particle, all ~0u (and left so).
+void fill_runs_to_fours(const std::vector<DistanceConstraint>& constraints, std::uint32_t first, std::uint32_t last, std::uint32_t levels,
+                        std::vector<std::uint32_t>& depth, std::vector<std::uint32_t>& next, std::vector<std::uint32_t>& later) {
   constexpr std::uint32_t kNone = ~0u;
   for (std::uint32_t i = last; i-- > first;) {
     const DistanceConstraint& c = constraints[i];
@@ -125,7 +126,7 @@ void fill_runs_to_eights(const std::vector<DistanceConstraint>& constraints, std
   std::vector<std::vector<std::uint32_t>> level(levels);
   for (std::uint32_t i = first; i < last; ++i) level[depth[i]].push_back(i);
   for (std::uint32_t l = 0; l + 1 < levels; ++l) {
-    std::size_t extra = level[l].size() % 8;
+    std::size_t extra = level[l].size() % 4;
     for (std::size_t k = level[l].size(); extra > 0 && k-- > 0;) {
       const std::uint32_t i = level[l][k];
       const auto clear = [&](std::uint32_t j) { return j == kNone || depth[j] > l + 1; };
@@ -143,15 +144,15 @@ void fill_runs_to_eights(const std::vector<DistanceConstraint>& constraints, std
 // touches one of its particles (its depth in the pass's dependency order). Projections of
 // constraints with no particle in common commute exactly, so the pass computes the same thing,
 // with 233 runs instead of 416 on s1-flag-32: a shorter chain of runs, each waiting on the one
-// before, and longer runs for the eight-wide kernel, which fill_runs_to_eights then makes
-// multiples of eight where it can (96 % of the flag's constraints in groups of eight, from 76 %).
+// before, and longer runs for the eight-wide kernel, which fill_runs_to_fours then makes
+// multiples of four where it can (43 of the flag's 5735 constraints left one by one, from 339).
 void regroup_by_depth(std::size_t particles, XpbdLayout& out) {
   std::vector<std::uint32_t> order, run_begin, part_run_begin;
   std::vector<DistanceConstraint> constraints;
   std::vector<std::uint8_t> run_kind;
   std::vector<std::uint32_t> depth(out.constraints.size()), reached(particles, 0);  // per particle: 1 + its last constraint's depth
   std::vector<std::uint32_t> moved;  // a stretch's constraints, by depth
-  std::vector<std::uint32_t> next(2 * out.constraints.size()), later(particles, ~0u);  // fill_runs_to_eights' scratch
+  std::vector<std::uint32_t> next(2 * out.constraints.size()), later(particles, ~0u);  // fill_runs_to_fours' scratch
   const auto append = [&](std::uint32_t i) {
     order.push_back(out.order[i]);
     constraints.push_back(out.constraints[i]);
@@ -183,7 +184,7 @@ void regroup_by_depth(std::size_t particles, XpbdLayout& out) {
         moved.push_back(i);
       }
       for (std::uint32_t i = first; i < last; ++i) reached[out.constraints[i].a] = reached[out.constraints[i].b] = 0;
-      fill_runs_to_eights(out.constraints, first, last, levels, depth, next, later);
+      fill_runs_to_fours(out.constraints, first, last, levels, depth, next, later);
       std::stable_sort(moved.begin(), moved.end(), [&](std::uint32_t a, std::uint32_t b) { return depth[a] < depth[b]; });
       for (std::size_t k = 0; k < moved.size(); ++k) {
         if (k == 0 || depth[moved[k]] != depth[moved[k - 1]]) {
