@@ -57,7 +57,8 @@ struct XpbdLayout {
   /// Position of each constraint in SimulationAsset::springs (how the order was made).
   std::vector<std::uint32_t> order;
   std::vector<DistanceConstraint> constraints;
-  /// Runs of one block and colour: run r is [run_begin[r], run_begin[r + 1]).
+  /// Runs: run r is [run_begin[r], run_begin[r + 1]). Built as runs of one block and colour in
+  /// the sweep order, then regrouped by dependency depth (the same bits: regroup_by_depth).
   std::vector<std::uint32_t> run_begin;
   /// How each run is projected (kIndependentRun, kSequentialRun, kPinnedRun).
   std::vector<std::uint8_t> run_kind;
