@@ -381,8 +381,7 @@ class XpbdSolver : public Solver {
     }
     std::uint32_t k = first;
 #if defined(CLOTHSIM_AVX2_KERNELS)
-    if (m_wide && m_kernels != KernelPath::kScalar && contiguous(first, last))
-      k += predict_wide<false>(c, q[first], last - first, origin, damping_factor);
+    if (wide_in_double() && contiguous(first, last)) k += predict_wide<false>(c, q[first], last - first, origin, damping_factor);
 #endif
     for (; k < last; ++k) {
       const std::uint32_t p = q[k];
@@ -425,26 +424,20 @@ class XpbdSolver : public Solver {
       return clamped;
     }
     // In double, the limits stage's order and arithmetic per particle: the same bits.
-    const bool wide = m_wide && m_kernels != KernelPath::kScalar && contiguous(first, last);
-    std::uint32_t k = first;
+    std::size_t done = 0;  // particles [first, first + done) four at a time
 #if defined(CLOTHSIM_AVX2_KERNELS)
-    if (wide) k += static_cast<std::uint32_t>(velocities_wide(c, q[first], last - first, inv_h));
+    if (wide_in_double() && contiguous(first, last)) done = velocities_wide(c, q[first], last - first, inv_h);
 #endif
-    for (; k < last; ++k) {
+    for (std::uint32_t k = first + static_cast<std::uint32_t>(done); k < last; ++k) {
       const std::uint32_t p = q[k];
       v[p] = (x[p] - x_start[p]) * inv_h;
     }
-    if (projected_tethers) project_tethers(tethers, tether_count, m_wide && m_kernels != KernelPath::kScalar, inv_h, x, v);
+    if (projected_tethers) project_tethers(tethers, tether_count, wide_in_double(), inv_h, x, v);
     if (!clamped_speeds) return clamped;
-    k = first;
 #if defined(CLOTHSIM_AVX2_KERNELS)
-    if (wide) {
-      const std::size_t done = (last - first) / 4 * 4;
-      clamped += clamp_speeds_wide(v + q[first], done, vmax);
-      k += static_cast<std::uint32_t>(done);
-    }
+    if (done > 0) clamped += clamp_speeds_wide(v + q[first], done, vmax);
 #endif
-    for (; k < last; ++k) clamped += clamp_speed(v[q[k]], vmax);
+    for (std::uint32_t k = first + static_cast<std::uint32_t>(done); k < last; ++k) clamped += clamp_speed(v[q[k]], vmax);
     return clamped;
   }
 
@@ -490,7 +483,7 @@ class XpbdSolver : public Solver {
   template <bool kLambda>
   void project_runs(SVec3* x, std::size_t first, std::size_t last) {
 #if defined(CLOTHSIM_AVX2_KERNELS)
-    if (m_wide && m_kernels != KernelPath::kScalar) {  // kFloat with hinges runs here too
+    if (wide_in_double()) {  // kFloat with hinges runs here too
       static_assert(sizeof(SVec3) == 3 * sizeof(double), "particles as packed xyz triples");
       project_wide<kLambda>(x[0].data(), first, last);
       return;
@@ -581,6 +574,9 @@ class XpbdSolver : public Solver {
     }
   }
 #endif
+
+  // The double kernels' AVX2 paths run: this CPU has them and the settings do not ask for kScalar.
+  bool wide_in_double() const { return m_wide && m_kernels != KernelPath::kScalar; }
 
   // Part particles [first, last) are consecutive particles (one part: all of them).
   bool contiguous(std::uint32_t first, std::uint32_t last) const {
