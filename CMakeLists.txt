@@ -75,6 +75,7 @@ add_library(clothsim
   src/metrics.cpp
   src/offset_surface.cpp
   src/remesh.cpp
+  src/render_detail.cpp
   src/render_mesh.cpp
   src/pipeline.cpp
   src/regions.cpp

@@ -475,7 +475,8 @@ BENCHMARK(BM_ThreadPoolBatch)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 // --- render mesh: a fine mesh following a coarse simulated one (render_mesh.h) ----------------
 
 // A 32×32 sheet hanging from its top row, and a render mesh of range(0)² vertices over it, drawn
-// on flat triangles (range(1) = 0) or curved patches (1).
+// on flat triangles (range(1) = 0), curved patches (1), or flat triangles with learned detail (2:
+// its weights learned from a few made-up frames; the cost does not depend on their values).
 void BM_RenderMeshUpdate(benchmark::State& state) {
   const int fine = static_cast<int>(state.range(0));
   std::vector<Pin> pins;
@@ -487,8 +488,18 @@ void BM_RenderMeshUpdate(benchmark::State& state) {
   Garment g = Garment::create(asset, s).value();
   for (int f = 0; f < 30; ++f) (void)g.step(Pose{}, 1 / 60.f);
   RenderMeshSettings settings;
-  settings.curved = state.range(1) != 0;
+  settings.curved = state.range(1) == 1;
   RenderMesh render = RenderMesh::create(asset, sheet(fine), settings).value();
+  if (state.range(1) == 2) {
+    RenderDetailTrainer trainer = RenderDetailTrainer::create(asset, sheet(fine)).value();
+    (void)render.update(g);
+    std::vector<Vec3> target(render.positions().begin(), render.positions().end());
+    for (int f = 0; f < 4; ++f) {
+      for (std::size_t v = 0; v < target.size(); ++v) target[v].z() += Real(0.001 * std::sin(0.37 * double(v * (f + 1))));
+      (void)trainer.add_frame(g, target);
+    }
+    (void)render.set_detail(trainer.finish().value());
+  }
   for (auto _ : state) {
     (void)render.update(g);
     benchmark::DoNotOptimize(render.positions().data());
@@ -497,7 +508,7 @@ void BM_RenderMeshUpdate(benchmark::State& state) {
       benchmark::Counter(double(state.iterations()) * double(render.vertex_count()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["render_vertices"] = double(render.vertex_count());
 }
-BENCHMARK(BM_RenderMeshUpdate)->ArgsProduct({{64, 128}, {0, 1}})->ArgNames({"", "curved"})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RenderMeshUpdate)->ArgsProduct({{64, 128}, {0, 1, 2}})->ArgNames({"", "curved"})->Unit(benchmark::kMicrosecond);
 
 // simplify_mesh at bind time: a 92×92 sheet (8464 vertices, the poncho's size) to range(0).
 void BM_SimplifyMesh(benchmark::State& state) {

@@ -115,6 +115,17 @@ Status add_lod_level(Scene& scene, const SceneOptions& o, const BuildSettings& b
   return {};
 }
 
+// --render-detail: the render mesh built as the scene's asset was (the fine garment the detail
+// learns from; the demo trains it with its final settings).
+Status build_render_fine(Scene& scene, const SceneOptions& o, const BuildSettings& build,
+                         std::shared_ptr<const GarmentAsset>& fine) {
+  if (o.render_detail <= 0) return {};
+  Result<std::shared_ptr<const GarmentAsset>> asset = build_garment(*scene.body, *scene.render_mesh, build);
+  if (!asset) return make_error(asset.error().code, "--render-detail: " + asset.message());
+  fine = std::move(asset.value());
+  return {};
+}
+
 // `inner`: with --fit, the garments already on the body (an outfit's layers under this one).
 Result<GarmentArg> load_garment_arg(const Body& body, const std::string& arg, const SceneOptions& o,
                                     const io::RiggedBody* rigged, Scene* facts, Span<const TriangleMesh> inner = {}) {
@@ -232,6 +243,8 @@ Status check_flags(const CLI::App& app, const SceneOptions& o) {
     return refuse("--clip-reference applies to a clip from a file (--clip FILE) only");
   if (!from_file && looks_like_file(o.clip)) return refuse("--clip FILE retargets onto a body file: it needs --body");
   if (o.garments.size() > 1 && o.sim_vertices > 0) return refuse("--sim-vertices applies to one garment, not to an outfit");
+  if (o.render_detail > 0 && (o.sim_vertices == 0 || !o.lod_switch.empty()))
+    return refuse("--render-detail needs --sim-vertices (the detail of the given garment drawn on the coarse one), without --lod-switch");
   if ((o.render_curved || o.render_keep_out) && o.sim_vertices == 0 && o.lod_switch.empty())
     return refuse(std::string(o.render_curved ? "--render-curved" : "--render-keep-out") +
                   " draws the garment on a simulated mesh: it needs --sim-vertices or --lod-switch");
@@ -251,7 +264,7 @@ Status check_flags(const CLI::App& app, const SceneOptions& o) {
   return {};
 }
 
-Result<Scene> make_file_scene(const SceneOptions& o, const SceneOverrides& overrides) {
+Result<Scene> make_file_scene(const SceneOptions& o, const SceneOverrides& overrides, std::shared_ptr<const GarmentAsset>& fine) {
   io::ImportSettings body_import;
   if (!io::units_from_string(o.body_units, body_import.units)) return refuse("--body-units must be m, dm, cm or mm");
   if (!io::up_axis_from_string(o.body_up, body_import.up)) return refuse("--body-up must be x, y or z");
@@ -301,6 +314,7 @@ Result<Scene> make_file_scene(const SceneOptions& o, const SceneOverrides& overr
   scene->facts = std::move(facts.facts);
   hand_over(*garment, *scene);
   if (Status s = add_lod_level(*scene, o, build); !s) return s.error();
+  if (Status s = build_render_fine(*scene, o, build, fine); !s) return s.error();
   return scene;
 }
 
@@ -349,6 +363,10 @@ void add_scene_options(CLI::App& app, SceneOptions& o) {
   app.add_flag("--render-keep-out", o.render_keep_out,
                "with --sim-vertices or --lod-switch: push the drawn garment's vertices out of the proxies "
                "(RenderMeshSettings::keep_out_of_proxies)");
+  app.add_option("--render-detail", o.render_detail,
+                 "with --sim-vertices: learn fine detail for the drawn garment from F frames of it simulated, tracking the coarse "
+                 "one (train_render_detail), before the run")
+      ->check(CLI::Range(1, 100000));
   app.add_option("--lod-switch", o.lod_switch,
                  "FRAME:N: at frame FRAME switch to a level of about N simulated vertices (0: the garment as given), "
                  "positions and velocities carried across, the garment drawn on both (GarmentLod)");
@@ -382,10 +400,10 @@ void add_scene_options(CLI::App& app, SceneOptions& o) {
 
 namespace {
 
-Result<Scene> make_scene_of_flags(const CLI::App& app, const SceneOptions& o) {
+Result<Scene> make_scene_of_flags(const CLI::App& app, const SceneOptions& o, std::shared_ptr<const GarmentAsset>& fine) {
   if (Status s = check_flags(app, o); !s) return s.error();
   const SceneOverrides overrides = overrides_of(o);
-  if (!o.body_file.empty()) return make_file_scene(o, overrides);
+  if (!o.body_file.empty()) return make_file_scene(o, overrides, fine);
   if (o.scene != "character" || (o.garments.empty() && o.clip.empty() && o.sim_vertices == 0 && o.lod_switch.empty()))
     return make_scene(o.scene, overrides);
   // The character in another garment, or playing another clip of the mannequin's.
@@ -399,6 +417,8 @@ Result<Scene> make_scene_of_flags(const CLI::App& app, const SceneOptions& o) {
   if (scene) hand_over(*garment, *scene);
   if (scene)
     if (Status s = add_lod_level(*scene, o, garment_build(*body, garment_name, overrides)); !s) return s.error();
+  if (scene)
+    if (Status s = build_render_fine(*scene, o, garment_build(*body, garment_name, overrides), fine); !s) return s.error();
   if (scene && o.clip == "none") {
     const Pose rest = bind_pose(scene->body->skeleton);
     scene->pose_at = [rest](double, Pose& pose) { pose = rest; };
@@ -411,8 +431,11 @@ Result<Scene> make_scene_of_flags(const CLI::App& app, const SceneOptions& o) {
 Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
   if (o.self_collision && o.no_self_collision)
     return make_error(ErrorCode::kInvalidArgument, "--self-collision and --no-self-collision contradict each other");
-  Result<Scene> scene = make_scene_of_flags(app, o);
+  std::shared_ptr<const GarmentAsset> fine;  // --render-detail's
+  Result<Scene> scene = make_scene_of_flags(app, o, fine);
   if (!scene) return scene;
+  scene->render_fine = std::move(fine);
+  scene->render_detail_frames = o.render_detail;
   SelfCollisionSettings& self = scene->settings.self_collision;
   if (o.self_collision || o.no_self_collision) self.enabled = o.self_collision;
   if (o.self_thickness > 0) self.thickness = static_cast<Real>(o.self_thickness);

@@ -32,8 +32,11 @@ struct SceneOptions {
   std::vector<double> fit_landmarks;  ///< --fit-landmark gx,gy,gz,bx,by,bz (repeatable): overrides.
   double fit_grading = 1.15;          ///< FitSettings::max_grading.
   int sim_vertices = 0;  ///< Simulate a coarse mesh of about this many vertices, draw the given one (0: off).
-  bool render_curved = false;
-  bool render_keep_out = false;  ///< --render-keep-out: drawn vertices kept out of the proxies (RenderMeshSettings::keep_out_of_proxies).  ///< --render-curved: the drawn garment on curved patches (RenderMeshSettings::curved).
+  bool render_curved = false;    ///< --render-curved: the drawn garment on curved patches (RenderMeshSettings::curved).
+  bool render_keep_out = false;  ///< --render-keep-out: drawn vertices kept out of the proxies (RenderMeshSettings::keep_out_of_proxies).
+  /// --render-detail F: with --sim-vertices, fine detail learned from F frames of the given garment
+  /// simulated and tracking the coarse one (train_render_detail; 0: none).
+  int render_detail = 0;
   /// --lod-switch F:M: at frame F switch to a level of about M simulated vertices (0: the garment as given).
   std::string lod_switch;
   double stiffness = 0, density = 0;

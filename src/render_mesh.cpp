@@ -7,11 +7,13 @@
 #include <string>
 
 #include "clothsim/colliders.h"
+#include "clothsim/render_detail.h"
 #include "clothsim/spatial_index.h"
 #include "detail/bits.h"
 #include "detail/copy_strided.h"
 #include "detail/embedded_points.h"
 #include "detail/normals.h"
+#include "detail/render_features.h"
 
 namespace clothsim {
 
@@ -153,8 +155,36 @@ Result<RenderMesh> RenderMesh::create(std::shared_ptr<const GarmentAsset> asset,
   }
   if (m.m_curved) m.m_patches.resize(7 * m.m_asset->mesh.triangles.size());
   m.m_positions = render.positions;
+  m.m_triangles = render.triangles;
   compute_vertex_normals(render.positions, render.triangles, m.m_normals);
   return m;
+}
+
+Status RenderMesh::set_detail(std::shared_ptr<const RenderDetail> detail) {
+  if (detail) {
+    const std::size_t nt = m_asset->mesh.triangles.size();
+    bool fits = detail->triangle.size() == m_points.size() && detail->across.size() == 3 * nt &&
+                detail->rest_length.size() == 3 * nt && detail->weights.size() == 3 * std::size_t(RenderDetail::kFeatures) * m_points.size();
+    for (std::size_t v = 0; fits && v < m_points.size(); ++v) fits = detail->triangle[v] == m_points[v].triangle;
+    for (std::size_t k = 0; fits && k < detail->across.size(); ++k) fits = detail->across[k] < std::int32_t(nt);
+    if (!fits) return make_error(ErrorCode::kInvalidArgument, "render mesh: the detail was learned for another embedding");
+    if (detail->curved != m_curved)
+      return make_error(ErrorCode::kInvalidArgument, std::string("render mesh: the detail was learned on ") +
+                                                         (detail->curved ? "curved patches" : "flat triangles"));
+    m_records.resize(std::size_t(detail::kDetailRecord) * nt);
+    m_faces.resize(std::max(nt, m_triangles.size()));
+    constexpr int kF = RenderDetail::kFeatures, kPad = detail::kPaddedFeatures;
+    m_detail_weights.assign(std::size_t(3 * kPad) * m_points.size(), 0.0f);
+    for (std::size_t v = 0; v < m_points.size(); ++v)
+      for (int k = 0; k < kF; ++k)
+        for (int c = 0; c < 3; ++c)
+          m_detail_weights[std::size_t(3 * kPad) * v + std::size_t(kPad * c + k)] = detail->weights[std::size_t(3 * kF) * v + std::size_t(3 * k + c)];
+    detail::Groups around = detail::triangles_around_vertices(Span<const Triangle>(m_triangles), m_points.size());
+    m_around_begin = std::move(around.begin);
+    m_around = std::move(around.values);
+  }
+  m_detail = std::move(detail);
+  return {};
 }
 
 Status RenderMesh::update(const Garment& garment) {
@@ -167,8 +197,21 @@ Status RenderMesh::update(const Garment& garment) {
     detail::interpolate_embedded(Span<const EmbeddedPoint>(m_points), garment.positions(), garment.normals(),
                                  Span<Vec3>(m_positions), Span<Vec3>(m_normals));
   }
+  if (m_detail) add_detail(garment);
   if (m_keep_out) keep_out_of_proxies(garment);
   return {};
+}
+
+void RenderMesh::add_detail(const Garment& garment) {
+  const RenderDetail& d = *m_detail;
+  const Span<const Triangle> triangles(m_asset->mesh.triangles);
+  detail::detail_records(d, triangles, garment.positions(), garment.normals(), Span<Vec3>(m_faces.data(), triangles.size()),
+                         Span<Real>(m_records));
+  for (std::size_t v = 0; v < m_points.size(); ++v)
+    m_positions[v] += detail::detail_offset(&m_detail_weights[std::size_t(3 * detail::kPaddedFeatures) * v],
+                                            &m_records[std::size_t(detail::kDetailRecord) * d.triangle[v]]);
+  detail::smooth_normals(Span<const Vec3>(m_positions), Span<const Triangle>(m_triangles),
+                         Span<const std::uint32_t>(m_around_begin), Span<const std::uint32_t>(m_around), Span<Vec3>(m_faces.data(), m_triangles.size()), Span<Vec3>(m_normals));
 }
 
 void RenderMesh::keep_out_of_proxies(const Garment& garment) {

@@ -281,6 +281,39 @@ TEST(Allocation, LevelOfDetailSwitchesAllocateNothing) {
   EXPECT_EQ(counted, 0);
 }
 
+// A render mesh with learned detail: features, offsets and the render mesh's own normals go into
+// arrays sized by set_detail.
+TEST(Allocation, RenderMeshWithDetailUpdatesAllocateNothing) {
+  auto scene = scenes::make_scene("character");
+  ASSERT_TRUE(scene.ok()) << scene.message();
+  const Body& body = *scene->body;
+  const TriangleMesh skirt = make_builtin_garment(body, "skirt").value();
+  SimplifySettings half;
+  half.target_vertices = skirt.positions.size() / 2;
+  const auto coarse = build_garment(body, simplify_mesh(skirt, half).value()).value();
+  RenderDetailSettings learn;
+  learn.frames = 2;
+  learn.skip_frames = 0;
+  const auto detail = train_render_detail(coarse, build_garment(body, skirt).value(), scene->settings, scene->pose_at, learn);
+  ASSERT_TRUE(detail.ok()) << detail.message();
+  RenderMesh render = RenderMesh::create(coarse, skirt).value();
+  ASSERT_TRUE(render.set_detail(detail.value()).ok());
+  Garment g = Garment::create(coarse, scene->settings).value();
+  Pose pose;
+  long counted = 0;
+  for (int f = 0; f < 8; ++f) {
+    scene->pose_at((f + 1) / scene->fps, pose);
+    EXPECT_TRUE(g.step(pose, 1 / scene->fps).ok());
+    g_allocations = 0;
+    g_counting = true;
+    const Status updated = render.update(g);
+    g_counting = false;
+    counted += g_allocations.load();
+    EXPECT_TRUE(updated);
+  }
+  EXPECT_EQ(counted, 0);
+}
+
 // Their contact handling (implicit Euler's CG filter, fast mass-spring's held solve) fills
 // lists sized at creation; the character touches its body from frame 6 on.
 TEST(Allocation, ImplicitSolversWithContactsAllocateNothing) {

@@ -149,6 +149,20 @@ TEST(DemoCli, SimVerticesSimulatesACoarseMeshAndDrawsTheGivenOne) {
   expect_bad_input(demo("--garment tshirt --render-keep-out"), "--render-keep-out without a simulated mesh to draw on");
 }
 
+// --render-detail F: the detail learned before the run (scene_facts say from how many frames, and
+// how long it took); refused without a coarse mesh to draw on, or with a level switch.
+TEST(DemoCli, RenderDetailLearnsBeforeTheRunAndNeedsSimVertices) {
+  const std::filesystem::path stats = scratch() / "detail.json";
+  const ProgramRun r = demo("--garment tshirt --sim-vertices 300 --render-detail 12 --frames 3 --quiet --stats-json '" + stats.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string j = slurp(stats);
+  EXPECT_EQ(number(j, "render_detail_frames"), 12);
+  EXPECT_GT(number(j, "render_detail_seconds"), 0);
+  expect_bad_input(demo("--garment tshirt --render-detail 12"), "--render-detail without --sim-vertices");
+  expect_bad_input(demo("--garment tshirt --sim-vertices 300 --lod-switch 2:0 --render-detail 12"), "--render-detail with --lod-switch");
+  expect_bad_input(demo("--garment tshirt --sim-vertices 300 --render-detail 0"), "--render-detail 0");
+}
+
 // --lod-switch F:N: the skirt simulated as given, then at about N vertices from frame F on,
 // drawn as given throughout; the export keeps the drawn mesh's vertex count across the switch.
 TEST(DemoCli, LodSwitchSimulatesAnotherLevelFromItsFrameAndDrawsTheGarmentOnBoth) {

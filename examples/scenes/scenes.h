@@ -63,6 +63,10 @@ struct Scene {
   std::optional<TriangleMesh> render_mesh;
   /// How the render mesh is drawn on the simulated one (`--render-curved`).
   RenderMeshSettings render_settings;
+  /// `--render-detail F`: the render mesh built as a garment, as the asset was: what the drawing's
+  /// fine detail learns from (train_render_detail, with the run's final settings), and F.
+  std::shared_ptr<const GarmentAsset> render_fine;
+  int render_detail_frames = 0;
   /// `--lod-switch F:M`: a second level of the garment (a mesh of about M vertices, built as the
   /// asset is) that the demo switches to at frame `lod_frame` (GarmentLod), and that frame.
   std::shared_ptr<const GarmentAsset> lod_level;

@@ -28,6 +28,7 @@
 #include "clothsim/pose.h"
 #include "clothsim/profiler.h"
 #include "clothsim/regions.h"
+#include "clothsim/render_detail.h"
 #include "clothsim/render_mesh.h"
 #include "clothsim/result.h"
 #include "clothsim/retarget.h"

@@ -19,6 +19,8 @@
 
 namespace clothsim {
 
+struct RenderDetail;
+
 struct RenderMeshSettings {
   /// m: a render vertex farther than this from the simulated rest mesh is an error (a render
   /// mesh for another garment, or in other units). 0 = a tenth of the simulated mesh's size
@@ -66,6 +68,11 @@ class RenderMesh {
   /// Error: a garment of another asset.
   Status update(const Garment& garment);
 
+  /// Learned fine detail (render_detail.h) added by every update, which then draws the render
+  /// mesh's own smooth normals; null removes it. Error: a detail learned for another embedding
+  /// or with the other drawing (flat or curved).
+  Status set_detail(std::shared_ptr<const RenderDetail> detail);
+
   /// In the render mesh's vertex order, in the garment's frame (relative to garment.origin()).
   /// Before the first update: the render mesh as given, and its own smooth normals.
   Span<const Vec3> positions() const { return Span<const Vec3>(m_positions); }
@@ -79,6 +86,7 @@ class RenderMesh {
 
  private:
   void keep_out_of_proxies(const Garment& garment);
+  void add_detail(const Garment& garment);
 
   std::shared_ptr<const GarmentAsset> m_asset;
   std::vector<EmbeddedPoint> m_points;
@@ -91,6 +99,12 @@ class RenderMesh {
   std::vector<Vec3> m_bound_centre;    ///< and its bounding spheres.
   std::vector<Real> m_bound_radius;
   std::vector<Vec3> m_patches;  ///< With `curved`: 7 control points per simulated triangle, each update.
+  std::shared_ptr<const RenderDetail> m_detail;
+  std::vector<Triangle> m_triangles;  ///< The render mesh's own, for its normals under detail.
+  std::vector<Real> m_records;        ///< With detail: each simulated triangle's features and frame, each update.
+  std::vector<Vec3> m_faces;          ///< With detail: scratch, one per simulated and per render triangle.
+  std::vector<float> m_detail_weights;  ///< The detail's weights, each component's padded for the dot products.
+  std::vector<std::uint32_t> m_around_begin, m_around;  ///< Per render vertex, its triangles (for its normals).
 };
 
 }  // namespace clothsim
