@@ -5,6 +5,9 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "clothsim/colliders.h"
 #include "clothsim/render_detail.h"
@@ -66,7 +69,7 @@ void interpolate_embedded(Span<const EmbeddedPoint> points, Span<const Vec3> x, 
   const Real* ns = n.data()->data();
   Real* out_x = positions.data()->data();
   Real* out_n = normals.data()->data();
-  for (std::size_t v = 0; v < points.size(); ++v) {
+  const auto plain = [&](std::size_t v) {
     const EmbeddedPoint& e = points[v];
     const std::size_t i0 = 3 * std::size_t(e.corner[0]), i1 = 3 * std::size_t(e.corner[1]), i2 = 3 * std::size_t(e.corner[2]);
     const Real w0 = e.weight[0], w1 = e.weight[1], w2 = e.weight[2];
@@ -81,7 +84,35 @@ void interpolate_embedded(Span<const EmbeddedPoint> points, Span<const Vec3> x, 
       out_x[3 * v + k] = w0 * xs[i0 + k] + w1 * xs[i1 + k] + w2 * xs[i2 + k] + e.offset * nrm[k];
       out_n[3 * v + k] = nrm[k];
     }
+  };
+#if defined(__SSE2__)
+  // The same operations on x, y, z in three lanes of one register (the same bits). Loads and
+  // stores take four floats, the fourth the next vertex's x: a point on the last simulated vertex,
+  // and the last point, go the plain way (a stray fourth lane is overwritten by the next point).
+  const std::size_t last = x.size() - 1;
+  for (std::size_t v = 0; v < points.size(); ++v) {
+    const EmbeddedPoint& e = points[v];
+    const std::uint32_t c0 = e.corner[0], c1 = e.corner[1], c2 = e.corner[2];
+    if (v + 1 == points.size() || c0 >= last || c1 >= last || c2 >= last) {
+      plain(v);
+      continue;
+    }
+    const Real *x0 = xs + 3 * std::size_t(c0), *x1 = xs + 3 * std::size_t(c1), *x2 = xs + 3 * std::size_t(c2);
+    const Real *n0 = ns + 3 * std::size_t(c0), *n1 = ns + 3 * std::size_t(c1), *n2 = ns + 3 * std::size_t(c2);
+    const __m128 w0 = _mm_set1_ps(e.weight[0]), w1 = _mm_set1_ps(e.weight[1]), w2 = _mm_set1_ps(e.weight[2]);
+    __m128 nrm = _mm_add_ps(_mm_add_ps(_mm_mul_ps(w0, _mm_loadu_ps(n0)), _mm_mul_ps(w1, _mm_loadu_ps(n1))), _mm_mul_ps(w2, _mm_loadu_ps(n2)));
+    alignas(16) Real lane[4];
+    _mm_store_ps(lane, nrm);
+    const Real len2 = (lane[0] * lane[0] + lane[1] * lane[1]) + lane[2] * lane[2];
+    const Real scale = len2 > 0 ? Real(1) / std::sqrt(len2) : Real(0);
+    nrm = _mm_mul_ps(nrm, _mm_set1_ps(scale));
+    const __m128 p = _mm_add_ps(_mm_add_ps(_mm_mul_ps(w0, _mm_loadu_ps(x0)), _mm_mul_ps(w1, _mm_loadu_ps(x1))), _mm_mul_ps(w2, _mm_loadu_ps(x2)));
+    _mm_storeu_ps(out_x + 3 * v, _mm_add_ps(p, _mm_mul_ps(_mm_set1_ps(e.offset), nrm)));
+    _mm_storeu_ps(out_n + 3 * v, nrm);
   }
+#else
+  for (std::size_t v = 0; v < points.size(); ++v) plain(v);
+#endif
 }
 
 void curved_patches(Span<const Triangle> triangles, Span<const Vec3> x, Span<const Vec3> n, Span<Vec3> patches) {
@@ -148,10 +179,15 @@ Result<RenderMesh> RenderMesh::create(std::shared_ptr<const GarmentAsset> asset,
         m.m_reach[b] = std::max(m.m_reach[b], length);
       }
     m.m_near.resize(sim.positions.size());
+    m.m_edge.resize(sim.positions.size());
+    m.m_lift.assign(sim.positions.size(), 0);
+    for (const EmbeddedPoint& e : m.m_points)
+      for (std::uint32_t c : e.corner) m.m_lift[c] = std::max(m.m_lift[c], std::abs(e.offset));
     const std::size_t group = std::min<std::size_t>(64, m.m_asset->proxies.size());
     m.m_placed.resize(group);
     m.m_bound_centre.resize(group);
     m.m_bound_radius.resize(group);
+    m.m_round_radius.resize(group);
   }
   if (m.m_curved) m.m_patches.resize(7 * m.m_asset->mesh.triangles.size());
   m.m_positions = render.positions;
@@ -214,13 +250,50 @@ void RenderMesh::add_detail(const Garment& garment) {
                          Span<const std::uint32_t>(m_around_begin), Span<const std::uint32_t>(m_around), Span<Vec3>(m_faces.data(), m_triangles.size()), Span<Vec3>(m_normals));
 }
 
+namespace {
+
+// How far outside a proxy (with round parts of radius >= r, 0: none) every corner of a flat
+// triangle whose edges are no longer than l must be, for no point of it lifted by up to `lift`
+// along the normal to be inside. A round proxy is a union of balls of radius >= r; a point p of
+// the triangle is at least sqrt(D² − l²/2) from a centre that every corner is D or more from
+// (the parallelogram law, twice), so p + lift stays out of that ball when
+// D >= sqrt((r + lift)² + l²/2): a chord dips into a ball by its sagitta, not by its length.
+// Other shapes: the distance changes no faster than the point moves, l + lift.
+Real corner_clearance(Real r, Real l, Real lift) {
+  if (r > 0) return std::sqrt((r + lift) * (r + lift) + l * l / 2) - r;
+  return l + lift;
+}
+
+}  // namespace
+
 void RenderMesh::keep_out_of_proxies(const Garment& garment) {
   const std::vector<ColliderProxy>& proxies = m_asset->proxies;
   const Span<const Transform> placement = garment.proxy_transforms();
   const Span<const Vec3> x = garment.positions();
-  // Proxies in groups of 64: per simulated vertex, the group's proxies within its longest rest
-  // edge (a triangle on it can reach no farther); then each drawn vertex tests the proxies near
-  // any of its corners.
+  // The bounds need each simulated vertex's longest edge as it is now (stretched cloth has longer
+  // chords). Curved patches bulge beyond their triangle and a learned detail moves a drawn vertex
+  // by up to its triangle's longest rest edge: those get the plain bound, with that edge added.
+  const bool flat = !m_curved && !m_detail;
+  std::fill(m_edge.begin(), m_edge.end(), Real(0));
+  for (const Triangle& t : m_asset->mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = t.v[k], b = t.v[(k + 1) % 3];
+      const Real length2 = (x[b] - x[a]).squaredNorm();
+      m_edge[a] = std::max(m_edge[a], length2);
+      m_edge[b] = std::max(m_edge[b], length2);
+    }
+  for (Real& e : m_edge) e = std::sqrt(e);
+  // The garment's box, grown by the loosest clearance: a proxy whose bounding sphere misses it is
+  // clear of every vertex.
+  Aabb box;
+  Real loosest = 0;
+  for (std::size_t c = 0; c < x.size(); ++c) {
+    box.grow(x[c]);
+    loosest = std::max(loosest, m_edge[c] + m_lift[c] + m_reach[c]);
+  }
+  // Proxies in groups of 64: per simulated vertex, the group's proxies it is not clear of
+  // (corner_clearance: no triangle on it can reach into the others); then each drawn vertex tests
+  // the proxies any of its corners is not clear of.
   for (std::size_t group = 0; group < proxies.size(); group += 64) {
     const std::size_t end = std::min(proxies.size(), group + 64);
     std::uint64_t any = 0;
@@ -228,17 +301,28 @@ void RenderMesh::keep_out_of_proxies(const Garment& garment) {
     for (std::size_t i = group; i < end; ++i) {
       if (!proxies[i].shape.closed_form()) continue;
       const PlacedShape& p = m_placed[i - group] = place_shape(proxies[i].shape, placement[i]);
-      closed |= std::uint64_t(1) << (i - group);
       // A bounding sphere first: most vertices are far from most proxies. Planes have none.
       m_bound_centre[i - group] = detail::bounding_centre(p);
       m_bound_radius[i - group] = detail::bounding_radius(p);
+      const Vec3 nearest = m_bound_centre[i - group].cwiseMax(box.min).cwiseMin(box.max);
+      const Real reach = m_bound_radius[i - group] + loosest;
+      if (!((nearest - m_bound_centre[i - group]).squaredNorm() < reach * reach)) continue;  // an infinite one is kept
+      closed |= std::uint64_t(1) << (i - group);
+      const bool round = p.type == ShapeType::kSphere || p.type == ShapeType::kCapsule || p.type == ShapeType::kTaperedCapsule;
+      m_round_radius[i - group] = p.type == ShapeType::kPlane ? std::numeric_limits<Real>::infinity()
+                                  : round ? (p.type == ShapeType::kTaperedCapsule ? std::min(p.radius, p.radius_top) : p.radius)
+                                          : Real(0);
     }
     for (std::size_t c = 0; c < x.size(); ++c) {
       std::uint64_t mask = 0;
       for (std::uint64_t left = closed; left != 0; left &= left - 1) {
         const std::size_t k = detail::lowest_set_bit(left);
-        const Real r = m_bound_radius[k] + m_reach[c];
-        if ((x[c] - m_bound_centre[k]).squaredNorm() < r * r && distance_to(m_placed[k], x[c]).distance < m_reach[c])
+        // 10 µm spare for rounding; a plane needs only the lift (a flat triangle stays on its side).
+        const Real clear = !flat ? m_edge[c] + m_lift[c] + m_reach[c]
+                           : std::isinf(m_round_radius[k]) ? m_lift[c] + Real(1e-5)
+                                                           : corner_clearance(m_round_radius[k], m_edge[c], m_lift[c]) + Real(1e-5);
+        const Real r = m_bound_radius[k] + clear;
+        if ((x[c] - m_bound_centre[k]).squaredNorm() < r * r && distance_to(m_placed[k], x[c]).distance < clear)
           mask |= std::uint64_t(1) << k;
       }
       m_near[c] = mask;

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "clothsim/clothsim.h"
+#include "detail/embedded_points.h"
 #include "scenes.h"
 
 using namespace clothsim;
@@ -143,6 +144,81 @@ TEST(RenderMesh, KeptOutOfTheProxiesTheDrawnCapeDoesNotCutIntoTheShoulders) {
   }
   EXPECT_GT(deepest[0], Real(0.001));
   EXPECT_LT(deepest[1], Real(1e-5));
+}
+
+// keep_out_of_proxies tests a drawn vertex only against the proxies one of its corners is not
+// clear of (a chord dips into a round proxy by its sagitta): it must push out exactly what testing
+// every proxy at every drawn vertex does. The t-shirt and the cape at 300 particles on the walk,
+// 4 cm edges over the 4 cm arm capsules.
+TEST(RenderMesh, KeepingOutTestsOnlyNearProxiesAndPushesOutWhatTestingAllOfThemDoes) {
+  const std::shared_ptr<const Body> body = scenes::mannequin();
+  for (const char* name : {"tshirt", "cape"}) {
+    const TriangleMesh drawn = make_builtin_garment(*body, name).value();
+    SimplifySettings coarse;
+    coarse.target_vertices = 300;
+    auto scene = scenes::make_character_scene(simplify_mesh(drawn, coarse).value(), name);
+    ASSERT_TRUE(scene.ok()) << scene.message();
+    Garment g = Garment::create(scene->asset, scene->settings).value();
+    RenderMeshSettings keep_out;
+    keep_out.keep_out_of_proxies = true;
+    RenderMesh plain = RenderMesh::create(scene->asset, drawn).value(), kept = RenderMesh::create(scene->asset, drawn, keep_out).value();
+    const std::vector<ColliderProxy>& proxies = scene->asset->proxies;
+    ASSERT_LE(proxies.size(), 64u);
+    std::vector<Vec3> every(drawn.positions.size());
+    std::size_t pushed = 0;
+    Pose pose;
+    for (int f = 0; f < 90; ++f) {
+      scene->pose_at(double(f + 1) / 60, pose);
+      ASSERT_TRUE(g.step(pose, Real(1) / 60).ok());
+      ASSERT_TRUE(plain.update(g) && kept.update(g));
+      for (std::size_t v = 0; v < every.size(); ++v) {
+        every[v] = plain.positions()[v];
+        for (std::size_t k = 0; k < proxies.size(); ++k) {
+          if (!proxies[k].shape.closed_form()) continue;
+          const SurfaceDistance d = distance_to(place_shape(proxies[k].shape, g.proxy_transforms()[k]), every[v]);
+          if (d.distance < 0) every[v] -= d.distance * d.normal, ++pushed;
+        }
+        ASSERT_EQ(kept.positions()[v], every[v]) << name << ", frame " << f << ", drawn vertex " << v;
+      }
+    }
+    EXPECT_GT(pushed, 0u) << name << ": some drawn vertex must cut in, or this tests nothing";
+  }
+}
+
+// The pass four floats at a time (x, y, z and a spare lane) gives the plain formula's bits,
+// also for points on the last simulated vertex and for the last point.
+TEST(RenderMesh, TheEmbeddingPassIsThePlainFormulaBitForBit) {
+  const std::size_t nx = 50, np = 400;
+  std::vector<Vec3> x(nx), n(nx), positions(np), normals(np);
+  std::uint32_t seed = 3;
+  const auto next = [&] { return Real((seed = seed * 1664525u + 1013904223u) >> 8) / Real(1 << 24); };
+  for (std::size_t i = 0; i < nx; ++i) x[i] = Vec3(next(), next(), next()), n[i] = Vec3(next() - 0.5f, next() - 0.5f, next());
+  n[7] = Vec3::Zero();  // a corner with no normal
+  std::vector<EmbeddedPoint> points(np);
+  for (std::size_t v = 0; v < np; ++v) {
+    EmbeddedPoint& e = points[v];
+    for (int k = 0; k < 3; ++k) e.corner[k] = v % 17 == 5 && k == 1 ? std::uint32_t(nx - 1) : std::uint32_t(next() * Real(nx - 1));
+    const Real a = next(), b = next() * (1 - a);
+    e.weight[0] = a, e.weight[1] = b, e.weight[2] = 1 - a - b;
+    e.offset = next() - Real(0.5);
+    e.triangle = 0;
+  }
+  detail::interpolate_embedded(points, x, n, Span<Vec3>(positions), Span<Vec3>(normals));
+  for (std::size_t v = 0; v < np; ++v) {
+    const EmbeddedPoint& e = points[v];
+    Real nrm[3], len2 = 0;
+    for (int k = 0; k < 3; ++k) {
+      nrm[k] = e.weight[0] * n[e.corner[0]][k] + e.weight[1] * n[e.corner[1]][k] + e.weight[2] * n[e.corner[2]][k];
+      len2 += nrm[k] * nrm[k];
+    }
+    const Real scale = len2 > 0 ? Real(1) / std::sqrt(len2) : Real(0);
+    for (int k = 0; k < 3; ++k) {
+      nrm[k] *= scale;
+      const Real p = e.weight[0] * x[e.corner[0]][k] + e.weight[1] * x[e.corner[1]][k] + e.weight[2] * x[e.corner[2]][k] + e.offset * nrm[k];
+      ASSERT_EQ(positions[v][k], p) << v;
+      ASSERT_EQ(normals[v][k], nrm[k]) << v;
+    }
+  }
 }
 
 TEST(RenderMesh, BadInputIsAnErrorWithAReason) {

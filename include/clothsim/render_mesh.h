@@ -98,6 +98,9 @@ class RenderMesh {
   std::vector<PlacedShape> m_placed;   ///< Scratch: that group, placed,
   std::vector<Vec3> m_bound_centre;    ///< and its bounding spheres.
   std::vector<Real> m_bound_radius;
+  std::vector<Real> m_round_radius;    ///< Scratch: each one's smallest round radius (0: not round; ∞: a plane).
+  std::vector<Real> m_edge;            ///< Per simulated vertex, scratch: its longest edge now.
+  std::vector<Real> m_lift;            ///< Per simulated vertex, the largest |offset| of a drawn vertex on it.
   std::vector<Vec3> m_patches;  ///< With `curved`: 7 control points per simulated triangle, each update.
   std::shared_ptr<const RenderDetail> m_detail;
   std::vector<Triangle> m_triangles;  ///< The render mesh's own, for its normals under detail.
