@@ -246,8 +246,8 @@ void RenderMesh::add_detail(const Garment& garment) {
   for (std::size_t v = 0; v < m_points.size(); ++v)
     m_positions[v] += detail::detail_offset(&m_detail_weights[std::size_t(3 * detail::kPaddedFeatures) * v],
                                             &m_records[std::size_t(detail::kDetailRecord) * d.triangle[v]]);
-  detail::smooth_normals(Span<const Vec3>(m_positions), Span<const Triangle>(m_triangles),
-                         Span<const std::uint32_t>(m_around_begin), Span<const std::uint32_t>(m_around), Span<Vec3>(m_faces.data(), m_triangles.size()), Span<Vec3>(m_normals));
+  detail::smooth_normals(Span<const Vec3>(m_positions), Span<const Triangle>(m_triangles), Span<const std::uint32_t>(m_around_begin),
+                         Span<const std::uint32_t>(m_around), Span<Vec3>(m_faces.data(), m_triangles.size()), Span<Vec3>(m_normals));
 }
 
 namespace {

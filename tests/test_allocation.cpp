@@ -253,18 +253,29 @@ TEST(Allocation, BodyColliderAndOutfitAllocateNothing) {
 
 // A level-of-detail switch (and the blend after it) allocates nothing once both levels have
 // been stepped to, nor do the steps around it.
-TEST(Allocation, LevelOfDetailSwitchesAllocateNothing) {
-  auto scene = scenes::make_scene("character");
-  ASSERT_TRUE(scene.ok()) << scene.message();
-  const Body& body = *scene->body;
-  const TriangleMesh skirt = make_builtin_garment(body, "skirt").value();
+// The character scene, and its skirt as made and at half its vertices, both built on its body.
+struct TwoSkirts {
+  scenes::Scene scene;
+  TriangleMesh skirt;
+  std::shared_ptr<const GarmentAsset> fine, coarse;
+};
+TwoSkirts two_skirts() {
+  TwoSkirts out{scenes::make_scene("character").value(), {}, nullptr, nullptr};
+  const Body& body = *out.scene.body;
+  out.skirt = make_builtin_garment(body, "skirt").value();
   SimplifySettings half;
-  half.target_vertices = skirt.positions.size() / 2;
+  half.target_vertices = out.skirt.positions.size() / 2;
+  out.fine = build_garment(body, out.skirt).value();
+  out.coarse = build_garment(body, simplify_mesh(out.skirt, half).value()).value();
+  return out;
+}
+
+TEST(Allocation, LevelOfDetailSwitchesAllocateNothing) {
+  TwoSkirts two = two_skirts();
+  const scenes::Scene* scene = &two.scene;
   LodSettings settings;
   settings.garment = scene->settings;
-  GarmentLod lod = GarmentLod::create({build_garment(body, skirt).value(), build_garment(body, simplify_mesh(skirt, half).value()).value()},
-                                      skirt, settings)
-                       .value();
+  GarmentLod lod = GarmentLod::create({two.fine, two.coarse}, two.skirt, settings).value();
   Pose pose;
   long counted = 0;
   for (int f = 0; f < 40; ++f) {
@@ -281,24 +292,21 @@ TEST(Allocation, LevelOfDetailSwitchesAllocateNothing) {
   EXPECT_EQ(counted, 0);
 }
 
-// A render mesh with learned detail: features, offsets and the render mesh's own normals go into
-// arrays sized by set_detail.
+// A render mesh with learned detail and the push-out: features, offsets, the render mesh's own
+// normals and the push-out's bounds go into arrays sized by create and set_detail.
 TEST(Allocation, RenderMeshWithDetailUpdatesAllocateNothing) {
-  auto scene = scenes::make_scene("character");
-  ASSERT_TRUE(scene.ok()) << scene.message();
-  const Body& body = *scene->body;
-  const TriangleMesh skirt = make_builtin_garment(body, "skirt").value();
-  SimplifySettings half;
-  half.target_vertices = skirt.positions.size() / 2;
-  const auto coarse = build_garment(body, simplify_mesh(skirt, half).value()).value();
+  TwoSkirts two = two_skirts();
+  const scenes::Scene* scene = &two.scene;
   RenderDetailSettings learn;
   learn.frames = 2;
   learn.skip_frames = 0;
-  const auto detail = train_render_detail(coarse, build_garment(body, skirt).value(), scene->settings, scene->pose_at, learn);
+  const auto detail = train_render_detail(two.coarse, two.fine, scene->settings, scene->pose_at, learn);
   ASSERT_TRUE(detail.ok()) << detail.message();
-  RenderMesh render = RenderMesh::create(coarse, skirt).value();
+  RenderMeshSettings keep_out;
+  keep_out.keep_out_of_proxies = true;
+  RenderMesh render = RenderMesh::create(two.coarse, two.skirt).value(), kept = RenderMesh::create(two.coarse, two.skirt, keep_out).value();
   ASSERT_TRUE(render.set_detail(detail.value()).ok());
-  Garment g = Garment::create(coarse, scene->settings).value();
+  Garment g = Garment::create(two.coarse, scene->settings).value();
   Pose pose;
   long counted = 0;
   for (int f = 0; f < 8; ++f) {
@@ -306,8 +314,9 @@ TEST(Allocation, RenderMeshWithDetailUpdatesAllocateNothing) {
     EXPECT_TRUE(g.step(pose, 1 / scene->fps).ok());
     g_allocations = 0;
     g_counting = true;
-    const Status updated = render.update(g);
+    const Status updated = render.update(g), kept_out = kept.update(g);
     g_counting = false;
+    EXPECT_TRUE(kept_out);
     counted += g_allocations.load();
     EXPECT_TRUE(updated);
   }
