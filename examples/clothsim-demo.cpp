@@ -211,7 +211,10 @@ int main(int argc, char** argv) {
   StageTimings stage_sum;
   Real peak_strain = 0, max_penetration = 0;
   Real render_max_penetration = 0;  // --sim-vertices, --lod-switch: the drawn mesh's, on loose cloth
+  Real render_excess_penetration = 0;  // the same, beyond the deepest of each drawn vertex's three corners
   std::vector<Vec3> loose_drawn;
+  std::vector<std::uint32_t> loose_drawn_index;
+  std::vector<Real> drawn_depth, corner_depth;
   std::size_t self_intersections_max = 0, self_intersections_last = 0;  // measured for --stats-json only: it costs
   Real max_body_penetration = 0;  // the same: the body skinned and indexed every frame
   std::size_t layer_penetrations_max = 0;  // an outfit's: outer vertices under inner garments
@@ -297,11 +300,22 @@ int main(int argc, char** argv) {
         return p >= 0 && static_cast<std::uint32_t>(p) < net.dynamic_count;
       };
       loose_drawn.clear();
+      loose_drawn_index.clear();
       for (std::size_t v = 0; v < drawn.vertex_count(); ++v) {
         const EmbeddedPoint& e = drawn.embedding()[v];
-        if (loose(e.corner[0]) && loose(e.corner[1]) && loose(e.corner[2])) loose_drawn.push_back(drawn_positions[v]);
+        if (loose(e.corner[0]) && loose(e.corner[1]) && loose(e.corner[2]))
+          loose_drawn.push_back(drawn_positions[v]), loose_drawn_index.push_back(static_cast<std::uint32_t>(v));
       }
-      render_max_penetration = std::max(render_max_penetration, clothsim::max_penetration(active, loose_drawn));
+      drawn_depth.resize(loose_drawn.size());
+      corner_depth.resize(active.positions().size());
+      clothsim::penetration_depths(active, loose_drawn, Span<Real>(drawn_depth));
+      clothsim::penetration_depths(active, active.positions(), Span<Real>(corner_depth));
+      for (std::size_t k = 0; k < loose_drawn.size(); ++k) {
+        const EmbeddedPoint& e = drawn.embedding()[loose_drawn_index[k]];
+        const Real corners = std::max({corner_depth[e.corner[0]], corner_depth[e.corner[1]], corner_depth[e.corner[2]]});
+        render_max_penetration = std::max(render_max_penetration, drawn_depth[k]);
+        render_excess_penetration = std::max(render_excess_penetration, drawn_depth[k] - corners);
+      }
     }
     if (!stats_json.empty()) {
       self_intersections_last = clothsim::self_intersections(active);
@@ -360,7 +374,9 @@ int main(int argc, char** argv) {
                 stage_sum.normals_us / n);
     std::printf("  %-28s max %.4f, mean %.5f (last frame), peak %.4f\n", "strain", last.max, last.mean, peak_strain);
     std::printf("  %-28s %.2f mm\n", "max penetration", 1000.0 * max_penetration);
-    if (lod || render) std::printf("  %-28s %.2f mm\n", "drawn mesh's max penetration", 1000.0 * render_max_penetration);
+    if (lod || render)
+      std::printf("  %-28s %.2f mm (%.2f mm beyond its corners')\n", "drawn mesh's max penetration", 1000.0 * render_max_penetration,
+                  1000.0 * render_excess_penetration);
     std::printf("  %-28s %.4f m/s\n", "rms velocity (last frame)", rms_velocity(last_garment));
     for (const auto& [name, value] : scene.facts) std::printf("  %-28s %g\n", name.c_str(), value);
     if (scene.fit)
@@ -404,7 +420,10 @@ int main(int argc, char** argv) {
     j["peak_strain"] = peak_strain;
     j["mean_strain"] = last.mean;
     j["max_penetration_m"] = max_penetration;
-    if (lod || render) j["render_max_penetration_m"] = render_max_penetration;
+    if (lod || render) {
+      j["render_max_penetration_m"] = render_max_penetration;
+      j["render_excess_penetration_m"] = render_excess_penetration;
+    }
     j["max_body_penetration_m"] = scene.body ? nlohmann::json(max_body_penetration) : nlohmann::json(nullptr);
     j["self_collision"] = settings.self_collision.enabled;
     j["body_collider"] = scene_options.body_collider;

@@ -35,12 +35,12 @@ StrainStats structural_strain(const GarmentAsset& asset, Span<const Vec3> positi
 
 namespace {
 
-// The deepest of `count` points (point(i)) inside the garment's proxies at its last step.
-template <class Point>
-Real deepest_in_proxies(const Garment& garment, std::size_t count, Point point) {
+// Each of `count` points (point(i)) inside the garment's proxies at its last step, by its depth:
+// found(i, depth) for every proxy it is inside.
+template <class Point, class Found>
+void depths_in_proxies(const Garment& garment, std::size_t count, Point point, Found found) {
   const GarmentAsset& asset = garment.asset();
   const Span<const Transform> placement = garment.proxy_transforms();
-  Real deepest = 0;
   for (std::size_t i = 0; i < asset.proxies.size(); ++i) {
     const ColliderShape& shape = asset.proxies[i].shape;
     const PlacedShape placed = place_shape(shape, placement[i]);
@@ -56,9 +56,16 @@ Real deepest_in_proxies(const Garment& garment, std::size_t count, Point point) 
       } else if (const Result<SurfaceDistance> r = signed_distance(shape, placement[i], q); r) {
         d = r->distance;
       }
-      deepest = std::max(deepest, -d);
+      if (d < 0) found(k, -d);
     }
   }
+}
+
+// The deepest of them.
+template <class Point>
+Real deepest_in_proxies(const Garment& garment, std::size_t count, Point point) {
+  Real deepest = 0;
+  depths_in_proxies(garment, count, point, [&](std::size_t, Real depth) { deepest = std::max(deepest, depth); });
   return deepest;
 }
 
@@ -72,6 +79,13 @@ Real max_penetration(const Garment& garment) {
 
 Real max_penetration(const Garment& garment, Span<const Vec3> points) {
   return deepest_in_proxies(garment, points.size(), [&](std::size_t k) -> const Vec3& { return points[k]; });
+}
+
+void penetration_depths(const Garment& garment, Span<const Vec3> points, Span<Real> depths) {
+  if (depths.size() != points.size()) return;
+  std::fill(depths.begin(), depths.end(), Real(0));
+  depths_in_proxies(garment, points.size(), [&](std::size_t k) -> const Vec3& { return points[k]; },
+                    [&](std::size_t k, Real depth) { depths[k] = std::max(depths[k], depth); });
 }
 
 Real rms_velocity(const Garment& garment) {

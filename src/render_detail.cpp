@@ -115,7 +115,7 @@ Result<RenderDetailTrainer> RenderDetailTrainer::create(std::shared_ptr<const Ga
   if (!drawn) return drawn.error();
   RenderDetailTrainer out;
   out.m_asset = std::move(coarse);
-  out.m_drawn = std::make_shared<RenderMesh>(std::move(drawn.value()));
+  out.m_drawn = std::move(drawn.value());
   const TriangleMesh& sim = out.m_asset->mesh;
   const std::size_t nt = sim.triangles.size(), nv = render.positions.size();
   RenderDetail& shape = out.m_shape;

@@ -331,9 +331,17 @@ void RenderMesh::keep_out_of_proxies(const Garment& garment) {
     if (any == 0) continue;
     for (std::size_t v = 0; v < m_points.size(); ++v) {
       const EmbeddedPoint& e = m_points[v];
-      for (std::uint64_t mask = m_near[e.corner[0]] | m_near[e.corner[1]] | m_near[e.corner[2]]; mask != 0; mask &= mask - 1) {
-        const SurfaceDistance d = distance_to(m_placed[detail::lowest_set_bit(mask)], m_positions[v]);
-        if (d.distance < 0) m_positions[v] -= d.distance * d.normal;
+      const std::uint64_t near = m_near[e.corner[0]] | m_near[e.corner[1]] | m_near[e.corner[2]];
+      // Pushed out of one proxy a vertex may land in another it was tested against before: again
+      // while a pass moved it, at most 16 passes (in the crease where CesiumMan's torso and arm
+      // capsules overlap, 3 passes left the poncho's drawn vertices 11 mm in, 1 pass 17 mm).
+      bool moved = true;
+      for (int pass = 0; moved && pass < 16; ++pass) {
+        moved = false;
+        for (std::uint64_t mask = near; mask != 0; mask &= mask - 1) {
+          const SurfaceDistance d = distance_to(m_placed[detail::lowest_set_bit(mask)], m_positions[v]);
+          if (d.distance < 0) m_positions[v] -= d.distance * d.normal, moved = true;
+        }
       }
     }
   }

@@ -561,3 +561,30 @@ TEST(Fitting, BuildGarmentTrimsFittedProxiesClearOfTheGarment) {
       ASSERT_GE(distance_to(placed, a.network.rest_positions[q]).distance, 0.0099f) << p.name;
   }
 }
+
+// penetration_depths: each point's depth in the deepest proxy, zero outside; max_penetration is
+// their maximum. Two overlapping spheres: a point inside both takes the deeper.
+TEST(Metrics, PenetrationDepthsAreEachPointsDepthInItsDeepestProxy) {
+  BuildSettings b;
+  for (const Real x : {Real(0), Real(0.15)}) {
+    ColliderProxy sphere;
+    sphere.shape = ColliderShape::sphere(0.1f);
+    sphere.local = Transform(Eigen::Translation<Real, 3>(x, 0, 0));
+    b.proxies.push_back(sphere);
+  }
+  const TriangleMesh sheet = scenes::make_grid(3, 3, Vec3(-1, 2, 0), Vec3(1, 0, 0), Vec3(0, 0, 1));  // far above them
+  const auto asset = build_cloth(sheet, {}, b).value();
+  Garment g = Garment::create(asset).value();
+  ASSERT_TRUE(g.step(Pose{}, Real(1.0 / 60)).ok());
+  const std::vector<Vec3> points = {Vec3(0, 0, 0), Vec3(0.075f, 0, 0), Vec3(0.2f, 0, 0), Vec3(0, 0.5f, 0)};
+  std::vector<Real> depths(points.size(), -1);
+  penetration_depths(g, points, Span<Real>(depths));
+  EXPECT_NEAR(depths[0], 0.1f, 1e-6f);
+  EXPECT_NEAR(depths[1], 0.025f, 1e-6f) << "0.025 deep in both: either";
+  EXPECT_NEAR(depths[2], 0.05f, 1e-6f) << "in the second sphere only";
+  EXPECT_EQ(depths[3], 0);
+  EXPECT_EQ(max_penetration(g, points), *std::max_element(depths.begin(), depths.end()));
+  std::vector<Real> wrong(2, -1);
+  penetration_depths(g, points, Span<Real>(wrong));
+  EXPECT_EQ(wrong[0], -1) << "a wrong size is left untouched";
+}

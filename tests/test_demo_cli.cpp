@@ -141,6 +141,8 @@ TEST(DemoCli, SimVerticesSimulatesACoarseMeshAndDrawsTheGivenOne) {
   EXPECT_EQ(number(f, "render_vertices"), number(f, "vertices"));
   EXPECT_NEAR(number(c, "vertices"), 400, 40);
   EXPECT_GE(number(c, "render_max_penetration_m"), 0);
+  EXPECT_GE(number(c, "render_excess_penetration_m"), 0);
+  EXPECT_LE(number(c, "render_excess_penetration_m"), number(c, "render_max_penetration_m"));
   EXPECT_EQ(f.find("render_max_penetration_m"), std::string::npos) << "only a drawn mesh has one";
   expect_bad_input(demo("--scene s1-flag-32 --sim-vertices 100"), "--sim-vertices without a body");
   expect_bad_input(demo("--garment tshirt --sim-vertices 3"), "--sim-vertices 3");

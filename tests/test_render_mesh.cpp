@@ -173,10 +173,14 @@ TEST(RenderMesh, KeepingOutTestsOnlyNearProxiesAndPushesOutWhatTestingAllOfThemD
       ASSERT_TRUE(plain.update(g) && kept.update(g));
       for (std::size_t v = 0; v < every.size(); ++v) {
         every[v] = plain.positions()[v];
-        for (std::size_t k = 0; k < proxies.size(); ++k) {
-          if (!proxies[k].shape.closed_form()) continue;
-          const SurfaceDistance d = distance_to(place_shape(proxies[k].shape, g.proxy_transforms()[k]), every[v]);
-          if (d.distance < 0) every[v] -= d.distance * d.normal, ++pushed;
+        bool moved = true;  // pushed out of one proxy into another: again, as keep_out_of_proxies does
+        for (int pass = 0; moved && pass < 16; ++pass) {
+          moved = false;
+          for (std::size_t k = 0; k < proxies.size(); ++k) {
+            if (!proxies[k].shape.closed_form()) continue;
+            const SurfaceDistance d = distance_to(place_shape(proxies[k].shape, g.proxy_transforms()[k]), every[v]);
+            if (d.distance < 0) every[v] -= d.distance * d.normal, ++pushed, moved = true;
+          }
         }
         ASSERT_EQ(kept.positions()[v], every[v]) << name << ", frame " << f << ", drawn vertex " << v;
       }

@@ -26,6 +26,9 @@ StrainStats structural_strain(const GarmentAsset& asset, Span<const Vec3> positi
 Real max_penetration(const Garment& garment);
 /// The same for any points in the garment's frame (a render mesh's vertices, say), at its last step.
 Real max_penetration(const Garment& garment, Span<const Vec3> points);
+/// Each point's depth (m, >= 0) inside the deepest of the garment's proxies, into `depths` (one per
+/// point; a wrong size leaves it untouched).
+void penetration_depths(const Garment& garment, Span<const Vec3> points, Span<Real> depths);
 
 /// RMS speed of the dynamic particles (m/s).
 Real rms_velocity(const Garment& garment);

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "clothsim/asset.h"
@@ -74,7 +75,7 @@ class RenderDetailTrainer {
  private:
   RenderDetailTrainer() = default;
   std::shared_ptr<const GarmentAsset> m_asset;
-  std::shared_ptr<RenderMesh> m_drawn;  // the linear drawing the offsets are measured from
+  std::optional<RenderMesh> m_drawn;  // the linear drawing the offsets are measured from
   RenderDetail m_shape;                 // the per-triangle tables, weights empty
   std::vector<double> m_ftf, m_ftr;     // per render vertex: FᵀF (upper, 91) and FᵀR (39)
   std::vector<Real> m_scratch;
