@@ -245,18 +245,7 @@ int main(int argc, char** argv) {
     Result<RenderMesh> made = RenderMesh::create(scene.asset, *scene.render_mesh, scene.render_settings);
     if (!made) return fail("--sim-vertices: " + made.message());
     render = std::move(made.value());
-    if (scene.render_fine) {  // --render-detail: learned with the run's settings, before the run
-      RenderDetailSettings learn;
-      learn.frames = scene.render_detail_frames;
-      learn.fps = static_cast<Real>(fps);
-      learn.render = scene.render_settings;
-      const auto start = std::chrono::steady_clock::now();
-      Result<std::shared_ptr<const RenderDetail>> detail = train_render_detail(scene.asset, scene.render_fine, settings, scene.pose_at, learn);
-      if (!detail) return fail("--render-detail: " + detail.message());
-      if (Status s = render->set_detail(detail.value()); !s) return fail("--render-detail: " + s.message());
-      scene.facts.push_back({"render_detail_frames", double(learn.frames)});
-      scene.facts.push_back({"render_detail_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
-    }
+    if (Status s = scenes::learn_render_detail(scene, settings, fps, *render); !s) return fail(s.message());  // before the run
   }
   recording.triangles = scene.render_mesh ? scene.render_mesh->triangles : asset.mesh.triangles;
   if (!export_target.empty() && export_target.find(".glb") == std::string::npos && export_target.find('%') == std::string::npos)

@@ -474,4 +474,19 @@ Result<Scene> make_scene(const CLI::App& app, const SceneOptions& o) {
   return scene;
 }
 
+Status learn_render_detail(Scene& scene, const GarmentSettings& settings, double fps, RenderMesh& render) {
+  if (!scene.render_fine) return {};
+  RenderDetailSettings learn;
+  learn.frames = scene.render_detail_frames;
+  learn.fps = static_cast<Real>(fps);
+  learn.render = scene.render_settings;
+  const auto start = std::chrono::steady_clock::now();
+  Result<std::shared_ptr<const RenderDetail>> detail = train_render_detail(scene.asset, scene.render_fine, settings, scene.pose_at, learn);
+  if (!detail) return make_error(detail.error().code, "--render-detail: " + detail.message());
+  if (Status s = render.set_detail(detail.value()); !s) return make_error(s.error().code, "--render-detail: " + s.message());
+  scene.facts.push_back({"render_detail_frames", double(learn.frames)});
+  scene.facts.push_back({"render_detail_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
+  return {};
+}
+
 }  // namespace clothsim::scenes

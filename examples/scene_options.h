@@ -62,4 +62,9 @@ void add_scene_options(CLI::App& app, SceneOptions& options);
 /// does not load, a flag the scene cannot use.
 Result<Scene> make_scene(const CLI::App& app, const SceneOptions& options);
 
+/// --render-detail: the scene's render detail learned with the run's settings and frame rate
+/// (train_render_detail), set on `render`; its frames and wall time added to scene.facts
+/// (render_detail_frames, render_detail_seconds). Nothing without the flag.
+Status learn_render_detail(Scene& scene, const GarmentSettings& settings, double fps, RenderMesh& render);
+
 }  // namespace clothsim::scenes

@@ -282,6 +282,8 @@ int main(int argc, char** argv) {
     Result<RenderMesh> made = RenderMesh::create(scene.asset, *scene.render_mesh, scene.render_settings);
     if (!made) return std::fprintf(stderr, "clothsim-viewer: --sim-vertices: %s\n", made.message().c_str()), kExitBadInput;
     render = std::move(made.value());
+    if (Status s = scenes::learn_render_detail(scene, settings, scene.fps, *render); !s)
+      return std::fprintf(stderr, "clothsim-viewer: %s\n", s.message().c_str()), kExitBadInput;
   }
   std::vector<std::uint32_t> cloth_idx, body_idx;
   for (const Triangle& t : render ? scene.render_mesh->triangles : asset.mesh.triangles)
