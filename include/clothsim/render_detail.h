@@ -6,12 +6,12 @@
 // simulation would add there (the small folds between coarse vertices) is predicted per render
 // vertex by a ridge regression from the shape of that triangle: a bias, its three edges'
 // strains, its three dihedral angles' sines and its corners' normals in its own frame. Bending
-// matters: XPBD resists compression, so a coarse mesh shows a fold as bending, not as the
-// compressed edges Kavan's features read (those alone made the drawing worse; results README,
-// 2026-12-24d and 2026-12-25b).
+// matters: XPBD resists compression, so a coarse mesh shows a fold as bending, not as compressed
+// edges (a first attempt that read only the edges' compression made the drawing worse; results
+// README, 2026-12-24d and 2026-12-25b).
 //
 // Bind time: train_render_detail (runs a fine simulation that tracks the coarse one), or
-// RenderDetailTrainer with fine frames of your own. Per frame: RenderMesh::set_detail, then
+// RenderDetailTrainer with fine frames of your own, then RenderMesh::set_detail. Per frame:
 // update() adds the detail and draws the render mesh's own smooth normals.
 #pragma once
 
