@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <string>
 #include <utility>
 
@@ -12,6 +11,7 @@
 #include <emmintrin.h>
 #endif
 
+#include "detail/edge_faces.h"
 #include "detail/embedded_points.h"
 #include "detail/normals.h"
 #include "detail/render_features.h"
@@ -122,30 +122,33 @@ Result<RenderDetailTrainer> RenderDetailTrainer::create(std::shared_ptr<const Ga
   shape.curved = settings.curved;
   shape.triangle.resize(nv);
   for (std::size_t v = 0; v < nv; ++v) shape.triangle[v] = out.m_drawn->embedding()[v].triangle;
-  shape.across.assign(3 * nt, -1);
   shape.rest_length.resize(3 * nt);
-  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> sides;  // bind time only
   for (std::uint32_t t = 0; t < nt; ++t)
-    for (int e = 0; e < 3; ++e) {
-      const std::uint32_t a = sim.triangles[t].v[e], b = sim.triangles[t].v[(e + 1) % 3];
-      sides[{std::min(a, b), std::max(a, b)}].push_back(t);
-      shape.rest_length[3 * t + std::size_t(e)] = (sim.positions[b] - sim.positions[a]).norm();
-    }
-  for (std::uint32_t t = 0; t < nt; ++t)
-    for (int e = 0; e < 3; ++e) {
-      const std::uint32_t a = sim.triangles[t].v[e], b = sim.triangles[t].v[(e + 1) % 3];
-      const std::vector<std::uint32_t>& two = sides[{std::min(a, b), std::max(a, b)}];
-      if (two.size() == 2) shape.across[3 * t + std::size_t(e)] = std::int32_t(two[0] == t ? two[1] : two[0]);  // not at a non-manifold edge
-    }
+    for (int e = 0; e < 3; ++e)
+      shape.rest_length[3 * t + std::size_t(e)] = (sim.positions[sim.triangles[t].v[(e + 1) % 3]] - sim.positions[sim.triangles[t].v[e]]).norm();
+  // Which of face f's edges (v[k], v[k+1]) is (a, b).
+  const auto edge_of = [&](std::uint32_t f, std::uint32_t a, std::uint32_t b) {
+    const std::uint32_t* v = sim.triangles[f].v;
+    int k = 0;
+    while (k < 2 && std::minmax(v[k], v[(k + 1) % 3]) != std::minmax(a, b)) ++k;
+    return 3 * std::size_t(f) + std::size_t(k);
+  };
+  shape.across.assign(3 * nt, -1);
+  for (const detail::EdgeFaces& e : detail::edges_with_faces(sim.triangles, sim.positions.size())) {
+    if (e.face[1] == detail::kNoFace) continue;  // a boundary
+    shape.across[edge_of(e.face[0], e.a, e.b)] = std::int32_t(e.face[1]);
+    shape.across[edge_of(e.face[1], e.a, e.b)] = std::int32_t(e.face[0]);
+  }
   out.m_ftf.assign(std::size_t(kUpper) * nv, 0);
   out.m_ftr.assign(std::size_t(3 * kF) * nv, 0);
-  out.m_scratch.resize(std::size_t(detail::kDetailRecord) * nt + 3 * nt);
+  out.m_records.resize(std::size_t(detail::kDetailRecord) * nt);
+  out.m_unit_normals.resize(nt);
   return out;
 }
 
 Status RenderDetailTrainer::add_frame(const Garment& coarse, Span<const Vec3> fine_positions) {
   if (&coarse.asset() != m_asset.get()) return make_error(ErrorCode::kInvalidArgument, "render detail: the garment is of another asset");
-  const std::size_t nv = m_shape.triangle.size(), nt = m_asset->mesh.triangles.size();
+  const std::size_t nv = m_shape.triangle.size();
   if (fine_positions.size() != nv)
     return make_error(ErrorCode::kInvalidArgument, "render detail: " + std::to_string(fine_positions.size()) +
                                                        " fine positions for " + std::to_string(nv) + " render vertices");
@@ -153,10 +156,9 @@ Status RenderDetailTrainer::add_frame(const Garment& coarse, Span<const Vec3> fi
     if (!fine_positions[v].allFinite())
       return make_error(ErrorCode::kInvalidArgument, "render detail: fine position " + std::to_string(v) + " is not finite");
   if (Status s = m_drawn->update(coarse); !s) return s;
-  Real* records = m_scratch.data();
-  Span<Vec3> unit_normals(reinterpret_cast<Vec3*>(records + std::size_t(detail::kDetailRecord) * nt), nt);
-  detail::detail_records(m_shape, m_asset->mesh.triangles, coarse.positions(), coarse.normals(), unit_normals,
-                         Span<Real>(records, std::size_t(detail::kDetailRecord) * nt));
+  const Real* records = m_records.data();
+  detail::detail_records(m_shape, m_asset->mesh.triangles, coarse.positions(), coarse.normals(), Span<Vec3>(m_unit_normals),
+                         Span<Real>(m_records));
   for (std::size_t v = 0; v < nv; ++v) {
     const Real* q = records + std::size_t(detail::kDetailRecord) * m_shape.triangle[v];
     const Real* frame = q + detail::kPaddedFeatures;

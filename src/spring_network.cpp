@@ -7,13 +7,12 @@
 #include <string>
 
 #include "detail/dihedral.h"
+#include "detail/edge_faces.h"
 #include "detail/grouping.h"
 
 namespace clothsim {
 
 namespace {
-
-constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 
 // Orders `ids` (in place) by a recursive median split of their positions into leaves of at most
 // `leaf` entries, appending each leaf's end offset to `ends`.
@@ -40,12 +39,6 @@ void kd_order(std::vector<std::uint32_t>& ids, std::size_t first, std::size_t co
   kd_order(ids, first, half, pos, leaf, ends);
   kd_order(ids, first + half, count - half, pos, leaf, ends);
 }
-
-struct EdgeFaces {
-  std::uint32_t a, b;       // a < b
-  std::uint32_t opposite[2] = {kNone, kNone};
-  std::uint32_t face[2] = {kNone, kNone};
-};
 
 Real cos_angle_at(const Vec3& apex, const Vec3& p, const Vec3& q) {
   const Vec3 u = p - apex, v = q - apex;
@@ -134,7 +127,7 @@ void add_tethers(const std::vector<Edge>& particle_edges, const SpringNetworkSet
 
 }  // namespace
 
-namespace {
+namespace detail {
 
 // Each edge of the triangles once, with its one or two faces (particle indices): half-edges
 // grouped by their smaller particle in face order, each short group then sorted by the other
@@ -169,7 +162,7 @@ std::vector<EdgeFaces> edges_with_faces(const std::vector<Triangle>& tris, std::
   merged.reserve(edges.size() / 2 + 1);
   for (const EdgeFaces& e : edges) {
     if (!merged.empty() && merged.back().a == e.a && merged.back().b == e.b) {
-      if (merged.back().opposite[1] == kNone && e.opposite[0] != merged.back().opposite[0]) {
+      if (merged.back().opposite[1] == kNoFace && e.opposite[0] != merged.back().opposite[0]) {
         merged.back().opposite[1] = e.opposite[0];
         merged.back().face[1] = e.face[0];
       }
@@ -179,6 +172,12 @@ std::vector<EdgeFaces> edges_with_faces(const std::vector<Triangle>& tris, std::
   }
   return merged;
 }
+
+}  // namespace detail
+
+namespace {
+
+using detail::EdgeFaces;
 
 // A dihedral hinge across edge e, oriented as (x0, x1, the wing of the face that runs x0 → x1).
 void add_dihedral(const EdgeFaces& e, const SpringNetworkSettings& s, SpringNetwork& net) {
@@ -216,7 +215,7 @@ void add_edge_springs(const std::vector<EdgeFaces>& edges, const SpringNetworkSe
   // A shared edge is a quad diagonal when it is the longest edge of both faces and the corners
   // opposite it are near right angles: then it and the other diagonal are shear springs.
   const auto is_diagonal = [&](const EdgeFaces& e) {
-    if (e.opposite[1] == kNone) return false;
+    if (e.opposite[1] == detail::kNoFace) return false;
     const Real l2 = (x[e.a] - x[e.b]).squaredNorm();
     for (int f = 0; f < 2; ++f) {
       const std::uint32_t c = e.opposite[f];
@@ -233,7 +232,7 @@ void add_edge_springs(const std::vector<EdgeFaces>& edges, const SpringNetworkSe
     } else {
       add(net.structural, e.a, e.b, s.structural_stiffness);
     }
-    if (e.opposite[1] == kNone) continue;
+    if (e.opposite[1] == detail::kNoFace) continue;
     if (s.bend == BendModel::kDistance && !diagonal && s.bend_stiffness > 0)
       add(net.bend, e.opposite[0], e.opposite[1], s.bend_stiffness);
     else if (s.bend == BendModel::kDihedral && s.dihedral_stiffness > 0)
@@ -281,7 +280,7 @@ Result<SpringNetwork> build_spring_network(const TriangleMesh& garment, Span<con
     net.triangles.push_back(Triangle{{static_cast<std::uint32_t>(net.vertex_particle[tri.v[0]]),
                                       static_cast<std::uint32_t>(net.vertex_particle[tri.v[1]]),
                                       static_cast<std::uint32_t>(net.vertex_particle[tri.v[2]])}});
-  const std::vector<EdgeFaces> edges = edges_with_faces(net.triangles, net.particle_count());
+  const std::vector<EdgeFaces> edges = detail::edges_with_faces(net.triangles, net.particle_count());
   add_edge_springs(edges, s, net);
   std::vector<Edge> particle_edges;
   particle_edges.reserve(edges.size());

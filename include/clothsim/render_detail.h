@@ -78,7 +78,8 @@ class RenderDetailTrainer {
   std::optional<RenderMesh> m_drawn;  // the linear drawing the offsets are measured from
   RenderDetail m_shape;                 // the per-triangle tables, weights empty
   std::vector<double> m_ftf, m_ftr;     // per render vertex: FᵀF (upper, 91) and FᵀR (39)
-  std::vector<Real> m_scratch;
+  std::vector<Real> m_records;     // each coarse triangle's features and frame, each frame
+  std::vector<Vec3> m_unit_normals;  // each coarse triangle's, each frame
   int m_frames = 0;
 };
 
