@@ -76,6 +76,7 @@ add_library(clothsim
   src/offset_surface.cpp
   src/remesh.cpp
   src/render_detail.cpp
+  src/render_keep_out.cpp
   src/render_mesh.cpp
   src/pipeline.cpp
   src/regions.cpp

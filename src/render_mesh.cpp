@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "clothsim/render_mesh.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -167,28 +168,7 @@ Result<RenderMesh> RenderMesh::create(std::shared_ptr<const GarmentAsset> asset,
   m.m_asset = std::move(asset);
   m.m_points = std::move(embedding.value());
   m.m_curved = settings.curved;
-  m.m_keep_out = settings.keep_out_of_proxies;
-  if (m.m_keep_out) {
-    const TriangleMesh& sim = m.m_asset->mesh;
-    m.m_reach.assign(sim.positions.size(), 0);
-    for (const Triangle& t : sim.triangles)
-      for (int k = 0; k < 3; ++k) {
-        const std::uint32_t a = t.v[k], b = t.v[(k + 1) % 3];
-        const Real length = (sim.positions[b] - sim.positions[a]).norm();
-        m.m_reach[a] = std::max(m.m_reach[a], length);
-        m.m_reach[b] = std::max(m.m_reach[b], length);
-      }
-    m.m_near.resize(sim.positions.size());
-    m.m_edge.resize(sim.positions.size());
-    m.m_lift.assign(sim.positions.size(), 0);
-    for (const EmbeddedPoint& e : m.m_points)
-      for (std::uint32_t c : e.corner) m.m_lift[c] = std::max(m.m_lift[c], std::abs(e.offset));
-    const std::size_t group = std::min<std::size_t>(64, m.m_asset->proxies.size());
-    m.m_placed.resize(group);
-    m.m_bound_centre.resize(group);
-    m.m_bound_radius.resize(group);
-    m.m_round_radius.resize(group);
-  }
+  if (settings.keep_out_of_proxies) m.m_keep_out = detail::RenderKeepOut(*m.m_asset, Span<const EmbeddedPoint>(m.m_points));
   if (m.m_curved) m.m_patches.resize(7 * m.m_asset->mesh.triangles.size());
   m.m_positions = render.positions;
   m.m_triangles = render.triangles;
@@ -234,7 +214,7 @@ Status RenderMesh::update(const Garment& garment) {
                                  Span<Vec3>(m_positions), Span<Vec3>(m_normals));
   }
   if (m_detail) add_detail(garment);
-  if (m_keep_out) keep_out_of_proxies(garment);
+  if (m_keep_out) m_keep_out->apply(garment, !m_curved && !m_detail, Span<Vec3>(m_positions));
   return {};
 }
 
@@ -248,103 +228,6 @@ void RenderMesh::add_detail(const Garment& garment) {
                                             &m_records[std::size_t(detail::kDetailRecord) * d.triangle[v]]);
   detail::smooth_normals(Span<const Vec3>(m_positions), Span<const Triangle>(m_triangles), Span<const std::uint32_t>(m_around_begin),
                          Span<const std::uint32_t>(m_around), Span<Vec3>(m_faces.data(), m_triangles.size()), Span<Vec3>(m_normals));
-}
-
-namespace {
-
-// How far outside a proxy (with round parts of radius >= r, 0: none) every corner of a flat
-// triangle whose edges are no longer than l must be, for no point of it lifted by up to `lift`
-// along the normal to be inside. A round proxy is a union of balls of radius >= r; a point p of
-// the triangle is at least sqrt(D² − l²/2) from a centre that every corner is D or more from
-// (the parallelogram law, twice), so p + lift stays out of that ball when
-// D >= sqrt((r + lift)² + l²/2): a chord dips into a ball by its sagitta, not by its length.
-// Other shapes: the distance changes no faster than the point moves, l + lift.
-Real corner_clearance(Real r, Real l, Real lift) {
-  if (r > 0) return std::sqrt((r + lift) * (r + lift) + l * l / 2) - r;
-  return l + lift;
-}
-
-}  // namespace
-
-void RenderMesh::keep_out_of_proxies(const Garment& garment) {
-  const std::vector<ColliderProxy>& proxies = m_asset->proxies;
-  const Span<const Transform> placement = garment.proxy_transforms();
-  const Span<const Vec3> x = garment.positions();
-  // The bounds need each simulated vertex's longest edge as it is now (stretched cloth has longer
-  // chords). Curved patches bulge beyond their triangle and a learned detail moves a drawn vertex
-  // by up to its triangle's longest rest edge: those get the plain bound, with that edge added.
-  const bool flat = !m_curved && !m_detail;
-  std::fill(m_edge.begin(), m_edge.end(), Real(0));
-  for (const Triangle& t : m_asset->mesh.triangles)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = t.v[k], b = t.v[(k + 1) % 3];
-      const Real length2 = (x[b] - x[a]).squaredNorm();
-      m_edge[a] = std::max(m_edge[a], length2);
-      m_edge[b] = std::max(m_edge[b], length2);
-    }
-  for (Real& e : m_edge) e = std::sqrt(e);
-  // The garment's box, grown by the loosest clearance: a proxy whose bounding sphere misses it is
-  // clear of every vertex.
-  Aabb box;
-  Real loosest = 0;
-  for (std::size_t c = 0; c < x.size(); ++c) {
-    box.grow(x[c]);
-    loosest = std::max(loosest, m_edge[c] + m_lift[c] + m_reach[c]);
-  }
-  // Proxies in groups of 64: per simulated vertex, the group's proxies it is not clear of
-  // (corner_clearance: no triangle on it can reach into the others); then each drawn vertex tests
-  // the proxies any of its corners is not clear of.
-  for (std::size_t group = 0; group < proxies.size(); group += 64) {
-    const std::size_t end = std::min(proxies.size(), group + 64);
-    std::uint64_t any = 0;
-    std::uint64_t closed = 0;
-    for (std::size_t i = group; i < end; ++i) {
-      if (!proxies[i].shape.closed_form()) continue;
-      const PlacedShape& p = m_placed[i - group] = place_shape(proxies[i].shape, placement[i]);
-      // A bounding sphere first: most vertices are far from most proxies. Planes have none.
-      m_bound_centre[i - group] = detail::bounding_centre(p);
-      m_bound_radius[i - group] = detail::bounding_radius(p);
-      const Vec3 nearest = m_bound_centre[i - group].cwiseMax(box.min).cwiseMin(box.max);
-      const Real reach = m_bound_radius[i - group] + loosest;
-      if (!((nearest - m_bound_centre[i - group]).squaredNorm() < reach * reach)) continue;  // an infinite one is kept
-      closed |= std::uint64_t(1) << (i - group);
-      const bool round = p.type == ShapeType::kSphere || p.type == ShapeType::kCapsule || p.type == ShapeType::kTaperedCapsule;
-      m_round_radius[i - group] = p.type == ShapeType::kPlane ? std::numeric_limits<Real>::infinity()
-                                  : round ? (p.type == ShapeType::kTaperedCapsule ? std::min(p.radius, p.radius_top) : p.radius)
-                                          : Real(0);
-    }
-    for (std::size_t c = 0; c < x.size(); ++c) {
-      std::uint64_t mask = 0;
-      for (std::uint64_t left = closed; left != 0; left &= left - 1) {
-        const std::size_t k = detail::lowest_set_bit(left);
-        // 10 µm spare for rounding; a plane needs only the lift (a flat triangle stays on its side).
-        const Real clear = !flat ? m_edge[c] + m_lift[c] + m_reach[c]
-                           : std::isinf(m_round_radius[k]) ? m_lift[c] + Real(1e-5)
-                                                           : corner_clearance(m_round_radius[k], m_edge[c], m_lift[c]) + Real(1e-5);
-        const Real r = m_bound_radius[k] + clear;
-        if ((x[c] - m_bound_centre[k]).squaredNorm() < r * r && distance_to(m_placed[k], x[c]).distance < clear)
-          mask |= std::uint64_t(1) << k;
-      }
-      m_near[c] = mask;
-      any |= mask;
-    }
-    if (any == 0) continue;
-    for (std::size_t v = 0; v < m_points.size(); ++v) {
-      const EmbeddedPoint& e = m_points[v];
-      const std::uint64_t near = m_near[e.corner[0]] | m_near[e.corner[1]] | m_near[e.corner[2]];
-      // Pushed out of one proxy a vertex may land in another it was tested against before: again
-      // while a pass moved it, at most 16 passes (in the crease where CesiumMan's torso and arm
-      // capsules overlap, 3 passes left the poncho's drawn vertices 11 mm in, 1 pass 17 mm).
-      bool moved = true;
-      for (int pass = 0; moved && pass < 16; ++pass) {
-        moved = false;
-        for (std::uint64_t mask = near; mask != 0; mask &= mask - 1) {
-          const SurfaceDistance d = distance_to(m_placed[detail::lowest_set_bit(mask)], m_positions[v]);
-          if (d.distance < 0) m_positions[v] -= d.distance * d.normal, moved = true;
-        }
-      }
-    }
-  }
 }
 
 Status RenderMesh::copy_positions(void* dst, std::size_t stride_bytes, std::size_t capacity_bytes) const {

@@ -120,6 +120,16 @@ TEST(RenderMesh, OnCurvedPatchesARolledSheetIsDrawnRoundNotAsChords) {
   for (std::size_t v = 0; v < a.vertex_count(); ++v) EXPECT_LT((a.positions()[v] - b.positions()[v]).norm(), 1e-5f) << v;
 }
 
+// Whether a drawn vertex is on loose cloth: one of its triangle's corners a dynamic particle.
+// keep_out_of_proxies leaves the others alone: they follow the skin, as their corners do.
+bool on_loose_cloth(const GarmentAsset& asset, const EmbeddedPoint& e) {
+  for (std::uint32_t c : e.corner) {
+    const std::int32_t p = asset.network.vertex_particle[c];
+    if (p >= 0 && static_cast<std::uint32_t>(p) < asset.network.dynamic_count) return true;
+  }
+  return false;
+}
+
 // The mannequin's cape simulated at 400 particles and drawn as made: over the shoulders a coarse
 // triangle's chord cuts into the proxy; keep_out_of_proxies puts the drawn vertices back out.
 TEST(RenderMesh, KeptOutOfTheProxiesTheDrawnCapeDoesNotCutIntoTheShoulders) {
@@ -133,24 +143,32 @@ TEST(RenderMesh, KeptOutOfTheProxiesTheDrawnCapeDoesNotCutIntoTheShoulders) {
   RenderMeshSettings keep_out;
   keep_out.keep_out_of_proxies = true;
   RenderMesh plain = RenderMesh::create(scene->asset, cape).value(), kept = RenderMesh::create(scene->asset, cape, keep_out).value();
+  std::vector<Vec3> loose[2];
   Real deepest[2] = {0, 0};
   Pose pose;
   for (int f = 0; f < 120; ++f) {
     scene->pose_at(double(f + 1) / 60, pose);
     ASSERT_TRUE(g.step(pose, Real(1) / 60).ok());
     ASSERT_TRUE(plain.update(g) && kept.update(g));
-    deepest[0] = std::max(deepest[0], max_penetration(g, plain.positions()));
-    deepest[1] = std::max(deepest[1], max_penetration(g, kept.positions()));
+    for (int m = 0; m < 2; ++m) {
+      const RenderMesh& drawn = m == 0 ? plain : kept;
+      loose[m].clear();
+      for (std::size_t v = 0; v < drawn.vertex_count(); ++v)
+        if (on_loose_cloth(*scene->asset, drawn.embedding()[v])) loose[m].push_back(drawn.positions()[v]);
+      deepest[m] = std::max(deepest[m], max_penetration(g, loose[m]));
+    }
   }
   EXPECT_GT(deepest[0], Real(0.001));
   EXPECT_LT(deepest[1], Real(1e-5));
 }
 
-// keep_out_of_proxies tests a drawn vertex only against the proxies one of its corners is not
-// clear of (a chord dips into a round proxy by its sagitta): it must push out exactly what testing
-// every proxy at every drawn vertex does. The t-shirt and the cape at 300 particles on the walk,
-// 4 cm edges over the 4 cm arm capsules.
-TEST(RenderMesh, KeepingOutTestsOnlyNearProxiesAndPushesOutWhatTestingAllOfThemDoes) {
+// keep_out_of_proxies tests a drawn vertex only against the proxies its triangle is not clear of
+// (a chord dips into a round proxy by its sagitta), then only those its own weights and offset are
+// not clear of. Against every proxy at every drawn vertex: on loose cloth, no drawn vertex ends
+// deeper in a proxy than the deepest of its triangle's corners, and a drawn vertex in none is left
+// as it was drawn (as is every one on tight cloth). The t-shirt and the cape at 300 particles on
+// the walk, 4 cm edges over the 4 cm arm capsules.
+TEST(RenderMesh, KeepingOutPushesOutEveryDrawnVertexInAProxyAndMovesNoOther) {
   const std::shared_ptr<const Body> body = scenes::mannequin();
   for (const char* name : {"tshirt", "cape"}) {
     const TriangleMesh drawn = make_builtin_garment(*body, name).value();
@@ -158,31 +176,33 @@ TEST(RenderMesh, KeepingOutTestsOnlyNearProxiesAndPushesOutWhatTestingAllOfThemD
     coarse.target_vertices = 300;
     auto scene = scenes::make_character_scene(simplify_mesh(drawn, coarse).value(), name);
     ASSERT_TRUE(scene.ok()) << scene.message();
+    const GarmentAsset& asset = *scene->asset;
     Garment g = Garment::create(scene->asset, scene->settings).value();
     RenderMeshSettings keep_out;
     keep_out.keep_out_of_proxies = true;
     RenderMesh plain = RenderMesh::create(scene->asset, drawn).value(), kept = RenderMesh::create(scene->asset, drawn, keep_out).value();
-    const std::vector<ColliderProxy>& proxies = scene->asset->proxies;
-    ASSERT_LE(proxies.size(), 64u);
-    std::vector<Vec3> every(drawn.positions.size());
+    const auto depth = [&](const Vec3& p) {  // in the deepest closed-form proxy, every one tested
+      Real deepest = 0;
+      for (std::size_t k = 0; k < asset.proxies.size(); ++k)
+        if (asset.proxies[k].shape.closed_form())
+          deepest = std::max(deepest, -distance_to(place_shape(asset.proxies[k].shape, g.proxy_transforms()[k]), p).distance);
+      return deepest;
+    };
     std::size_t pushed = 0;
     Pose pose;
     for (int f = 0; f < 90; ++f) {
       scene->pose_at(double(f + 1) / 60, pose);
       ASSERT_TRUE(g.step(pose, Real(1) / 60).ok());
       ASSERT_TRUE(plain.update(g) && kept.update(g));
-      for (std::size_t v = 0; v < every.size(); ++v) {
-        every[v] = plain.positions()[v];
-        bool moved = true;  // pushed out of one proxy into another: again, as keep_out_of_proxies does
-        for (int pass = 0; moved && pass < 16; ++pass) {
-          moved = false;
-          for (std::size_t k = 0; k < proxies.size(); ++k) {
-            if (!proxies[k].shape.closed_form()) continue;
-            const SurfaceDistance d = distance_to(place_shape(proxies[k].shape, g.proxy_transforms()[k]), every[v]);
-            if (d.distance < 0) every[v] -= d.distance * d.normal, ++pushed, moved = true;
-          }
+      for (std::size_t v = 0; v < drawn.positions.size(); ++v) {
+        const EmbeddedPoint& e = plain.embedding()[v];
+        if (!on_loose_cloth(asset, e) || depth(plain.positions()[v]) == 0) {
+          ASSERT_EQ(kept.positions()[v], plain.positions()[v]) << name << ", frame " << f << ", drawn vertex " << v;
+          continue;
         }
-        ASSERT_EQ(kept.positions()[v], every[v]) << name << ", frame " << f << ", drawn vertex " << v;
+        ++pushed;
+        const Real corners = std::max({depth(g.positions()[e.corner[0]]), depth(g.positions()[e.corner[1]]), depth(g.positions()[e.corner[2]])});
+        ASSERT_LE(depth(kept.positions()[v]), corners + Real(1e-5)) << name << ", frame " << f << ", drawn vertex " << v;
       }
     }
     EXPECT_GT(pushed, 0u) << name << ": some drawn vertex must cut in, or this tests nothing";

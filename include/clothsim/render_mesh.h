@@ -9,10 +9,12 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "clothsim/asset.h"
 #include "clothsim/colliders.h"
+#include "clothsim/detail/render_keep_out.h"
 #include "clothsim/garment.h"
 #include "clothsim/mesh.h"
 #include "clothsim/result.h"
@@ -32,12 +34,14 @@ struct RenderMeshSettings {
   /// render vertex (BM_RenderMeshUpdate/curved) and buys 0–16 % less distance to a fine
   /// simulation (benchmarks/results/2026-12-24d-lod.md).
   bool curved = false;
-  /// Push drawn vertices out of the garment's proxies (the closed-form shapes), to their surface,
-  /// after each update: a coarse triangle over a round proxy otherwise cuts into it with its
-  /// chord (the mannequin's cape at 400 particles by 4 mm). Each simulated vertex finds the
-  /// proxies within its longest rest edge, and a drawn vertex tests only those near its corners;
-  /// on a garment resting on the body that is still most of them (the fitted poncho: about the
-  /// frame's own cost again), hence off by default.
+  /// Push drawn vertices of loose cloth out of the garment's proxies (the closed-form shapes)
+  /// after each update, to no deeper than the deepest corner of their simulated triangle: a
+  /// coarse triangle over a round proxy otherwise cuts into it with its chord (the mannequin's
+  /// cape at 400 particles by 4 mm), and a drawn vertex offset towards the body goes in with its
+  /// offset. Drawn vertices on tight cloth are left to the skin, as their corners are. A bound per
+  /// simulated triangle and per drawn vertex (a chord dips by its sagitta) skips most tests, but
+  /// on a garment resting on the body many remain (the fitted poncho: half the frame's own cost
+  /// again), hence off by default.
   bool keep_out_of_proxies = false;
 };
 
@@ -85,22 +89,13 @@ class RenderMesh {
   std::size_t vertex_count() const { return m_positions.size(); }
 
  private:
-  void keep_out_of_proxies(const Garment& garment);
   void add_detail(const Garment& garment);
 
   std::shared_ptr<const GarmentAsset> m_asset;
   std::vector<EmbeddedPoint> m_points;
   std::vector<Vec3> m_positions, m_normals;
   bool m_curved = false;
-  bool m_keep_out = false;
-  std::vector<Real> m_reach;           ///< Per simulated vertex, its longest rest edge.
-  std::vector<std::uint64_t> m_near;   ///< Per simulated vertex, scratch: the proxies of a group of 64 within reach.
-  std::vector<PlacedShape> m_placed;   ///< Scratch: that group, placed,
-  std::vector<Vec3> m_bound_centre;    ///< and its bounding spheres.
-  std::vector<Real> m_bound_radius;
-  std::vector<Real> m_round_radius;    ///< Scratch: each one's smallest round radius (0: not round; ∞: a plane).
-  std::vector<Real> m_edge;            ///< Per simulated vertex, scratch: its longest edge now.
-  std::vector<Real> m_lift;            ///< Per simulated vertex, the largest |offset| of a drawn vertex on it.
+  std::optional<detail::RenderKeepOut> m_keep_out;  ///< With keep_out_of_proxies.
   std::vector<Vec3> m_patches;  ///< With `curved`: 7 control points per simulated triangle, each update.
   std::shared_ptr<const RenderDetail> m_detail;
   std::vector<Triangle> m_triangles;  ///< The render mesh's own, for its normals under detail.

@@ -1,0 +1,68 @@
+// SPDX-License-Identifier: MIT
+//
+// RenderMeshSettings::keep_out_of_proxies (internal, held by RenderMesh): a render mesh's drawn
+// vertices pushed out of the garment's closed-form proxies after each update, testing only those
+// a bound on the simulated triangle under them cannot clear.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "clothsim/colliders.h"
+#include "clothsim/mesh.h"
+#include "clothsim/types.h"
+
+namespace clothsim {
+
+class Garment;
+struct GarmentAsset;
+struct EmbeddedPoint;
+
+namespace detail {
+
+class RenderKeepOut {
+ public:
+  /// For drawn vertices embedded in `asset`'s rest mesh at `points`.
+  RenderKeepOut(const GarmentAsset& asset, Span<const EmbeddedPoint> points);
+
+  /// Pushes out `positions` (drawn on the garment's current mesh; `flat`: on its flat triangles
+  /// with no learned detail) of the garment's proxies. Allocates nothing.
+  void apply(const Garment& garment, bool flat, Span<Vec3> positions);
+
+ private:
+  // keep_out_of_proxies: the simulated triangles in chunks of nearby ones (a median-split
+  // tree's leaves); each triangle's drawn vertices, with their spread Σᵢ<ⱼ wᵢwⱼ and |offset|; per
+  // triangle the largest |offset| of its drawn vertices, and that plus its longest rest edge.
+  struct KeepOutProxy {  // a round one (sphere, capsule, tapered capsule) as a ball swept along its axis
+    PlacedShape placed;
+    Aabb box;                   ///< Its bounds (unbounded for a plane).
+    bool round = false, plane = false;
+    Vec3 start = Vec3::Zero();  ///< Round: the first ball's centre,
+    Vec3 axis = Vec3::Zero();   ///< from it to the last one's,
+    Real start_radius = 0;      ///< the first ball's radius,
+    Real radius_change = 0;     ///< the last one's minus it,
+    Real largest_radius = 0;    ///< the larger of the two,
+    Real inv_taper2 = 0;        ///< and 1 / (|axis|² − radius_change²) (0 for one ball).
+  };
+  struct NearTriangle {  // a simulated triangle's proxies it is not clear of, and the first four's least corner clearance
+    std::uint64_t proxies = 0;
+    Real clearance[4] = {};
+    std::uint8_t proxy[4] = {};
+    std::uint8_t count = 0;
+  };
+  std::vector<std::uint32_t> m_chunk_begin, m_chunk_triangles;
+  std::vector<std::uint32_t> m_drawn_begin, m_drawn;
+  std::vector<Real> m_drawn_spread, m_drawn_lift;
+  std::vector<Real> m_triangle_lift, m_triangle_reach;
+  std::vector<Real> m_edge2;                    ///< Scratch: per simulated triangle, its longest edge now, squared.
+  std::vector<Aabb> m_chunk_boxes;              ///< Scratch: per chunk, where its drawn vertices can be.
+  std::vector<KeepOutProxy> m_kept;             ///< Scratch: a group of up to 64 proxies, placed.
+  std::vector<Real> m_clearance;                ///< Scratch: per simulated vertex, its clearance of the proxy in hand,
+  std::vector<std::uint32_t> m_clearance_of;    ///< for which (a count of proxies tested, 0: none).
+  std::uint32_t m_proxies_tested = 0;
+  std::vector<NearTriangle> m_near;             ///< Scratch: per simulated triangle,
+  std::vector<std::uint32_t> m_near_triangles;  ///< and the triangles with any.
+};
+
+}  // namespace detail
+}  // namespace clothsim

@@ -1,0 +1,246 @@
+// SPDX-License-Identifier: MIT
+#include "clothsim/detail/render_keep_out.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "clothsim/garment.h"
+#include "clothsim/render_mesh.h"
+#include "detail/bits.h"
+#include "detail/grouping.h"
+#include "detail/median_split_tree.h"
+
+namespace clothsim::detail {
+
+RenderKeepOut::RenderKeepOut(const GarmentAsset& asset, Span<const EmbeddedPoint> points) {
+  const TriangleMesh& sim = asset.mesh;
+  const std::size_t nt = sim.triangles.size(), nv = sim.positions.size();
+  // Only triangles with a loose corner: a tight region's vertices follow the skin, as its
+  // simulated vertices do, and may be inside a proxy (an approximation of that skin).
+  const SpringNetwork& net = asset.network;
+  const auto loose = [&](std::uint32_t v) {
+    const std::int32_t p = net.vertex_particle[v];
+    return p >= 0 && static_cast<std::uint32_t>(p) < net.dynamic_count;
+  };
+  std::vector<std::uint32_t> kept;
+  std::vector<Vec3> centre;
+  for (std::size_t t = 0; t < nt; ++t) {
+    const Triangle& tri = sim.triangles[t];
+    if (!loose(tri.v[0]) && !loose(tri.v[1]) && !loose(tri.v[2])) continue;
+    kept.push_back(static_cast<std::uint32_t>(t));
+    centre.push_back((sim.positions[tri.v[0]] + sim.positions[tri.v[1]] + sim.positions[tri.v[2]]) / Real(3));
+  }
+  struct Node {
+    std::uint32_t first = 0, count = 0, right = 0;
+  };
+  std::vector<Node> nodes;
+  build_median_split_tree(centre, 16, m_chunk_triangles, nodes, [](Node&, std::uint32_t, std::uint32_t) {});
+  for (const Node& node : nodes)
+    if (node.count > 0) m_chunk_begin.push_back(node.first);  // the leaves
+  std::sort(m_chunk_begin.begin(), m_chunk_begin.end());
+  for (std::uint32_t& t : m_chunk_triangles) t = kept[t];
+  m_chunk_begin.push_back(static_cast<std::uint32_t>(kept.size()));
+  m_chunk_boxes.resize(m_chunk_begin.size() - 1);
+  Groups drawn = group_by_key(points.size(), nt, [&](std::size_t v, auto emit) {
+    emit(points[v].triangle, static_cast<std::uint32_t>(v));
+  });
+  m_drawn_begin = std::move(drawn.begin);
+  m_drawn = std::move(drawn.values);
+  m_drawn_spread.resize(m_drawn.size());
+  m_drawn_lift.resize(m_drawn.size());
+  m_triangle_lift.assign(nt, 0);
+  for (std::size_t i = 0; i < m_drawn.size(); ++i) {
+    const EmbeddedPoint& e = points[m_drawn[i]];
+    m_drawn_spread[i] = e.weight[0] * e.weight[1] + e.weight[1] * e.weight[2] + e.weight[2] * e.weight[0];
+    m_drawn_lift[i] = std::abs(e.offset);
+    m_triangle_lift[e.triangle] = std::max(m_triangle_lift[e.triangle], m_drawn_lift[i]);
+  }
+  m_triangle_reach.resize(nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const Triangle& tri = sim.triangles[t];
+    Real edge = 0;
+    for (int k = 0; k < 3; ++k) edge = std::max(edge, (sim.positions[tri.v[(k + 1) % 3]] - sim.positions[tri.v[k]]).norm());
+    m_triangle_reach[t] = m_triangle_lift[t] + edge;
+  }
+  m_edge2.resize(nt);
+  m_kept.resize(std::min<std::size_t>(64, asset.proxies.size()));
+  m_clearance.resize(nv);
+  m_clearance_of.assign(nv, 0);
+  m_near.assign(nt, NearTriangle());
+  m_near_triangles.reserve(nt);
+}
+
+void RenderKeepOut::apply(const Garment& garment, bool flat, Span<Vec3> positions) {
+  const std::vector<ColliderProxy>& proxies = garment.asset().proxies;
+  const Span<const Transform> placement = garment.proxy_transforms();
+  const Span<const Vec3> x = garment.positions();
+  const std::vector<Triangle>& triangles = garment.asset().mesh.triangles;
+  // Which drawn vertices a proxy can reach, mostly without testing them. On a flat triangle a
+  // drawn vertex is p = Σ wᵢxᵢ lifted by its |offset| b along a unit normal, and for any point c,
+  // |p − c|² = Σ wᵢ|xᵢ − c|² − Σᵢ<ⱼ wᵢwⱼ|xᵢ − xⱼ|² >= min |xᵢ − c|² − f·l², with f = Σᵢ<ⱼ wᵢwⱼ
+  // (<= 1/3, its spread) and l the triangle's longest edge now: a chord dips into a ball by its
+  // sagitta, not by its length. A round proxy is the union of balls B(c(τ), ρ(τ)) along its axis
+  // (a tapered capsule's radius linear in τ, <= R), so with each corner's clearance
+  // min over τ of |xᵢ − c(τ)|² − ρ(τ)² (a convex quadratic in τ), p + lift is outside when the
+  // least clearance >= f·l² + b(2R + b). A plane: least signed distance >= b (it is affine).
+  // Another shape: p is within √f·l of a corner (the same identity with c = p), so >= √f·l + b.
+  // A triangle is tested with f = 1/3 and its largest b, then a drawn vertex of a triangle that
+  // fails with its own. Curved patches bulge beyond their triangle and a learned detail moves a
+  // drawn vertex by up to its triangle's longest rest edge: for those, within l + |offset| + that
+  // edge of a corner, and no test per drawn vertex.
+  constexpr Real kSpare = Real(1e-5);  // 10 µm for rounding
+  for (std::uint32_t t : m_chunk_triangles) {
+    const Vec3 &a = x[triangles[t].v[0]], &b = x[triangles[t].v[1]], &c = x[triangles[t].v[2]];
+    m_edge2[t] = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+  }
+  const auto reach = [&](std::uint32_t t) { return m_triangle_reach[t] + std::sqrt(m_edge2[t]) + kSpare; };  // not flat
+  Aabb garment_box;
+  for (std::size_t chunk = 0; chunk + 1 < m_chunk_begin.size(); ++chunk) {
+    Aabb box;
+    Real grow = 0;  // flat: the drawn vertices are in the corners' hull, lifted
+    for (std::uint32_t slot = m_chunk_begin[chunk]; slot < m_chunk_begin[chunk + 1]; ++slot) {
+      const std::uint32_t t = m_chunk_triangles[slot];
+      for (std::uint32_t v : triangles[t].v) box.grow(x[v]);
+      grow = std::max(grow, flat ? m_triangle_lift[t] + kSpare : reach(t));
+    }
+    box.min.array() -= grow;
+    box.max.array() += grow;
+    m_chunk_boxes[chunk] = box;
+    garment_box.grow(box);
+  }
+  const auto clearance = [](const KeepOutProxy& k, const Vec3& p) -> Real {  // round: < 0 inside, without a square root
+    if (!k.round) return distance_to(k.placed, p).distance;
+    const Vec3 d = p - k.start;
+    const Real tau = std::clamp((d.dot(k.axis) + k.start_radius * k.radius_change) * k.inv_taper2, Real(0), Real(1));
+    const Real rho = k.start_radius + tau * k.radius_change;
+    return (d - tau * k.axis).squaredNorm() - rho * rho;
+  };
+  // What the least corner clearance must be for a drawn vertex of spread f and lift b (spare added).
+  const auto asked = [](const KeepOutProxy& k, Real l2, Real f, Real b) {
+    if (k.round) return f * l2 + b * (2 * k.largest_radius + b);
+    return k.plane ? b : std::sqrt(f * l2) + b;
+  };
+  const auto asked_of_triangle = [&](const KeepOutProxy& k, std::uint32_t t) {
+    if (flat) return asked(k, m_edge2[t], Real(1) / 3, m_triangle_lift[t] + kSpare);
+    const Real d = reach(t);
+    return k.round ? d * (2 * k.largest_radius + d) : d;
+  };
+  // Proxies in groups of 64, a bit each: the closed-form ones whose box meets the garment's; per
+  // proxy the chunks whose box it meets and their triangles not clear of it; then the drawn
+  // vertices of those triangles, each against the proxies it is not clear of.
+  for (std::size_t group = 0; group < proxies.size(); group += 64) {
+    const std::size_t end = std::min(proxies.size(), group + 64);
+    m_near_triangles.clear();
+    for (std::size_t i = group; i < end; ++i) {
+      if (!proxies[i].shape.closed_form()) continue;
+      KeepOutProxy& k = m_kept[i - group];
+      const PlacedShape& p = k.placed = place_shape(proxies[i].shape, placement[i]);
+      k.plane = p.type == ShapeType::kPlane;
+      k.round = p.type == ShapeType::kSphere || p.type == ShapeType::kCapsule || p.type == ShapeType::kTaperedCapsule;
+      const Real top_radius = p.type == ShapeType::kSphere ? p.radius : p.radius_top;
+      if (k.plane) {
+        k.box.min.setConstant(-std::numeric_limits<Real>::infinity());
+        k.box.max.setConstant(std::numeric_limits<Real>::infinity());
+      } else {
+        const Real side = std::max(p.radius, top_radius);
+        k.box.min = p.bottom.cwiseMin(p.top).array() - side;
+        k.box.max = p.bottom.cwiseMax(p.top).array() + side;
+      }
+      if (!k.box.overlaps(garment_box)) continue;
+      if (k.round) {  // one ball: a sphere, or a tapered capsule whose larger end holds the other
+        const bool one_ball = p.type == ShapeType::kSphere || (p.type == ShapeType::kTaperedCapsule && p.tapered.one_sphere);
+        const bool top = one_ball && top_radius > p.radius;
+        k.start = top ? p.top : p.bottom;
+        k.start_radius = top ? top_radius : p.radius;
+        k.axis = one_ball ? Vec3::Zero() : Vec3(p.top - p.bottom);
+        k.radius_change = one_ball ? Real(0) : top_radius - p.radius;
+        k.largest_radius = std::max(p.radius, top_radius);
+        k.inv_taper2 = one_ball ? Real(0) : 1 / (k.axis.squaredNorm() - k.radius_change * k.radius_change);
+      }
+      if (++m_proxies_tested == 0) {  // wrapped: every stored clearance is stale
+        std::fill(m_clearance_of.begin(), m_clearance_of.end(), 0u);
+        m_proxies_tested = 1;
+      }
+      const auto clearance_of = [&](std::uint32_t v) {
+        if (m_clearance_of[v] != m_proxies_tested) m_clearance[v] = clearance(k, x[v]), m_clearance_of[v] = m_proxies_tested;
+        return m_clearance[v];
+      };
+      for (std::size_t chunk = 0; chunk + 1 < m_chunk_begin.size(); ++chunk) {
+        if (!k.box.overlaps(m_chunk_boxes[chunk])) continue;
+        for (std::uint32_t slot = m_chunk_begin[chunk]; slot < m_chunk_begin[chunk + 1]; ++slot) {
+          const std::uint32_t t = m_chunk_triangles[slot];
+          const Triangle& tri = triangles[t];
+          const Real least = std::min({clearance_of(tri.v[0]), clearance_of(tri.v[1]), clearance_of(tri.v[2])});
+          if (least >= asked_of_triangle(k, t)) continue;
+          NearTriangle& near = m_near[t];
+          if (near.proxies == 0) m_near_triangles.push_back(t);
+          near.proxies |= std::uint64_t(1) << (i - group);
+          if (near.count < 4) near.proxy[near.count] = static_cast<std::uint8_t>(i - group), near.clearance[near.count++] = least;
+        }
+      }
+    }
+    for (std::uint32_t t : m_near_triangles) {
+      const NearTriangle near = m_near[t];
+      m_near[t] = NearTriangle();
+      for (std::uint32_t i = m_drawn_begin[t]; i < m_drawn_begin[t + 1]; ++i) {
+        std::uint64_t tested = near.proxies;
+        for (int s = 0; flat && s < near.count; ++s)
+          if (near.clearance[s] >= asked(m_kept[near.proxy[s]], m_edge2[t], m_drawn_spread[i], m_drawn_lift[i] + kSpare))
+            tested &= ~(std::uint64_t(1) << near.proxy[s]);
+        Vec3& p = positions[m_drawn[i]];
+        // Out of the deepest proxy it is in, or where two overlap at a crease (normals less than
+        // 90° apart) out of both at once: pushed out of one alone it lands in the other, and back,
+        // converging slowly (16 such passes left the poncho's drawn vertices 3.5 mm in). Again,
+        // against all of the triangle's proxies, while it moved.
+        const auto deepest = [&](const Vec3& q, std::uint64_t mask, Real depth[2], Vec3 normal[2]) {
+          for (; mask != 0; mask &= mask - 1) {
+            const KeepOutProxy& k = m_kept[lowest_set_bit(mask)];
+            if (k.round && clearance(k, q) >= 0) continue;  // outside: no need of the surface's closest point
+            const SurfaceDistance d = distance_to(k.placed, q);
+            if (-d.distance > depth[0]) depth[1] = depth[0], normal[1] = normal[0], depth[0] = -d.distance, normal[0] = d.normal;
+            else if (-d.distance > depth[1]) depth[1] = -d.distance, normal[1] = d.normal;
+          }
+          return depth[0] > 0;
+        };
+        bool inside = false;
+        for (int pass = 0; tested != 0 && pass < 8; ++pass, tested = near.proxies) {
+          Real depth[2] = {0, 0};
+          Vec3 normal[2] = {Vec3::Zero(), Vec3::Zero()};
+          if (!(inside = deepest(p, tested, depth, normal))) break;
+          Vec3 step = depth[0] * normal[0];
+          const Real c = normal[0].dot(normal[1]), det = 1 - c * c;
+          if (depth[1] > 0 && c > 0 && det > Real(1e-3)) {  // the least move with nᵢ·step = depthᵢ for both
+            const Real a0 = (depth[0] - c * depth[1]) / det, a1 = (depth[1] - c * depth[0]) / det;
+            if (a0 > 0 && a1 > 0) step = a0 * normal[0] + a1 * normal[1];  // else out of the deeper alone is out of both
+          }
+          p += step;
+        }
+        if (!inside) continue;
+        // Still in after 8 passes: squeezed where two proxies' normals oppose, whose way out is
+        // along them, not across. Back towards the triangle's corner the proxies are least deep
+        // in (the simulation keeps corners out), as far as is out of them all (bisection).
+        const auto depth_at = [&](const Vec3& q) {
+          Real depth[2] = {0, 0};
+          Vec3 normal[2];
+          deepest(q, near.proxies, depth, normal);
+          return depth[0];
+        };
+        Vec3 corner = x[triangles[t].v[0]];
+        Real least = depth_at(corner);
+        for (int k = 1; k < 3 && least > 0; ++k)
+          if (const Real d = depth_at(x[triangles[t].v[k]]); d < least) least = d, corner = x[triangles[t].v[k]];
+        Real in = 0, out = 1;  // fractions of the way from p to the corner
+        if (depth_at(p) > 0) {
+          for (int step = 0; step < 12; ++step) {
+            const Real mid = Real(0.5) * (in + out);
+            (depth_at(p + mid * (corner - p)) > least ? in : out) = mid;
+          }
+          p += out * (corner - p);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace clothsim::detail
