@@ -3,7 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "clothsim/garment.h"
 #include "clothsim/render_mesh.h"
@@ -15,7 +19,7 @@ namespace clothsim::detail {
 
 RenderKeepOut::RenderKeepOut(const GarmentAsset& asset, Span<const EmbeddedPoint> points) {
   const TriangleMesh& sim = asset.mesh;
-  const std::size_t nt = sim.triangles.size(), nv = sim.positions.size();
+  const std::size_t nt = sim.triangles.size();
   // Only triangles with a loose corner: a tight region's vertices follow the skin, as its
   // simulated vertices do, and may be inside a proxy (an approximation of that skin).
   const SpringNetwork& net = asset.network;
@@ -35,13 +39,33 @@ RenderKeepOut::RenderKeepOut(const GarmentAsset& asset, Span<const EmbeddedPoint
     std::uint32_t first = 0, count = 0, right = 0;
   };
   std::vector<Node> nodes;
-  build_median_split_tree(centre, 16, m_chunk_triangles, nodes, [](Node&, std::uint32_t, std::uint32_t) {});
+  build_median_split_tree(centre, kChunkTriangles, m_chunk_triangles, nodes, [](Node&, std::uint32_t, std::uint32_t) {});
   for (const Node& node : nodes)
     if (node.count > 0) m_chunk_begin.push_back(node.first);  // the leaves
   std::sort(m_chunk_begin.begin(), m_chunk_begin.end());
   for (std::uint32_t& t : m_chunk_triangles) t = kept[t];
   m_chunk_begin.push_back(static_cast<std::uint32_t>(kept.size()));
   m_chunk_boxes.resize(m_chunk_begin.size() - 1);
+  m_chunk_vertex_begin.assign(1, 0);
+  m_chunk_corners.resize(3 * m_chunk_triangles.size());
+  for (std::size_t chunk = 0; chunk + 1 < m_chunk_begin.size(); ++chunk) {  // each chunk's vertices, once
+    const std::size_t first = m_chunk_vertices.size();
+    for (std::uint32_t slot = m_chunk_begin[chunk]; slot < m_chunk_begin[chunk + 1]; ++slot)
+      for (int c = 0; c < 3; ++c) {
+        const std::uint32_t v = sim.triangles[m_chunk_triangles[slot]].v[c];
+        const auto at = std::find(m_chunk_vertices.begin() + std::ptrdiff_t(first), m_chunk_vertices.end(), v);
+        m_chunk_corners[3 * slot + std::size_t(c)] = static_cast<std::uint8_t>(at - m_chunk_vertices.begin() - std::ptrdiff_t(first));
+        if (at == m_chunk_vertices.end()) m_chunk_vertices.push_back(v);
+      }
+    m_chunk_vertex_begin.push_back(static_cast<std::uint32_t>(m_chunk_vertices.size()));
+  }
+  m_chunk_spheres.resize(m_chunk_boxes.size());
+  m_chunk_lane_begin.assign(1, 0);
+  for (std::size_t chunk = 0; chunk + 1 < m_chunk_vertex_begin.size(); ++chunk) {
+    const std::uint32_t count = m_chunk_vertex_begin[chunk + 1] - m_chunk_vertex_begin[chunk];
+    m_chunk_lane_begin.push_back(m_chunk_lane_begin.back() + (count + 3) / 4 * 4);
+  }
+  m_lanes.resize(3 * std::size_t(m_chunk_lane_begin.back()));
   Groups drawn = group_by_key(points.size(), nt, [&](std::size_t v, auto emit) {
     emit(points[v].triangle, static_cast<std::uint32_t>(v));
   });
@@ -65,10 +89,36 @@ RenderKeepOut::RenderKeepOut(const GarmentAsset& asset, Span<const EmbeddedPoint
   }
   m_edge2.resize(nt);
   m_kept.resize(std::min<std::size_t>(64, asset.proxies.size()));
-  m_clearance.resize(nv);
-  m_clearance_of.assign(nv, 0);
   m_near.assign(nt, NearTriangle());
   m_near_triangles.reserve(nt);
+}
+
+// The clearance of `width` (a multiple of 4) points given as x, y, z rows: apply's, four at a time.
+void RenderKeepOut::round_clearances(const KeepOutProxy& k, const Real* lanes, std::uint32_t width, Real* out) {
+  const Real bias = k.start_radius * k.radius_change;
+#if defined(__SSE2__)
+  const __m128 sx = _mm_set1_ps(k.start.x()), sy = _mm_set1_ps(k.start.y()), sz = _mm_set1_ps(k.start.z());
+  const __m128 ax = _mm_set1_ps(k.axis.x()), ay = _mm_set1_ps(k.axis.y()), az = _mm_set1_ps(k.axis.z());
+  const __m128 r0 = _mm_set1_ps(k.start_radius), dr = _mm_set1_ps(k.radius_change), inv = _mm_set1_ps(k.inv_taper2);
+  const __m128 b = _mm_set1_ps(bias), zero = _mm_setzero_ps(), one = _mm_set1_ps(1);
+  for (std::uint32_t j = 0; j < width; j += 4) {
+    const __m128 dx = _mm_sub_ps(_mm_loadu_ps(lanes + j), sx), dy = _mm_sub_ps(_mm_loadu_ps(lanes + width + j), sy),
+                 dz = _mm_sub_ps(_mm_loadu_ps(lanes + 2 * width + j), sz);
+    const __m128 along = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, ax), _mm_mul_ps(dy, ay)), _mm_mul_ps(dz, az));
+    const __m128 tau = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_add_ps(along, b), inv), zero), one);
+    const __m128 ex = _mm_sub_ps(dx, _mm_mul_ps(tau, ax)), ey = _mm_sub_ps(dy, _mm_mul_ps(tau, ay)), ez = _mm_sub_ps(dz, _mm_mul_ps(tau, az));
+    const __m128 rho = _mm_add_ps(r0, _mm_mul_ps(tau, dr));
+    const __m128 e2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(ex, ex), _mm_mul_ps(ey, ey)), _mm_mul_ps(ez, ez));
+    _mm_storeu_ps(out + j, _mm_sub_ps(e2, _mm_mul_ps(rho, rho)));
+  }
+#else
+  for (std::uint32_t j = 0; j < width; ++j) {
+    const Vec3 d = Vec3(lanes[j], lanes[width + j], lanes[2 * width + j]) - k.start;
+    const Real tau = std::clamp((d.dot(k.axis) + bias) * k.inv_taper2, Real(0), Real(1));
+    const Real rho = k.start_radius + tau * k.radius_change;
+    out[j] = (d - tau * k.axis).squaredNorm() - rho * rho;
+  }
+#endif
 }
 
 void RenderKeepOut::apply(const Garment& garment, bool flat, Span<Vec3> positions) {
@@ -98,22 +148,33 @@ void RenderKeepOut::apply(const Garment& garment, bool flat, Span<Vec3> position
   Aabb garment_box;
   for (std::size_t chunk = 0; chunk + 1 < m_chunk_begin.size(); ++chunk) {
     Aabb box;
+    const std::uint32_t first = m_chunk_vertex_begin[chunk], count = m_chunk_vertex_begin[chunk + 1] - first;
+    Real* lanes = &m_lanes[3 * std::size_t(m_chunk_lane_begin[chunk])];
+    const std::uint32_t width = m_chunk_lane_begin[chunk + 1] - m_chunk_lane_begin[chunk];
+    for (std::uint32_t j = 0; j < width; ++j) {  // the chunk's vertices as x, y, z rows, the last repeated to fill four lanes
+      const Vec3& v = x[m_chunk_vertices[first + std::min(j, count - 1)]];
+      box.grow(v);
+      lanes[j] = v.x(), lanes[width + j] = v.y(), lanes[2 * width + j] = v.z();
+    }
     Real grow = 0;  // flat: the drawn vertices are in the corners' hull, lifted
     for (std::uint32_t slot = m_chunk_begin[chunk]; slot < m_chunk_begin[chunk + 1]; ++slot) {
       const std::uint32_t t = m_chunk_triangles[slot];
-      for (std::uint32_t v : triangles[t].v) box.grow(x[v]);
       grow = std::max(grow, flat ? m_triangle_lift[t] + kSpare : reach(t));
     }
     box.min.array() -= grow;
     box.max.array() += grow;
     m_chunk_boxes[chunk] = box;
+    m_chunk_spheres[chunk] = {box.center(), Real(0.5) * box.extent().norm()};
     garment_box.grow(box);
   }
-  const auto clearance = [](const KeepOutProxy& k, const Vec3& p) -> Real {  // round: < 0 inside, without a square root
-    if (!k.round) return distance_to(k.placed, p).distance;
+  // Round: min over τ of |p − c(τ)|² − (ρ(τ) + grow)², < 0 inside the proxy grown by `grow`, no
+  // square root. Else the signed distance.
+  const auto clearance = [](const KeepOutProxy& k, const Vec3& p, Real grow = 0) -> Real {
+    if (!k.round) return distance_to(k.placed, p).distance - grow;
     const Vec3 d = p - k.start;
-    const Real tau = std::clamp((d.dot(k.axis) + k.start_radius * k.radius_change) * k.inv_taper2, Real(0), Real(1));
-    const Real rho = k.start_radius + tau * k.radius_change;
+    const Real r0 = k.start_radius + grow;
+    const Real tau = std::clamp((d.dot(k.axis) + r0 * k.radius_change) * k.inv_taper2, Real(0), Real(1));
+    const Real rho = r0 + tau * k.radius_change;
     return (d - tau * k.axis).squaredNorm() - rho * rho;
   };
   // What the least corner clearance must be for a drawn vertex of spread f and lift b (spare added).
@@ -125,6 +186,32 @@ void RenderKeepOut::apply(const Garment& garment, bool flat, Span<Vec3> position
     if (flat) return asked(k, m_edge2[t], Real(1) / 3, m_triangle_lift[t] + kSpare);
     const Real d = reach(t);
     return k.round ? d * (2 * k.largest_radius + d) : d;
+  };
+  // The two deepest of `mask`'s proxies q is in (depth 0: none).
+  struct Deepest {
+    Real depth[2] = {0, 0};
+    Vec3 normal[2] = {Vec3::Zero(), Vec3::Zero()};
+    std::size_t proxy = 0;  ///< The deepest.
+  };
+  const auto deepest = [&](const Vec3& q, std::uint64_t mask, Deepest& in) {
+    for (; mask != 0; mask &= mask - 1) {
+      const std::size_t j = lowest_set_bit(mask);
+      const KeepOutProxy& k = m_kept[j];
+      if (k.round && clearance(k, q) >= 0) continue;  // outside: no need of the surface's closest point
+      const SurfaceDistance d = distance_to(k.placed, q);
+      if (-d.distance > in.depth[0]) {
+        in.depth[1] = in.depth[0], in.normal[1] = in.normal[0];
+        in.depth[0] = -d.distance, in.normal[0] = d.normal, in.proxy = j;
+      } else if (-d.distance > in.depth[1]) {
+        in.depth[1] = -d.distance, in.normal[1] = d.normal;
+      }
+    }
+    return in.depth[0] > 0;
+  };
+  const auto depth_at = [&](const Vec3& q, std::uint64_t mask) {
+    Deepest in;
+    deepest(q, mask, in);
+    return in.depth[0];
   };
   // Proxies in groups of 64, a bit each: the closed-form ones whose box meets the garment's; per
   // proxy the chunks whose box it meets and their triangles not clear of it; then the drawn
@@ -158,25 +245,25 @@ void RenderKeepOut::apply(const Garment& garment, bool flat, Span<Vec3> position
         k.largest_radius = std::max(p.radius, top_radius);
         k.inv_taper2 = one_ball ? Real(0) : 1 / (k.axis.squaredNorm() - k.radius_change * k.radius_change);
       }
-      if (++m_proxies_tested == 0) {  // wrapped: every stored clearance is stale
-        std::fill(m_clearance_of.begin(), m_clearance_of.end(), 0u);
-        m_proxies_tested = 1;
-      }
-      const auto clearance_of = [&](std::uint32_t v) {
-        if (m_clearance_of[v] != m_proxies_tested) m_clearance[v] = clearance(k, x[v]), m_clearance_of[v] = m_proxies_tested;
-        return m_clearance[v];
-      };
+      const std::uint8_t bit = static_cast<std::uint8_t>(i - group);
       for (std::size_t chunk = 0; chunk + 1 < m_chunk_begin.size(); ++chunk) {
         if (!k.box.overlaps(m_chunk_boxes[chunk])) continue;
+        if (clearance(k, m_chunk_spheres[chunk].centre, m_chunk_spheres[chunk].radius) >= 0) continue;  // clear of the whole chunk
+        alignas(16) Real corner[kChunkCorners + 3];
+        const std::uint32_t first = m_chunk_vertex_begin[chunk];
+        if (k.round)
+          round_clearances(k, &m_lanes[3 * std::size_t(m_chunk_lane_begin[chunk])], m_chunk_lane_begin[chunk + 1] - m_chunk_lane_begin[chunk], corner);
+        else
+          for (std::uint32_t j = first; j < m_chunk_vertex_begin[chunk + 1]; ++j) corner[j - first] = clearance(k, x[m_chunk_vertices[j]]);
         for (std::uint32_t slot = m_chunk_begin[chunk]; slot < m_chunk_begin[chunk + 1]; ++slot) {
+          const std::uint8_t* c = &m_chunk_corners[3 * std::size_t(slot)];
+          const Real least = std::min({corner[c[0]], corner[c[1]], corner[c[2]]});
           const std::uint32_t t = m_chunk_triangles[slot];
-          const Triangle& tri = triangles[t];
-          const Real least = std::min({clearance_of(tri.v[0]), clearance_of(tri.v[1]), clearance_of(tri.v[2])});
           if (least >= asked_of_triangle(k, t)) continue;
           NearTriangle& near = m_near[t];
           if (near.proxies == 0) m_near_triangles.push_back(t);
-          near.proxies |= std::uint64_t(1) << (i - group);
-          if (near.count < 4) near.proxy[near.count] = static_cast<std::uint8_t>(i - group), near.clearance[near.count++] = least;
+          near.proxies |= std::uint64_t(1) << bit;
+          if (near.count < 4) near.proxy[near.count] = bit, near.clearance[near.count++] = least;
         }
       }
     }
@@ -192,49 +279,33 @@ void RenderKeepOut::apply(const Garment& garment, bool flat, Span<Vec3> position
         // Out of the deepest proxy it is in, or where two overlap at a crease (normals less than
         // 90° apart) out of both at once: pushed out of one alone it lands in the other, and back,
         // converging slowly (16 such passes left the poncho's drawn vertices 3.5 mm in). Again,
-        // against all of the triangle's proxies, while it moved.
-        const auto deepest = [&](const Vec3& q, std::uint64_t mask, Real depth[2], Vec3 normal[2]) {
-          for (; mask != 0; mask &= mask - 1) {
-            const KeepOutProxy& k = m_kept[lowest_set_bit(mask)];
-            if (k.round && clearance(k, q) >= 0) continue;  // outside: no need of the surface's closest point
-            const SurfaceDistance d = distance_to(k.placed, q);
-            if (-d.distance > depth[0]) depth[1] = depth[0], normal[1] = normal[0], depth[0] = -d.distance, normal[0] = d.normal;
-            else if (-d.distance > depth[1]) depth[1] = -d.distance, normal[1] = d.normal;
-          }
-          return depth[0] > 0;
-        };
+        // against the triangle's other proxies, while it moves.
         bool inside = false;
-        for (int pass = 0; tested != 0 && pass < 8; ++pass, tested = near.proxies) {
-          Real depth[2] = {0, 0};
-          Vec3 normal[2] = {Vec3::Zero(), Vec3::Zero()};
-          if (!(inside = deepest(p, tested, depth, normal))) break;
-          Vec3 step = depth[0] * normal[0];
-          const Real c = normal[0].dot(normal[1]), det = 1 - c * c;
-          if (depth[1] > 0 && c > 0 && det > Real(1e-3)) {  // the least move with nᵢ·step = depthᵢ for both
-            const Real a0 = (depth[0] - c * depth[1]) / det, a1 = (depth[1] - c * depth[0]) / det;
-            if (a0 > 0 && a1 > 0) step = a0 * normal[0] + a1 * normal[1];  // else out of the deeper alone is out of both
+        for (int pass = 0; tested != 0 && pass < 4; ++pass) {
+          Deepest in;
+          if (!(inside = deepest(p, tested, in))) break;
+          Vec3 step = in.depth[0] * in.normal[0];
+          tested = near.proxies & ~(std::uint64_t(1) << in.proxy);  // on its surface now
+          const Real c = in.normal[0].dot(in.normal[1]), det = 1 - c * c;
+          if (in.depth[1] > 0 && c <= 0) break;  // squeezed between them: pushing out of one pushes into the other
+          if (in.depth[1] > 0 && det > Real(1e-3)) {  // a crease: the least move with nᵢ·step = depthᵢ for both
+            const Real a0 = (in.depth[0] - c * in.depth[1]) / det, a1 = (in.depth[1] - c * in.depth[0]) / det;
+            if (a0 > 0 && a1 > 0) step = a0 * in.normal[0] + a1 * in.normal[1], tested = near.proxies;  // else out of the deeper is out of both
           }
           p += step;
         }
-        if (!inside) continue;
-        // Still in after 8 passes: squeezed where two proxies' normals oppose, whose way out is
-        // along them, not across. Back towards the triangle's corner the proxies are least deep
-        // in (the simulation keeps corners out), as far as is out of them all (bisection).
-        const auto depth_at = [&](const Vec3& q) {
-          Real depth[2] = {0, 0};
-          Vec3 normal[2];
-          deepest(q, near.proxies, depth, normal);
-          return depth[0];
-        };
-        Vec3 corner = x[triangles[t].v[0]];
-        Real least = depth_at(corner);
-        for (int k = 1; k < 3 && least > 0; ++k)
-          if (const Real d = depth_at(x[triangles[t].v[k]]); d < least) least = d, corner = x[triangles[t].v[k]];
-        Real in = 0, out = 1;  // fractions of the way from p to the corner
-        if (depth_at(p) > 0) {
-          for (int step = 0; step < 12; ++step) {
-            const Real mid = Real(0.5) * (in + out);
-            (depth_at(p + mid * (corner - p)) > least ? in : out) = mid;
+        if (inside && depth_at(p, near.proxies) > 0) {
+          // Still in: squeezed where two proxies' normals oppose (pushed out of one, into the
+          // other), whose way out is along them, not across. Back towards the triangle's corner least deep in them (the simulation keeps
+          // corners out), as far as brings it no deeper than that corner (bisection).
+          Vec3 corner = x[triangles[t].v[0]];
+          Real least = depth_at(corner, near.proxies);
+          for (int k = 1; k < 3 && least > 0; ++k)
+            if (const Real d = depth_at(x[triangles[t].v[k]], near.proxies); d < least) least = d, corner = x[triangles[t].v[k]];
+          Real towards = 0, out = 1;  // fractions of the way from p to the corner
+          for (int halving = 0; halving < 6; ++halving) {
+            const Real mid = Real(0.5) * (towards + out);
+            (depth_at(p + mid * (corner - p), near.proxies) > least ? towards : out) = mid;
           }
           p += out * (corner - p);
         }

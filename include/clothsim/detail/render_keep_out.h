@@ -30,8 +30,10 @@ class RenderKeepOut {
   void apply(const Garment& garment, bool flat, Span<Vec3> positions);
 
  private:
-  // keep_out_of_proxies: the simulated triangles in chunks of nearby ones (a median-split
-  // tree's leaves); each triangle's drawn vertices, with their spread Σᵢ<ⱼ wᵢwⱼ and |offset|; per
+  struct KeepOutProxy;
+  static void round_clearances(const KeepOutProxy& k, const Real* lanes, std::uint32_t width, Real* out);
+  // The simulated triangles with a loose corner in chunks of nearby ones (a median-split tree's
+  // leaves); each triangle's drawn vertices, with their spread Σᵢ<ⱼ wᵢwⱼ and |offset|; per
   // triangle the largest |offset| of its drawn vertices, and that plus its longest rest edge.
   struct KeepOutProxy {  // a round one (sphere, capsule, tapered capsule) as a ball swept along its axis
     PlacedShape placed;
@@ -50,16 +52,23 @@ class RenderKeepOut {
     std::uint8_t proxy[4] = {};
     std::uint8_t count = 0;
   };
+  static constexpr std::uint32_t kChunkTriangles = 16, kChunkCorners = 3 * kChunkTriangles;
+  struct Sphere {
+    Vec3 centre;
+    Real radius;
+  };
   std::vector<std::uint32_t> m_chunk_begin, m_chunk_triangles;
+  std::vector<std::uint32_t> m_chunk_vertex_begin, m_chunk_vertices;  ///< Each chunk's simulated vertices, once,
+  std::vector<std::uint8_t> m_chunk_corners;                          ///< and its triangles' corners among them.
+  std::vector<std::uint32_t> m_chunk_lane_begin;  ///< Each chunk's vertices padded to a multiple of 4,
+  std::vector<Real> m_lanes;                      ///< scratch: as x, y, z rows, each update.
   std::vector<std::uint32_t> m_drawn_begin, m_drawn;
   std::vector<Real> m_drawn_spread, m_drawn_lift;
   std::vector<Real> m_triangle_lift, m_triangle_reach;
   std::vector<Real> m_edge2;                    ///< Scratch: per simulated triangle, its longest edge now, squared.
-  std::vector<Aabb> m_chunk_boxes;              ///< Scratch: per chunk, where its drawn vertices can be.
+  std::vector<Aabb> m_chunk_boxes;              ///< Scratch: per chunk, where its drawn vertices can be,
+  std::vector<Sphere> m_chunk_spheres;          ///< and a sphere around that box.
   std::vector<KeepOutProxy> m_kept;             ///< Scratch: a group of up to 64 proxies, placed.
-  std::vector<Real> m_clearance;                ///< Scratch: per simulated vertex, its clearance of the proxy in hand,
-  std::vector<std::uint32_t> m_clearance_of;    ///< for which (a count of proxies tested, 0: none).
-  std::uint32_t m_proxies_tested = 0;
   std::vector<NearTriangle> m_near;             ///< Scratch: per simulated triangle,
   std::vector<std::uint32_t> m_near_triangles;  ///< and the triangles with any.
 };
