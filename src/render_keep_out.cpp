@@ -71,12 +71,14 @@ RenderKeepOut::RenderKeepOut(const GarmentAsset& asset, Span<const EmbeddedPoint
   });
   m_drawn_begin = std::move(drawn.begin);
   m_drawn = std::move(drawn.values);
-  m_drawn_spread.resize(m_drawn.size());
+  m_drawn_weights.assign(3 * m_drawn.size(), 0);
   m_drawn_lift.resize(m_drawn.size());
   m_triangle_lift.assign(nt, 0);
   for (std::size_t i = 0; i < m_drawn.size(); ++i) {
     const EmbeddedPoint& e = points[m_drawn[i]];
-    m_drawn_spread[i] = e.weight[0] * e.weight[1] + e.weight[1] * e.weight[2] + e.weight[2] * e.weight[0];
+    for (int k = 0; k < 3; ++k)  // in the order of the triangle's corners
+      for (int j = 0; j < 3; ++j)
+        if (e.corner[j] == sim.triangles[e.triangle].v[k]) m_drawn_weights[3 * i + std::size_t(k)] = e.weight[j];
     m_drawn_lift[i] = std::abs(e.offset);
     m_triangle_lift[e.triangle] = std::max(m_triangle_lift[e.triangle], m_drawn_lift[i]);
   }
@@ -88,6 +90,7 @@ RenderKeepOut::RenderKeepOut(const GarmentAsset& asset, Span<const EmbeddedPoint
     m_triangle_reach[t] = m_triangle_lift[t] + edge;
   }
   m_edge2.resize(nt);
+  m_edges2.resize(3 * nt);
   m_kept.resize(std::min<std::size_t>(64, asset.proxies.size()));
   m_near.assign(nt, NearTriangle());
   m_near_triangles.reserve(nt);
@@ -142,7 +145,9 @@ void RenderKeepOut::apply(const Garment& garment, bool flat, Span<Vec3> position
   constexpr Real kSpare = Real(1e-5);  // 10 µm for rounding
   for (std::uint32_t t : m_chunk_triangles) {
     const Vec3 &a = x[triangles[t].v[0]], &b = x[triangles[t].v[1]], &c = x[triangles[t].v[2]];
-    m_edge2[t] = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+    Real* e = &m_edges2[3 * std::size_t(t)];
+    e[0] = (b - a).squaredNorm(), e[1] = (c - b).squaredNorm(), e[2] = (a - c).squaredNorm();
+    m_edge2[t] = std::max({e[0], e[1], e[2]});
   }
   const auto reach = [&](std::uint32_t t) { return m_triangle_reach[t] + std::sqrt(m_edge2[t]) + kSpare; };  // not flat
   Aabb garment_box;
@@ -263,18 +268,35 @@ void RenderKeepOut::apply(const Garment& garment, bool flat, Span<Vec3> position
           NearTriangle& near = m_near[t];
           if (near.proxies == 0) m_near_triangles.push_back(t);
           near.proxies |= std::uint64_t(1) << bit;
-          if (near.count < 4) near.proxy[near.count] = bit, near.clearance[near.count++] = least;
+          if (near.count < 4) {
+            near.proxy[near.count] = bit;
+            for (int j = 0; j < 3; ++j) near.clearance[near.count][j] = corner[c[j]];
+            ++near.count;
+          }
         }
       }
     }
     for (std::uint32_t t : m_near_triangles) {
       const NearTriangle near = m_near[t];
       m_near[t] = NearTriangle();
+      Vec3 corner;     // the fallback's: the triangle's corner least deep in its proxies,
+      Real least = -1;  // and how deep (-1: not found yet)
       for (std::uint32_t i = m_drawn_begin[t]; i < m_drawn_begin[t + 1]; ++i) {
         std::uint64_t tested = near.proxies;
-        for (int s = 0; flat && s < near.count; ++s)
-          if (near.clearance[s] >= asked(m_kept[near.proxy[s]], m_edge2[t], m_drawn_spread[i], m_drawn_lift[i] + kSpare))
-            tested &= ~(std::uint64_t(1) << near.proxy[s]);
+        if (flat) {
+          const Real* w = &m_drawn_weights[3 * std::size_t(i)];
+          const Real* e = &m_edges2[3 * std::size_t(t)];
+          const Real spread = w[0] * w[1] * e[0] + w[1] * w[2] * e[1] + w[2] * w[0] * e[2];  // Σᵢ<ⱼ wᵢwⱼ|xᵢ − xⱼ|²
+          const Real b = m_drawn_lift[i] + kSpare;
+          for (int s = 0; s < near.count; ++s) {
+            const KeepOutProxy& k = m_kept[near.proxy[s]];
+            const Real* v = near.clearance[s];
+            const bool clear = k.round   ? w[0] * v[0] + w[1] * v[1] + w[2] * v[2] - spread >= b * (2 * k.largest_radius + b)
+                               : k.plane ? w[0] * v[0] + w[1] * v[1] + w[2] * v[2] >= b
+                                         : std::min({v[0], v[1], v[2]}) >= std::sqrt(spread) + b;
+            if (clear) tested &= ~(std::uint64_t(1) << near.proxy[s]);
+          }
+        }
         Vec3& p = positions[m_drawn[i]];
         // Out of the deepest proxy it is in, or where two overlap at a crease (normals less than
         // 90° apart) out of both at once: pushed out of one alone it lands in the other, and back,
@@ -298,10 +320,12 @@ void RenderKeepOut::apply(const Garment& garment, bool flat, Span<Vec3> position
           // Still in: squeezed where two proxies' normals oppose (pushed out of one, into the
           // other), whose way out is along them, not across. Back towards the triangle's corner least deep in them (the simulation keeps
           // corners out), as far as brings it no deeper than that corner (bisection).
-          Vec3 corner = x[triangles[t].v[0]];
-          Real least = depth_at(corner, near.proxies);
-          for (int k = 1; k < 3 && least > 0; ++k)
-            if (const Real d = depth_at(x[triangles[t].v[k]], near.proxies); d < least) least = d, corner = x[triangles[t].v[k]];
+          if (least < 0) {  // once per triangle
+            corner = x[triangles[t].v[0]];
+            least = depth_at(corner, near.proxies);
+            for (int k = 1; k < 3 && least > 0; ++k)
+              if (const Real d = depth_at(x[triangles[t].v[k]], near.proxies); d < least) least = d, corner = x[triangles[t].v[k]];
+          }
           Real towards = 0, out = 1;  // fractions of the way from p to the corner
           for (int halving = 0; halving < 6; ++halving) {
             const Real mid = Real(0.5) * (towards + out);

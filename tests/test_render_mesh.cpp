@@ -167,10 +167,13 @@ TEST(RenderMesh, KeptOutOfTheProxiesTheDrawnCapeDoesNotCutIntoTheShoulders) {
 // not clear of. Against every proxy at every drawn vertex: on loose cloth, no drawn vertex ends
 // deeper in a proxy than the deepest of its triangle's corners, and a drawn vertex in none is left
 // as it was drawn (as is every one on tight cloth). The t-shirt and the cape at 300 particles on
-// the walk, 4 cm edges over the 4 cm arm capsules.
+// the walk, 4 cm edges over the 4 cm arm capsules, drawn on flat triangles and on curved patches
+// (their looser bound).
 TEST(RenderMesh, KeepingOutPushesOutEveryDrawnVertexInAProxyAndMovesNoOther) {
   const std::shared_ptr<const Body> body = scenes::mannequin();
-  for (const char* name : {"tshirt", "cape"}) {
+  for (int run = 0; run < 4; ++run) {
+    const char* name = run % 2 == 0 ? "tshirt" : "cape";
+    const bool curved = run >= 2;
     const TriangleMesh drawn = make_builtin_garment(*body, name).value();
     SimplifySettings coarse;
     coarse.target_vertices = 300;
@@ -178,9 +181,10 @@ TEST(RenderMesh, KeepingOutPushesOutEveryDrawnVertexInAProxyAndMovesNoOther) {
     ASSERT_TRUE(scene.ok()) << scene.message();
     const GarmentAsset& asset = *scene->asset;
     Garment g = Garment::create(scene->asset, scene->settings).value();
-    RenderMeshSettings keep_out;
+    RenderMeshSettings drawing, keep_out;
+    drawing.curved = keep_out.curved = curved;
     keep_out.keep_out_of_proxies = true;
-    RenderMesh plain = RenderMesh::create(scene->asset, drawn).value(), kept = RenderMesh::create(scene->asset, drawn, keep_out).value();
+    RenderMesh plain = RenderMesh::create(scene->asset, drawn, drawing).value(), kept = RenderMesh::create(scene->asset, drawn, keep_out).value();
     const auto depth = [&](const Vec3& p) {  // in the deepest closed-form proxy, every one tested
       Real deepest = 0;
       for (std::size_t k = 0; k < asset.proxies.size(); ++k)
@@ -197,12 +201,12 @@ TEST(RenderMesh, KeepingOutPushesOutEveryDrawnVertexInAProxyAndMovesNoOther) {
       for (std::size_t v = 0; v < drawn.positions.size(); ++v) {
         const EmbeddedPoint& e = plain.embedding()[v];
         if (!on_loose_cloth(asset, e) || depth(plain.positions()[v]) == 0) {
-          ASSERT_EQ(kept.positions()[v], plain.positions()[v]) << name << ", frame " << f << ", drawn vertex " << v;
+          ASSERT_EQ(kept.positions()[v], plain.positions()[v]) << name << (curved ? ", curved" : "") << ", frame " << f << ", drawn vertex " << v;
           continue;
         }
         ++pushed;
         const Real corners = std::max({depth(g.positions()[e.corner[0]]), depth(g.positions()[e.corner[1]]), depth(g.positions()[e.corner[2]])});
-        ASSERT_LE(depth(kept.positions()[v]), corners + Real(1e-5)) << name << ", frame " << f << ", drawn vertex " << v;
+        ASSERT_LE(depth(kept.positions()[v]), corners + Real(1e-5)) << name << (curved ? ", curved" : "") << ", frame " << f << ", drawn vertex " << v;
       }
     }
     EXPECT_GT(pushed, 0u) << name << ": some drawn vertex must cut in, or this tests nothing";

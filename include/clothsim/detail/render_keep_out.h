@@ -48,7 +48,7 @@ class RenderKeepOut {
   };
   struct NearTriangle {  // a simulated triangle's proxies it is not clear of, and the first four's least corner clearance
     std::uint64_t proxies = 0;
-    Real clearance[4] = {};
+    Real clearance[4][3] = {};  ///< Per proxy, its three corners', in the triangle's order.
     std::uint8_t proxy[4] = {};
     std::uint8_t count = 0;
   };
@@ -63,9 +63,10 @@ class RenderKeepOut {
   std::vector<std::uint32_t> m_chunk_lane_begin;  ///< Each chunk's vertices padded to a multiple of 4,
   std::vector<Real> m_lanes;                      ///< scratch: as x, y, z rows, each update.
   std::vector<std::uint32_t> m_drawn_begin, m_drawn;
-  std::vector<Real> m_drawn_spread, m_drawn_lift;
+  std::vector<Real> m_drawn_weights, m_drawn_lift;  ///< Weights in the order of the triangle's corners.
   std::vector<Real> m_triangle_lift, m_triangle_reach;
-  std::vector<Real> m_edge2;                    ///< Scratch: per simulated triangle, its longest edge now, squared.
+  std::vector<Real> m_edge2;                    ///< Scratch: per simulated triangle, its longest edge now, squared,
+  std::vector<Real> m_edges2;                   ///< and its three (v0v1, v1v2, v2v0).
   std::vector<Aabb> m_chunk_boxes;              ///< Scratch: per chunk, where its drawn vertices can be,
   std::vector<Sphere> m_chunk_spheres;          ///< and a sphere around that box.
   std::vector<KeepOutProxy> m_kept;             ///< Scratch: a group of up to 64 proxies, placed.
