@@ -505,6 +505,15 @@ void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const
           const Real reach = s.radius + thickness + (swept ? travel + s.motion : Real(0));
           if ((x1 - s.centre).squaredNorm() > reach * reach) continue;
         }
+        // The same against a round shape's axis inflated by its larger radius (a long capsule's
+        // bounding sphere is loose), with a 10 ppm spare so that what it skips is surely beyond the
+        // thickness: the same contacts, without the closest point.
+        if (s.round) {
+          const Vec3 d = x1 - s.end.bottom;
+          const Real along = std::clamp(d.dot(s.axis) * s.inv_axis2, Real(0), Real(1));
+          const Real reach = (s.round_radius + thickness + (swept ? travel + s.motion : Real(0))) * Real(1.00001);
+          if ((d - along * s.axis).squaredNorm() > reach * reach) continue;
+        }
         Vec3 target, n;
         const bool closed = !fcl_only && proxies[k].shape.closed_form();
         const bool contact = closed ? contact_closed_form(k, x0, x1, thickness, swept, target, n)
