@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <iterator>
 #include <limits>
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -138,8 +137,9 @@ void RenderKeepOut::apply(const Garment& garment, bool flat, Span<Vec3> position
   // min over τ of |xᵢ − c(τ)|² − ρ(τ)² (a convex quadratic in τ), p + lift is outside when the
   // least clearance >= f·l² + b(2R + b). A plane: least signed distance >= b (it is affine).
   // Another shape: p is within √f·l of a corner (the same identity with c = p), so >= √f·l + b.
-  // A triangle is tested with f = 1/3 and its largest b, then a drawn vertex of a triangle that
-  // fails with its own. Curved patches bulge beyond their triangle and a learned detail moves a
+  // A triangle is tested with f = 1/3 and its largest b; then a drawn vertex of a triangle that
+  // fails, with its own weights and b: the same identity over the corners' clearances vᵢ gives
+  // Σ wᵢvᵢ − Σᵢ<ⱼ wᵢwⱼ|xᵢ − xⱼ|² >= b(2R + b) (a plane: Σ wᵢvᵢ >= b). Curved patches bulge beyond their triangle and a learned detail moves a
   // drawn vertex by up to its triangle's longest rest edge: for those, within l + |offset| + that
   // edge of a corner, and no test per drawn vertex.
   constexpr Real kSpare = Real(1e-5);  // 10 µm for rounding
