@@ -306,6 +306,8 @@ TEST(Allocation, RenderMeshWithDetailUpdatesAllocateNothing) {
   keep_out.keep_out_of_proxies = true;
   RenderMesh render = RenderMesh::create(two.coarse, two.skirt).value(), kept = RenderMesh::create(two.coarse, two.skirt, keep_out).value();
   ASSERT_TRUE(render.set_detail(detail.value()).ok());
+  RenderMesh both = RenderMesh::create(two.coarse, two.skirt, keep_out).value();  // the push-out's bound with a detail
+  ASSERT_TRUE(both.set_detail(detail.value()).ok());
   Garment g = Garment::create(two.coarse, scene->settings).value();
   Pose pose;
   long counted = 0;
@@ -314,9 +316,10 @@ TEST(Allocation, RenderMeshWithDetailUpdatesAllocateNothing) {
     EXPECT_TRUE(g.step(pose, 1 / scene->fps).ok());
     g_allocations = 0;
     g_counting = true;
-    const Status updated = render.update(g), kept_out = kept.update(g);
+    const Status updated = render.update(g), kept_out = kept.update(g), detailed_kept_out = both.update(g);
     g_counting = false;
     EXPECT_TRUE(kept_out);
+    EXPECT_TRUE(detailed_kept_out);
     counted += g_allocations.load();
     EXPECT_TRUE(updated);
   }
