@@ -2,6 +2,7 @@
 #include "clothsim/detail/render_keep_out.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #if defined(__SSE2__)
@@ -70,16 +71,10 @@ RenderKeepOut::RenderKeepOut(const GarmentAsset& asset, Span<const EmbeddedPoint
   });
   m_drawn_begin = std::move(drawn.begin);
   m_drawn = std::move(drawn.values);
-  m_drawn_weights.assign(3 * m_drawn.size(), 0);
-  m_drawn_lift.resize(m_drawn.size());
   m_triangle_lift.assign(nt, 0);
-  for (std::size_t i = 0; i < m_drawn.size(); ++i) {
-    const EmbeddedPoint& e = points[m_drawn[i]];
-    for (int k = 0; k < 3; ++k)  // in the order of the triangle's corners
-      for (int j = 0; j < 3; ++j)
-        if (e.corner[j] == sim.triangles[e.triangle].v[k]) m_drawn_weights[3 * i + std::size_t(k)] = e.weight[j];
-    m_drawn_lift[i] = std::abs(e.offset);
-    m_triangle_lift[e.triangle] = std::max(m_triangle_lift[e.triangle], m_drawn_lift[i]);
+  for (const EmbeddedPoint& e : points) {
+    assert(e.corner[0] == sim.triangles[e.triangle].v[0] && e.corner[2] == sim.triangles[e.triangle].v[2]);
+    m_triangle_lift[e.triangle] = std::max(m_triangle_lift[e.triangle], std::abs(e.offset));
   }
   m_triangle_reach.resize(nt);
   for (std::size_t t = 0; t < nt; ++t) {
@@ -91,8 +86,8 @@ RenderKeepOut::RenderKeepOut(const GarmentAsset& asset, Span<const EmbeddedPoint
   m_edge2.resize(nt);
   m_edges2.resize(3 * nt);
   m_kept.resize(std::min<std::size_t>(64, asset.proxies.size()));
-  m_near.assign(nt, NearTriangle());
-  m_near_triangles.reserve(nt);
+  m_near_slot.assign(nt, -1);
+  m_near.reserve(nt);
 }
 
 // The clearance of `width` (a multiple of 4) points given as x, y, z rows: apply's, four at a time.
@@ -123,7 +118,7 @@ void RenderKeepOut::round_clearances(const KeepOutProxy& k, const Real* lanes, s
 #endif
 }
 
-void RenderKeepOut::apply(const Garment& garment, bool flat, Span<Vec3> positions) {
+void RenderKeepOut::apply(const Garment& garment, bool flat, Span<const EmbeddedPoint> points, Span<Vec3> positions) {
   const std::vector<ColliderProxy>& proxies = garment.asset().proxies;
   const Span<const Transform> placement = garment.proxy_transforms();
   const Span<const Vec3> x = garment.positions();
@@ -223,7 +218,7 @@ void RenderKeepOut::apply(const Garment& garment, bool flat, Span<Vec3> position
   // vertices of those triangles, each against the proxies it is not clear of.
   for (std::size_t group = 0; group < proxies.size(); group += 64) {
     const std::size_t end = std::min(proxies.size(), group + 64);
-    m_near_triangles.clear();
+    m_near.clear();
     for (std::size_t i = group; i < end; ++i) {
       if (!proxies[i].shape.closed_form()) continue;
       KeepOutProxy& k = m_kept[i - group];
@@ -265,8 +260,8 @@ void RenderKeepOut::apply(const Garment& garment, bool flat, Span<Vec3> position
           const Real least = std::min({corner[c[0]], corner[c[1]], corner[c[2]]});
           const std::uint32_t t = m_chunk_triangles[slot];
           if (least >= asked_of_triangle(k, t)) continue;
-          NearTriangle& near = m_near[t];
-          if (near.proxies == 0) m_near_triangles.push_back(t);
+          if (m_near_slot[t] < 0) m_near_slot[t] = static_cast<std::int32_t>(m_near.size()), m_near.push_back({t});
+          NearTriangle& near = m_near[std::size_t(m_near_slot[t])];
           near.proxies |= std::uint64_t(1) << bit;
           if (near.count < 4) {
             near.proxy[near.count] = bit;
@@ -276,18 +271,19 @@ void RenderKeepOut::apply(const Garment& garment, bool flat, Span<Vec3> position
         }
       }
     }
-    for (std::uint32_t t : m_near_triangles) {
-      const NearTriangle near = m_near[t];
-      m_near[t] = NearTriangle();
+    for (const NearTriangle& near : m_near) {
+      const std::uint32_t t = near.triangle;
+      m_near_slot[t] = -1;
       Vec3 corner;     // the fallback's: the triangle's corner least deep in its proxies,
       Real least = -1;  // and how deep (-1: not found yet)
       for (std::uint32_t i = m_drawn_begin[t]; i < m_drawn_begin[t + 1]; ++i) {
         std::uint64_t tested = near.proxies;
         if (flat) {
-          const Real* w = &m_drawn_weights[3 * std::size_t(i)];
+          const EmbeddedPoint& drawn = points[m_drawn[i]];
+          const Real* w = drawn.weight;
           const Real* e = &m_edges2[3 * std::size_t(t)];
           const Real spread = w[0] * w[1] * e[0] + w[1] * w[2] * e[1] + w[2] * w[0] * e[2];  // Σᵢ<ⱼ wᵢwⱼ|xᵢ − xⱼ|²
-          const Real b = m_drawn_lift[i] + kSpare;
+          const Real b = std::abs(drawn.offset) + kSpare;
           for (int s = 0; s < near.count; ++s) {
             const KeepOutProxy& k = m_kept[near.proxy[s]];
             const Real* v = near.clearance[s];

@@ -214,7 +214,7 @@ Status RenderMesh::update(const Garment& garment) {
                                  Span<Vec3>(m_positions), Span<Vec3>(m_normals));
   }
   if (m_detail) add_detail(garment);
-  if (m_keep_out) m_keep_out->apply(garment, !m_curved && !m_detail, Span<Vec3>(m_positions));
+  if (m_keep_out) m_keep_out->apply(garment, !m_curved && !m_detail, Span<const EmbeddedPoint>(m_points), Span<Vec3>(m_positions));
   return {};
 }
 

@@ -22,18 +22,20 @@ namespace detail {
 
 class RenderKeepOut {
  public:
-  /// For drawn vertices embedded in `asset`'s rest mesh at `points`.
+  /// For drawn vertices embedded in `asset`'s rest mesh at `points` (corners in their triangle's
+  /// order, as embed_render_mesh gives them).
   RenderKeepOut(const GarmentAsset& asset, Span<const EmbeddedPoint> points);
 
-  /// Pushes out `positions` (drawn on the garment's current mesh; `flat`: on its flat triangles
-  /// with no learned detail) of the garment's proxies. Allocates nothing.
-  void apply(const Garment& garment, bool flat, Span<Vec3> positions);
+  /// Pushes out `positions` (drawn on the garment's current mesh at `points`, the same as given to
+  /// the constructor; `flat`: on its flat triangles with no learned detail) of the garment's
+  /// proxies. Allocates nothing.
+  void apply(const Garment& garment, bool flat, Span<const EmbeddedPoint> points, Span<Vec3> positions);
 
  private:
   struct KeepOutProxy;
   static void round_clearances(const KeepOutProxy& k, const Real* lanes, std::uint32_t width, Real* out);
   // The simulated triangles with a loose corner in chunks of nearby ones (a median-split tree's
-  // leaves); each triangle's drawn vertices, with their spread Σᵢ<ⱼ wᵢwⱼ and |offset|; per
+  // leaves); each triangle's drawn vertices; per
   // triangle the largest |offset| of its drawn vertices, and that plus its longest rest edge.
   struct KeepOutProxy {  // a round one (sphere, capsule, tapered capsule) as a ball swept along its axis
     PlacedShape placed;
@@ -46,7 +48,8 @@ class RenderKeepOut {
     Real largest_radius = 0;    ///< the larger of the two,
     Real inv_taper2 = 0;        ///< and 1 / (|axis|² − radius_change²) (0 for one ball).
   };
-  struct NearTriangle {  // a simulated triangle's proxies it is not clear of, and the first four's least corner clearance
+  struct NearTriangle {  // a simulated triangle, the proxies it is not clear of, and the first four's corner clearances
+    std::uint32_t triangle = 0;
     std::uint64_t proxies = 0;
     Real clearance[4][3] = {};  ///< Per proxy, its three corners', in the triangle's order.
     std::uint8_t proxy[4] = {};
@@ -63,15 +66,14 @@ class RenderKeepOut {
   std::vector<std::uint32_t> m_chunk_lane_begin;  ///< Each chunk's vertices padded to a multiple of 4,
   std::vector<Real> m_lanes;                      ///< scratch: as x, y, z rows, each update.
   std::vector<std::uint32_t> m_drawn_begin, m_drawn;
-  std::vector<Real> m_drawn_weights, m_drawn_lift;  ///< Weights in the order of the triangle's corners.
   std::vector<Real> m_triangle_lift, m_triangle_reach;
   std::vector<Real> m_edge2;                    ///< Scratch: per simulated triangle, its longest edge now, squared,
   std::vector<Real> m_edges2;                   ///< and its three (v0v1, v1v2, v2v0).
   std::vector<Aabb> m_chunk_boxes;              ///< Scratch: per chunk, where its drawn vertices can be,
   std::vector<Sphere> m_chunk_spheres;          ///< and a sphere around that box.
   std::vector<KeepOutProxy> m_kept;             ///< Scratch: a group of up to 64 proxies, placed.
-  std::vector<NearTriangle> m_near;             ///< Scratch: per simulated triangle,
-  std::vector<std::uint32_t> m_near_triangles;  ///< and the triangles with any.
+  std::vector<NearTriangle> m_near;             ///< Scratch: the triangles near a proxy of the group, in the order found,
+  std::vector<std::int32_t> m_near_slot;        ///< and per simulated triangle its place there (-1: none).
 };
 
 }  // namespace detail
