@@ -83,7 +83,6 @@ RenderKeepOut::RenderKeepOut(const GarmentAsset& asset, Span<const EmbeddedPoint
     for (int k = 0; k < 3; ++k) edge = std::max(edge, (sim.positions[tri.v[(k + 1) % 3]] - sim.positions[tri.v[k]]).norm());
     m_triangle_reach[t] = m_triangle_lift[t] + edge;
   }
-  m_edge2.resize(nt);
   m_edges2.resize(3 * nt);
   m_kept.resize(std::min<std::size_t>(64, asset.proxies.size()));
   m_near_slot.assign(nt, -1);
@@ -92,12 +91,11 @@ RenderKeepOut::RenderKeepOut(const GarmentAsset& asset, Span<const EmbeddedPoint
 
 // The clearance of `width` (a multiple of 4) points given as x, y, z rows: apply's, four at a time.
 void RenderKeepOut::round_clearances(const KeepOutProxy& k, const Real* lanes, std::uint32_t width, Real* out) {
-  const Real bias = k.start_radius * k.radius_change;
 #if defined(__SSE2__)
   const __m128 sx = _mm_set1_ps(k.start.x()), sy = _mm_set1_ps(k.start.y()), sz = _mm_set1_ps(k.start.z());
   const __m128 ax = _mm_set1_ps(k.axis.x()), ay = _mm_set1_ps(k.axis.y()), az = _mm_set1_ps(k.axis.z());
   const __m128 r0 = _mm_set1_ps(k.start_radius), dr = _mm_set1_ps(k.radius_change), inv = _mm_set1_ps(k.inv_taper2);
-  const __m128 b = _mm_set1_ps(bias), zero = _mm_setzero_ps(), one = _mm_set1_ps(1);
+  const __m128 b = _mm_set1_ps(k.start_radius * k.radius_change), zero = _mm_setzero_ps(), one = _mm_set1_ps(1);
   for (std::uint32_t j = 0; j < width; j += 4) {
     const __m128 dx = _mm_sub_ps(_mm_loadu_ps(lanes + j), sx), dy = _mm_sub_ps(_mm_loadu_ps(lanes + width + j), sy),
                  dz = _mm_sub_ps(_mm_loadu_ps(lanes + 2 * width + j), sz);
@@ -109,13 +107,18 @@ void RenderKeepOut::round_clearances(const KeepOutProxy& k, const Real* lanes, s
     _mm_storeu_ps(out + j, _mm_sub_ps(e2, _mm_mul_ps(rho, rho)));
   }
 #else
-  for (std::uint32_t j = 0; j < width; ++j) {
-    const Vec3 d = Vec3(lanes[j], lanes[width + j], lanes[2 * width + j]) - k.start;
-    const Real tau = std::clamp((d.dot(k.axis) + bias) * k.inv_taper2, Real(0), Real(1));
-    const Real rho = k.start_radius + tau * k.radius_change;
-    out[j] = (d - tau * k.axis).squaredNorm() - rho * rho;
-  }
+  for (std::uint32_t j = 0; j < width; ++j) out[j] = round_clearance(k, Vec3(lanes[j], lanes[width + j], lanes[2 * width + j]), 0);
 #endif
+}
+
+// Min over τ of |p − c(τ)|² − (ρ(τ) + grow)², < 0 inside the round proxy grown by `grow`, without
+// a square root.
+Real RenderKeepOut::round_clearance(const KeepOutProxy& k, const Vec3& p, Real grow) {
+  const Vec3 d = p - k.start;
+  const Real r0 = k.start_radius + grow;
+  const Real tau = std::clamp((d.dot(k.axis) + r0 * k.radius_change) * k.inv_taper2, Real(0), Real(1));
+  const Real rho = r0 + tau * k.radius_change;
+  return (d - tau * k.axis).squaredNorm() - rho * rho;
 }
 
 void RenderKeepOut::apply(const Garment& garment, bool flat, Span<const EmbeddedPoint> points, Span<Vec3> positions) {
@@ -142,9 +145,12 @@ void RenderKeepOut::apply(const Garment& garment, bool flat, Span<const Embedded
     const Vec3 &a = x[triangles[t].v[0]], &b = x[triangles[t].v[1]], &c = x[triangles[t].v[2]];
     Real* e = &m_edges2[3 * std::size_t(t)];
     e[0] = (b - a).squaredNorm(), e[1] = (c - b).squaredNorm(), e[2] = (a - c).squaredNorm();
-    m_edge2[t] = std::max({e[0], e[1], e[2]});
   }
-  const auto reach = [&](std::uint32_t t) { return m_triangle_reach[t] + std::sqrt(m_edge2[t]) + kSpare; };  // not flat
+  const auto longest2 = [&](std::uint32_t t) {  // the triangle's longest edge now, squared
+    const Real* e = &m_edges2[3 * std::size_t(t)];
+    return std::max({e[0], e[1], e[2]});
+  };
+  const auto reach = [&](std::uint32_t t) { return m_triangle_reach[t] + std::sqrt(longest2(t)) + kSpare; };  // not flat
   Aabb garment_box;
   for (std::size_t chunk = 0; chunk + 1 < m_chunk_begin.size(); ++chunk) {
     Aabb box;
@@ -167,25 +173,19 @@ void RenderKeepOut::apply(const Garment& garment, bool flat, Span<const Embedded
     m_chunk_spheres[chunk] = {box.center(), Real(0.5) * box.extent().norm()};
     garment_box.grow(box);
   }
-  // Round: min over τ of |p − c(τ)|² − (ρ(τ) + grow)², < 0 inside the proxy grown by `grow`, no
-  // square root. Else the signed distance.
+  // Round: round_clearance (< 0 inside the proxy grown by `grow`). Else the signed distance.
   const auto clearance = [](const KeepOutProxy& k, const Vec3& p, Real grow = 0) -> Real {
-    if (!k.round) return distance_to(k.placed, p).distance - grow;
-    const Vec3 d = p - k.start;
-    const Real r0 = k.start_radius + grow;
-    const Real tau = std::clamp((d.dot(k.axis) + r0 * k.radius_change) * k.inv_taper2, Real(0), Real(1));
-    const Real rho = r0 + tau * k.radius_change;
-    return (d - tau * k.axis).squaredNorm() - rho * rho;
+    return k.round ? round_clearance(k, p, grow) : distance_to(k.placed, p).distance - grow;
   };
-  // What the least corner clearance must be for a drawn vertex of spread f and lift b (spare added).
-  const auto asked = [](const KeepOutProxy& k, Real l2, Real f, Real b) {
-    if (k.round) return f * l2 + b * (2 * k.largest_radius + b);
-    return k.plane ? b : std::sqrt(f * l2) + b;
-  };
+  // What a triangle's least corner clearance must be for none of its drawn vertices to be inside.
   const auto asked_of_triangle = [&](const KeepOutProxy& k, std::uint32_t t) {
-    if (flat) return asked(k, m_edge2[t], Real(1) / 3, m_triangle_lift[t] + kSpare);
-    const Real d = reach(t);
-    return k.round ? d * (2 * k.largest_radius + d) : d;
+    if (!flat) {
+      const Real d = reach(t);
+      return k.round ? d * (2 * k.largest_radius + d) : d;
+    }
+    const Real l2 = longest2(t), b = m_triangle_lift[t] + kSpare;  // the spread at its most, 1/3
+    if (k.round) return l2 / 3 + b * (2 * k.largest_radius + b);
+    return k.plane ? b : std::sqrt(l2 / 3) + b;
   };
   // The two deepest of `mask`'s proxies q is in (depth 0: none).
   struct Deepest {

@@ -247,6 +247,12 @@ void CollisionStage::place_substep(Real alpha0, Real alpha1) {
   }
 }
 
+Real CollisionStage::axis_distance2(const Sub& s, const Vec3& p) {
+  const Vec3 d = p - s.end.bottom;
+  const Real along = std::clamp(d.dot(s.axis) * s.inv_axis2, Real(0), Real(1));
+  return (d - along * s.axis).squaredNorm();
+}
+
 bool CollisionStage::contact_closed_form(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd,
                                          Vec3& target, Vec3& normal) const {
   const Sub& s = m_sub[k];
@@ -383,9 +389,8 @@ void CollisionStage::collide_edges(const SpringNetwork& net, SVec3* x, SVec3* v,
         const PlacedShape& shape = sub.end;
         const Vec3& axis = sub.axis;
         // The edge's bounding sphere against the shape's axis inflated by its larger radius.
-        const Real along = std::clamp((mid - shape.bottom).dot(axis) * sub.inv_axis2, Real(0), Real(1));
         const Real reach = sub.round_radius + thickness + half;
-        if ((mid - shape.bottom - along * axis).squaredNorm() > reach * reach) return false;
+        if (axis_distance2(sub, mid) > reach * reach) return false;
         Real s = 0, t = 0;
         closest_points_on_segments(xa, xb, shape.bottom, shape.top, Real(1e-12), s, t);
         if (s <= 0 || s >= 1) return false;  // an end point: the particle test's case
@@ -509,10 +514,8 @@ void CollisionStage::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const
         // bounding sphere is loose), with a 10 ppm spare so that what it skips is surely beyond the
         // thickness: the same contacts, without the closest point.
         if (s.round) {
-          const Vec3 d = x1 - s.end.bottom;
-          const Real along = std::clamp(d.dot(s.axis) * s.inv_axis2, Real(0), Real(1));
           const Real reach = (s.round_radius + thickness + (swept ? travel + s.motion : Real(0))) * Real(1.00001);
-          if ((d - along * s.axis).squaredNorm() > reach * reach) continue;
+          if (axis_distance2(s, x1) > reach * reach) continue;
         }
         Vec3 target, n;
         const bool closed = !fcl_only && proxies[k].shape.closed_form();

@@ -77,6 +77,8 @@ class CollisionStage {
     Vec3 axis = Vec3::Zero();  // end.top - end.bottom, and 1 / its squared length (0 for a sphere)
     Real inv_axis2 = 0;
   };
+  /// Squared distance from p to a round proxy's axis segment at the end of the substep.
+  static Real axis_distance2(const Sub& s, const Vec3& p);
   bool contact_closed_form(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd, Vec3& target,
                            Vec3& normal) const;
   bool contact_fcl(std::size_t k, const Vec3& x0, const Vec3& x1, Real thickness, bool ccd, Vec3& target,

@@ -33,6 +33,7 @@ class RenderKeepOut {
 
  private:
   struct KeepOutProxy;
+  static Real round_clearance(const KeepOutProxy& k, const Vec3& p, Real grow);
   static void round_clearances(const KeepOutProxy& k, const Real* lanes, std::uint32_t width, Real* out);
   // The simulated triangles with a loose corner in chunks of nearby ones (a median-split tree's
   // leaves); each triangle's drawn vertices; per
@@ -67,8 +68,7 @@ class RenderKeepOut {
   std::vector<Real> m_lanes;                      ///< scratch: as x, y, z rows, each update.
   std::vector<std::uint32_t> m_drawn_begin, m_drawn;
   std::vector<Real> m_triangle_lift, m_triangle_reach;
-  std::vector<Real> m_edge2;                    ///< Scratch: per simulated triangle, its longest edge now, squared,
-  std::vector<Real> m_edges2;                   ///< and its three (v0v1, v1v2, v2v0).
+  std::vector<Real> m_edges2;                   ///< Scratch: per simulated triangle, its edges now, squared (v0v1, v1v2, v2v0).
   std::vector<Aabb> m_chunk_boxes;              ///< Scratch: per chunk, where its drawn vertices can be,
   std::vector<Sphere> m_chunk_spheres;          ///< and a sphere around that box.
   std::vector<KeepOutProxy> m_kept;             ///< Scratch: a group of up to 64 proxies, placed.
