@@ -284,15 +284,11 @@ int main(int argc, char** argv) {
       const RenderMesh& drawn = lod ? lod->render() : *render;
       const Span<const Vec3> drawn_positions = lod ? lod->positions() : render->positions();  // blended after a switch
       const SpringNetwork& net = active.asset().network;
-      const auto loose = [&](std::uint32_t v) {
-        const std::int32_t p = net.vertex_particle[v];
-        return p >= 0 && static_cast<std::uint32_t>(p) < net.dynamic_count;
-      };
       loose_drawn.clear();
       loose_drawn_index.clear();
       for (std::size_t v = 0; v < drawn.vertex_count(); ++v) {
         const EmbeddedPoint& e = drawn.embedding()[v];
-        if (loose(e.corner[0]) && loose(e.corner[1]) && loose(e.corner[2]))
+        if (net.is_dynamic_vertex(e.corner[0]) && net.is_dynamic_vertex(e.corner[1]) && net.is_dynamic_vertex(e.corner[2]))
           loose_drawn.push_back(drawn_positions[v]), loose_drawn_index.push_back(static_cast<std::uint32_t>(v));
       }
       drawn_depth.resize(loose_drawn.size());

@@ -23,15 +23,11 @@ RenderKeepOut::RenderKeepOut(const GarmentAsset& asset, Span<const EmbeddedPoint
   // Only triangles with a loose corner: a tight region's vertices follow the skin, as its
   // simulated vertices do, and may be inside a proxy (an approximation of that skin).
   const SpringNetwork& net = asset.network;
-  const auto loose = [&](std::uint32_t v) {
-    const std::int32_t p = net.vertex_particle[v];
-    return p >= 0 && static_cast<std::uint32_t>(p) < net.dynamic_count;
-  };
   std::vector<std::uint32_t> kept;
   std::vector<Vec3> centre;
   for (std::size_t t = 0; t < nt; ++t) {
     const Triangle& tri = sim.triangles[t];
-    if (!loose(tri.v[0]) && !loose(tri.v[1]) && !loose(tri.v[2])) continue;
+    if (!net.is_dynamic_vertex(tri.v[0]) && !net.is_dynamic_vertex(tri.v[1]) && !net.is_dynamic_vertex(tri.v[2])) continue;
     kept.push_back(static_cast<std::uint32_t>(t));
     centre.push_back((sim.positions[tri.v[0]] + sim.positions[tri.v[1]] + sim.positions[tri.v[2]]) / Real(3));
   }

@@ -123,11 +123,8 @@ TEST(RenderMesh, OnCurvedPatchesARolledSheetIsDrawnRoundNotAsChords) {
 // Whether a drawn vertex is on loose cloth: one of its triangle's corners a dynamic particle.
 // keep_out_of_proxies leaves the others alone: they follow the skin, as their corners do.
 bool on_loose_cloth(const GarmentAsset& asset, const EmbeddedPoint& e) {
-  for (std::uint32_t c : e.corner) {
-    const std::int32_t p = asset.network.vertex_particle[c];
-    if (p >= 0 && static_cast<std::uint32_t>(p) < asset.network.dynamic_count) return true;
-  }
-  return false;
+  return asset.network.is_dynamic_vertex(e.corner[0]) || asset.network.is_dynamic_vertex(e.corner[1]) ||
+         asset.network.is_dynamic_vertex(e.corner[2]);
 }
 
 // The mannequin's cape simulated at 400 particles and drawn as made: over the shoulders a coarse

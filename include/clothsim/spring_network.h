@@ -84,6 +84,11 @@ struct SpringNetwork {
   std::vector<std::uint32_t> cluster_begin;
 
   std::size_t particle_count() const { return particle_vertex.size(); }
+  /// Whether garment vertex v is a dynamic particle (loose cloth), not tight or a control point.
+  bool is_dynamic_vertex(std::uint32_t v) const {
+    const std::int32_t p = vertex_particle[v];
+    return p >= 0 && static_cast<std::uint32_t>(p) < dynamic_count;
+  }
   std::size_t spring_count() const { return structural.size() + shear.size() + bend.size(); }
 };
 
