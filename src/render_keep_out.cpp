@@ -80,6 +80,8 @@ RenderKeepOut::RenderKeepOut(const GarmentAsset& asset, Span<const EmbeddedPoint
     m_triangle_reach[t] = m_triangle_lift[t] + edge;
   }
   m_edges2.resize(3 * nt);
+  m_ask_base.assign(m_chunk_triangles.size() + 4, 0);  // padded for four-lane loads
+  m_ask_per_radius.assign(m_chunk_triangles.size() + 4, 0);
   m_kept.resize(std::min<std::size_t>(64, asset.proxies.size()));
   m_near_slot.assign(nt, -1);
   m_near.reserve(nt);
@@ -137,16 +139,21 @@ void RenderKeepOut::apply(const Garment& garment, bool flat, Span<const Embedded
   // drawn vertex by up to its triangle's longest rest edge: for those, within l + |offset| + that
   // edge of a corner, and no test per drawn vertex.
   constexpr Real kSpare = Real(1e-5);  // 10 µm for rounding
-  for (std::uint32_t t : m_chunk_triangles) {
-    const Vec3 &a = x[triangles[t].v[0]], &b = x[triangles[t].v[1]], &c = x[triangles[t].v[2]];
-    Real* e = &m_edges2[3 * std::size_t(t)];
-    e[0] = (b - a).squaredNorm(), e[1] = (c - b).squaredNorm(), e[2] = (a - c).squaredNorm();
-  }
   const auto longest2 = [&](std::uint32_t t) {  // the triangle's longest edge now, squared
     const Real* e = &m_edges2[3 * std::size_t(t)];
     return std::max({e[0], e[1], e[2]});
   };
   const auto reach = [&](std::uint32_t t) { return m_triangle_reach[t] + std::sqrt(longest2(t)) + kSpare; };  // not flat
+  for (std::size_t slot = 0; slot < m_chunk_triangles.size(); ++slot) {
+    const std::uint32_t t = m_chunk_triangles[slot];
+    const Vec3 &a = x[triangles[t].v[0]], &b = x[triangles[t].v[1]], &c = x[triangles[t].v[2]];
+    Real* e = &m_edges2[3 * std::size_t(t)];
+    e[0] = (b - a).squaredNorm(), e[1] = (c - b).squaredNorm(), e[2] = (a - c).squaredNorm();
+    // A round proxy asks l²/3 + b(2R + b) (flat) or d(2R + d) (not flat): a base and a part per R.
+    const Real lift = flat ? m_triangle_lift[t] + kSpare : reach(t);
+    m_ask_base[slot] = flat ? longest2(t) / 3 + lift * lift : lift * lift;
+    m_ask_per_radius[slot] = 2 * lift;
+  }
   Aabb garment_box;
   for (std::size_t chunk = 0; chunk + 1 < m_chunk_begin.size(); ++chunk) {
     Aabb box;
@@ -173,15 +180,12 @@ void RenderKeepOut::apply(const Garment& garment, bool flat, Span<const Embedded
   const auto clearance = [](const KeepOutProxy& k, const Vec3& p, Real grow = 0) -> Real {
     return k.round ? round_clearance(k, p, grow) : distance_to(k.placed, p).distance - grow;
   };
-  // What a triangle's least corner clearance must be for none of its drawn vertices to be inside.
+  // What a triangle's least corner clearance must be for none of its drawn vertices to be inside
+  // a plane or another shape (a round one: m_ask_base and m_ask_per_radius).
   const auto asked_of_triangle = [&](const KeepOutProxy& k, std::uint32_t t) {
-    if (!flat) {
-      const Real d = reach(t);
-      return k.round ? d * (2 * k.largest_radius + d) : d;
-    }
-    const Real l2 = longest2(t), b = m_triangle_lift[t] + kSpare;  // the spread at its most, 1/3
-    if (k.round) return l2 / 3 + b * (2 * k.largest_radius + b);
-    return k.plane ? b : std::sqrt(l2 / 3) + b;
+    if (!flat) return reach(t);
+    const Real b = m_triangle_lift[t] + kSpare;  // the spread at its most, 1/3
+    return k.plane ? b : std::sqrt(longest2(t) / 3) + b;
   };
   // The two deepest of `mask`'s proxies q is in (depth 0: none).
   struct Deepest {
@@ -251,11 +255,35 @@ void RenderKeepOut::apply(const Garment& garment, bool flat, Span<const Embedded
           round_clearances(k, &m_lanes[3 * std::size_t(m_chunk_lane_begin[chunk])], m_chunk_lane_begin[chunk + 1] - m_chunk_lane_begin[chunk], corner);
         else
           for (std::uint32_t j = first; j < m_chunk_vertex_begin[chunk + 1]; ++j) corner[j - first] = clearance(k, x[m_chunk_vertices[j]]);
-        for (std::uint32_t slot = m_chunk_begin[chunk]; slot < m_chunk_begin[chunk + 1]; ++slot) {
+        // The chunk's triangles whose least corner clearance is below what they are asked (bit j: slot begin + j).
+        const std::uint32_t begin = m_chunk_begin[chunk], count = m_chunk_begin[chunk + 1] - begin;
+        alignas(16) Real least[kChunkTriangles];
+        for (std::uint32_t j = 0; j < count; ++j) {
+          const std::uint8_t* c = &m_chunk_corners[3 * std::size_t(begin + j)];
+          least[j] = std::min({corner[c[0]], corner[c[1]], corner[c[2]]});
+        }
+        for (std::uint32_t j = count; j % 4 != 0; ++j) least[j] = std::numeric_limits<Real>::infinity();
+        std::uint32_t near_mask = 0;
+        if (k.round) {
+#if defined(__SSE2__)
+          const __m128 radius = _mm_set1_ps(k.largest_radius);
+          for (std::uint32_t j = 0; j < count; j += 4) {  // the ask arrays are padded by 4
+            const __m128 ask = _mm_add_ps(_mm_loadu_ps(&m_ask_base[begin + j]), _mm_mul_ps(_mm_loadu_ps(&m_ask_per_radius[begin + j]), radius));
+            near_mask |= std::uint32_t(_mm_movemask_ps(_mm_cmplt_ps(_mm_load_ps(least + j), ask))) << j;
+          }
+          near_mask &= (std::uint32_t(1) << count) - 1;
+#else
+          for (std::uint32_t j = 0; j < count; ++j)
+            if (least[j] < m_ask_base[begin + j] + m_ask_per_radius[begin + j] * k.largest_radius) near_mask |= std::uint32_t(1) << j;
+#endif
+        } else {
+          for (std::uint32_t j = 0; j < count; ++j)
+            if (least[j] < asked_of_triangle(k, m_chunk_triangles[begin + j])) near_mask |= std::uint32_t(1) << j;
+        }
+        for (; near_mask != 0; near_mask &= near_mask - 1) {
+          const std::uint32_t slot = begin + static_cast<std::uint32_t>(lowest_set_bit(near_mask));
           const std::uint8_t* c = &m_chunk_corners[3 * std::size_t(slot)];
-          const Real least = std::min({corner[c[0]], corner[c[1]], corner[c[2]]});
           const std::uint32_t t = m_chunk_triangles[slot];
-          if (least >= asked_of_triangle(k, t)) continue;
           if (m_near_slot[t] < 0) m_near_slot[t] = static_cast<std::int32_t>(m_near.size()), m_near.push_back({t});
           NearTriangle& near = m_near[std::size_t(m_near_slot[t])];
           near.proxies |= std::uint64_t(1) << bit;

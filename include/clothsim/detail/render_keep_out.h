@@ -57,6 +57,7 @@ class RenderKeepOut {
     std::uint8_t count = 0;
   };
   static constexpr std::uint32_t kChunkTriangles = 16, kChunkCorners = 3 * kChunkTriangles;
+  static_assert(kChunkTriangles % 4 == 0 && kChunkTriangles <= 32, "a chunk's triangles are a 32-bit mask, tested four at a time");
   struct Sphere {
     Vec3 centre;
     Real radius;
@@ -68,7 +69,8 @@ class RenderKeepOut {
   std::vector<Real> m_lanes;                      ///< scratch: as x, y, z rows, each update.
   std::vector<std::uint32_t> m_drawn_begin, m_drawn;
   std::vector<Real> m_triangle_lift, m_triangle_reach;
-  std::vector<Real> m_edges2;                   ///< Scratch: per simulated triangle, its edges now, squared (v0v1, v1v2, v2v0).
+  std::vector<Real> m_edges2;                   ///< Scratch: per simulated triangle, its edges now, squared (v0v1, v1v2, v2v0);
+  std::vector<Real> m_ask_base, m_ask_per_radius;  ///< per chunk slot, what a round proxy of larger radius R asks of its least corner: base + R per_radius.
   std::vector<Aabb> m_chunk_boxes;              ///< Scratch: per chunk, where its drawn vertices can be,
   std::vector<Sphere> m_chunk_spheres;          ///< and a sphere around that box.
   std::vector<KeepOutProxy> m_kept;             ///< Scratch: a group of up to 64 proxies, placed.
