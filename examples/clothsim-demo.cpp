@@ -209,6 +209,7 @@ int main(int argc, char** argv) {
   std::vector<double> frame_ms;
   frame_ms.reserve(static_cast<std::size_t>(frames));
   StageTimings stage_sum;
+  double render_us = 0;  // the render mesh's update (--sim-vertices), not in StageTimings
   Real peak_strain = 0, max_penetration = 0;
   Real render_max_penetration = 0;  // --sim-vertices, --lod-switch: the drawn mesh's, on loose cloth
   Real render_excess_penetration = 0;  // the same, beyond the deepest of each drawn vertex's three corners
@@ -259,9 +260,11 @@ int main(int argc, char** argv) {
                          : jobs ? garment.step(pose, dt, *jobs)
                          : outfit.size() > 1 ? outfit.step(pose, dt)
                                              : garment.step(pose, dt);
+    const auto t_render = std::chrono::steady_clock::now();
     if (render && r.ok())
       if (Status s = render->update(garment); !s) return fail(s.message());
     const auto t1 = std::chrono::steady_clock::now();
+    if (render) render_us += std::chrono::duration<double, std::micro>(t1 - t_render).count();
     if (!r.ok()) return fail(std::string("step failed: ") + r.message);
     all_warnings |= r.warnings;
     frame_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
@@ -400,7 +403,8 @@ int main(int argc, char** argv) {
     const double n = frames;
     j["stage_us_mean"] = {{"skin", stage_sum.skin_us / n},       {"proxies", stage_sum.proxies_us / n},
                           {"solve", stage_sum.solve_us / n},     {"collide", stage_sum.collide_us / n},
-                          {"normals", stage_sum.normals_us / n}, {"total", stage_sum.total_us / n}};
+                          {"normals", stage_sum.normals_us / n}, {"total", stage_sum.total_us / n},
+                          {"render", render_us / n}};
     j["max_strain"] = last.max;
     j["peak_strain"] = peak_strain;
     j["mean_strain"] = last.mean;

@@ -144,6 +144,8 @@ TEST(DemoCli, SimVerticesSimulatesACoarseMeshAndDrawsTheGivenOne) {
   EXPECT_GE(number(c, "render_excess_penetration_m"), 0);
   EXPECT_LE(number(c, "render_excess_penetration_m"), number(c, "render_max_penetration_m"));
   EXPECT_EQ(f.find("render_max_penetration_m"), std::string::npos) << "only a drawn mesh has one";
+  EXPECT_GT(number(c, "render"), 0) << "stage_us_mean.render: the drawing's own time";
+  EXPECT_EQ(number(f, "render"), 0) << "nothing drawn on a simulated mesh";
   expect_bad_input(demo("--scene s1-flag-32 --sim-vertices 100"), "--sim-vertices without a body");
   expect_bad_input(demo("--garment tshirt --sim-vertices 3"), "--sim-vertices 3");
   ASSERT_EQ(demo("--garment tshirt --sim-vertices 400 --render-curved --frames 3 --quiet").code, 0);
