@@ -156,10 +156,13 @@ Result<TriangleMesh> make_torso_tube(const Body& body, const SectionGarmentOptio
   const Real y_top = sections.hip.y() + 0.24f * sections.height;
   const Real y_bottom = sections.hip.y() - 0.06f * sections.height;
   TriangleMesh m;
+  std::vector<Real> ring;
   for (int i = 0; i < o.rings; ++i) {
     const Real s = Real(i) / Real(o.rings - 1);
     const Real y = y_top + s * (y_bottom - y_top);
-    const std::vector<Real> ring = sections.at(y);
+    // Below a torso that ends above y_bottom (the raylib robot's legs leave its hips' mesh at the
+    // hip joint), the tube goes on straight down from its last section.
+    if (std::vector<Real> here = sections.at(y); mean(here) > 0 || i == 0) ring = std::move(here);
     if (!(mean(ring) > 0)) return make_error(ErrorCode::kInvalidArgument, "tube: found no body surface around the torso");
     // The top two rings hug the chest closely (the tight band the rest hangs from).
     const Real offset = i < 2 ? Real(0.5) * o.offset : o.offset + Real(0.02) * sections.height * std::min(Real(1), 3 * s);

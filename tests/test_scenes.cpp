@@ -221,6 +221,41 @@ TEST(BuiltinGarments, OffsetGarmentsLieOutsideTheMannequin) {
   }
 }
 
+// The raylib robot's hips mesh ends at its hip joint, above the tube's lowest rings: the tube
+// was refused ("found no body surface around the torso"). Below the last section it finds it now
+// goes straight down; above, it is the tube of the whole body, to the bit.
+TEST(BuiltinGarments, TheTubeGoesOnStraightBelowATorsoThatEndsAtTheHips) {
+  const std::shared_ptr<const Body> whole = scenes::mannequin();
+  Body cut = *whole;
+  const Real hip_y = find_landmarks(*whole).value().pelvis_position.y();
+  cut.skin.mesh.triangles.clear();
+  for (const Triangle& t : whole->skin.mesh.triangles) {
+    const auto above = [&](int k) { return whole->skin.mesh.positions[t.v[k]].y() >= hip_y; };
+    if (above(0) || above(1) || above(2)) cut.skin.mesh.triangles.push_back(t);
+  }
+  const SectionGarmentOptions o;
+  const TriangleMesh full = make_torso_tube(*whole, o).value();
+  Result<TriangleMesh> tube = make_torso_tube(cut, o);
+  ASSERT_TRUE(tube.ok()) << tube.message();
+  ASSERT_EQ(tube->positions.size(), full.positions.size());
+  const auto at = [&](const TriangleMesh& m, int ring, int k) { return m.positions[std::size_t(ring * o.around + k)]; };
+  int same_rings = 0;
+  for (int r = 0; r < o.rings; ++r) {
+    bool same = true;
+    for (int k = 0; k < o.around; ++k) same = same && at(*tube, r, k) == at(full, r, k);
+    if (!same) break;
+    ++same_rings;
+  }
+  EXPECT_GE(same_rings, o.rings / 2) << "the rings above the cut are the whole body's";
+  EXPECT_LT(same_rings, o.rings) << "the cut reaches the lowest rings";
+  const Vec3 axis = find_landmarks(*whole).value().pelvis_position;
+  for (int k = 0; k < o.around; ++k) {  // the last two rings: one radius, straight down
+    const Vec3 a = at(*tube, o.rings - 2, k) - axis, b = at(*tube, o.rings - 1, k) - axis;
+    EXPECT_NEAR(std::hypot(a.x(), a.z()), std::hypot(b.x(), b.z()), 1e-5f) << k;
+    EXPECT_LT(b.y(), a.y());
+  }
+}
+
 // The tube's top lies against the mannequin's hanging arms: skinned from the body surface it lies
 // on, 784 of its 1008 vertices followed an arm and the walk stretched it ×3.7. With its build
 // settings (no arm joint followed) it stays within the cloth's own stretch.
