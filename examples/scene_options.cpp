@@ -179,7 +179,8 @@ Result<GarmentArg> load_garment_arg(const Body& body, const std::string& arg, co
 
 // `--clip FILE`: the file's first clip retargeted onto the body by joint name and appended to its
 // clips. The reference pose (the clip's frame 0) is --clip-reference, else MPFB2's T-pose for the
-// rig when it sits beside the rig (poses/<rig>_fk/t-pose.json), else the body's rest pose.
+// rig when it sits beside the rig (poses/<rig>_fk/t-pose.json), else the pose the body's skin is
+// bound in.
 Result<int> add_clip_from_file(Body& body, const std::string& file, const SceneOptions& o, const std::string& rig_name,
                                Scene& scene) {
   Result<Body> source = io::load_body(file);
@@ -199,7 +200,7 @@ Result<int> add_clip_from_file(Body& body, const std::string& file, const SceneO
     scene.warnings.push_back("clip: frame 0 of '" + file + "' matched to the pose in '" + reference + "'");
   } else {
     scene.warnings.push_back("clip: frame 0 of '" + file +
-                             "' matched to the body's rest pose (--clip-reference FILE to give another)");
+                             "' matched to the body's bind pose (--clip-reference FILE to give another)");
   }
   RetargetReport report;
   Result<AnimationClip> clip = retarget_clip(source->skeleton, source->clips[0], body.skeleton, settings, &report);

@@ -52,8 +52,16 @@ Result<AnimationClip> retarget_clip(const Skeleton& source, const AnimationClip&
     return make_error(ErrorCode::kInvalidArgument, "target skeleton: " + s.message());
   if (Status s = validate_clip(clip, source); !s)
     return make_error(ErrorCode::kInvalidArgument, "source clip: " + s.message());
-  const std::vector<JointTransform>& reference_local =
-      settings.target_reference.empty() ? target.rest_local : settings.target_reference;
+  // The target's own reference: the pose its skin is bound in. A file's rest pose (its nodes'
+  // transforms) may be another one: the Kenney FBX's is a step of a walk, its bind pose a T-pose.
+  std::vector<JointTransform> bind_local;
+  if (settings.target_reference.empty()) {
+    std::vector<Transform> bind_model(target.joint_count());
+    for (std::size_t j = 0; j < target.joint_count(); ++j) bind_model[j] = target.inverse_bind[j].inverse();
+    bind_local.resize(target.joint_count());
+    model_to_local(target.parents, bind_model, bind_local);
+  }
+  const std::vector<JointTransform>& reference_local = settings.target_reference.empty() ? bind_local : settings.target_reference;
   if (reference_local.size() != target.joint_count())
     return make_error(ErrorCode::kInvalidArgument, "target_reference has " + std::to_string(reference_local.size()) +
                                                        " joints, the target " + std::to_string(target.joint_count()));

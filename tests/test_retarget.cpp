@@ -119,6 +119,34 @@ TEST(Retarget, BonesPointWhereTheSourceBonesPointAndTheRootTravelsScaled) {
   EXPECT_LT(end[0].translation().z(), -0.9f);
 }
 
+// A file whose nodes hold another pose than the one its skin is bound in (the Kenney FBX: a step
+// of a walk against a T-pose): the reference is the bind pose. With the nodes' pose as the
+// reference the legs and the spine kept its 50° offsets, the arms of the Kenney walk came up in
+// front of its chest and the facing fit turned it 29°.
+TEST(Retarget, TheTargetsReferenceIsThePoseItsSkinIsBoundIn) {
+  const Skeleton source = make_skeleton(1, 0, [](int) { return Quat::Identity(); }, {});
+  Skeleton target = make_skeleton(0.5f, kPi, any_frame, {});
+  for (const char* moved : {"LeftUpLeg", "Spine", "LeftArm"}) {
+    JointTransform& rest = target.rest_local[static_cast<std::size_t>(target.find(moved))];
+    rest.rotation = rest.rotation * Quat(Eigen::AngleAxis<Real>(50 * kPi / 180, Vec3(1, 1, 0).normalized()));
+  }
+  const AnimationClip clip = source_clip(source);
+  RetargetReport report;
+  Result<AnimationClip> out = retarget_clip(source, clip, target, {}, &report);
+  ASSERT_TRUE(out) << out.message();
+  EXPECT_NEAR(std::fabs(report.yaw), kPi, 1e-4f);
+  const Quat turn(Eigen::AngleAxis<Real>(report.yaw, Vec3::UnitY()));
+  for (Real t : {0.0f, 0.5f}) {
+    const std::vector<Transform> s = sampled(clip, source, t + 0.5f), g = sampled(*out, target, t);
+    for (std::size_t j = 1; j < target.joint_count(); ++j) {
+      const auto p = static_cast<std::size_t>(target.parents[j]);
+      const Vec3 want = turn * Vec3(s[j].translation() - s[p].translation()).normalized();
+      const Vec3 got = Vec3(g[j].translation() - g[p].translation()).normalized();
+      EXPECT_LT((want - got).norm(), 1e-4f) << target.names[j] << " at " << t;
+    }
+  }
+}
+
 TEST(Retarget, UnmatchedJointsKeepTheirReferencePoseUnderTheirParent) {
   const Skeleton source = make_skeleton(1, 0, [](int) { return Quat::Identity(); }, {});
   const Skeleton target = make_skeleton(1, 0, any_frame, {{"Spine", "Chest"}});

@@ -20,7 +20,8 @@ struct RetargetSettings {
   /// Time (s) in the source clip at which it is in the reference pose.
   Real source_reference_time = 0;
   /// The target's local joint transforms in the same pose (e.g. io::load_mpfb_pose of a T-pose);
-  /// empty = the target's rest pose.
+  /// empty = the pose the target's skin is bound in (Skeleton::inverse_bind), which is its rest
+  /// pose unless the file's nodes hold another one.
   std::vector<JointTransform> target_reference;
   /// Target metres per source unit; 0 = measured: the root's height above the lowest matched
   /// joint (the leg) in the two reference poses.
