@@ -86,6 +86,19 @@ std::vector<Transform> sampled(const AnimationClip& clip, const Skeleton& s, Rea
   return pose.joints;
 }
 
+// Each target bone (joint to parent) points where its source bone points, turned by the yaw:
+// the retargeted clip at t against the source at t + 0.5 (its reference key dropped).
+void expect_bones_point_as_in_the_source(const Skeleton& source, const AnimationClip& clip, const Skeleton& target,
+                                         const AnimationClip& out, const Quat& turn, Real t) {
+  const std::vector<Transform> s = sampled(clip, source, t + 0.5f), g = sampled(out, target, t);
+  for (std::size_t j = 1; j < target.joint_count(); ++j) {
+    const auto p = static_cast<std::size_t>(target.parents[j]);
+    const Vec3 want = turn * Vec3(s[j].translation() - s[p].translation()).normalized();
+    const Vec3 got = Vec3(g[j].translation() - g[p].translation()).normalized();
+    EXPECT_LT((want - got).norm(), 1e-4f) << target.names[j] << " at " << t;
+  }
+}
+
 TEST(Retarget, BonesPointWhereTheSourceBonesPointAndTheRootTravelsScaled) {
   const Skeleton source = make_skeleton(1, 0, [](int) { return Quat::Identity(); }, {});
   const Skeleton target = make_skeleton(0.5f, kPi, any_frame,
@@ -102,13 +115,8 @@ TEST(Retarget, BonesPointWhereTheSourceBonesPointAndTheRootTravelsScaled) {
 
   const Quat turn(Eigen::AngleAxis<Real>(report.yaw, Vec3::UnitY()));
   for (Real t : {0.0f, 0.5f}) {
+    expect_bones_point_as_in_the_source(source, clip, target, *out, turn, t);
     const std::vector<Transform> s = sampled(clip, source, t + 0.5f), g = sampled(*out, target, t);
-    for (std::size_t j = 1; j < target.joint_count(); ++j) {
-      const auto p = static_cast<std::size_t>(target.parents[j]);
-      const Vec3 want = turn * Vec3(s[j].translation() - s[p].translation()).normalized();
-      const Vec3 got = Vec3(g[j].translation() - g[p].translation()).normalized();
-      EXPECT_LT((want - got).norm(), 1e-4f) << target.names[j] << " at " << t;
-    }
     const std::vector<Transform> s0 = sampled(clip, source, 0);
     const Vec3 target_rest_hips = target.inverse_bind[0].inverse().translation();
     const Vec3 want_root = target_rest_hips + 0.5f * (turn * Vec3(s[0].translation() - s0[0].translation()));
@@ -136,15 +144,7 @@ TEST(Retarget, TheTargetsReferenceIsThePoseItsSkinIsBoundIn) {
   ASSERT_TRUE(out) << out.message();
   EXPECT_NEAR(std::fabs(report.yaw), kPi, 1e-4f);
   const Quat turn(Eigen::AngleAxis<Real>(report.yaw, Vec3::UnitY()));
-  for (Real t : {0.0f, 0.5f}) {
-    const std::vector<Transform> s = sampled(clip, source, t + 0.5f), g = sampled(*out, target, t);
-    for (std::size_t j = 1; j < target.joint_count(); ++j) {
-      const auto p = static_cast<std::size_t>(target.parents[j]);
-      const Vec3 want = turn * Vec3(s[j].translation() - s[p].translation()).normalized();
-      const Vec3 got = Vec3(g[j].translation() - g[p].translation()).normalized();
-      EXPECT_LT((want - got).norm(), 1e-4f) << target.names[j] << " at " << t;
-    }
-  }
+  for (Real t : {0.0f, 0.5f}) expect_bones_point_as_in_the_source(source, clip, target, *out, turn, t);
 }
 
 TEST(Retarget, UnmatchedJointsKeepTheirReferencePoseUnderTheirParent) {
