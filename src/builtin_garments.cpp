@@ -12,10 +12,16 @@ namespace clothsim {
 
 namespace {
 
-// Joints near the pelvis in the hierarchy (arms are farther): their vertices form the waist section.
-std::vector<std::uint8_t> hip_region(const Skeleton& skel, std::int32_t hip) {
+// Joints near the pelvis in the hierarchy (arms are farther), and the spine up to below the neck:
+// their vertices form the torso's sections.
+std::vector<std::uint8_t> torso_region(const Skeleton& skel, std::int32_t hip, std::int32_t neck) {
   std::vector<std::uint8_t> in(skel.joint_count(), 0);
   for (std::int32_t j = hip; j >= 0; j = skel.parents[static_cast<std::size_t>(j)]) in[static_cast<std::size_t>(j)] = 1;
+  // A long spine (the dwarf's five joints, BCN_Epileptic's spine beside its legs' branch) leaves
+  // the chest more than two joints from the pelvis.
+  for (std::int32_t j = neck < 0 ? -1 : skel.parents[static_cast<std::size_t>(neck)]; j >= 0 && !in[static_cast<std::size_t>(j)];
+       j = skel.parents[static_cast<std::size_t>(j)])
+    in[static_cast<std::size_t>(j)] = 1;
   for (std::size_t j = 0; j < skel.joint_count(); ++j) {
     int depth = 0;
     for (std::int32_t a = static_cast<std::int32_t>(j); a >= 0 && depth <= 2; a = skel.parents[static_cast<std::size_t>(a)], ++depth)
@@ -29,13 +35,13 @@ std::vector<std::uint8_t> hip_region(const Skeleton& skel, std::int32_t hip) {
 
 // The body around its hip joint: the vertical axis through the hip, and the body's radius about it
 // per angle at any height (the outermost crossing of the plane with the hip region's triangles,
-// so any mesh density works). Arms are outside the hip region and do not count.
+// so any mesh density works). Arms are outside the torso region and do not count.
 class BodySections {
  public:
   BodySections(const Body& body, const BodyLandmarks& landmarks, int around) : m_body(body), m_around(around) {
     height = landmarks.height;
     hip = landmarks.pelvis_position;
-    const std::vector<std::uint8_t> region = hip_region(body.skeleton, landmarks.pelvis);
+    const std::vector<std::uint8_t> region = torso_region(body.skeleton, landmarks.pelvis, landmarks.neck);
     m_use.resize(body.skin.mesh.positions.size());
     for (std::size_t v = 0; v < m_use.size(); ++v) {
       const SkinWeights& w = body.skin.weights[v];

@@ -6,6 +6,7 @@
 
 #include "clothsim/clothsim.h"
 #include "scenes.h"
+#include "support/test_support.h"
 
 using namespace clothsim;
 
@@ -253,6 +254,26 @@ TEST(BuiltinGarments, TheTubeGoesOnStraightBelowATorsoThatEndsAtTheHips) {
     const Vec3 a = at(*tube, o.rings - 2, k) - axis, b = at(*tube, o.rings - 1, k) - axis;
     EXPECT_NEAR(std::hypot(a.x(), a.z()), std::hypot(b.x(), b.z()), 1e-5f) << k;
     EXPECT_LT(b.y(), a.y());
+  }
+}
+
+// Bodies whose chest is more than two joints from the pelvis: the dwarf's spine has five joints,
+// BCN_Epileptic's runs beside its legs' branch. The tube and the cape were refused ("found no body
+// surface"): their sections counted the pelvis and two joints around it only, not the spine.
+TEST(BuiltinGarments, TheTorsoSectionsFollowALongSpine) {
+  CLOTHSIM_REQUIRE_DATA(dwarf_file, "assimp-nonbsd/X/dwarf.x");
+  CLOTHSIM_REQUIRE_DATA(bcn_file, "assimp/X/BCN_Epileptic.X");
+  io::ImportSettings cm;
+  cm.units = io::Units::kCentimetres;
+  for (const auto& [file, settings] : {std::pair{dwarf_file, cm}, std::pair{bcn_file, io::ImportSettings{}}}) {
+    Result<Body> body = io::load_body(file.string(), settings);
+    ASSERT_TRUE(body.ok()) << body.message();
+    for (const char* name : {"tube", "cape"}) {
+      Result<TriangleMesh> garment = make_builtin_garment(*body, name);
+      ASSERT_TRUE(garment.ok()) << file << " " << name << ": " << garment.message();
+      Result<std::shared_ptr<const GarmentAsset>> asset = build_garment(*body, *garment, builtin_build_settings(*body, name).value());
+      EXPECT_TRUE(asset.ok()) << file << " " << name << ": " << asset.message();
+    }
   }
 }
 
