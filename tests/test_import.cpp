@@ -5,6 +5,8 @@
 // malformed files generated here.
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include <fstream>
 #include <random>
 
@@ -284,6 +286,30 @@ TEST(Import, BadFilesGetAClearErrorNamingTheFile) {
     EXPECT_NE(r.message().find("truncated"), std::string::npos) << r.message();
   }
   EXPECT_FALSE(io::load_body_from_memory({}, "glb").ok());
+}
+
+// A body far taller than a person as read is a file in other units: dwarf.x in metres is 70.8 m
+// tall, and diverged with no word of why. The warning names the likely units; given them, none.
+TEST(Import, ABodyOfAnUnlikelySizeNamesTheLikelyUnits) {
+  const auto body_of_height = [](Real height, io::ImportSettings settings = {}) {
+    std::ostringstream obj;
+    obj << "v 0 0 0\nv " << 0.2f * height << " 0 0\nv 0 " << height << " 0\nf 1 2 3\n";
+    const std::string text = obj.str();
+    return io::load_body_from_memory(std::vector<std::uint8_t>(text.begin(), text.end()), "obj", settings).value();
+  };
+  const auto units_warning = [](const Body& body) {
+    for (const std::string& w : body.warnings)
+      if (w.find("tall as read") != std::string::npos) return w;
+    return std::string();
+  };
+  EXPECT_NE(units_warning(body_of_height(170)).find("likely in cm"), std::string::npos) << units_warning(body_of_height(170));
+  EXPECT_NE(units_warning(body_of_height(1700)).find("likely in mm"), std::string::npos);
+  EXPECT_NE(units_warning(body_of_height(17)).find("likely in dm"), std::string::npos);
+  io::ImportSettings cm;
+  cm.units = io::Units::kCentimetres;
+  EXPECT_EQ(units_warning(body_of_height(170, cm)), "");
+  EXPECT_NE(units_warning(body_of_height(1700, cm)).find("likely in mm"), std::string::npos) << "mm read as cm";
+  for (Real metres : {0.3f, 1.7f, 4.5f}) EXPECT_EQ(units_warning(body_of_height(metres)), "") << metres;
 }
 
 // PLY data shorter than its header declares (assimp fills meshes by half) and an integer part too

@@ -9,6 +9,7 @@
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -616,6 +617,23 @@ std::string join_names(const std::vector<std::string>& names) {
   return out;
 }
 
+// A character from 5 cm to about 8 m tall as read is taken as given (raylib's robot is 4.5 m);
+// a power of ten or more beyond a person's 1.7 m is a file in other units read as these
+// (dwarf.x in metres: 70.8 m tall, in cm).
+void warn_of_units(Body& body, const ImportSettings& settings) {
+  const Real height = compute_bounds(body.skin.mesh.positions).extent().y();
+  if (!(height > 0)) return;
+  const Real decades = std::log10(height / Real(1.7));
+  if (decades <= Real(0.7) && decades >= Real(-1.5)) return;
+  const int k = static_cast<int>(std::lround(decades)) + (settings.units == Units::kDecimetres ? 1 : settings.units == Units::kCentimetres ? 2
+                                                                                          : settings.units == Units::kMillimetres ? 3 : 0);
+  const char* likely = k == 1 ? "dm" : k == 2 ? "cm" : k == 3 ? "mm" : nullptr;
+  char tall[64];
+  std::snprintf(tall, sizeof tall, "%.3g m", double(height));
+  body.warnings.push_back(std::string("the skin is ") + tall + " tall as read: " +
+                          (likely ? std::string("likely in ") + likely + " (ImportSettings::units)" : std::string("check its units (ImportSettings::units)")));
+}
+
 Result<BodyImport> import_body(const aiScene* scene, const ImportSettings& settings, const std::string& file) {
   BodyImport out;
   Body& body = out.body;
@@ -656,6 +674,7 @@ Result<BodyImport> import_body(const aiScene* scene, const ImportSettings& setti
     body.warnings.push_back(std::to_string(unweighted) + " vertices of skinned meshes carry no weight: bound rigidly to their mesh's node");
   if (rest_differs > 0)
     body.warnings.push_back(std::to_string(rest_differs) + " meshes have a rest pose that differs from their bind pose: placed by their node transform");
+  warn_of_units(body, settings);
   import_clips(scene, settings, canon, out);
 
   if (Status s = validate_body(body); !s) return fail(file, ErrorCode::kParseError, "imported body is invalid: " + s.message());
