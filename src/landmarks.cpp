@@ -181,7 +181,9 @@ Result<BodyLandmarks> find_landmarks(const Body& body) {
   lm.height = bounds.extent().y();
   const JointInfo info = joint_info(body);
   lm.pelvis = find_pelvis(skel, info, lm.floor, lm.height);
-  if (lm.pelvis < 0) return make_error(ErrorCode::kInvalidArgument, "landmarks: found no joint the legs hang from");
+  if (lm.pelvis < 0)
+    return make_error(ErrorCode::kInvalidArgument, n <= 1 ? "landmarks: the body has no skeleton (a static mesh): no legs or arms to find"
+                                                          : "landmarks: found no joint the legs hang from");
   lm.pelvis_position = info.at[static_cast<std::size_t>(lm.pelvis)];
   for (std::size_t j = 0; j < n; ++j)
     if (info.leaf[j] && (lm.head < 0 || info.at[j].y() > info.at[static_cast<std::size_t>(lm.head)].y())) lm.head = static_cast<std::int32_t>(j);

@@ -277,6 +277,17 @@ TEST(BuiltinGarments, TheTorsoSectionsFollowALongSpine) {
   }
 }
 
+// A static mesh (one joint, as io::load_body makes of an OBJ) has no legs to find: the reason says
+// so, not "found no joint the legs hang from" (arcsim/guy.obj).
+TEST(BuiltinGarments, AStaticBodyIsRefusedForHavingNoSkeleton) {
+  const Body body = test::make_cylinder_body(1, 0.15f, 0, 1.7f);
+  for (const char* name : {"skirt", "tshirt"}) {
+    Result<TriangleMesh> garment = make_builtin_garment(body, name);
+    ASSERT_FALSE(garment.ok()) << name;
+    EXPECT_NE(garment.message().find("no skeleton"), std::string::npos) << garment.message();
+  }
+}
+
 // The tube's top lies against the mannequin's hanging arms: skinned from the body surface it lies
 // on, 784 of its 1008 vertices followed an arm and the walk stretched it ×3.7. With its build
 // settings (no arm joint followed) it stays within the cloth's own stretch.
