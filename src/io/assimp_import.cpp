@@ -625,9 +625,10 @@ void warn_of_units(Body& body, const ImportSettings& settings) {
   if (!(height > 0)) return;
   const Real decades = std::log10(height / Real(1.7));
   if (decades <= Real(0.7) && decades >= Real(-1.5)) return;
-  const int k = static_cast<int>(std::lround(decades)) + (settings.units == Units::kDecimetres ? 1 : settings.units == Units::kCentimetres ? 2
-                                                                                          : settings.units == Units::kMillimetres ? 3 : 0);
-  const char* likely = k == 1 ? "dm" : k == 2 ? "cm" : k == 3 ? "mm" : nullptr;
+  // Decades below a metre of the units given (dm 1, cm 2, mm 3), then of the likely ones.
+  const int given = settings.units == Units::kDecimetres ? 1 : settings.units == Units::kCentimetres ? 2 : settings.units == Units::kMillimetres ? 3 : 0;
+  const int k = given + static_cast<int>(std::lround(decades));
+  const char* likely = settings.scale > 0 ? nullptr : k == 1 ? "dm" : k == 2 ? "cm" : k == 3 ? "mm" : nullptr;
   char tall[64];
   std::snprintf(tall, sizeof tall, "%.3g m", double(height));
   body.warnings.push_back(std::string("the skin is ") + tall + " tall as read: " +
