@@ -56,10 +56,8 @@ Result<AnimationClip> retarget_clip(const Skeleton& source, const AnimationClip&
   // transforms) may be another one: the Kenney FBX's is a step of a walk, its bind pose a T-pose.
   std::vector<JointTransform> bind_local;
   if (settings.target_reference.empty()) {
-    std::vector<Transform> bind_model(target.joint_count());
-    for (std::size_t j = 0; j < target.joint_count(); ++j) bind_model[j] = target.inverse_bind[j].inverse();
     bind_local.resize(target.joint_count());
-    model_to_local(target.parents, bind_model, bind_local);
+    model_to_local(target.parents, bind_pose(target).joints, bind_local);
   }
   const std::vector<JointTransform>& reference_local = settings.target_reference.empty() ? bind_local : settings.target_reference;
   if (reference_local.size() != target.joint_count())
