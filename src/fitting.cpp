@@ -10,6 +10,7 @@
 #include "clothsim/landmarks.h"
 #include "clothsim/spatial_index.h"
 #include "clothsim/winding_number.h"
+#include "detail/text.h"
 
 namespace clothsim {
 
@@ -421,12 +422,8 @@ TriangleBvh outer_surface(const TriangleMesh& body, const WindingNumber& winding
 }
 
 const char* units_name(int k) {
-  switch (k) {
-    case 1: return "dm";
-    case 2: return "cm";
-    case 3: return "mm";
-    default: return "other units";
-  }
+  const char* name = detail::unit_decades_name(k);
+  return name ? name : "other units";
 }
 
 Result<FittedGarment> fit_one(const Body& body, const TriangleMesh& garment, const FitSettings& settings,

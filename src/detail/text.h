@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 //
-// Small text-parsing helpers of the plain-text readers (OBJ, .mhclo): strict numbers, words, and
-// errors that name the file.
+// Small text helpers: the plain-text readers' (OBJ, .mhclo) strict numbers, words and errors that
+// name the file, and the names of length units in messages.
 #pragma once
 
 #include <cmath>
@@ -14,6 +14,11 @@
 #include "clothsim/types.h"
 
 namespace clothsim::detail {
+
+/// The length unit `decades` powers of ten below a metre (1 dm, 2 cm, 3 mm), or null.
+inline const char* unit_decades_name(int decades) {
+  return decades == 1 ? "dm" : decades == 2 ? "cm" : decades == 3 ? "mm" : nullptr;
+}
 
 inline Error file_error(const std::string& file, ErrorCode code, const std::string& what) {
   return make_error(code, "'" + file + "': " + what);

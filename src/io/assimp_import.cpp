@@ -21,6 +21,7 @@
 #include <unordered_map>
 
 #include "clothsim/io/import.h"
+#include "detail/text.h"
 
 namespace clothsim::io {
 
@@ -628,7 +629,7 @@ void warn_of_units(Body& body, const ImportSettings& settings) {
   // Decades below a metre of the units given (dm 1, cm 2, mm 3), then of the likely ones.
   const int given = settings.units == Units::kDecimetres ? 1 : settings.units == Units::kCentimetres ? 2 : settings.units == Units::kMillimetres ? 3 : 0;
   const int k = given + static_cast<int>(std::lround(decades));
-  const char* likely = settings.scale > 0 ? nullptr : k == 1 ? "dm" : k == 2 ? "cm" : k == 3 ? "mm" : nullptr;
+  const char* likely = settings.scale > 0 ? nullptr : detail::unit_decades_name(k);
   char tall[64];
   std::snprintf(tall, sizeof tall, "%.3g m", double(height));
   body.warnings.push_back(std::string("the skin is ") + tall + " tall as read: " +
