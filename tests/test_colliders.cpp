@@ -416,31 +416,47 @@ TEST(Friction, HoldsADrapedClothThatSlidesOffWithoutIt) {
   }
 }
 
+namespace {
+// s3-legs with `far` capsules out of the cloth's reach: its positions' hash and its proxy tests.
+std::pair<std::uint64_t, std::uint64_t> legs_with_far_proxies(int far, std::size_t* pairs = nullptr) {
+  auto scene = scenes::make_scene("s3-legs");
+  BuildSettings b;
+  b.springs.total_mass = 1;
+  for (const ColliderProxy& p : scene->asset->proxies) b.proxies.push_back(p);
+  for (int i = 0; i < far; ++i) b.proxies.push_back(far_capsule(i, i % 3));
+  std::vector<Pin> pins;
+  for (std::uint32_t k = 0; k < 48; ++k) pins.push_back(Pin{k, 0});
+  auto asset = build_cloth(scene->asset->mesh, pins, b).value();
+  if (pairs) *pairs = asset->proxies.size() * (asset->network.cluster_begin.size() - 1);
+  auto garment = Garment::create(asset, scene->settings);
+  Pose pose;
+  std::uint64_t tests = 0;
+  for (int f = 0; f < 120; ++f) {
+    scene->pose_at(double(f + 1) / 60, pose);
+    EXPECT_TRUE(garment->step(pose, 1 / 60.f).ok());
+    tests += garment->stats().proxy_tests;
+    EXPECT_LE(garment->stats().proxies_active, 2u);
+  }
+  return {hash_positions(garment->positions()), tests};
+}
+}  // namespace
+
 TEST(Culling, FiftyFarProxiesLeaveTheResultBitIdentical) {
-  auto run = [](bool far_proxies) {
-    auto scene = scenes::make_scene("s3-legs");
-    BuildSettings b;
-    b.springs.total_mass = 1;
-    for (const ColliderProxy& p : scene->asset->proxies) b.proxies.push_back(p);
-    for (int i = 0; far_proxies && i < 50; ++i) b.proxies.push_back(far_capsule(i, i % 3));
-    std::vector<Pin> pins;
-    for (std::uint32_t k = 0; k < 48; ++k) pins.push_back(Pin{k, 0});
-    auto asset = build_cloth(scene->asset->mesh, pins, b).value();
-    auto garment = Garment::create(asset, scene->settings);
-    Pose pose;
-    std::uint64_t tests = 0;
-    for (int f = 0; f < 120; ++f) {
-      scene->pose_at(double(f + 1) / 60, pose);
-      EXPECT_TRUE(garment->step(pose, 1 / 60.f).ok());
-      tests += garment->stats().proxy_tests;
-      EXPECT_LE(garment->stats().proxies_active, 2u);
-    }
-    return std::make_pair(hash_positions(garment->positions()), tests);
-  };
-  const auto without = run(false), with = run(true);
+  const auto without = legs_with_far_proxies(0), with = legs_with_far_proxies(50);
   EXPECT_EQ(without.first, with.first);
   EXPECT_EQ(without.second, with.second) << "far proxies must never be tested";
   EXPECT_GT(without.second, 0u);
+}
+
+// The broadphase tests a few thousand proxy–cluster pairs one by one and more through FCL's
+// trees (collision_stage.cpp, kDirectPairs = 4096): both must find the same pairs.
+TEST(Culling, TheDirectAndTheTreeBroadphaseFindTheSamePairs) {
+  std::size_t few = 0, many = 0;
+  const auto direct = legs_with_far_proxies(0, &few), tree = legs_with_far_proxies(400, &many);
+  ASSERT_LE(few, 4096u);
+  ASSERT_GT(many, 4096u) << "400 far proxies must take the scene past the direct broadphase";
+  EXPECT_EQ(direct.first, tree.first);
+  EXPECT_EQ(direct.second, tree.second);
 }
 
 TEST(Culling, AGarmentWithNoLooseParticleDoesNoCollisionWork) {

@@ -154,6 +154,13 @@ void CollisionStage::carry_start(const Transform& carry) {
     if ((*m_proxies)[i].joint >= 0) m_start[i] = carry * m_start[i];  // world colliders stay in the world
 }
 
+namespace {
+// Below this many proxy–cluster pairs the broadphase tests every pair itself: 16 clusters × 15
+// proxies (the walking character) 3.0 against 11.0 µs through FCL's trees, 256 × 50 about even,
+// 256 × 200 82 against 48.5 µs (the proxies stage, median of 300 frames, one core).
+constexpr std::size_t kDirectPairs = 4096;
+}  // namespace
+
 void CollisionStage::broadphase(const SpringNetwork& net, const SVec3* x, const SVec3* v, Real dt,
                                 const GarmentSettings& settings, std::uint32_t& warnings) {
   const std::vector<ColliderProxy>& proxies = *m_proxies;
@@ -172,7 +179,17 @@ void CollisionStage::broadphase(const SpringNetwork& net, const SVec3* x, const 
   // Cluster bounds now, grown by how far its particles can travel this frame.
   const Real g = settings.gravity.norm();
   for (std::size_t c = 0; c < nc; ++c) m_cluster_boxes[c] = cluster_bounds(net, c, x, v, dt, g, thickness);
-  if (!m_fcl.overlapping_pairs(m_proxy_boxes, m_cluster_boxes, m_pairs)) warnings |= kWarnCollisionBackend;
+  // A character's few dozen proxies against its clusters: every pair tested directly costs a
+  // fraction of updating and walking FCL's two trees (which pay off for many more).
+  if (m_proxy_boxes.size() * nc <= kDirectPairs) {
+    m_pairs.clear();
+    for (std::size_t c = 0; c < nc; ++c)
+      for (std::size_t i = 0; i < m_proxy_boxes.size(); ++i)
+        if (m_proxy_boxes[i].overlaps(m_cluster_boxes[c]))
+          m_pairs.push_back({static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(i)});
+  } else if (!m_fcl.overlapping_pairs(m_proxy_boxes, m_cluster_boxes, m_pairs)) {
+    warnings |= kWarnCollisionBackend;
+  }
   // Planes: any cluster whose box reaches below the plane (plus thickness).
   std::fill(m_active.begin(), m_active.end(), std::uint8_t{0});
   std::fill(m_candidate_begin.begin(), m_candidate_begin.end(), 0u);
