@@ -147,7 +147,7 @@ double run_substeps(Simulation& m, Real frame_dt, int substeps, bool collide, bo
     if (layers_collide) {
       const ProfileZone layers_zone("clothsim.layers_collide");
       const auto tc = Clock::now();
-      for (const Simulation::InnerLayer& layer : m.inner_layers)
+      for (Simulation::InnerLayer& layer : m.inner_layers)
         if (layer.active)
           m.stats.layer_contacts += layer.surface.collide(net, st.x.data(), st.v.data(), scratch.x_start.data(), a0, a1, h,
                                                           s.collision, m.stats.layer_tests);

@@ -19,20 +19,6 @@ constexpr std::uint32_t kLeafSize = 4;
 constexpr int kMaxDepth = 64;
 constexpr Real kShallowDepth = Real(0.002);
 
-// A surface triangle at one instant: corners, unit normal (valid false when it has no area).
-struct Face {
-  Vec3 p[3];
-  Vec3 n;
-  bool valid = false;
-  Face(const Triangle& t, const std::vector<Vec3>& start, const std::vector<Vec3>& end, Real a) {
-    for (int k = 0; k < 3; ++k) p[k] = lerp(start[t.v[k]], end[t.v[k]], a);
-    n = (p[1] - p[0]).cross(p[2] - p[0]);
-    const Real length = n.norm();
-    valid = length > Real(1e-20);
-    if (valid) n /= length;
-  }
-};
-
 // Squared distance from p to the box (0 inside it).
 Real squared_distance(const Aabb& b, const Vec3& p) {
   const Vec3 d = (b.min - p).cwiseMax(p - b.max).cwiseMax(Vec3::Zero());
@@ -55,6 +41,7 @@ void SurfaceContacts::init(Span<const Vec3> rest, Span<const Triangle> triangles
   m_open = open;
   m_nodes.clear();
   m_have_start = false;
+  forget_faces();
   const std::size_t n = m_triangles.size();
   m_start.assign(rest.size(), Vec3::Zero());
   m_end.assign(rest.size(), Vec3::Zero());
@@ -75,6 +62,7 @@ void SurfaceContacts::init(Span<const Vec3> rest, Span<const Triangle> triangles
 void SurfaceContacts::carry_start(const Transform& carry) {
   if (!m_have_start) return;
   for (Vec3& p : m_end) p = carry * p;  // m_end is the next frame's start until start_frame
+  forget_faces();
 }
 
 // Each triangle's box over the frame (its corners at the start and the end), grown by `margin`;
@@ -105,7 +93,26 @@ void SurfaceContacts::refit(Real margin) {
 
 std::vector<Vec3>& SurfaceContacts::start_frame() {
   std::swap(m_start, m_end);  // last frame's end (carried) is this one's start
+  forget_faces();
   return m_end;
+}
+
+void SurfaceContacts::forget_faces() {
+  for (FaceCache& c : m_face_cache) c.alpha = -1;
+}
+
+const SurfaceContacts::Face& SurfaceContacts::face(int instant, std::uint32_t triangle) {
+  FaceCache& c = m_face_cache[instant];
+  Face& f = c.faces[triangle];
+  if (c.stamp[triangle] == c.current) return f;
+  c.stamp[triangle] = c.current;
+  const Triangle& t = m_triangles[triangle];
+  for (int k = 0; k < 3; ++k) f.p[k] = lerp(m_start[t.v[k]], m_end[t.v[k]], c.alpha);
+  f.n = (f.p[1] - f.p[0]).cross(f.p[2] - f.p[0]);
+  const Real length = f.n.norm();
+  f.valid = length > Real(1e-20);
+  if (f.valid) f.n /= length;
+  return f;
 }
 
 bool SurfaceContacts::finish_frame(Real thickness, const Aabb& cloth) {
@@ -126,8 +133,8 @@ bool SurfaceContacts::finish_frame(Real thickness, const Aabb& cloth) {
 }
 
 // Particle p against the surface at this substep, once; true when it was moved.
-bool SurfaceContacts::resolve(std::uint32_t p, SVec3* x, SVec3* v, const SVec3* x_start, Real a0, Real a1, Real inv_h,
-                              const CollisionSettings& settings, std::uint64_t& tests) const {
+bool SurfaceContacts::resolve(std::uint32_t p, SVec3* x, SVec3* v, const SVec3* x_start, Real a1, Real inv_h,
+                              const CollisionSettings& settings, std::uint64_t& tests) {
   // The full depth on the frame's last substep, whose result is the output; 2 mm before it (the
   // crossing test keeps particles out between, and the full depth costs its reach's triangles).
   const Real depth = a1 >= 1 ? m_depth : std::min(m_depth, kShallowDepth);
@@ -172,11 +179,11 @@ bool SurfaceContacts::resolve(std::uint32_t p, SVec3* x, SVec3* v, const SVec3* 
       ++tests;
       const std::uint32_t triangle = m_order[k];
       const Triangle& t = m_triangles[triangle];
-      const Face f1(t, m_start, m_end, a1);
+      const Face& f1 = face(1, triangle);
       if (!f1.valid) continue;
       const Real s1 = (x1 - f1.p[0]).dot(f1.n);
       if (s1 >= reach) continue;  // clear in front of its plane: neither crossed nor near enough to count
-      const Face f0(t, m_start, m_end, a0);
+      const Face& f0 = face(0, triangle);
       const Vec3 n0 = f0.valid ? f0.n : f1.n;
       const Real s0 = (x0 - f0.p[0]).dot(n0);
       if (s0 >= 0 && s1 < 0 && crossed_face(x0, x1, f0.p, f1.p, s0, s1)) {
@@ -236,13 +243,28 @@ bool SurfaceContacts::resolve(std::uint32_t p, SVec3* x, SVec3* v, const SVec3* 
 // face's normal at a crease of a garment, it can still be behind the next face (a frame later it
 // was out, but layer_penetrations saw it in).
 std::uint32_t SurfaceContacts::collide(const SpringNetwork& net, SVec3* x, SVec3* v, const SVec3* x_start, Real a0, Real a1,
-                                       Real h, const CollisionSettings& settings, std::uint64_t& tests) const {
+                                       Real h, const CollisionSettings& settings, std::uint64_t& tests) {
   const Real inv_h = 1 / h;
+  // The faces at a0: the last substep's end ones when it ended at a0.
+  if (m_face_cache[1].alpha == a0) std::swap(m_face_cache[0], m_face_cache[1]);
+  for (int instant = 0; instant < 2; ++instant) {
+    FaceCache& c = m_face_cache[instant];
+    const Real alpha = instant == 0 ? a0 : a1;
+    if (c.alpha == alpha) continue;
+    c.alpha = alpha;
+    c.faces.resize(m_triangles.size());
+    c.stamp.resize(m_triangles.size());
+    if (++m_next_stamp == 0) {  // wrapped: every face is made again
+      for (FaceCache& each : m_face_cache) std::fill(each.stamp.begin(), each.stamp.end(), 0u);
+      m_next_stamp = 1;
+    }
+    c.current = m_next_stamp;
+  }
   std::uint32_t contacts = 0;
   for (std::uint32_t p = 0; p < net.dynamic_count; ++p)
-    if (resolve(p, x, v, x_start, a0, a1, inv_h, settings, tests)) {
+    if (resolve(p, x, v, x_start, a1, inv_h, settings, tests)) {
       ++contacts;
-      if (m_open) (void)resolve(p, x, v, x_start, a0, a1, inv_h, settings, tests);
+      if (m_open) (void)resolve(p, x, v, x_start, a1, inv_h, settings, tests);
     }
   return contacts;
 }

@@ -44,7 +44,7 @@ class SurfaceContacts {
 
   /// One substep from fraction a0 to a1 of the frame. Returns the contacts resolved.
   std::uint32_t collide(const SpringNetwork& net, SVec3* x, SVec3* v, const SVec3* x_start, Real a0, Real a1, Real h,
-                        const CollisionSettings& settings, std::uint64_t& tests) const;
+                        const CollisionSettings& settings, std::uint64_t& tests);
 
  private:
   struct Node {
@@ -53,9 +53,27 @@ class SurfaceContacts {
     std::uint32_t count = 0;  // leaf: triangle count; 0 for an inner node
     std::uint32_t right = 0;  // inner node: its right child
   };
+  // A surface triangle at one instant of the frame: corners, unit normal (valid false when it
+  // has no area).
+  struct Face {
+    Vec3 p[3];
+    Vec3 n;
+    bool valid = false;
+  };
+  // Each triangle's face at the substep's start (0) and end (1), made when a particle first needs
+  // it: the layer under a poncho is tested about 16 times a triangle a substep. A face is current
+  // when its stamp is its instant's; the end's faces become the next substep's start's.
+  struct FaceCache {
+    std::vector<Face> faces;
+    std::vector<std::uint32_t> stamp;
+    std::uint32_t current = 0;
+    Real alpha = -1;  // the instant its faces are at (-1: none)
+  };
   void refit(Real margin);
-  bool resolve(std::uint32_t p, SVec3* x, SVec3* v, const SVec3* x_start, Real a0, Real a1, Real inv_h,
-               const CollisionSettings& settings, std::uint64_t& tests) const;
+  void forget_faces();
+  const Face& face(int instant, std::uint32_t triangle);
+  bool resolve(std::uint32_t p, SVec3* x, SVec3* v, const SVec3* x_start, Real a1, Real inv_h,
+               const CollisionSettings& settings, std::uint64_t& tests);
 
   std::vector<Triangle> m_triangles;
   std::vector<std::uint8_t> m_boundary;  // per triangle: bit k for edge (v[k], v[k+1]), bit 3+k for vertex v[k]
@@ -71,6 +89,8 @@ class SurfaceContacts {
   std::vector<Node> m_nodes;           // depth first: every child after its parent
   std::vector<std::uint32_t> m_order;  // triangles, leaf by leaf
   std::vector<Aabb> m_triangle_box;    // per slot of m_order, over the frame
+  FaceCache m_face_cache[2];           // the substep's start and end
+  std::uint32_t m_next_stamp = 0;
 };
 
 }  // namespace clothsim::detail
