@@ -48,6 +48,7 @@ void SurfaceContacts::init(Span<const Vec3> rest, Span<const Triangle> triangles
   m_order.resize(n);
   m_triangle_box.resize(n);
   m_boundary.assign(n, 0);
+  for (FaceCache& c : m_face_cache) c.faces.assign(n, Face{}), c.stamp.assign(n, 0u);
   if (n == 0) return;
   m_vertex_normal.assign(open ? rest.size() : 0, Vec3::Zero());
   if (open) m_boundary = boundary_bits(m_triangles, rest.size());
@@ -252,8 +253,6 @@ std::uint32_t SurfaceContacts::collide(const SpringNetwork& net, SVec3* x, SVec3
     const Real alpha = instant == 0 ? a0 : a1;
     if (c.alpha == alpha) continue;
     c.alpha = alpha;
-    c.faces.resize(m_triangles.size());
-    c.stamp.resize(m_triangles.size());
     if (++m_next_stamp == 0) {  // wrapped: every face is made again
       for (FaceCache& each : m_face_cache) std::fill(each.stamp.begin(), each.stamp.end(), 0u);
       m_next_stamp = 1;
