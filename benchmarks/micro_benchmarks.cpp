@@ -10,6 +10,7 @@
 #include <random>
 
 #include "clothsim/clothsim.h"
+#include "collision/collision_stage.h"
 #include "collision/fcl_backend.h"
 #include "scenes.h"
 
@@ -138,6 +139,62 @@ void BM_FclCapsuleRebuiltPerQuery(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FclCapsuleRebuiltPerQuery);
+
+// --- the broadphase's two paths: clusters × proxies, each pair's boxes or FCL's two trees --------
+
+// Boxes scattered over a character's 2 m: clusters of 12 cm, proxies of 16 cm (a limb's
+// capsule), each moved a little every frame as a walk moves them; a few percent of pairs overlap.
+struct BroadphaseBoxes {
+  std::vector<Aabb> clusters, proxies;
+  std::vector<Vec3> centre;  // clusters' then proxies'
+  explicit BroadphaseBoxes(std::size_t nc, std::size_t np) : clusters(nc), proxies(np) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<Real> u(-1, 1);
+    for (std::size_t i = 0; i < nc + np; ++i) centre.emplace_back(0.3f * u(rng), 1 + 0.8f * u(rng), 0.3f * u(rng));
+  }
+  void place(int frame) {
+    const Real sway = Real(0.02) * std::sin(Real(0.1) * Real(frame));
+    for (std::size_t i = 0; i < centre.size(); ++i) {
+      const bool cluster = i < clusters.size();
+      const Vec3 c = centre[i] + Vec3(sway * Real(i % 3), 0, 0);
+      Aabb& b = cluster ? clusters[i] : proxies[i - clusters.size()];
+      const Real half = cluster ? Real(0.06) : Real(0.08);
+      b.min = c.array() - half;
+      b.max = c.array() + half;
+    }
+  }
+};
+
+void BM_BroadphasePairs(benchmark::State& state) {
+  const auto nc = static_cast<std::size_t>(state.range(0)), np = static_cast<std::size_t>(state.range(1));
+  const bool tree = state.range(2) != 0;
+  BroadphaseBoxes boxes(nc, np);
+  std::vector<ColliderProxy> proxies(np);
+  detail::FclBackend fcl;
+  if (!fcl.init(proxies, nc)) std::abort();
+  std::vector<detail::ClusterProxyPair> pairs;
+  pairs.reserve(nc * np);
+  int frame = 0;
+  for (auto _ : state) {
+    boxes.place(++frame);
+    if (tree)
+      benchmark::DoNotOptimize(fcl.overlapping_pairs(boxes.proxies, boxes.clusters, pairs));
+    else
+      detail::direct_overlapping_pairs(boxes.proxies, boxes.clusters, pairs);
+    benchmark::DoNotOptimize(pairs.data());
+  }
+  state.counters["pairs"] = double(nc * np);
+  state.counters["overlapping"] = double(pairs.size());
+}
+// Arguments: clusters, proxies, 0 = each pair, 1 = FCL's trees. 16 × 15 is the walking character,
+// 80 × 21 the full poncho, 256 × 50 a 128² cloth among 50 proxies.
+BENCHMARK(BM_BroadphasePairs)
+    ->ArgsProduct({{16}, {15}, {0, 1}})
+    ->ArgsProduct({{80}, {21}, {0, 1}})
+    ->ArgsProduct({{64}, {64}, {0, 1}})
+    ->ArgsProduct({{256}, {50}, {0, 1}})
+    ->ArgsProduct({{256}, {200}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
 
 // --- the collision stage on a scene: closed-form vs FCL-only, and 50 far proxies ----------------
 

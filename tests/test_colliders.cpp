@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "clothsim/clothsim.h"
+#include "collision/collision_stage.h"
 #include "scenes.h"
 #include "support/test_support.h"
 
@@ -448,13 +449,13 @@ TEST(Culling, FiftyFarProxiesLeaveTheResultBitIdentical) {
   EXPECT_GT(without.second, 0u);
 }
 
-// The broadphase tests a few thousand proxy–cluster pairs one by one and more through FCL's
-// trees (collision_stage.cpp, kDirectPairs = 4096): both must find the same pairs.
+// The broadphase tests up to kDirectBroadphasePairs proxy–cluster pairs one by one and more
+// through FCL's trees: both must find the same pairs.
 TEST(Culling, TheDirectAndTheTreeBroadphaseFindTheSamePairs) {
   std::size_t few = 0, many = 0;
   const auto direct = legs_with_far_proxies(0, &few), tree = legs_with_far_proxies(400, &many);
-  ASSERT_LE(few, 4096u);
-  ASSERT_GT(many, 4096u) << "400 far proxies must take the scene past the direct broadphase";
+  ASSERT_LE(few, detail::kDirectBroadphasePairs);
+  ASSERT_GT(many, detail::kDirectBroadphasePairs) << "400 far proxies must take the scene past the direct broadphase";
   EXPECT_EQ(direct.first, tree.first);
   EXPECT_EQ(direct.second, tree.second);
 }

@@ -154,12 +154,14 @@ void CollisionStage::carry_start(const Transform& carry) {
     if ((*m_proxies)[i].joint >= 0) m_start[i] = carry * m_start[i];  // world colliders stay in the world
 }
 
-namespace {
-// Below this many proxy–cluster pairs the broadphase tests every pair itself: 16 clusters × 15
-// proxies (the walking character) 3.0 against 11.0 µs through FCL's trees, 256 × 50 about even,
-// 256 × 200 82 against 48.5 µs (the proxies stage, median of 300 frames, one core).
-constexpr std::size_t kDirectPairs = 4096;
-}  // namespace
+void direct_overlapping_pairs(Span<const Aabb> proxy_boxes, Span<const Aabb> cluster_boxes,
+                              std::vector<ClusterProxyPair>& pairs) {
+  pairs.clear();
+  for (std::size_t c = 0; c < cluster_boxes.size(); ++c)
+    for (std::size_t i = 0; i < proxy_boxes.size(); ++i)
+      if (proxy_boxes[i].overlaps(cluster_boxes[c]))
+        pairs.push_back({static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(i)});
+}
 
 void CollisionStage::broadphase(const SpringNetwork& net, const SVec3* x, const SVec3* v, Real dt,
                                 const GarmentSettings& settings, std::uint32_t& warnings) {
@@ -181,12 +183,8 @@ void CollisionStage::broadphase(const SpringNetwork& net, const SVec3* x, const 
   for (std::size_t c = 0; c < nc; ++c) m_cluster_boxes[c] = cluster_bounds(net, c, x, v, dt, g, thickness);
   // A character's few dozen proxies against its clusters: every pair tested directly costs a
   // fraction of updating and walking FCL's two trees (which pay off for many more).
-  if (m_proxy_boxes.size() * nc <= kDirectPairs) {
-    m_pairs.clear();
-    for (std::size_t c = 0; c < nc; ++c)
-      for (std::size_t i = 0; i < m_proxy_boxes.size(); ++i)
-        if (m_proxy_boxes[i].overlaps(m_cluster_boxes[c]))
-          m_pairs.push_back({static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(i)});
+  if (m_proxy_boxes.size() * nc <= kDirectBroadphasePairs) {
+    direct_overlapping_pairs(m_proxy_boxes, m_cluster_boxes, m_pairs);
   } else if (!m_fcl.overlapping_pairs(m_proxy_boxes, m_cluster_boxes, m_pairs)) {
     warnings |= kWarnCollisionBackend;
   }

@@ -21,6 +21,16 @@ namespace clothsim::detail {
 /// Transform between a and b: translation lerp, rotation slerp, uniform scale lerp.
 Transform interpolate_transform(const Transform& a, const Transform& b, Real alpha);
 
+/// Up to this many proxy–cluster pairs the broadphase tests each pair's boxes itself
+/// (direct_overlapping_pairs); beyond, FCL's dynamic AABB trees are cheaper
+/// (`clothsim-micro --benchmark_filter=BM_BroadphasePairs`).
+constexpr std::size_t kDirectBroadphasePairs = 4096;
+
+/// Every (cluster, proxy) whose boxes overlap, ordered by cluster then proxy (as
+/// FclBackend::overlapping_pairs sorts them), into `pairs` (capacity reserved: no allocation).
+void direct_overlapping_pairs(Span<const Aabb> proxy_boxes, Span<const Aabb> cluster_boxes,
+                              std::vector<ClusterProxyPair>& pairs);
+
 /// The collide stage's scratch and FCL objects; what persists between frames (the proxies' last
 /// placement, the contacts) is in SimulationState.
 class CollisionStage {
