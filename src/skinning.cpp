@@ -2,6 +2,10 @@
 #include "clothsim/skinning.h"
 
 #include <cmath>
+#include <type_traits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace clothsim {
 
@@ -34,6 +38,40 @@ namespace {
 // One vertex of each method; the public loops below only choose which vertices.
 inline void lbs_vertex(Span<const Transform> skin, const SkinWeights& w, const Vec3& p, const Vec3* n, Vec3& out_p,
                        Vec3* out_n) {
+#if defined(__SSE2__)
+  // The blended matrix's four columns (x, y, z and the bottom row's 0 or 1) in one register each,
+  // with Eigen's own order of operations: m = w₀M₀ + w₁M₁ + ..., then m·p as c₀p₀ + (c₁p₁ + c₂p₂),
+  // plus c₃. The same bits as the scalar path below (golden hashes).
+  static_assert(std::is_same_v<Real, float>, "four floats a column");
+  __m128 c[4];
+  const Real* first = skin[w.joints[0]].data();
+  const __m128 w0 = _mm_set1_ps(w.weights[0]);
+  for (int j = 0; j < 4; ++j) c[j] = _mm_mul_ps(w0, _mm_loadu_ps(first + 4 * j));
+  for (std::size_t k = 1; k < kMaxInfluences; ++k) {
+    if (w.weights[k] == 0) continue;
+    const Real* m = skin[w.joints[k]].data();
+    const __m128 wk = _mm_set1_ps(w.weights[k]);
+    for (int j = 0; j < 4; ++j) c[j] = _mm_add_ps(c[j], _mm_mul_ps(wk, _mm_loadu_ps(m + 4 * j)));
+  }
+  const auto linear = [&](const Vec3& v) {
+    return _mm_add_ps(_mm_mul_ps(c[0], _mm_set1_ps(v.x())),
+                      _mm_add_ps(_mm_mul_ps(c[1], _mm_set1_ps(v.y())), _mm_mul_ps(c[2], _mm_set1_ps(v.z()))));
+  };
+  alignas(16) Real lane[4];
+  _mm_store_ps(lane, _mm_add_ps(linear(p), c[3]));
+  out_p = Vec3(lane[0], lane[1], lane[2]);
+  if (out_n != nullptr) {
+    const __m128 r = linear(*n);
+    _mm_store_ps(lane, r);
+    const Real len = std::sqrt(lane[0] * lane[0] + (lane[1] * lane[1] + lane[2] * lane[2]));
+    if (len > Real(1e-20)) {
+      _mm_store_ps(lane, _mm_div_ps(r, _mm_set1_ps(len)));
+      *out_n = Vec3(lane[0], lane[1], lane[2]);
+    } else {
+      *out_n = *n;
+    }
+  }
+#else
   Eigen::Matrix<Real, 3, 4> m = w.weights[0] * skin[w.joints[0]].affine();
   for (std::size_t k = 1; k < kMaxInfluences; ++k)
     if (w.weights[k] != 0) m += w.weights[k] * skin[w.joints[k]].affine();
@@ -43,6 +81,7 @@ inline void lbs_vertex(Span<const Transform> skin, const SkinWeights& w, const V
     const Real len = r.norm();
     *out_n = len > Real(1e-20) ? Vec3(r / len) : *n;
   }
+#endif
 }
 
 inline void dqs_vertex(Span<const DualQuat> dq, const SkinWeights& w, const Vec3& p, const Vec3* n, Vec3& out_p,
