@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <random>
+
 #include "clothsim/clothsim.h"
 #include "support/test_support.h"
 
@@ -51,6 +54,45 @@ TEST(Skinning, LinearBlendOfTwoJointsIsTheWeightedAverage) {
       if (w.joints[k] == 1) w1 += w.weights[k];
     EXPECT_NEAR(out[v].x(), body.skin.mesh.positions[v].x() + 0.3f * w1, 1e-5f);
   }
+}
+
+// skin_linear_blend runs four columns at a time where SSE2 is there; it must give the bits of
+// the plain formula m = Σ wₖMₖ, m·p + t, normal m·n / |m·n| (what the golden hashes were recorded on).
+TEST(Skinning, LinearBlendGivesTheBitsOfThePlainFormula) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<Real> u(-1, 1);
+  std::vector<Transform> skin(6);
+  for (Transform& t : skin) {
+    t = Transform(Eigen::AngleAxis<Real>(3 * u(rng), Vec3(u(rng), u(rng), u(rng)).normalized()));
+    t.translation() = Vec3(u(rng), u(rng), u(rng));
+    t.linear() *= 1 + Real(0.1) * u(rng);  // a joint may scale
+  }
+  const std::size_t n = 5000;
+  std::vector<SkinWeights> weights(n);
+  std::vector<Vec3> positions(n), normals(n);
+  for (std::size_t v = 0; v < n; ++v) {
+    SkinWeights& w = weights[v];
+    const int count = 1 + int(v % 4);  // one to four influences
+    Real sum = 0;
+    for (int k = 0; k < count; ++k) w.joints[std::size_t(k)] = std::uint16_t((v + std::size_t(k) * 2) % skin.size()), sum += w.weights[std::size_t(k)] = std::abs(u(rng)) + Real(0.01);
+    for (int k = 0; k < count; ++k) w.weights[std::size_t(k)] /= sum;
+    positions[v] = Vec3(u(rng), u(rng), u(rng));
+    normals[v] = Vec3(u(rng), u(rng), u(rng)).normalized();
+  }
+  std::vector<Vec3> out(n), out_normals(n);
+  skin_linear_blend(skin, weights, positions, normals, out, out_normals);
+  std::size_t differ = 0;
+  for (std::size_t v = 0; v < n; ++v) {
+    const SkinWeights& w = weights[v];
+    Eigen::Matrix<Real, 3, 4> m = w.weights[0] * skin[w.joints[0]].affine();
+    for (std::size_t k = 1; k < kMaxInfluences; ++k)
+      if (w.weights[k] != 0) m += w.weights[k] * skin[w.joints[k]].affine();
+    const Vec3 p = m.leftCols<3>() * positions[v] + m.col(3);
+    const Vec3 r = m.leftCols<3>() * normals[v];
+    const Vec3 normal = r / r.norm();
+    differ += std::memcmp(p.data(), out[v].data(), sizeof(Vec3)) != 0 || std::memcmp(normal.data(), out_normals[v].data(), sizeof(Vec3)) != 0;
+  }
+  EXPECT_EQ(differ, 0u) << "of " << n << " vertices";
 }
 
 TEST(Skinning, DualQuaternionKeepsVolumeUnderTwist) {
