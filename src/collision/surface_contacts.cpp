@@ -48,7 +48,7 @@ void SurfaceContacts::init(Span<const Vec3> rest, Span<const Triangle> triangles
   m_order.resize(n);
   m_triangle_box.resize(n);
   m_boundary.assign(n, 0);
-  for (FaceCache& c : m_face_cache) c.faces.assign(n, Face{}), c.stamp.assign(n, 0u);
+  for (FaceCache& c : m_face_cache) c.faces.assign(n, Face{}), c.made.assign(n, 0);
   if (n == 0) return;
   m_vertex_normal.assign(open ? rest.size() : 0, Vec3::Zero());
   if (open) m_boundary = boundary_bits(m_triangles, rest.size());
@@ -105,8 +105,8 @@ void SurfaceContacts::forget_faces() {
 const SurfaceContacts::Face& SurfaceContacts::face(int instant, std::uint32_t triangle) {
   FaceCache& c = m_face_cache[instant];
   Face& f = c.faces[triangle];
-  if (c.stamp[triangle] == c.current) return f;
-  c.stamp[triangle] = c.current;
+  if (c.made[triangle]) return f;
+  c.made[triangle] = 1;
   const Triangle& t = m_triangles[triangle];
   for (int k = 0; k < 3; ++k) f.p[k] = lerp(m_start[t.v[k]], m_end[t.v[k]], c.alpha);
   f.n = (f.p[1] - f.p[0]).cross(f.p[2] - f.p[0]);
@@ -253,11 +253,7 @@ std::uint32_t SurfaceContacts::collide(const SpringNetwork& net, SVec3* x, SVec3
     const Real alpha = instant == 0 ? a0 : a1;
     if (c.alpha == alpha) continue;
     c.alpha = alpha;
-    if (++m_next_stamp == 0) {  // wrapped: every face is made again
-      for (FaceCache& each : m_face_cache) std::fill(each.stamp.begin(), each.stamp.end(), 0u);
-      m_next_stamp = 1;
-    }
-    c.current = m_next_stamp;
+    std::fill(c.made.begin(), c.made.end(), std::uint8_t{0});
   }
   std::uint32_t contacts = 0;
   for (std::uint32_t p = 0; p < net.dynamic_count; ++p)

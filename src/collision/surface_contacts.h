@@ -61,13 +61,12 @@ class SurfaceContacts {
     bool valid = false;
   };
   // Each triangle's face at the substep's start (0) and end (1), made when a particle first needs
-  // it: the layer under a poncho is tested about 16 times a triangle a substep. A face is current
-  // when its stamp is its instant's; the end's faces become the next substep's start's.
+  // it: the layer under a poncho is tested about 16 times a triangle a substep. The end's faces
+  // become the next substep's start's.
   struct FaceCache {
     std::vector<Face> faces;
-    std::vector<std::uint32_t> stamp;
-    std::uint32_t current = 0;
-    Real alpha = -1;  // the instant its faces are at (-1: none)
+    std::vector<std::uint8_t> made;  // per triangle: its face is at `alpha`
+    Real alpha = -1;                 // the instant its faces are at (-1: none)
   };
   void refit(Real margin);
   void forget_faces();
@@ -90,7 +89,6 @@ class SurfaceContacts {
   std::vector<std::uint32_t> m_order;  // triangles, leaf by leaf
   std::vector<Aabb> m_triangle_box;    // per slot of m_order, over the frame
   FaceCache m_face_cache[2];           // the substep's start and end
-  std::uint32_t m_next_stamp = 0;
 };
 
 }  // namespace clothsim::detail
